@@ -1,0 +1,135 @@
+cmake_minimum_required(VERSION 3.16)
+project(diffusion_facilitator VERSION 0.1.0 LANGUAGES C CXX)
+
+# The package builds as a plain CMake project that catkin's macros drive: scripts/build.sh runs
+# `cmake -S . -B build`, and catkin lays out the devel space in build/devel. Tests run with ctest
+# (GoogleTest for the core, rostest for the nodes), so catkin's own test machinery is not needed.
+set(CATKIN_ENABLE_TESTING OFF CACHE BOOL "tests are registered with ctest directly" FORCE)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp std_msgs sensor_msgs geometry_msgs tf2 tf2_ros urdf cv_bridge image_transport rosbag
+  message_generation)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn highgui)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(Torch REQUIRED)
+find_package(Threads REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(urdfdom REQUIRED)
+
+file(GLOB MSG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/msg CONFIGURE_DEPENDS msg/*.msg)
+add_message_files(FILES ${MSG_FILES})
+generate_messages(DEPENDENCIES std_msgs sensor_msgs geometry_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES df_core df_learning df_ros
+  CATKIN_DEPENDS roscpp std_msgs sensor_msgs geometry_msgs tf2 tf2_ros urdf cv_bridge image_transport rosbag
+                 message_runtime)
+
+# Software version recorded in sessions, datasets and checkpoints.
+execute_process(COMMAND git describe --always --dirty --tags WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE DF_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT DF_GIT_VERSION)
+  set(DF_GIT_VERSION "unknown")
+endif()
+
+# --- computing core: no ROS, no torch ------------------------------------------------------------
+# Each folder of src/core is one module; a new file is picked up without editing this list.
+file(GLOB DF_CORE_SOURCES CONFIGURE_DEPENDS src/core/*/*.cpp)
+add_library(df_core ${DF_CORE_SOURCES})
+target_include_directories(df_core PUBLIC include ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(df_core PUBLIC DF_SOFTWARE_VERSION="${PROJECT_VERSION}-${DF_GIT_VERSION}"
+                                   DF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(df_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
+                                     ${HDF5_C_LIBRARIES} Threads::Threads)
+
+# --- learning core: torch modules, samplers, trainer, policy (still no ROS) -------------------------
+file(GLOB DF_LEARNING_SOURCES CONFIGURE_DEPENDS src/core/learning/*/*.cpp)
+if(DF_LEARNING_SOURCES)
+  add_library(df_learning ${DF_LEARNING_SOURCES})
+else()
+  add_library(df_learning INTERFACE)
+endif()
+if(DF_LEARNING_SOURCES)
+  target_link_libraries(df_learning PUBLIC df_core ${TORCH_LIBRARIES})
+else()
+  target_link_libraries(df_learning INTERFACE df_core ${TORCH_LIBRARIES})
+endif()
+
+# --- ROS layer: one class per node, converting messages and calling the core -------------------------
+file(GLOB DF_ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)
+add_library(df_ros ${DF_ROS_SOURCES})
+target_include_directories(df_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(df_ros PUBLIC df_core df_learning ${catkin_LIBRARIES} urdfdom::urdfdom_model)
+add_dependencies(df_ros ${PROJECT_NAME}_generate_messages_cpp)
+
+# Nodes: src/nodes/<name>.cpp -> executable <name>.
+file(GLOB DF_NODE_SOURCES CONFIGURE_DEPENDS src/nodes/*.cpp)
+foreach(src ${DF_NODE_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} df_ros)
+endforeach()
+
+# Offline tools: tools/<name>.cpp -> executable <name>; they link only the core.
+file(GLOB DF_TOOL_SOURCES CONFIGURE_DEPENDS tools/*.cpp)
+foreach(src ${DF_TOOL_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} df_core df_learning)
+endforeach()
+
+# Benchmarks: benchmark/<name>.cpp -> executable <name> (Google Benchmark).
+file(GLOB DF_BENCH_SOURCES CONFIGURE_DEPENDS benchmark/*.cpp)
+foreach(src ${DF_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} df_core df_learning benchmark::benchmark benchmark::benchmark_main)
+endforeach()
+
+# --- tests ------------------------------------------------------------------------------------------
+enable_testing()
+include(GoogleTest)
+# Unit tests: test/unit/<name>.cpp -> executable <name>, each GoogleTest case one ctest test.
+file(GLOB DF_UNIT_TESTS CONFIGURE_DEPENDS test/unit/*.cpp)
+foreach(src ${DF_UNIT_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} df_core df_learning GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE DF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endforeach()
+
+# rostest checkers: test/rostest/<name>.cpp -> executable <name>, a gtest run as a test node.
+file(GLOB DF_ROSTEST_NODES CONFIGURE_DEPENDS test/rostest/*.cpp)
+foreach(src ${DF_ROSTEST_NODES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} df_ros GTest::gtest)
+  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
+endforeach()
+
+# rostests: test/rostest/<name>.test, run through the devel space's environment, one master at a time.
+file(GLOB DF_ROSTESTS CONFIGURE_DEPENDS test/rostest/*.test)
+foreach(launch ${DF_ROSTESTS})
+  get_filename_component(name ${launch} NAME_WE)
+  add_test(NAME rostest_${name}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/with-devel-env.sh ${CMAKE_BINARY_DIR}
+                   rostest --text ${PROJECT_NAME} ${name}.test)
+  set_tests_properties(rostest_${name} PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
+endforeach()
+
+install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+install(DIRECTORY launch config urdf msg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

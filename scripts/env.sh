@@ -1,0 +1,9 @@
+# Sourced by the scripts: the environment every build and run of the package uses.
+# catkin and the ROS python tools need Debian's python3, which must come first on PATH.
+export PATH="/usr/bin:/bin:$PATH"
+# libtorch's threads: the machines here have 2 cores; more threads than cores only slows it down.
+export OMP_NUM_THREADS="${OMP_NUM_THREADS:-$(nproc)}"
+DF_SOURCE_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+DF_BUILD_DIR="${DF_BUILD_DIR:-$DF_SOURCE_DIR/build}"
+DF_BIN_DIR="$DF_BUILD_DIR/devel/lib/diffusion_facilitator"
+export DF_SOURCE_DIR DF_BUILD_DIR DF_BIN_DIR
