@@ -112,6 +112,18 @@ foreach(src ${DF_UNIT_TESTS})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
 
+# Tests of the ROS layer's plain classes (conversions, bag writing) that need no roscore:
+# test/ros_unit/<name>.cpp -> executable <name>.
+file(GLOB DF_ROS_UNIT_TESTS CONFIGURE_DEPENDS test/ros_unit/*.cpp)
+foreach(src ${DF_ROS_UNIT_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} df_ros GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE DF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endforeach()
+
 # rostest checkers: test/rostest/<name>.cpp -> executable <name>, a gtest run as a test node.
 file(GLOB DF_ROSTEST_NODES CONFIGURE_DEPENDS test/rostest/*.cpp)
 foreach(src ${DF_ROSTEST_NODES})
