@@ -101,15 +101,16 @@ endforeach()
 
 # --- tests ------------------------------------------------------------------------------------------
 enable_testing()
-include(GoogleTest)
-# Unit tests: test/unit/<name>.cpp -> executable <name>, each GoogleTest case one ctest test.
+# Unit tests: test/unit/<name>.cpp -> executable <name>, one ctest test per executable (each process
+# loads libtorch, so a process per GoogleTest case would spend most of the run starting up).
 file(GLOB DF_UNIT_TESTS CONFIGURE_DEPENDS test/unit/*.cpp)
 foreach(src ${DF_UNIT_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} df_core df_learning GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE DF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  add_test(NAME ${name} COMMAND ${name} --gtest_color=no)
+  set_tests_properties(${name} PROPERTIES TIMEOUT 900)
 endforeach()
 
 # Tests of the ROS layer's plain classes (conversions, bag writing) that need no roscore:
@@ -121,7 +122,8 @@ foreach(src ${DF_ROS_UNIT_TESTS})
   target_link_libraries(${name} df_ros GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE DF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
   add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  add_test(NAME ${name} COMMAND ${name} --gtest_color=no)
+  set_tests_properties(${name} PROPERTIES TIMEOUT 900)
 endforeach()
 
 # rostest checkers: test/rostest/<name>.cpp -> executable <name>, a gtest run as a test node.
@@ -139,7 +141,7 @@ foreach(launch ${DF_ROSTESTS})
   get_filename_component(name ${launch} NAME_WE)
   add_test(NAME rostest_${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/with-devel-env.sh ${CMAKE_BINARY_DIR}
-                   rostest --text ${PROJECT_NAME} ${name}.test)
+                   ${CMAKE_CURRENT_SOURCE_DIR}/scripts/run-rostest.sh ${name}.test)
   set_tests_properties(rostest_${name} PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
 endforeach()
 

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Runs one rostest of the package (inside with-devel-env.sh) and, when it fails, prints what its test nodes
+# reported, so that a CI log says why. (rostest --text would show it live, but then its exit status does not
+# reflect the result.)
+set -uo pipefail
+test_file="$1"
+results="$ROS_HOME/test_results/diffusion_facilitator"
+rm -rf "$results"
+rostest diffusion_facilitator "$test_file"
+status=$?
+if [ $status -ne 0 ]; then
+  echo "---- rostest $test_file failed; test node results and logs:"
+  for f in "$results"/*.xml; do [ -f "$f" ] && { echo "== $f"; cat "$f"; echo; }; done
+  latest_log="$(ls -td "$ROS_HOME"/log/*/ 2>/dev/null | head -1)"
+  [ -n "$latest_log" ] && tail -n 40 "$latest_log"/*.log 2>/dev/null
+fi
+exit $status

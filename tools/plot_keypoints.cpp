@@ -1,0 +1,60 @@
+// Draws recorded keypoints (a session folder or a folder of OpenPose JSON) as the "plotted" observations the
+// policy sees, one PNG per frame: a quick look at what a plotted-conditioned model is given.
+#include <filesystem>
+#include <iostream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "diffusion_facilitator/core/config/command_line.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/pose_plot.h"
+#include "diffusion_facilitator/core/session/openpose_json.h"
+#include "diffusion_facilitator/core/session/session.h"
+
+namespace df = diffusion_facilitator;
+namespace fs = std::filesystem;
+
+namespace {
+
+int plotKeypoints(int argc, char** argv) {
+  df::CommandLine cli("plot_keypoints", "Draws keypoints as plotted observations (PNG per frame).",
+                      {{"input", "session folder or folder of OpenPose *_keypoints.json files", ""},
+                       {"out", "output folder for the PNG files", ""},
+                       {"size", "output image size in pixels", "128"},
+                       {"width", "source frame width (OpenPose folders carry no size)", "1920"},
+                       {"height", "source frame height", "960"},
+                       {"max-frames", "stop after this many frames (0 = all)", "0"}});
+  if (!cli.parse(argc, argv)) return 0;
+  const std::string input = cli.require("input");
+  const fs::path out = cli.require("out");
+  df::PosePlotOptions options;
+  options.size = static_cast<int>(cli.getInt("size"));
+  const long max_frames = cli.getInt("max-frames");
+
+  std::vector<df::PeopleFrame> frames;
+  if (fs::exists(fs::path(input) / "session.yaml")) {
+    const df::Session session = df::Session::open(input);
+    for (std::int64_t i = 0; i < session.frameCount() && (max_frames == 0 || i < max_frames); ++i)
+      frames.push_back(session.keypoints(i));
+  } else {
+    frames = df::readOpenPoseJsonFolder(input);
+    for (auto& f : frames) {
+      f.image_width = f.image_width > 0 ? f.image_width : static_cast<int>(cli.getInt("width"));
+      f.image_height = f.image_height > 0 ? f.image_height : static_cast<int>(cli.getInt("height"));
+    }
+    if (max_frames > 0 && static_cast<long>(frames.size()) > max_frames) frames.resize(static_cast<std::size_t>(max_frames));
+  }
+  fs::create_directories(out);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const fs::path path = out / ("plotted_" + std::to_string(1000000 + i).substr(1) + ".png");
+    if (!cv::imwrite(path.string(), df::plotPeople(frames[i], options)))
+      throw df::FormatError(path.string() + ": cannot write PNG");
+  }
+  std::cout << "plot_keypoints: wrote " << frames.size() << " plotted images (" << options.size << "x"
+            << options.size << ") to " << out.string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return df::runTool("plot_keypoints", plotKeypoints, argc, argv); }
