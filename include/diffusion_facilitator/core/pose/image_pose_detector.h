@@ -1,0 +1,33 @@
+// A multi-person pose network for ordinary (perspective) images: what the 360-degree wrapper runs on each
+// sub-view. PoseNet and OpenPose implement it; keypoints come back in BODY_25, in the image's pixels.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "diffusion_facilitator/core/pose/keypoint.h"
+
+namespace diffusion_facilitator {
+
+struct DetectedPose {
+  Body25Pose keypoints{};
+  double score = 0.0;  // the detector's score of the whole pose, in [0, 1]
+};
+
+class ImagePoseDetector {
+ public:
+  virtual ~ImagePoseDetector() = default;
+  // images: BGR uint8, all of one size (batched through the network together). Returns, per image, the
+  // poses found. Throws InputError for an empty image, another type or mixed sizes.
+  virtual std::vector<std::vector<DetectedPose>> detect(const std::vector<cv::Mat>& images) = 0;
+  // The image size the network runs at best (views are rendered at this size so nothing is resized).
+  virtual cv::Size preferredInputSize() const = 0;
+  virtual std::string name() const = 0;
+};
+
+// Checks a batch as detect() requires; `who` names the caller in the message.
+void checkImageBatch(const std::vector<cv::Mat>& images, const std::string& who);
+
+}  // namespace diffusion_facilitator

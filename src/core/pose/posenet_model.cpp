@@ -1,0 +1,289 @@
+#include "diffusion_facilitator/core/pose/posenet_model.h"
+
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/sha256.h"
+
+namespace diffusion_facilitator {
+namespace {
+
+constexpr char kTopologySha256[] = "a0070d53d9e2b085a9df22be217658f9416df055770a020ee0bef9bfa44ff0d4";
+constexpr char kWeightsSha256[] = "15e9a22e499fe09307b077ee9bd37939987a5e20acb1a17506ccdf1cb72cd433";
+constexpr char kInstallHint[] = "run scripts/install-models.sh to (re)install it";
+
+std::string readWholeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError("PoseNet model file '" + path + "' is missing or unreadable; " + kInstallHint);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void verifyChecksum(const std::string& path, const std::string& expected) {
+  if (expected.empty()) return;
+  std::ifstream probe(path, std::ios::binary);
+  if (!probe)
+    throw FormatError("PoseNet model file '" + path + "' is missing (expected sha256 " + expected + "); " +
+                      kInstallHint);
+  const std::string got = sha256FileHex(path);
+  if (got != expected)
+    throw FormatError("PoseNet model file '" + path + "' is corrupt or another version: sha256 " + got +
+                      ", expected " + expected + "; " + kInstallHint);
+}
+
+// A TF attribute list of ints ("strides", "dilations"), empty if absent.
+std::vector<int> intList(const nlohmann::json& attr, const char* key) {
+  std::vector<int> out;
+  if (!attr.contains(key)) return out;
+  for (const auto& v : attr[key]["list"]["i"]) out.push_back(std::stoi(v.get<std::string>()));
+  return out;
+}
+
+// TFJS stores string attributes base64-encoded.
+std::string decodeBase64(const std::string& in) {
+  static const std::string alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  int buffer = 0, bits = 0;
+  for (char c : in) {
+    if (c == '=') break;
+    const auto pos = alphabet.find(c);
+    if (pos == std::string::npos) continue;
+    buffer = (buffer << 6) | static_cast<int>(pos);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out.push_back(static_cast<char>((buffer >> bits) & 0xff));
+    }
+  }
+  return out;
+}
+
+std::string stringAttr(const nlohmann::json& attr, const char* key) {
+  if (!attr.contains(key) || !attr[key].contains("s")) return "";
+  return decodeBase64(attr[key]["s"].get<std::string>());
+}
+
+std::vector<std::string> stringListAttr(const nlohmann::json& attr, const char* key) {
+  std::vector<std::string> out;
+  if (!attr.contains(key)) return out;
+  for (const auto& v : attr[key]["list"]["s"]) out.push_back(decodeBase64(v.get<std::string>()));
+  return out;
+}
+
+struct WeightTensor {
+  std::vector<int> shape;
+  const float* data = nullptr;
+  std::size_t count = 0;
+};
+
+}  // namespace
+
+std::string defaultModelDir() {
+  if (const char* dir = std::getenv("DF_MODEL_DIR"); dir && *dir) return dir;
+  std::string cache;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) {
+    cache = xdg;
+  } else if (const char* home = std::getenv("HOME"); home && *home) {
+    cache = std::string(home) + "/.cache";
+  } else {
+    cache = ".cache";
+  }
+  return cache + "/diffusion_facilitator/models";
+}
+
+PoseNetModelFiles defaultPoseNetFiles(const std::string& model_dir) {
+  const std::string dir = model_dir.empty() ? defaultModelDir() : model_dir;
+  return {dir + "/posenet.json", dir + "/posenet.bin", kTopologySha256, kWeightsSha256};
+}
+
+PoseNetModel::PoseNetModel(const PoseNetModelFiles& files) {
+  verifyChecksum(files.topology_path, files.topology_sha256);
+  verifyChecksum(files.weights_path, files.weights_sha256);
+
+  nlohmann::json model;
+  try {
+    model = nlohmann::json::parse(readWholeFile(files.topology_path));
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError("PoseNet topology '" + files.topology_path + "' is not valid JSON: " + e.what());
+  }
+  const std::string weights_bytes = readWholeFile(files.weights_path);
+  auto fail = [&](const std::string& what) -> FormatError {
+    return FormatError("PoseNet topology '" + files.topology_path + "': " + what);
+  };
+  if (!model.contains("modelTopology") || !model.contains("weightsManifest"))
+    throw fail("no modelTopology/weightsManifest (not a TFJS graph model)");
+
+  // Weights: little-endian float32, concatenated in manifest order.
+  std::map<std::string, WeightTensor> weights;
+  std::size_t offset_floats = 0;
+  const std::size_t total_floats = weights_bytes.size() / sizeof(float);
+  for (const auto& group : model["weightsManifest"]) {
+    for (const auto& entry : group["weights"]) {
+      const std::string dtype = entry.value("dtype", "float32");
+      if (dtype != "float32" || entry.contains("quantization"))
+        throw fail("weight '" + entry.value("name", "?") + "' is " + dtype + "/quantized; only float32 is supported");
+      WeightTensor tensor;
+      tensor.count = 1;
+      for (const auto& d : entry["shape"]) {
+        tensor.shape.push_back(d.get<int>());
+        tensor.count *= d.get<std::size_t>();
+      }
+      if (offset_floats + tensor.count > total_floats)
+        throw FormatError("PoseNet weights '" + files.weights_path + "' are truncated: the manifest needs more than " +
+                          std::to_string(weights_bytes.size()) + " bytes");
+      tensor.data = reinterpret_cast<const float*>(weights_bytes.data()) + offset_floats;
+      offset_floats += tensor.count;
+      weights[entry["name"].get<std::string>()] = tensor;
+    }
+  }
+  if (offset_floats * sizeof(float) != weights_bytes.size())
+    throw FormatError("PoseNet weights '" + files.weights_path + "' have " + std::to_string(weights_bytes.size()) +
+                      " bytes, the manifest describes " + std::to_string(offset_floats * sizeof(float)));
+
+  // Graph: one cv::dnn layer (plus a fused activation layer) per TF node, connected by name.
+  struct Produced {
+    int layer_id;
+    int stride;  // accumulated stride from the input
+    std::string layer_name;
+  };
+  std::map<std::string, Produced> produced;
+  std::set<std::string> consumed;
+  std::string input_name;
+  for (const auto& node : model["modelTopology"]["node"]) {
+    const std::string op = node["op"].get<std::string>();
+    const std::string name = node["name"].get<std::string>();
+    const nlohmann::json attr = node.value("attr", nlohmann::json::object());
+    if (op == "Const") continue;
+    if (op == "Placeholder") {
+      if (!input_name.empty()) throw fail("more than one input placeholder");
+      input_name = name;
+      produced[name] = {0, 1, name};
+      continue;
+    }
+    const bool depthwise = op == "FusedDepthwiseConv2dNative" || op == "DepthwiseConv2dNative";
+    const bool conv = op == "_FusedConv2D" || op == "Conv2D";
+    if (!depthwise && !conv) throw fail("node '" + name + "' has op " + op + ", which this builder does not support");
+    std::vector<std::string> inputs;
+    for (const auto& in : node["input"]) inputs.push_back(in.get<std::string>());
+    std::vector<std::string> fused = stringListAttr(attr, "fused_ops");
+    const bool has_bias = !fused.empty() && fused[0] == "BiasAdd";
+    if (inputs.size() != (has_bias ? 3u : 2u)) throw fail("node '" + name + "' has an unexpected number of inputs");
+    const auto src = produced.find(inputs[0]);
+    if (src == produced.end()) throw fail("node '" + name + "' reads '" + inputs[0] + "', not produced before it");
+    const auto w = weights.find(inputs[1]);
+    if (w == weights.end() || w->second.shape.size() != 4) throw fail("node '" + name + "' lacks a 4-D weight");
+    const std::string data_format = stringAttr(attr, "data_format");
+    if (!data_format.empty() && data_format != "NHWC") throw fail("node '" + name + "' is " + data_format + ", not NHWC");
+    const std::vector<int> strides = intList(attr, "strides");
+    const std::vector<int> dilations = intList(attr, "dilations");
+    const int stride = strides.size() == 4 ? strides[1] : 1;
+    if (strides.size() == 4 && strides[1] != strides[2]) throw fail("node '" + name + "' has unequal strides");
+    for (int d : dilations)
+      if (d != 1) throw fail("node '" + name + "' is dilated, which this builder does not support");
+    const std::string padding = stringAttr(attr, "padding");
+
+    const std::vector<int>& s = w->second.shape;  // [kh, kw, in, out] or [kh, kw, in, multiplier]
+    const int kh = s[0], kw = s[1], in_c = s[2];
+    const int out_c = depthwise ? s[2] * s[3] : s[3];
+    if (kh % 2 == 0 || kw % 2 == 0) throw fail("node '" + name + "' has an even kernel");
+    // Repack to OpenCV's [out, in / group, kh, kw].
+    const int in_per_group = depthwise ? 1 : in_c;
+    cv::Mat kernel({out_c, in_per_group, kh, kw}, CV_32F);
+    float* k = kernel.ptr<float>();
+    const float* tf = w->second.data;
+    for (int y = 0; y < kh; ++y)
+      for (int x = 0; x < kw; ++x)
+        for (int i = 0; i < in_c; ++i)
+          for (int o = 0; o < s[3]; ++o) {
+            const float v = tf[((y * kw + x) * in_c + i) * s[3] + o];
+            const int out_index = depthwise ? i * s[3] + o : o;
+            const int in_index = depthwise ? 0 : i;
+            k[((out_index * in_per_group + in_index) * kh + y) * kw + x] = v;
+          }
+
+    cv::dnn::LayerParams lp;
+    lp.name = name;
+    lp.type = "Convolution";
+    lp.set("kernel_h", kh);
+    lp.set("kernel_w", kw);
+    lp.set("stride_h", stride);
+    lp.set("stride_w", stride);
+    const bool same = padding.empty() || padding == "SAME";
+    lp.set("pad_h", same ? (kh - 1) / 2 : 0);
+    lp.set("pad_w", same ? (kw - 1) / 2 : 0);
+    lp.set("num_output", out_c);
+    lp.set("group", depthwise ? in_c : 1);
+    lp.set("bias_term", has_bias);
+    lp.blobs.push_back(kernel);
+    if (has_bias) {
+      const auto b = weights.find(inputs[2]);
+      if (b == weights.end() || static_cast<int>(b->second.count) != out_c)
+        throw fail("node '" + name + "' has a bias of the wrong size");
+      cv::Mat bias(1, out_c, CV_32F);
+      std::memcpy(bias.ptr<float>(), b->second.data, out_c * sizeof(float));
+      lp.blobs.push_back(bias);
+    }
+    int id = net_.addLayer(name, "Convolution", lp);
+    std::string last_layer = name;
+    net_.connect(src->second.layer_id, 0, id, 0);
+    ++layer_count_;
+    for (std::size_t f = has_bias ? 1 : 0; f < fused.size(); ++f) {
+      cv::dnn::LayerParams act;
+      act.name = name + "/" + fused[f];
+      if (fused[f] == "Relu6") {
+        act.type = "ReLU6";
+        act.set("min_value", 0.0f);
+        act.set("max_value", 6.0f);
+      } else if (fused[f] == "Relu") {
+        act.type = "ReLU";
+      } else {
+        throw fail("node '" + name + "' fuses " + fused[f] + ", which this builder does not support");
+      }
+      const int act_id = net_.addLayer(act.name, act.type, act);
+      net_.connect(id, 0, act_id, 0);
+      id = act_id;
+      last_layer = act.name;
+      ++layer_count_;
+    }
+    produced[name] = {id, src->second.stride * stride, last_layer};
+    consumed.insert(inputs[0]);
+  }
+  if (input_name.empty()) throw fail("no input placeholder");
+  net_.setInputsNames({input_name});
+
+  // Heads: the nodes nobody reads, recognised by name.
+  const char* heads[4] = {"heatmap", "offset", "displacement_fwd", "displacement_bwd"};
+  output_names_.assign(4, "");
+  for (const auto& [name, p] : produced) {
+    if (consumed.count(name) || name == input_name) continue;
+    for (int h = 0; h < 4; ++h)
+      if (name.find(heads[h]) != std::string::npos) {
+        output_names_[h] = p.layer_name;
+        output_stride_ = p.stride;
+      }
+  }
+  for (int h = 0; h < 4; ++h)
+    if (output_names_[h].empty()) throw fail(std::string("no output head named like '") + heads[h] + "'");
+}
+
+PoseNetModel::Outputs PoseNetModel::forward(const cv::Mat& blob) {
+  if (blob.dims != 4 || blob.size[1] != 3 || blob.type() != CV_32F)
+    throw InputError("PoseNet expects an N x 3 x H x W float blob");
+  if (!validInputSide(blob.size[2]) || !validInputSide(blob.size[3]))
+    throw InputError("PoseNet input sides must be k*" + std::to_string(output_stride_) + "+1 pixels, got " +
+                     std::to_string(blob.size[3]) + "x" + std::to_string(blob.size[2]));
+  net_.setInput(blob);
+  std::vector<cv::Mat> outs;
+  net_.forward(outs, output_names_);
+  return {outs[0], outs[1], outs[2], outs[3]};
+}
+
+}  // namespace diffusion_facilitator
