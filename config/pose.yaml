@@ -1,0 +1,53 @@
+# Pose extraction on 360-degree frames (docs/pose.md explains every key).
+backend: posenet          # posenet (default, weights from scripts/install-models.sh) | openpose | recorded
+model_dir: ""             # PoseNet cache; empty: ${DF_MODEL_DIR} or ${XDG_CACHE_HOME:-~/.cache}/diffusion_facilitator/models
+
+posenet:
+  input_width: 257        # each side k*16+1; the views are rendered at this size
+  input_height: 257
+  part_score_threshold: 0.5
+  nms_radius: 20.0        # pixels of the view
+  min_pose_score: 0.25
+  max_poses: 10
+  keypoint_threshold: 0.15
+
+openpose:                 # user-brought models; relative paths resolve against the config file's folder
+  model: ""               # pose_iter_584000.caffemodel (BODY_25) / pose_iter_440000.caffemodel (COCO) / .onnx
+  config: ""              # the matching .prototxt (Caffe only)
+  format: BODY_25         # BODY_25 | COCO-18
+  input_width: 368
+  input_height: 368
+  peak_threshold: 0.1
+  paf_threshold: 0.05
+  min_parts: 3
+
+recorded:
+  folder: ""              # a folder of OpenPose *_keypoints.json files, one per frame
+  format: BODY_25
+  image_width: 1920
+  image_height: 960
+
+views:                    # perspective sub-views around the horizon
+  count: 8
+  horizontal_fov_deg: 80 
+  pitch_deg: -10
+  yaw_offset_deg: 0
+  width: 0                # 0: the network's input size
+  height: 0
+
+merge:                    # copies of one person in two views
+  max_relative_distance: 0.25
+  max_angle_deg: 2.0
+  min_shared_keypoints: 3
+
+min_pose_score: 0.0
+min_keypoints: 3
+
+tracking:
+  enabled: true
+  max_match_angle_deg: 20
+  skeleton_weight: 1.0
+  max_gap_s: 1.0          # a person missed for up to this long keeps id and role
+  facilitator:            # seat_azimuth_deg (where the facilitator sits) or id; neither: roles unknown
+    seat_azimuth_deg: 0
+    seat_tolerance_deg: 30
