@@ -3,8 +3,8 @@ backend: posenet          # posenet (default, weights from scripts/install-model
 model_dir: ""             # PoseNet cache; empty: ${DF_MODEL_DIR} or ${XDG_CACHE_HOME:-~/.cache}/diffusion_facilitator/models
 
 posenet:
-  input_width: 257        # each side k*16+1; the views are rendered at this size
-  input_height: 257
+  input_width: 289        # each side k*16+1; the views are rendered at this size
+  input_height: 289
   part_score_threshold: 0.5
   nms_radius: 20.0        # pixels of the view
   min_pose_score: 0.25
@@ -28,8 +28,8 @@ recorded:
   image_height: 960
 
 views:                    # perspective sub-views around the horizon
-  count: 8
-  horizontal_fov_deg: 80 
+  count: 6
+  horizontal_fov_deg: 90
   pitch_deg: -10
   yaw_offset_deg: 0
   width: 0                # 0: the network's input size

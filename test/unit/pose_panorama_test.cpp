@@ -117,9 +117,9 @@ const cv::Mat& greyFrame() {
 TEST(PanoramaPose, ViewsCoverTheCircleEvenly) {
   const Rig rig = makeRig({});
   const auto& specs = rig.estimator->viewSpecs();
-  ASSERT_EQ(specs.size(), 8u);
+  ASSERT_EQ(specs.size(), 6u);
   for (std::size_t i = 0; i < specs.size(); ++i) {
-    EXPECT_NEAR(std::remainder(specs[i].yaw - 2 * M_PI * i / 8, 2 * M_PI), 0.0, 1e-9);
+    EXPECT_NEAR(std::remainder(specs[i].yaw - 2 * M_PI * i / 6, 2 * M_PI), 0.0, 1e-9);
     EXPECT_EQ(specs[i].width, 257);  // the detector's preferred size
   }
 }
@@ -128,7 +128,7 @@ TEST(PanoramaPose, PersonAcrossTheSeamComesOutAsOnePerson) {
   const Body25Pose truth = seatedPerson(kW - 3.0);  // straddles x = 0
   Rig rig = makeRig({truth}, [] {
     PanoramaPoseOptions o;
-    o.views.yaw_offset = M_PI - 2 * M_PI / 16;  // two views meet right at the seam (worst case)
+    o.views.yaw_offset = M_PI - M_PI / 6;  // two views meet right at the seam (worst case)
     return o;
   }());
   const PeopleFrame frame = rig.estimator->estimate(greyFrame(), 1.5);

@@ -167,7 +167,9 @@ TEST_F(TempDir, RecordedBackendReplaysAFolderInOrder) {
     EXPECT_EQ(f.frame_index, static_cast<std::int64_t>(i));
     EXPECT_DOUBLE_EQ(f.stamp, 0.1 * i);
     EXPECT_EQ(f.image_width, kW);
-    if (!f.people.empty()) EXPECT_NEAR(f.people[0].keypoints[kNeck].x, 300, 1e-3);
+    if (!f.people.empty()) {
+      EXPECT_NEAR(f.people[0].keypoints[kNeck].x, 300, 1e-3);
+    }
   }
   EXPECT_THROW(recorded.estimate(frame, 1.0), InputError);  // more video frames than keypoint files
   recorded.seek(1);

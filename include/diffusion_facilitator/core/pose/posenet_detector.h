@@ -12,8 +12,8 @@ namespace diffusion_facilitator {
 
 struct PoseNetDetectorOptions {
   // Network input; each side k * 16 + 1 (checked). Images of another size are fitted in, aspect kept.
-  int input_width = 257;
-  int input_height = 257;
+  int input_width = 289;
+  int input_height = 289;
   PoseNetDecoderOptions decoder;
   // Keypoints scoring below this are reported missing (confidence 0).
   double keypoint_threshold = 0.15;

@@ -1,0 +1,134 @@
+// Accuracy of the default pose pipeline (PoseNet on perspective sub-views of a 360-degree frame) on real
+// photographs: opencv-doc's photos of people are pasted into a 1920x960 equirectangular panorama, one of
+// them across the seam, and the detections are compared with hand-labelled keypoints.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/pose/equirect_geometry.h"
+#include "diffusion_facilitator/core/pose/pose_estimator_factory.h"
+#include "pose_test_support.h"
+
+namespace diffusion_facilitator {
+namespace {
+
+using test::LabelledPhoto;
+
+constexpr int kWidth = 1920, kHeight = 960;
+// The stated tolerance (panorama pixels; the two people are about 220 and 370 px tall):
+//  - every labelled person is found: the best-matching detection's median error is under 20 px;
+//  - head and torso keypoints (nose, eyes, ears, shoulders, hips) are each within 25 px;
+//  - at least 70 % of all labelled keypoints are within 30 px. (PoseNet misses the footballer's stretched
+//    right arm against the crowd, in this pipeline and on the whole photo alike; see docs/pose.md.)
+constexpr double kFoundPx = 20.0;
+constexpr double kHeadTorsoPx = 25.0;
+constexpr double kLimbPx = 30.0;
+constexpr double kMinFractionWithin = 0.7;
+
+bool isHeadOrTorso(int k) {
+  return k == kNose || k == kREye || k == kLEye || k == kREar || k == kLEar || k == kRShoulder || k == kLShoulder ||
+         k == kRHip || k == kLHip;
+}
+
+// Pastes the photo with its top-left corner at (x0, y0); columns past the right edge wrap to the left.
+void pasteWrapped(const cv::Mat& photo, cv::Mat& panorama, int x0, int y0) {
+  for (int c = 0; c < photo.cols; ++c) {
+    const int x = (x0 + c) % panorama.cols;
+    photo.col(c).copyTo(panorama(cv::Rect(x, y0, 1, photo.rows)));
+  }
+}
+
+cv::Mat composePanorama(const std::vector<LabelledPhoto>& photos) {
+  cv::Mat panorama(kHeight, kWidth, CV_8UC3, cv::Scalar(96, 96, 96));
+  for (const LabelledPhoto& p : photos) {
+    const cv::Mat photo = cv::imread(p.file, cv::IMREAD_COLOR);
+    if (photo.empty()) throw std::runtime_error("cannot read " + p.file);
+    pasteWrapped(photo, panorama, p.paste_x, p.paste_y);
+  }
+  return panorama;
+}
+
+// The views' yaw offsets the test runs at: the people land in different places of the views each time.
+class PoseAccuracy : public ::testing::TestWithParam<double> {};
+
+TEST_P(PoseAccuracy, EveryLabelledPersonFoundWithinToleranceOnPanoramaAcrossTheSeam) {
+  DF_SKIP_WITHOUT_POSENET();
+  DF_SKIP_WITHOUT_OPENCV_DOC();
+  const std::vector<LabelledPhoto> photos = test::loadLabels();
+  const cv::Mat panorama = composePanorama(photos);
+  ConfigNode config = ConfigNode::loadFile(std::string(DF_SOURCE_DIR) + "/config/pose.yaml");
+  config.set("views.yaw_offset_deg", std::to_string(GetParam()));
+  std::unique_ptr<PoseEstimator> estimator = makePoseEstimator(config);
+  const PeopleFrame frame = estimator->estimate(panorama, 0.0);
+  ASSERT_EQ(frame.image_width, kWidth);
+  const EquirectGeometry geometry(kWidth, kHeight);
+  if (const char* dir = std::getenv("DF_POSE_DEBUG_DIR")) {
+    cv::Mat shown = panorama.clone();
+    for (const Person& p : frame.people)
+      for (const Keypoint& k : p.keypoints)
+        if (k.valid()) cv::circle(shown, cv::Point(int(k.x), int(k.y)), 4, cv::Scalar(0, 0, 255), -1);
+    cv::imwrite(std::string(dir) + "/panorama_detections.png", shown);
+  }
+
+  bool straddles_seam = false;
+  for (const LabelledPhoto& photo : photos) {
+    for (const auto& person : photo.people) {
+      // Labels in panorama pixels.
+      std::vector<std::pair<int, Eigen::Vector2d>> labels;
+      double min_x = 1e9, max_x = -1e9;
+      for (const auto& [index, p] : person.keypoints) {
+        labels.push_back({index, {geometry.wrapX(photo.paste_x + p.x), photo.paste_y + p.y}});
+        min_x = std::min(min_x, labels.back().second.x());
+        max_x = std::max(max_x, labels.back().second.x());
+      }
+      straddles_seam |= max_x - min_x > kWidth / 2;
+      // The detection that fits the labels best (median distance over the labelled keypoints).
+      const Person* best = nullptr;
+      double best_median = 1e18;
+      for (const Person& candidate : frame.people) {
+        std::vector<double> d;
+        for (const auto& [index, xy] : labels) {
+          const Keypoint& k = candidate.keypoints[index];
+          d.push_back(k.valid() ? geometry.seamAwareDistance(xy, {k.x, k.y}) : 1e9);
+        }
+        std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+        if (d[d.size() / 2] < best_median) {
+          best_median = d[d.size() / 2];
+          best = &candidate;
+        }
+      }
+      ASSERT_NE(best, nullptr) << person.name << ": nobody detected";
+      ASSERT_LT(best_median, kFoundPx) << person.name << " not found (closest detection's median error "
+                                       << best_median << " px)";
+      int within = 0;
+      double sum = 0.0;
+      for (const auto& [index, xy] : labels) {
+        const Keypoint& k = best->keypoints[index];
+        const double e = k.valid() ? geometry.seamAwareDistance(xy, {k.x, k.y}) : 1e9;
+        const std::string& joint = formatInfo(KeypointFormat::kBody25).joint_names[index];
+        std::printf("  %-10s %-10s label (%7.1f, %5.1f)  detected (%7.1f, %5.1f, c=%.2f)  error %s\n",
+                    person.name.c_str(), joint.c_str(), xy.x(), xy.y(), k.x, k.y, k.confidence,
+                    k.valid() ? (std::to_string(e).substr(0, 5) + " px").c_str() : "MISSING");
+        if (isHeadOrTorso(index)) {
+          EXPECT_LE(e, kHeadTorsoPx) << person.name << " " << joint;
+        }
+        if (e <= kLimbPx) ++within;
+        sum += std::min(e, 1e3);
+      }
+      std::printf("%s (views at yaw offset %.0f deg): %d/%zu keypoints within %.0f px; median error %.1f px\n",
+                  person.name.c_str(), GetParam(), within, labels.size(), kLimbPx, best_median);
+      EXPECT_GE(double(within) / labels.size(), kMinFractionWithin) << person.name;
+    }
+  }
+  EXPECT_TRUE(straddles_seam) << "the test data should put one person across the seam";
+}
+
+INSTANTIATE_TEST_SUITE_P(YawOffsets, PoseAccuracy, ::testing::Values(0.0, 20.0, 40.0));
+
+}  // namespace
+}  // namespace diffusion_facilitator
