@@ -55,7 +55,7 @@ bool modelMissing(benchmark::State& state) {
 // configured values).
 void BM_PoseFrame(benchmark::State& state) {
   if (modelMissing(state)) return;
-  cv::setNumThreads(kThreads);
+  cv::setNumThreads(state.range(3) > 0 ? static_cast<int>(state.range(3)) : kThreads);
   ConfigNode config = defaultConfig();
   if (state.range(0) > 0) {
     config.set("views.count", std::to_string(state.range(0)));
@@ -79,10 +79,11 @@ void BM_PoseFrame(benchmark::State& state) {
   state.counters["process_cpu_ms"] = 1e3 * (processCpuSeconds() - cpu0) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_PoseFrame)
-    ->ArgNames({"views", "side", "fov"})
-    ->Args({0, 0, 0})        // config/pose.yaml: 6 views of 90 degrees at 289x289
-    ->Args({6, 257, 90})     // coarser views: cheaper, misses more limbs
-    ->Args({8, 257, 80})     // more, narrower views
+    ->ArgNames({"views", "side", "fov", "threads"})
+    ->Args({0, 0, 0, 0})      // config/pose.yaml: 6 views of 90 degrees at 289x289, 2 threads
+    ->Args({0, 0, 0, 1})      // the same on one thread (its time is the frame's whole CPU cost)
+    ->Args({6, 257, 90, 0})   // coarser views
+    ->Args({8, 257, 80, 0})   // more, narrower views
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
