@@ -145,7 +145,7 @@ TEST(PoseTracker, BadInput) {
 
 // ---- recorded keypoints ------------------------------------------------------------------------------
 
-class TempDir : public ::testing::Test {
+class PoseRecordedTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("df_pose_tracking_test_" + std::to_string(::getpid()));
@@ -155,7 +155,7 @@ class TempDir : public ::testing::Test {
   fs::path dir_;
 };
 
-TEST_F(TempDir, RecordedBackendReplaysAFolderInOrder) {
+TEST_F(PoseRecordedTest, RecordedBackendReplaysAFolderInOrder) {
   std::vector<PeopleFrame> frames = {frameOf(0, {300}), frameOf(0, {300, 900}), frameOf(0, {})};
   writeOpenPoseJsonFolder((dir_ / "kp").string(), frames);
   RecordedPoseEstimator recorded((dir_ / "kp").string(), KeypointFormat::kBody25);
@@ -177,7 +177,7 @@ TEST_F(TempDir, RecordedBackendReplaysAFolderInOrder) {
   EXPECT_THROW(recorded.estimate(cv::Mat(10, 10, CV_8UC1), 0.0), InputError);
 }
 
-TEST_F(TempDir, RecordedBackendReportsMissingAndCorruptFiles) {
+TEST_F(PoseRecordedTest, RecordedBackendReportsMissingAndCorruptFiles) {
   EXPECT_THROW(RecordedPoseEstimator((dir_ / "nowhere").string(), KeypointFormat::kBody25), FormatError);
   fs::create_directories(dir_ / "bad");
   std::ofstream(dir_ / "bad" / "f_000000000000_keypoints.json") << "{\"people\": [ {\"pose_keypoints_2d\": [1, 2";
@@ -192,7 +192,7 @@ TEST_F(TempDir, RecordedBackendReportsMissingAndCorruptFiles) {
 
 // ---- factory -------------------------------------------------------------------------------------------
 
-TEST_F(TempDir, FactoryBuildsTheRecordedBackendWithTracking) {
+TEST_F(PoseRecordedTest, FactoryBuildsTheRecordedBackendWithTracking) {
   writeOpenPoseJsonFolder((dir_ / "kp").string(), {frameOf(0, {960, 300}), frameOf(0, {300, 962})});
   ConfigNode config = ConfigNode::fromString(
       "backend: recorded\nrecorded: {folder: kp}\ntracking: {facilitator: {seat_azimuth_deg: 0}}\n");
