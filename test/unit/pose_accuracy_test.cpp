@@ -130,5 +130,60 @@ TEST_P(PoseAccuracy, EveryLabelledPersonFoundWithinToleranceOnPanoramaAcrossTheS
 
 INSTANTIATE_TEST_SUITE_P(YawOffsets, PoseAccuracy, ::testing::Values(0.0, 20.0, 40.0));
 
+// The real pipeline over a short clip: the panorama turning slowly (the camera rotating 3 px per frame),
+// then a gap of 5 frames where the camera sees nothing, then the scene again. The footballer's seat is the
+// facilitator's; ids and the role must survive the motion, the seam and the gap.
+TEST(PoseTrackingOnRealPhotos, IdsAndFacilitatorSurviveMotionAndAGap) {
+  DF_SKIP_WITHOUT_POSENET();
+  DF_SKIP_WITHOUT_OPENCV_DOC();
+  const std::vector<LabelledPhoto> photos = test::loadLabels();
+  const cv::Mat panorama = composePanorama(photos);
+  ConfigNode config = ConfigNode::loadFile(std::string(DF_SOURCE_DIR) + "/config/pose.yaml");
+  config.set("tracking.facilitator.seat_azimuth_deg", "9");  // the footballer, at x = 1006
+  config.set("tracking.facilitator.seat_tolerance_deg", "15");
+  config.set("tracking.max_gap_s", "1.0");
+  std::unique_ptr<PoseEstimator> estimator = makePoseEstimator(config);
+  const EquirectGeometry geometry(kWidth, kHeight);
+  const cv::Mat empty(kHeight, kWidth, CV_8UC3, cv::Scalar(96, 96, 96));
+
+  // Column of the thrower's neck and the footballer's nose after shifting the frame by `shift` px.
+  auto idAt = [&](const PeopleFrame& f, double x, int joint) {
+    for (const Person& p : f.people)
+      if (p.keypoints[joint].valid() && std::abs(geometry.wrappedDx(p.keypoints[joint].x, x)) < 25) return p.id;
+    return -100;
+  };
+  int thrower = -1, footballer = -1;
+  for (int i = 0; i < 14; ++i) {
+    const double stamp = i / 30.0;
+    const bool gap = i >= 5 && i < 10;
+    const int shift = 3 * i;
+    cv::Mat frame;
+    if (gap) {
+      frame = empty;
+    } else {
+      cv::Mat left = panorama(cv::Rect(kWidth - shift, 0, shift, kHeight));
+      cv::Mat right = panorama(cv::Rect(0, 0, kWidth - shift, kHeight));
+      if (shift > 0) cv::hconcat(left, right, frame); else frame = panorama;
+    }
+    const PeopleFrame out = estimator->estimate(frame, stamp);
+    if (gap) {
+      EXPECT_TRUE(out.people.empty()) << "frame " << i;
+      continue;
+    }
+    const int t = idAt(out, geometry.wrapX(1825 + 84 + shift), kNeck);
+    const int f = idAt(out, geometry.wrapX(760 + 246 + shift), kNose);
+    ASSERT_GE(t, 0) << "thrower lost in frame " << i;
+    ASSERT_GE(f, 0) << "footballer lost in frame " << i;
+    if (i == 0) {
+      thrower = t;
+      footballer = f;
+    }
+    EXPECT_EQ(t, thrower) << "frame " << i;
+    EXPECT_EQ(f, footballer) << "frame " << i;
+    ASSERT_NE(out.facilitator(), nullptr) << "frame " << i;
+    EXPECT_EQ(out.facilitator()->id, footballer) << "frame " << i;
+  }
+}
+
 }  // namespace
 }  // namespace diffusion_facilitator
