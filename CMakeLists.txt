@@ -53,7 +53,7 @@ target_include_directories(df_core PUBLIC include ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(df_core PUBLIC DF_SOFTWARE_VERSION="${PROJECT_VERSION}-${DF_GIT_VERSION}"
                                    DF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(df_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
-                                     ${HDF5_C_LIBRARIES} Threads::Threads)
+                                     ${HDF5_C_LIBRARIES} Threads::Threads urdfdom::urdfdom_model)
 
 # --- learning core: torch modules, samplers, trainer, policy (still no ROS) -------------------------
 file(GLOB DF_LEARNING_SOURCES CONFIGURE_DEPENDS src/core/learning/*/*.cpp)
