@@ -1,0 +1,21 @@
+// THE place policy_node gets its policy from. `checkpoint` is a checkpoint folder (config + weights +
+// normalisation statistics) or "no_motion" (NoMotionPolicy: predicts no movement, so the robot follows the
+// observed pose). The learning core's loader plugs in here with one line.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "diffusion_facilitator/core/policy/facilitator_policy.h"
+
+namespace diffusion_facilitator {
+
+// The pseudo-checkpoint of the no-motion baseline.
+extern const char* const kNoMotionCheckpoint;
+
+// no_motion_conditioning: what the no-motion baseline claims to be conditioned on (a real checkpoint
+// says so itself). Throws ConfigError/FormatError when the checkpoint cannot be loaded.
+std::unique_ptr<FacilitatorPolicy> makeFacilitatorPolicy(const std::string& checkpoint,
+                                                         Conditioning no_motion_conditioning = Conditioning::kPlotted);
+
+}  // namespace diffusion_facilitator

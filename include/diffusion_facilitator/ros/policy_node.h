@@ -1,0 +1,63 @@
+// policy_node: the facilitator's next movements. Takes the observation its policy was trained on — the
+// `people` message alone (plotted conditioning: the policy draws it with plotPeople) or `people` plus the
+// frame with the same stamp (raw conditioning) — and publishes a FacilitatorAction on `facilitator_action`
+// with the frame's header. Its own latency (people arrival to publish, ms) goes to `~latency_ms` and a
+// median / 95th percentile summary to the log.
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <diffusion_facilitator/People.h>
+#include <ros/ros.h>
+#include <sensor_msgs/CompressedImage.h>
+#include <sensor_msgs/Image.h>
+
+#include "diffusion_facilitator/core/policy/facilitator_policy.h"
+
+namespace diffusion_facilitator {
+
+class PolicyNode {
+ public:
+  // Parameters (private, read once):
+  //   ~checkpoint       a checkpoint folder or "no_motion" (required).
+  //   ~conditioning     raw | plotted, for no_motion only (plotted).
+  //   ~image_transport  raw | compressed: where raw-conditioned policies get the frame (raw).
+  //   ~step_period      seconds between predicted steps (1 / 29.97).
+  //   ~image_cache      frames kept to match people by stamp (15).   ~report_period  s between log summaries (10).
+  // Throws diffusion_facilitator::Error when the policy cannot be loaded.
+  PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
+  PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, std::unique_ptr<FacilitatorPolicy> policy);
+
+ private:
+  void setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
+  void onPeople(const PeopleConstPtr& msg);
+  void onImage(const sensor_msgs::ImageConstPtr& msg);
+  void onCompressed(const sensor_msgs::CompressedImageConstPtr& msg);
+  void tryPending();
+  void predictAndPublish(const People& people, const cv::Mat& image, const ros::WallTime& arrival);
+  void report(const ros::WallTimerEvent& event);
+
+  struct CachedImage {
+    ros::Time stamp;
+    sensor_msgs::ImageConstPtr raw;
+    sensor_msgs::CompressedImageConstPtr compressed;
+  };
+
+  std::unique_ptr<FacilitatorPolicy> policy_;
+  std::string image_transport_;
+  double step_period_ = 1.0 / 29.97;
+  std::size_t image_cache_ = 15;
+  std::deque<CachedImage> images_;
+  std::deque<std::pair<PeopleConstPtr, ros::WallTime>> pending_people_;
+  std::vector<double> latencies_ms_;
+  ros::Subscriber people_sub_;
+  ros::Subscriber image_sub_;
+  ros::Publisher action_pub_;
+  ros::Publisher latency_pub_;
+  ros::WallTimer report_timer_;
+};
+
+}  // namespace diffusion_facilitator

@@ -1,0 +1,72 @@
+#include "diffusion_facilitator/ros/image_codec.h"
+
+#include <cv_bridge/cv_bridge.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sensor_msgs/image_encodings.h>
+
+#include "diffusion_facilitator/core/errors.h"
+
+namespace diffusion_facilitator {
+
+const char* const kJpegFormat = "bgr8; jpeg compressed bgr8";
+
+cv::Mat decodeImage(const sensor_msgs::Image& msg) {
+  namespace enc = sensor_msgs::image_encodings;
+  if (msg.width == 0 || msg.height == 0) throw InputError("image is empty (0 width or height)");
+  int channels = 0, depth_bytes = 0;
+  try {
+    channels = enc::numChannels(msg.encoding);
+    depth_bytes = enc::bitDepth(msg.encoding) / 8;
+  } catch (const std::exception&) {
+    throw InputError("image encoding '" + msg.encoding + "' is unknown");
+  }
+  const std::size_t row = static_cast<std::size_t>(msg.width) * channels * depth_bytes;
+  if (msg.step < row)
+    throw InputError("image step " + std::to_string(msg.step) + " is shorter than a row of " + std::to_string(msg.width) +
+                     " " + msg.encoding + " pixels (" + std::to_string(row) + " bytes)");
+  if (msg.data.size() < static_cast<std::size_t>(msg.step) * msg.height)
+    throw InputError("image data has " + std::to_string(msg.data.size()) + " bytes, " + std::to_string(msg.height) +
+                     " rows of step " + std::to_string(msg.step) + " need " +
+                     std::to_string(static_cast<std::size_t>(msg.step) * msg.height));
+  try {
+    cv_bridge::CvImageConstPtr cv = cv_bridge::toCvCopy(msg, enc::BGR8);
+    return cv->image;
+  } catch (const cv_bridge::Exception& e) {
+    throw InputError(std::string("image of encoding '") + msg.encoding + "' cannot become bgr8: " + e.what());
+  } catch (const cv::Exception& e) {
+    throw InputError(std::string("image conversion failed: ") + e.what());
+  }
+}
+
+cv::Mat decodeCompressedImage(const sensor_msgs::CompressedImage& msg) {
+  if (msg.data.empty()) throw InputError("compressed image has no data");
+  cv::Mat out;
+  try {
+    out = cv::imdecode(cv::Mat(1, static_cast<int>(msg.data.size()), CV_8UC1, const_cast<unsigned char*>(msg.data.data())),
+                       cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    throw InputError(std::string("compressed image cannot be decoded: ") + e.what());
+  }
+  if (out.empty())
+    throw InputError("compressed image (" + std::to_string(msg.data.size()) + " bytes, format '" + msg.format +
+                     "') cannot be decoded");
+  return out;
+}
+
+sensor_msgs::Image toImageMsg(const cv::Mat& bgr, const std_msgs::Header& header) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("toImageMsg needs a non-empty BGR uint8 image");
+  return *cv_bridge::CvImage(header, sensor_msgs::image_encodings::BGR8, bgr).toImageMsg();
+}
+
+sensor_msgs::CompressedImage toCompressedMsg(const cv::Mat& bgr, const std_msgs::Header& header, int quality) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("toCompressedMsg needs a non-empty BGR uint8 image");
+  sensor_msgs::CompressedImage msg;
+  msg.header = header;
+  msg.format = kJpegFormat;
+  if (!cv::imencode(".jpg", bgr, msg.data, {cv::IMWRITE_JPEG_QUALITY, quality}))
+    throw InputError("JPEG encoding failed");
+  return msg;
+}
+
+}  // namespace diffusion_facilitator

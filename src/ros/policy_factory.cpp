@@ -1,0 +1,24 @@
+#include "diffusion_facilitator/ros/policy_factory.h"
+
+#include <filesystem>
+
+#include "diffusion_facilitator/core/errors.h"
+
+namespace diffusion_facilitator {
+
+const char* const kNoMotionCheckpoint = "no_motion";
+
+std::unique_ptr<FacilitatorPolicy> makeFacilitatorPolicy(const std::string& checkpoint,
+                                                         Conditioning no_motion_conditioning) {
+  if (checkpoint == kNoMotionCheckpoint)
+    return std::make_unique<NoMotionPolicy>(defaultFacilitatorJoints(), no_motion_conditioning);
+  if (checkpoint.empty()) throw ConfigError("checkpoint: empty; give a checkpoint folder or 'no_motion'");
+  if (!std::filesystem::is_directory(checkpoint))
+    throw FormatError(checkpoint + ": checkpoint folder not found (or give 'no_motion' for the no-motion baseline)");
+  // The learning core's loader goes here:
+  //   return loadFacilitatorPolicy(checkpoint);
+  throw ConfigError(checkpoint + ": loading trained checkpoints is not linked into this build yet; only '" +
+                    std::string(kNoMotionCheckpoint) + "' is available");
+}
+
+}  // namespace diffusion_facilitator

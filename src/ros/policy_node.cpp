@@ -1,0 +1,136 @@
+#include "diffusion_facilitator/ros/policy_node.h"
+
+#include <algorithm>
+
+#include <diffusion_facilitator/FacilitatorAction.h>
+#include <std_msgs/Float32.h>
+
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/ros/action_conversions.h"
+#include "diffusion_facilitator/ros/image_codec.h"
+#include "diffusion_facilitator/ros/latency_stats.h"
+#include "diffusion_facilitator/ros/people_conversions.h"
+#include "diffusion_facilitator/ros/policy_factory.h"
+
+namespace diffusion_facilitator {
+
+PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
+  std::string checkpoint;
+  if (!private_nh.getParam("checkpoint", checkpoint) || checkpoint.empty())
+    throw ConfigError("parameter ~checkpoint is required: a checkpoint folder or 'no_motion'");
+  const Conditioning conditioning = parseConditioning(private_nh.param<std::string>("conditioning", "plotted"));
+  policy_ = makeFacilitatorPolicy(checkpoint, conditioning);
+  ROS_INFO("policy_node: checkpoint %s, %s conditioning, %zu joints", checkpoint.c_str(),
+           conditioningName(policy_->conditioning()).c_str(), policy_->joints().size());
+  setUp(nh, private_nh);
+}
+
+PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, std::unique_ptr<FacilitatorPolicy> policy)
+    : policy_(std::move(policy)) {
+  if (!policy_) throw ConfigError("PolicyNode needs a policy");
+  setUp(nh, private_nh);
+}
+
+void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
+  image_transport_ = private_nh.param<std::string>("image_transport", "raw");
+  if (image_transport_ != "raw" && image_transport_ != "compressed")
+    throw ConfigError("parameter ~image_transport must be raw or compressed, got '" + image_transport_ + "'");
+  step_period_ = private_nh.param("step_period", 1.0 / 29.97);
+  if (!(step_period_ > 0.0)) throw ConfigError("parameter ~step_period must be positive");
+  image_cache_ = static_cast<std::size_t>(std::max(1, private_nh.param("image_cache", 15)));
+  const double report_period = private_nh.param("report_period", 10.0);
+
+  action_pub_ = nh.advertise<FacilitatorAction>("facilitator_action", 10);
+  latency_pub_ = private_nh.advertise<std_msgs::Float32>("latency_ms", 10);
+  people_sub_ = nh.subscribe("people", 2, &PolicyNode::onPeople, this);
+  if (policy_->conditioning() == Conditioning::kRaw) {
+    if (image_transport_ == "raw")
+      image_sub_ = nh.subscribe("image_raw", 2, &PolicyNode::onImage, this);
+    else
+      image_sub_ = nh.subscribe("image_raw/compressed", 2, &PolicyNode::onCompressed, this);
+  }
+  if (report_period > 0.0) report_timer_ = nh.createWallTimer(ros::WallDuration(report_period), &PolicyNode::report, this);
+}
+
+void PolicyNode::onImage(const sensor_msgs::ImageConstPtr& msg) {
+  images_.push_back({msg->header.stamp, msg, nullptr});
+  while (images_.size() > image_cache_) images_.pop_front();
+  tryPending();
+}
+
+void PolicyNode::onCompressed(const sensor_msgs::CompressedImageConstPtr& msg) {
+  images_.push_back({msg->header.stamp, nullptr, msg});
+  while (images_.size() > image_cache_) images_.pop_front();
+  tryPending();
+}
+
+void PolicyNode::onPeople(const PeopleConstPtr& msg) {
+  const ros::WallTime arrival = ros::WallTime::now();
+  if (policy_->conditioning() == Conditioning::kPlotted) {
+    predictAndPublish(*msg, cv::Mat(), arrival);
+    return;
+  }
+  pending_people_.emplace_back(msg, arrival);
+  while (pending_people_.size() > image_cache_) {
+    ROS_WARN_THROTTLE(5.0, "policy_node: no frame with the stamp of people message %u; dropped",
+                      pending_people_.front().first->header.seq);
+    pending_people_.pop_front();
+  }
+  tryPending();
+}
+
+void PolicyNode::tryPending() {
+  while (!pending_people_.empty()) {
+    const auto [people, arrival] = pending_people_.front();
+    const auto it = std::find_if(images_.begin(), images_.end(),
+                                 [&](const CachedImage& c) { return c.stamp == people->header.stamp; });
+    if (it == images_.end()) {
+      // Frames arrive before the people computed from them; an older frame that is gone never will.
+      if (!images_.empty() && images_.front().stamp > people->header.stamp) {
+        ROS_WARN_THROTTLE(5.0, "policy_node: frame of people message %u no longer cached; dropped", people->header.seq);
+        pending_people_.pop_front();
+        continue;
+      }
+      return;
+    }
+    cv::Mat image;
+    try {
+      image = it->raw ? decodeImage(*it->raw) : decodeCompressedImage(*it->compressed);
+    } catch (const Error& e) {
+      ROS_WARN_THROTTLE(2.0, "policy_node: frame skipped: %s", e.what());
+    }
+    images_.erase(images_.begin(), it + 1);
+    pending_people_.pop_front();
+    if (!image.empty()) predictAndPublish(*people, image, arrival);
+  }
+}
+
+void PolicyNode::predictAndPublish(const People& people_msg, const cv::Mat& image, const ros::WallTime& arrival) {
+  try {
+    PolicyObservation observation;
+    observation.people = fromPeopleMsg(people_msg);
+    observation.image = image;
+    if (observation.people.image_width <= 0 || observation.people.image_height <= 0)
+      throw InputError("people message has no image size");
+    const PolicyPrediction prediction = policy_->predict(observation);
+    action_pub_.publish(toActionMsg(prediction, observation.people, people_msg.header, step_period_));
+    const double ms = (ros::WallTime::now() - arrival).toSec() * 1e3;
+    latencies_ms_.push_back(ms);
+    std_msgs::Float32 latency;
+    latency.data = static_cast<float>(ms);
+    latency_pub_.publish(latency);
+  } catch (const Error& e) {
+    ROS_WARN_THROTTLE(2.0, "policy_node: frame %u skipped: %s", people_msg.header.seq, e.what());
+  } catch (const std::exception& e) {
+    ROS_WARN_THROTTLE(2.0, "policy_node: frame %u skipped: policy failed: %s", people_msg.header.seq, e.what());
+  }
+}
+
+void PolicyNode::report(const ros::WallTimerEvent&) {
+  if (latencies_ms_.empty()) return;
+  const LatencySummary s = summarizeLatencies(latencies_ms_);
+  ROS_INFO("policy_node: %zu predictions, latency median %.2f ms, p95 %.2f ms, max %.2f ms", s.count, s.median, s.p95, s.max);
+  latencies_ms_.clear();
+}
+
+}  // namespace diffusion_facilitator

@@ -1,0 +1,117 @@
+#include "diffusion_facilitator/ros/pose_node.h"
+
+#include <cstdlib>
+#include <vector>
+
+#include <diffusion_facilitator/People.h>
+
+#include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/ros/image_codec.h"
+#include "diffusion_facilitator/ros/people_conversions.h"
+#include "diffusion_facilitator/ros/pose_estimator_factory.h"
+
+namespace diffusion_facilitator {
+namespace {
+
+ConfigNode poseConfigFromParams(ros::NodeHandle& private_nh) {
+  const std::string file = private_nh.param<std::string>("config", "");
+  ConfigNode config = file.empty() ? ConfigNode() : ConfigNode::loadFile(file);
+  std::string backend, keypoints;
+  const std::string prefix = config.has("pose") ? "pose." : "";
+  if (private_nh.getParam("backend", backend) && !backend.empty()) config.set(prefix + "backend", backend);
+  if (private_nh.getParam("keypoints", keypoints) && !keypoints.empty()) config.set(prefix + "recorded.source", keypoints);
+  std::vector<std::string> overrides;
+  if (private_nh.getParam("overrides", overrides)) config.applyOverrides(overrides);
+  return config;
+}
+
+}  // namespace
+
+PoseNode::PoseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
+  readParams(private_nh);
+  estimator_ = makePoseEstimator(poseConfigFromParams(private_nh));
+  advertise(nh);
+}
+
+PoseNode::PoseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, std::unique_ptr<PoseEstimator> estimator)
+    : estimator_(std::move(estimator)) {
+  if (!estimator_) throw ConfigError("PoseNode needs an estimator");
+  readParams(private_nh);
+  advertise(nh);
+}
+
+void PoseNode::readParams(ros::NodeHandle& private_nh) {
+  input_transport_ = private_nh.param<std::string>("input_transport", "raw");
+  if (input_transport_ != "raw" && input_transport_ != "compressed")
+    throw ConfigError("parameter ~input_transport must be raw or compressed, got '" + input_transport_ + "'");
+  plot_options_.size = private_nh.param("plot_size", 128);
+  if (plot_options_.size < 8 || plot_options_.size > 4096)
+    throw ConfigError("parameter ~plot_size must be in 8..4096, got " + std::to_string(plot_options_.size));
+  publish_plotted_ = private_nh.param("publish_plotted", true);
+  queue_size_ = std::max(1, private_nh.param("queue_size", 2));
+  expected_width_ = private_nh.param("expected_width", 0);
+  expected_height_ = private_nh.param("expected_height", 0);
+  require_equirect_ = private_nh.param("require_equirect", true);
+}
+
+void PoseNode::advertise(ros::NodeHandle& nh) {
+  people_pub_ = nh.advertise<People>("people", 10);
+  if (publish_plotted_) plotted_pub_ = nh.advertise<sensor_msgs::Image>("plotted", 2);
+  if (input_transport_ == "raw")
+    subscriber_ = nh.subscribe("image_raw", queue_size_, &PoseNode::onImage, this);
+  else
+    subscriber_ = nh.subscribe("image_raw/compressed", queue_size_, &PoseNode::onCompressed, this);
+  ROS_INFO("pose_node: reading %s", subscriber_.getTopic().c_str());
+}
+
+void PoseNode::onImage(const sensor_msgs::ImageConstPtr& msg) {
+  cv::Mat frame;
+  try {
+    frame = decodeImage(*msg);
+  } catch (const Error& e) {
+    ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: %s", msg->header.seq, e.what());
+    return;
+  }
+  process(frame, msg->header);
+}
+
+void PoseNode::onCompressed(const sensor_msgs::CompressedImageConstPtr& msg) {
+  cv::Mat frame;
+  try {
+    frame = decodeCompressedImage(*msg);
+  } catch (const Error& e) {
+    ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: %s", msg->header.seq, e.what());
+    return;
+  }
+  process(frame, msg->header);
+}
+
+void PoseNode::process(const cv::Mat& frame, const std_msgs::Header& header) {
+  if ((expected_width_ > 0 && frame.cols != expected_width_) || (expected_height_ > 0 && frame.rows != expected_height_)) {
+    ROS_WARN_THROTTLE(2.0, "pose_node: frame of %dx%d skipped, expected %dx%d", frame.cols, frame.rows, expected_width_,
+                      expected_height_);
+    return;
+  }
+  if (require_equirect_ && std::abs(frame.cols - 2 * frame.rows) > 2) {
+    ROS_WARN_THROTTLE(2.0, "pose_node: frame of %dx%d skipped: an equirectangular frame is twice as wide as high",
+                      frame.cols, frame.rows);
+    return;
+  }
+  try {
+    PeopleFrame people = estimator_->estimate(frame, header.stamp.toSec());
+    people.image_width = frame.cols;
+    people.image_height = frame.rows;
+    people_pub_.publish(toPeopleMsg(people, header));
+    if (publish_plotted_ && plotted_pub_.getNumSubscribers() > 0)
+      plotted_pub_.publish(toImageMsg(plotPeople(people, plot_options_), header));
+    if (!people.facilitator())
+      ROS_WARN_THROTTLE(10.0, "pose_node: no facilitator in frame %u (%zu people)", header.seq, people.people.size());
+  } catch (const Error& e) {
+    ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: %s", header.seq, e.what());
+  } catch (const cv::Exception& e) {
+    ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: OpenCV: %s", header.seq, e.what());
+  }
+}
+
+}  // namespace diffusion_facilitator
