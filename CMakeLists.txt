@@ -134,12 +134,14 @@ foreach(src ${DF_ROSTEST_NODES})
 endforeach()
 
 # rostests: test/rostest/<name>.test, run through the devel space's environment, one master at a time.
+# Not `rostest --text`: in text mode rostest does not read the test nodes' results and exits 0 even when
+# a gtest checker fails; without it, it prints a summary and exits non-zero on any failure.
 file(GLOB DF_ROSTESTS CONFIGURE_DEPENDS test/rostest/*.test)
 foreach(launch ${DF_ROSTESTS})
   get_filename_component(name ${launch} NAME_WE)
   add_test(NAME rostest_${name}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/with-devel-env.sh ${CMAKE_BINARY_DIR}
-                   rostest --text ${PROJECT_NAME} ${name}.test)
+                   rostest ${PROJECT_NAME} ${name}.test)
   set_tests_properties(rostest_${name} PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
 endforeach()
 

@@ -13,6 +13,9 @@ RecordedPoseOptions RecordedPoseOptions::fromConfig(const ConfigNode& node) {
   node.rejectUnknownKeys({"source", "match", "fps", "start_stamp", "loop", "keypoint_width", "keypoint_height"});
   RecordedPoseOptions o;
   o.source = node.requireString("source");
+  if (o.source.empty())
+    throw ConfigError((node.path().empty() ? std::string("recorded") : node.path()) +
+                      ".source: empty; give a session folder or a folder of OpenPose JSON (pose_node's ~keypoints)");
   o.match = node.getChoice("match", {"stamp", "order"}, o.match);
   o.fps = node.getDouble("fps", 0.0, 0.0, 1000.0);
   if (node.has("start_stamp")) o.start_stamp = node.getDouble("start_stamp", 0.0);

@@ -1,0 +1,44 @@
+<!-- The pipeline from frames to the robot model, shared by robot.launch and replay.launch:
+     pose_node -> policy_node -> retarget_node -> robot_state_publisher (-> rviz). Frames come in on
+     image_raw (or image_raw/compressed) in the namespace this is included in. -->
+<launch>
+  <arg name="checkpoint" default="no_motion" doc="checkpoint folder, or no_motion (the no-motion baseline)"/>
+  <arg name="conditioning" default="plotted" doc="raw | plotted: what the no_motion baseline takes (a real checkpoint says so itself)"/>
+  <arg name="pose_backend" default="" doc="pose backend (recorded, ...); empty: the one in pose_config"/>
+  <arg name="pose_config" default="" doc="YAML of the pose configuration (config/pose_recorded.yaml shows the keys)"/>
+  <arg name="keypoints" default="" doc="recorded backend: a session folder or a folder of OpenPose JSON"/>
+  <arg name="input_transport" default="raw" doc="raw | compressed: the frames pose_node (and a raw-conditioned policy) read"/>
+  <arg name="retarget_config" default="$(find diffusion_facilitator)/config/retarget.yaml"/>
+  <arg name="urdf" default="$(find diffusion_facilitator)/urdf/facilitator_robot.urdf"/>
+  <arg name="facilitator_azimuth" default="0.0" doc="azimuth (rad) at which the camera sees the robot's seat"/>
+  <arg name="hold_rate" default="10.0" doc="Hz of the held pose while no action arrives (0: never)"/>
+  <arg name="queue_size" default="2" doc="frames pose_node queues: small for a live camera (drop stale frames), larger for replays"/>
+  <arg name="rviz" default="false"/>
+
+  <param name="robot_description" textfile="$(arg urdf)"/>
+
+  <node pkg="diffusion_facilitator" type="pose_node" name="pose_node" output="screen" required="true">
+    <param name="input_transport" value="$(arg input_transport)"/>
+    <param name="config" value="$(arg pose_config)"/>
+    <param name="backend" value="$(arg pose_backend)"/>
+    <param name="keypoints" value="$(arg keypoints)"/>
+    <param name="queue_size" value="$(arg queue_size)"/>
+  </node>
+
+  <node pkg="diffusion_facilitator" type="policy_node" name="policy_node" output="screen" required="true">
+    <param name="checkpoint" value="$(arg checkpoint)"/>
+    <param name="conditioning" value="$(arg conditioning)"/>
+    <param name="image_transport" value="$(arg input_transport)"/>
+  </node>
+
+  <node pkg="diffusion_facilitator" type="retarget_node" name="retarget_node" output="screen" required="true">
+    <param name="config" value="$(arg retarget_config)"/>
+    <param name="facilitator_azimuth" value="$(arg facilitator_azimuth)"/>
+    <param name="hold_rate" value="$(arg hold_rate)"/>
+  </node>
+
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher" required="true"/>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
+        args="-d $(find diffusion_facilitator)/config/facilitator.rviz"/>
+</launch>

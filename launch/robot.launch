@@ -1,0 +1,42 @@
+<!-- Camera to robot: a 360-degree camera (Ricoh Theta Z1 over USB, as a V4L2 device), a video file or an
+     image folder through the whole pipeline to robot_state_publisher.
+     roslaunch diffusion_facilitator robot.launch device:=/dev/video0 keypoints:=... (see docs/ros.md) -->
+<launch>
+  <arg name="device" default="/dev/video0" doc="V4L2 device (or number), video file or image folder"/>
+  <arg name="rate" default="29.97" doc="frames per second for files and folders (a camera runs at its own)"/>
+  <arg name="loop" default="false"/>
+  <arg name="width" default="1920"/>
+  <arg name="height" default="960"/>
+  <arg name="checkpoint" default="no_motion"/>
+  <arg name="conditioning" default="plotted"/>
+  <arg name="pose_backend" default=""/>
+  <arg name="pose_config" default=""/>
+  <arg name="keypoints" default=""/>
+  <arg name="retarget_config" default="$(find diffusion_facilitator)/config/retarget.yaml"/>
+  <arg name="facilitator_azimuth" default="0.0"/>
+  <arg name="hold_rate" default="10.0" doc="Hz of the held pose while no action arrives (0: never)"/>
+  <arg name="queue_size" default="2" doc="frames pose_node queues (small: a live camera's stale frames are dropped)"/>
+  <arg name="rviz" default="false"/>
+
+  <node pkg="diffusion_facilitator" type="capture_node" name="capture_node" output="screen" required="true">
+    <param name="source" value="$(arg device)"/>
+    <param name="rate" value="$(arg rate)"/>
+    <param name="loop" value="$(arg loop)"/>
+    <param name="width" value="$(arg width)"/>
+    <param name="height" value="$(arg height)"/>
+  </node>
+
+  <include file="$(find diffusion_facilitator)/launch/pipeline.launch">
+    <arg name="checkpoint" value="$(arg checkpoint)"/>
+    <arg name="conditioning" value="$(arg conditioning)"/>
+    <arg name="pose_backend" value="$(arg pose_backend)"/>
+    <arg name="pose_config" value="$(arg pose_config)"/>
+    <arg name="keypoints" value="$(arg keypoints)"/>
+    <arg name="input_transport" value="raw"/>
+    <arg name="retarget_config" value="$(arg retarget_config)"/>
+    <arg name="facilitator_azimuth" value="$(arg facilitator_azimuth)"/>
+    <arg name="hold_rate" value="$(arg hold_rate)"/>
+    <arg name="queue_size" value="$(arg queue_size)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+  </include>
+</launch>
