@@ -17,6 +17,13 @@
   <arg name="facilitator_azimuth" default="0.0"/>
   <arg name="hold_rate" default="10.0"/>
   <arg name="rviz" default="false"/>
+  <arg name="measure_latency" default="false" doc="run latency_monitor: image -> joint_states median / p95, printed when the bag ends"/>
+  <arg name="latency_output" default="" doc="CSV of the per-frame latencies (with measure_latency)"/>
+
+  <node if="$(arg measure_latency)" pkg="diffusion_facilitator" type="latency_monitor" name="latency_monitor" output="screen">
+    <param name="input_transport" value="$(arg input_transport)"/>
+    <param name="output" value="$(arg latency_output)"/>
+  </node>
 
   <param name="use_sim_time" value="true"/>
   <node unless="$(arg loop)" pkg="rosbag" type="play" name="player" output="screen"
