@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Screenshot of rviz showing the robot mid-gesture, under Xvfb (no display needed):
 #   scripts/rviz-screenshot.sh OUT.png [BAG POSE_CONFIG]
-# Without a bag it replays the rostests' generated session (a facilitator waving), looping, through
-# replay.launch with rviz, waits until the robot's right arm is raised (right_shoulder_roll > 1.1 rad on
-# joint_states) and grabs the virtual screen with ImageMagick's `import`. Uses its own master port and
+# Without a bag it replays the rostests' generated session (8 s of a facilitator waving) through
+# replay.launch with rviz; the bag starts once rviz has had time to come up (DF_SCREENSHOT_WARMUP seconds,
+# 15), then the script waits until the robot's right arm is raised (right_shoulder_roll > 1.1 rad on
+# joint_states) and grabs the virtual screen with ImageMagick's `import`. The bag is not looped: a loop
+# sends the simulated clock back, and rviz then drops its transforms for a moment. Uses its own master port and
 # display, so it does not disturb a running ROS system. Needs a built package (scripts/build.sh).
 set -euo pipefail
 out="${1:?usage: rviz-screenshot.sh OUT.png [BAG POSE_CONFIG]}"
@@ -19,15 +21,15 @@ if [ -z "$bag" ]; then
   "$DF_BIN_DIR/make_pipeline_fixture" "$work/fixture" bag >/dev/null
   bag="$work/fixture/session.bag"
   pose_config="$work/fixture/pose.yaml"
-  # loop the recording: keypoints wrap around with the bag
-  printf '    loop: true\n' >> "$pose_config"
 fi
+warmup="${DF_SCREENSHOT_WARMUP:-15}"
 
 pids=()
 cleanup() {
   for pid in "${pids[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
   sleep 2
   for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true; done
+  cp "$work/launch.log" /tmp/df-rviz-screenshot-launch.log 2>/dev/null || true
   rm -rf "$work"
 }
 trap cleanup EXIT
@@ -38,13 +40,22 @@ export DISPLAY=":$display_num" LIBGL_ALWAYS_SOFTWARE=1
 export ROS_MASTER_URI="http://localhost:$port"
 sleep 1
 "$here/with-devel-env.sh" "$DF_BUILD_DIR" roslaunch -p "$port" diffusion_facilitator replay.launch \
-  bag:="$bag" pose_config:="$pose_config" loop:=true rviz:=true >"$work/launch.log" 2>&1 &
+  bag:="$bag" pose_config:="$pose_config" start_delay:="$warmup" rviz:=true >"$work/launch.log" 2>&1 &
 pids+=($!)
 
-# rviz with software OpenGL takes a while; then wait for the raised arm (index 7: right_shoulder_roll, the
-# joints are sorted by name).
-sleep "${DF_SCREENSHOT_WARMUP:-15}"
-"$here/with-devel-env.sh" "$DF_BUILD_DIR" timeout 30 rostopic echo -n 1 --filter \
-  "m.name[7] == 'right_shoulder_roll' and m.position[7] > 1.1" /joint_states >/dev/null
+echo "rviz-screenshot: waiting for the master at $(date +%T)" >&2
+for _ in $(seq 60); do
+  "$here/with-devel-env.sh" "$DF_BUILD_DIR" rostopic list >/dev/null 2>&1 && break
+  sleep 0.5
+done
+# Wait for the raised arm: column 20 of `rostopic echo -p` is position[7], right_shoulder_roll (the joints
+# are sorted by name).
+if ! ( "$here/with-devel-env.sh" "$DF_BUILD_DIR" timeout "$((warmup + 30))" rostopic echo -p /joint_states 2>/dev/null || true ) |
+    awk -F, 'NR > 1 && $12 == "right_shoulder_roll" && $20 + 0 > 1.1 { found = 1; exit } END { exit !found }'; then
+  echo "rviz-screenshot: the robot's right arm never rose above 1.1 rad; see $work/launch.log" >&2
+  exit 1
+fi
+echo "rviz-screenshot: arm raised at $(date +%T)" >&2
+sleep 0.3  # let rviz (software OpenGL) draw that pose
 import -window root "$out"
 echo "rviz-screenshot: wrote $out"
