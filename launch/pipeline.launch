@@ -12,7 +12,7 @@
   <arg name="urdf" default="$(find diffusion_facilitator)/urdf/facilitator_robot.urdf"/>
   <arg name="facilitator_azimuth" default="0.0" doc="azimuth (rad) at which the camera sees the robot's seat"/>
   <arg name="hold_rate" default="10.0" doc="Hz of the held pose while no action arrives (0: never)"/>
-  <arg name="queue_size" default="2" doc="frames pose_node queues: small for a live camera (drop stale frames), larger for replays"/>
+  <arg name="queue_size" default="2" doc="subscriber queues of pose_node and policy_node: small for a live camera (stale frames are dropped), larger for replays (every frame processed)"/>
   <arg name="rviz" default="false"/>
 
   <param name="robot_description" textfile="$(arg urdf)"/>
@@ -29,6 +29,7 @@
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="conditioning" value="$(arg conditioning)"/>
     <param name="image_transport" value="$(arg input_transport)"/>
+    <param name="queue_size" value="$(arg queue_size)"/>
   </node>
 
   <node pkg="diffusion_facilitator" type="retarget_node" name="retarget_node" output="screen" required="true">

@@ -39,15 +39,18 @@ void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   if (!(step_period_ > 0.0)) throw ConfigError("parameter ~step_period must be positive");
   image_cache_ = static_cast<std::size_t>(std::max(1, private_nh.param("image_cache", 15)));
   const double report_period = private_nh.param("report_period", 10.0);
+  // Small by default: a slow policy should predict from the newest observation, not work through a
+  // backlog; replays that must process every frame raise it.
+  const int queue_size = std::max(1, private_nh.param("queue_size", 2));
 
   action_pub_ = nh.advertise<FacilitatorAction>("facilitator_action", 10);
   latency_pub_ = private_nh.advertise<std_msgs::Float32>("latency_ms", 10);
-  people_sub_ = nh.subscribe("people", 2, &PolicyNode::onPeople, this);
+  people_sub_ = nh.subscribe("people", queue_size, &PolicyNode::onPeople, this);
   if (policy_->conditioning() == Conditioning::kRaw) {
     if (image_transport_ == "raw")
-      image_sub_ = nh.subscribe("image_raw", 2, &PolicyNode::onImage, this);
+      image_sub_ = nh.subscribe("image_raw", queue_size, &PolicyNode::onImage, this);
     else
-      image_sub_ = nh.subscribe("image_raw/compressed", 2, &PolicyNode::onCompressed, this);
+      image_sub_ = nh.subscribe("image_raw/compressed", queue_size, &PolicyNode::onCompressed, this);
   }
   if (report_period > 0.0) report_timer_ = nh.createWallTimer(ros::WallDuration(report_period), &PolicyNode::report, this);
 }

@@ -27,6 +27,7 @@ class PolicyNode {
   //   ~image_transport  raw | compressed: where raw-conditioned policies get the frame (raw).
   //   ~step_period      seconds between predicted steps (1 / 29.97).
   //   ~image_cache      frames kept to match people by stamp (15).   ~report_period  s between log summaries (10).
+  //   ~queue_size       subscriber queues (2: a slow policy predicts from the newest observation).
   // Throws diffusion_facilitator::Error when the policy cannot be loaded.
   PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
   PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, std::unique_ptr<FacilitatorPolicy> policy);
