@@ -122,10 +122,12 @@ void RetargetNode::onAction(const FacilitatorActionConstPtr& msg) {
 }
 
 void RetargetNode::onHoldTimer(const ros::TimerEvent&) {
-  // Keeps robot_state_publisher's tf alive while no actions come (start-up, a stalled pipeline, the end of
-  // a bag). Only after hold_timeout, so that a slow policy's actions are not interleaved with newer stamps;
-  // the retargeter's state is not touched, so the next action continues from the held pose.
-  if (acted_ && (ros::WallTime::now() - last_action_).toSec() < hold_timeout_) return;
+  // Keeps robot_state_publisher's tf alive while actions stop coming (a stalled pipeline, the end of the
+  // input). Only after hold_timeout, so that a slow policy's actions are not interleaved with newer stamps,
+  // and only once there has been an action: before it, "now" may equal the first frame's stamp (a bag's
+  // clock stands at its start while it waits), and the robot has not been commanded yet. The retargeter's
+  // state is not touched, so the next action continues from the held pose.
+  if (!acted_ || (ros::WallTime::now() - last_action_).toSec() < hold_timeout_) return;
   const ros::Time now = ros::Time::now();
   if (now.isZero()) return;  // simulated time not running yet
   publish(now, retargeter_->positions(), false);

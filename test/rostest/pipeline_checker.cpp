@@ -112,8 +112,11 @@ TEST(Pipeline, StampsFollowTheInput) {
   // rather than falling behind (small subscriber queues), and the first may go by before every node has
   // subscribed.
   const std::size_t usable = g->mode == "bag" ? g->input_stamps.size() - 2 : g->input_stamps.size() - 1;
-  std::printf("pipeline_checker: %zu joint_states from %zu usable frames, %zu messages in all\n", actions.size(),
-              usable, g->samples.size());
+  const auto index = [](const ros::Time& t) {
+    return static_cast<long>(std::lower_bound(g->input_stamps.begin(), g->input_stamps.end(), t) - g->input_stamps.begin());
+  };
+  std::printf("pipeline_checker: %zu joint_states from %zu usable frames (frames %ld..%ld), %zu messages in all\n",
+              actions.size(), usable, index(actions.front()->stamp), index(actions.back()->stamp), g->samples.size());
   EXPECT_GE(actions.size(), usable * 3 / 4) << "of " << usable << " usable frames";
 }
 

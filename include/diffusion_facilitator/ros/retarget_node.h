@@ -27,8 +27,9 @@ class RetargetNode {
   //   ~facilitator_azimuth  azimuth (rad, camera convention) at which the camera sees the robot's seat (0);
   //                    sets the camera's yaw so that tf directions agree with the image.
   //   ~person_distance distance (m) from the camera at which person frames are placed (1.2).
-  //   ~hold_rate       Hz at which the held pose is republished, stamped now, once no action has arrived
-  //                    for ~hold_timeout seconds (10 Hz, 0.5 s; hold_rate 0 = never).
+  //   ~hold_rate       Hz at which the last pose is republished, stamped now, once actions have stopped
+  //                    for ~hold_timeout seconds (10 Hz, 0.5 s; hold_rate 0 = never). Nothing is published
+  //                    before the first action.
   // Throws diffusion_facilitator::Error when the URDF or the configuration is missing or invalid.
   RetargetNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
 
