@@ -53,7 +53,7 @@ target_include_directories(df_core PUBLIC include ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(df_core PUBLIC DF_SOFTWARE_VERSION="${PROJECT_VERSION}-${DF_GIT_VERSION}"
                                    DF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(df_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
-                                     ${HDF5_C_LIBRARIES} Threads::Threads)
+                                     ${HDF5_C_LIBRARIES} Threads::Threads urdfdom::urdfdom_model)
 
 # --- learning core: torch modules, samplers, trainer, policy (still no ROS) -------------------------
 file(GLOB DF_LEARNING_SOURCES CONFIGURE_DEPENDS src/core/learning/*/*.cpp)
@@ -136,6 +136,8 @@ foreach(src ${DF_ROSTEST_NODES})
 endforeach()
 
 # rostests: test/rostest/<name>.test, run through the devel space's environment, one master at a time.
+# Not `rostest --text`: in text mode rostest does not read the test nodes' results and exits 0 even when
+# a gtest checker fails; without it, it prints a summary and exits non-zero on any failure.
 file(GLOB DF_ROSTESTS CONFIGURE_DEPENDS test/rostest/*.test)
 foreach(launch ${DF_ROSTESTS})
   get_filename_component(name ${launch} NAME_WE)
