@@ -21,11 +21,14 @@ openpose:                 # user-brought models; relative paths resolve against 
   paf_threshold: 0.05
   min_parts: 3
 
-recorded:
-  folder: ""              # a folder of OpenPose *_keypoints.json files, one per frame
-  format: BODY_25
-  image_width: 1920
-  image_height: 960
+recorded:                 # keypoints extracted offline, served frame by frame (see config/pose_recorded.yaml)
+  source: ""              # a session folder (session.yaml + keypoints/) or a folder of OpenPose JSON
+  format: BODY_25         # of an OpenPose JSON folder: BODY_25 or COCO-18
+  match: stamp            # stamp: frame = round((stamp - start_stamp) * fps); order: the n-th frame received
+  fps: 0                  # 0: the session's fps (29.97 for a plain JSON folder)
+  loop: false
+  keypoint_width: 0       # pixel space of the JSON (0: the session's, else 1920 x 960); scaled to each frame
+  keypoint_height: 0
 
 views:                    # perspective sub-views around the horizon
   count: 6

@@ -1,6 +1,7 @@
 #include "diffusion_facilitator/ros/pose_node.h"
 
 #include <cstdlib>
+#include <filesystem>
 #include <vector>
 
 #include <diffusion_facilitator/People.h>
@@ -9,7 +10,7 @@
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/ros/image_codec.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
-#include "diffusion_facilitator/ros/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/pose/pose_estimator_factory.h"
 
 namespace diffusion_facilitator {
 namespace {
@@ -30,7 +31,10 @@ ConfigNode poseConfigFromParams(ros::NodeHandle& private_nh) {
 
 PoseNode::PoseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   readParams(private_nh);
-  estimator_ = makePoseEstimator(poseConfigFromParams(private_nh));
+  const ConfigNode config = poseConfigFromParams(private_nh);
+  const std::string file = private_nh.param<std::string>("config", "");
+  const std::string base_dir = file.empty() ? "" : std::filesystem::path(file).parent_path().string();
+  estimator_ = makePoseEstimator(config.has("pose") ? config.child("pose") : config, base_dir);
   advertise(nh);
 }
 

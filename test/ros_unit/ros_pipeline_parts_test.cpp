@@ -14,8 +14,8 @@
 #include "diffusion_facilitator/ros/image_codec.h"
 #include "diffusion_facilitator/ros/latency_stats.h"
 #include "diffusion_facilitator/ros/policy_factory.h"
-#include "diffusion_facilitator/ros/pose_estimator_factory.h"
-#include "diffusion_facilitator/ros/recorded_pose_estimator.h"
+#include "diffusion_facilitator/core/pose/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/pose/recorded_pose_estimator.h"
 
 using namespace diffusion_facilitator;
 namespace fs = std::filesystem;
@@ -152,7 +152,7 @@ TEST(RosRecordedPose, MatchesFramesByStampAndScalesToTheFrame) {
   EXPECT_DOUBLE_EQ(f.people[0].keypoints[kNeck].x, 51.0);  // (100 + 2) * 0.5
   EXPECT_EQ(f.image_width, 960);
   EXPECT_TRUE(est.estimate(half, 100.5).people.empty());  // past the end, no loop
-  EXPECT_THROW(est.estimate(cv::Mat(), 100.0), InputError);
+  EXPECT_THROW(est.estimate(cv::Mat(10, 10, CV_8UC1), 100.0), InputError);
   fs::remove_all(dir);
 }
 
@@ -173,10 +173,10 @@ TEST(RosRecordedPose, OrderMatchingAndLooping) {
 TEST(RosFactories, PoseBackendsAndErrors) {
   const fs::path dir = recordedFolder();
   ConfigNode config = ConfigNode::fromString("pose: {backend: recorded, recorded: {source: " + dir.string() + "}}");
-  EXPECT_NE(makePoseEstimator(config), nullptr);
-  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("pose: {backend: magic}")), ConfigError);
-  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("pose: {backend: recorded, recorded: {source: ''}}")), ConfigError);
-  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("pose: {backend: recorded, recorded: {source: /nonexistent}}")),
+  EXPECT_NE(makePoseEstimator(config.child("pose")), nullptr);
+  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("pose: {backend: magic}").child("pose")), ConfigError);
+  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("pose: {backend: recorded, recorded: {source: ''}}").child("pose")), ConfigError);
+  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("pose: {backend: recorded, recorded: {source: /nonexistent}}").child("pose")),
                FormatError);
   EXPECT_THROW(makePoseEstimator(ConfigNode::fromString(
                    "pose: {backend: recorded, recorded: {source: " + dir.string() + ", match: nearest}}")),

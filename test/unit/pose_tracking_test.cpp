@@ -158,8 +158,11 @@ class PoseRecordedTest : public ::testing::Test {
 TEST_F(PoseRecordedTest, RecordedBackendReplaysAFolderInOrder) {
   std::vector<PeopleFrame> frames = {frameOf(0, {300}), frameOf(0, {300, 900}), frameOf(0, {})};
   writeOpenPoseJsonFolder((dir_ / "kp").string(), frames);
-  RecordedPoseEstimator recorded((dir_ / "kp").string(), KeypointFormat::kBody25);
-  EXPECT_EQ(recorded.size(), 3u);
+  RecordedPoseOptions options;
+  options.source = (dir_ / "kp").string();
+  options.match = "order";
+  RecordedPoseEstimator recorded(options);
+  EXPECT_EQ(recorded.frameCount(), 3u);
   const cv::Mat frame(kH, kW, CV_8UC3, cv::Scalar(0));
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const PeopleFrame f = recorded.estimate(frame, 0.1 * i);
@@ -171,19 +174,19 @@ TEST_F(PoseRecordedTest, RecordedBackendReplaysAFolderInOrder) {
       EXPECT_NEAR(f.people[0].keypoints[kNeck].x, 300, 1e-3);
     }
   }
-  EXPECT_THROW(recorded.estimate(frame, 1.0), InputError);  // more video frames than keypoint files
-  recorded.seek(1);
-  EXPECT_EQ(recorded.estimate(cv::Mat(), 0.0).people.size(), 2u);  // no image: the configured size
+  EXPECT_TRUE(recorded.estimate(frame, 1.0).people.empty());  // more video frames than keypoint files
   EXPECT_THROW(recorded.estimate(cv::Mat(10, 10, CV_8UC1), 0.0), InputError);
 }
 
 TEST_F(PoseRecordedTest, RecordedBackendReportsMissingAndCorruptFiles) {
-  EXPECT_THROW(RecordedPoseEstimator((dir_ / "nowhere").string(), KeypointFormat::kBody25), FormatError);
+  RecordedPoseOptions options;
+  options.source = (dir_ / "nowhere").string();
+  EXPECT_THROW(RecordedPoseEstimator{options}, FormatError);
   fs::create_directories(dir_ / "bad");
   std::ofstream(dir_ / "bad" / "f_000000000000_keypoints.json") << "{\"people\": [ {\"pose_keypoints_2d\": [1, 2";
-  RecordedPoseEstimator recorded((dir_ / "bad").string(), KeypointFormat::kBody25);
+  options.source = (dir_ / "bad").string();
   try {
-    recorded.estimate(cv::Mat(), 0.0);
+    RecordedPoseEstimator recorded(options);
     FAIL() << "expected FormatError";
   } catch (const FormatError& e) {
     EXPECT_NE(std::string(e.what()).find("f_000000000000_keypoints.json"), std::string::npos) << e.what();
@@ -195,7 +198,7 @@ TEST_F(PoseRecordedTest, RecordedBackendReportsMissingAndCorruptFiles) {
 TEST_F(PoseRecordedTest, FactoryBuildsTheRecordedBackendWithTracking) {
   writeOpenPoseJsonFolder((dir_ / "kp").string(), {frameOf(0, {960, 300}), frameOf(0, {300, 962})});
   ConfigNode config = ConfigNode::fromString(
-      "backend: recorded\nrecorded: {folder: kp}\ntracking: {facilitator: {seat_azimuth_deg: 0}}\n");
+      "backend: recorded\nrecorded: {source: kp, match: order}\ntracking: {enabled: true, facilitator: {seat_azimuth_deg: 0}}\n");
   auto estimator = makePoseEstimator(config, dir_.string());
   const PeopleFrame a = estimator->estimate(cv::Mat(), 0.0);
   const PeopleFrame b = estimator->estimate(cv::Mat(), 0.033);
@@ -216,11 +219,11 @@ TEST(PoseFactory, ConfigErrorsNameTheKey) {
   };
   expectError("backend: magic\n", "backend");
   expectError("bakend: posenet\n", "bakend");
-  expectError("backend: recorded\nrecorded: {}\n", "folder");
+  expectError("backend: recorded\nrecorded: {}\n", "source");
   expectError("backend: openpose\nopenpose: {model: /no/such/pose.caffemodel, config: /no/such/pose.prototxt}\n",
               "/no/such/pose.caffemodel");
   expectError("backend: openpose\nopenpose: {model: x.onnx, format: COCO-17}\n", "format");
-  expectError("backend: recorded\nrecorded: {folder: /tmp}\ntracking: {facilitator: {seat_azimuth_deg: 0, id: 1}}\n",
+  expectError("backend: recorded\nrecorded: {source: /tmp}\ntracking: {facilitator: {seat_azimuth_deg: 0, id: 1}}\n",
               "facilitator");
   expectError("model_dir: /no/such/models\n", "/no/such/models/posenet.json");
 }

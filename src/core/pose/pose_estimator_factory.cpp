@@ -68,17 +68,14 @@ std::unique_ptr<PoseEstimator> makePoseEstimator(const ConfigNode& config, const
   const std::string backend = config.getChoice("backend", {"posenet", "openpose", "recorded"}, "posenet");
   // Settings first, so that a typo is reported before a model is loaded.
   const ConfigNode tracking = config.child("tracking");
-  const bool track = tracking.getBool("enabled", true);
+  // Recorded keypoints arrive with their ids and roles (a session's), so they are not re-tracked by default.
+  const bool track = tracking.getBool("enabled", backend != "recorded");
   const PoseTrackerOptions tracker_options = trackerOptionsFromConfig(tracking);
   std::unique_ptr<PoseEstimator> estimator;
   if (backend == "recorded") {
-    const ConfigNode r = config.child("recorded");
-    r.rejectUnknownKeys({"folder", "format", "image_width", "image_height"});
-    estimator = std::make_unique<RecordedPoseEstimator>(
-        resolve(r.requireString("folder"), base_dir),
-        parseKeypointFormat(r.getChoice("format", {"BODY_25", "COCO-18"}, "BODY_25")),
-        static_cast<int>(r.getInt("image_width", 1920, 1, 100000)),
-        static_cast<int>(r.getInt("image_height", 960, 1, 100000)));
+    RecordedPoseOptions options = RecordedPoseOptions::fromConfig(config.child("recorded"));
+    options.source = resolve(options.source, base_dir);
+    estimator = std::make_unique<RecordedPoseEstimator>(options);
   } else {
     const PanoramaPoseOptions panorama_options = panoramaOptionsFromConfig(config);
     std::unique_ptr<ImagePoseDetector> detector;
