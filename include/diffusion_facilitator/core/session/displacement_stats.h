@@ -1,0 +1,46 @@
+// Table II of the paper: statistics of one joint's per-frame displacement magnitude (pixels), for the
+// facilitator. Seam-aware; a pair of consecutive frames counts only if the joint is valid in both.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "diffusion_facilitator/core/pose/keypoint.h"
+#include "diffusion_facilitator/core/pose/keypoint_formats.h"
+
+namespace diffusion_facilitator {
+
+class Session;
+
+struct DisplacementStats {
+  std::int64_t frames = 0;  // frames seen
+  std::int64_t pairs = 0;   // consecutive pairs with the joint valid in both
+  double mean = 0.0;
+  double stddev = 0.0;      // sample standard deviation
+  double min = 0.0;
+  double max = 0.0;
+  double range() const { return max - min; }
+};
+
+class DisplacementAccumulator {
+ public:
+  // joint: BODY_25 index; the person followed is the facilitator (by role), matched across frames by id.
+  explicit DisplacementAccumulator(int image_width, int joint = kRWrist);
+  void add(const PeopleFrame& frame);
+  DisplacementStats stats() const;
+
+ private:
+  int image_width_;
+  int joint_;
+  bool have_previous_ = false;
+  int previous_id_ = -1;
+  Keypoint previous_{};
+  std::int64_t frames_ = 0, n_ = 0;
+  double mean_ = 0.0, m2_ = 0.0, min_ = 0.0, max_ = 0.0;
+};
+
+// Over a whole session: the estimator-like keypoints, or the ground truth when `ground_truth` is set.
+// Throws InputError if the session has no facilitator (facilitator_id unknown and no role in the files).
+DisplacementStats facilitatorDisplacementStats(const Session& session, int joint = kRWrist, bool ground_truth = false);
+
+}  // namespace diffusion_facilitator
