@@ -152,7 +152,7 @@ Skeleton3D buildSkeleton(const SeatFrame& seat, const BodyShape& shape, const Bo
   const Eigen::Vector3d hr = hf.cross(u);
   const Eigen::Vector3d fwd = (hf * std::cos(state.head_pitch) - u * std::sin(state.head_pitch)).normalized();
   const Eigen::Vector3d hu = hr.cross(fwd).normalized();
-  const Eigen::Vector3d head = neck + spine * 0.07 + hu * (shape.head_radius + 0.03) + fwd * 0.01;
+  const Eigen::Vector3d head = neck + spine * 0.05 + hu * (shape.head_radius * 0.95) + fwd * 0.015;
   sk.head_center = head;
   sk.head_forward = fwd;
   sk.head_up = hu;

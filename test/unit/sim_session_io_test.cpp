@@ -1,0 +1,106 @@
+// Writing simulated sessions to disk and reading them back in the session form.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/keypoint_formats.h"
+#include "diffusion_facilitator/core/session/displacement_stats.h"
+#include "diffusion_facilitator/core/session/session.h"
+#include "diffusion_facilitator/core/session/session_writer.h"
+#include "diffusion_facilitator/core/sim/scene_renderer.h"
+#include "diffusion_facilitator/core/sim/simulator.h"
+
+namespace diffusion_facilitator {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path tempDir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("df_sim_io_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p;
+}
+
+TEST(SessionWriter, SimulatedSessionRoundTrips) {
+  const fs::path dir = tempDir("roundtrip");
+  ConfigNode cfg;
+  cfg.set("duration_s", "1");
+  cfg.set("style", "music_teacher");
+  const SimulatorConfig c = loadSimulatorConfig(cfg);
+  Simulator sim(c);
+  SceneRenderer renderer(c, sim.shapes(), sim.seatFrames(), 2);
+  SessionWriterOptions o;
+  o.images = true;
+  SessionWriter w(dir.string(), o);
+  DisplacementAccumulator acc(c.image_width);
+  std::vector<PeopleFrame> kps;
+  while (!sim.done()) {
+    const SimFrame& f = sim.step();
+    const cv::Mat img = renderer.render(f);
+    w.writeFrame(f.keypoints, &f.truth, &img);
+    acc.add(f.keypoints);
+    kps.push_back(f.keypoints);
+  }
+  w.finish(sim.sessionInfo("rt"));
+  const Session s = Session::open(dir.string());
+  EXPECT_EQ(s.frameCount(), sim.frameCount());
+  EXPECT_EQ(s.info().style, "music_teacher");
+  EXPECT_EQ(s.info().frames_kind, "images");
+  EXPECT_EQ(s.info().seats.size(), 6u);
+  EXPECT_TRUE(s.info().extra["speaking_timeline"].IsSequence());
+  EXPECT_TRUE(s.hasGroundTruth());
+  ASSERT_NE(s.keypoints(5).facilitator(), nullptr);
+  EXPECT_EQ(s.keypoints(5).facilitator()->id, 0);
+  EXPECT_NEAR(s.keypoints(5).people[2].keypoints[kNeck].x, kps[5].people[2].keypoints[kNeck].x, 0.01);
+  const cv::Mat img = s.image(3);
+  EXPECT_EQ(img.cols, 1920);
+  EXPECT_EQ(img.rows, 960);
+  const DisplacementStats a = acc.stats(), b = facilitatorDisplacementStats(s);
+  EXPECT_EQ(a.pairs, b.pairs);
+  EXPECT_NEAR(a.mean, b.mean, 0.01);
+  EXPECT_NEAR(a.max, b.max, 0.01);
+  // A second writer does not overwrite the finished session by accident.
+  EXPECT_THROW(SessionWriter(dir.string(), o), InputError);
+  fs::remove_all(dir);
+}
+
+TEST(SessionWriter, FramesMustComeInOrderWithWhatWasAnnounced) {
+  const fs::path dir = tempDir("order");
+  SessionWriterOptions o;
+  SessionWriter w(dir.string(), o);
+  PeopleFrame f;
+  f.frame_index = 1;
+  EXPECT_THROW(w.writeFrame(f, &f), InputError);  // frame 0 first
+  f.frame_index = 0;
+  EXPECT_THROW(w.writeFrame(f, nullptr), InputError);  // ground truth announced
+  w.writeFrame(f, &f);
+  EXPECT_EQ(w.framesWritten(), 1);
+  fs::remove_all(dir);
+}
+
+TEST(DisplacementStats, SeamAwareAndOnlyValidPairs) {
+  DisplacementAccumulator acc(1920);
+  auto frame = [](double x, double y, double c) {
+    PeopleFrame f;
+    Person p;
+    p.id = 0;
+    p.role = Role::kFacilitator;
+    p.keypoints[kRWrist] = {x, y, c};
+    f.people.push_back(p);
+    return f;
+  };
+  acc.add(frame(1918.0, 100.0, 0.9));
+  acc.add(frame(2.0, 103.0, 0.9));   // across the seam: 4 px right, 3 down = 5
+  acc.add(frame(50.0, 50.0, 0.0));   // missing: no pair
+  acc.add(frame(10.0, 100.0, 0.9));  // previous missing: no pair
+  acc.add(frame(10.0, 110.0, 0.9));  // 10
+  const DisplacementStats s = acc.stats();
+  EXPECT_EQ(s.pairs, 2);
+  EXPECT_NEAR(s.mean, 7.5, 1e-9);
+  EXPECT_NEAR(s.max, 10.0, 1e-9);
+  EXPECT_NEAR(s.range(), 5.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace diffusion_facilitator
