@@ -1,0 +1,35 @@
+// Writes a session folder (core/session/session.h) to a rosbag as a standard ROS camera set-up would have
+// recorded it: sensor_msgs/CompressedImage (JPEG, format "bgr8; jpeg compressed bgr8") on
+// <camera>/image_raw/compressed, sensor_msgs/CameraInfo on <camera>/camera_info and the package's People
+// message on a keypoints topic, all stamped start_time + i / fps with the same header per frame.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "diffusion_facilitator/core/session/session.h"
+
+namespace diffusion_facilitator {
+
+struct SessionBagOptions {
+  std::string camera = "camera";            // topic namespace of the camera
+  std::string frame_id = "camera";          // header.frame_id of every message
+  std::string keypoints_topic = "people";   // estimator-like keypoints (People)
+  std::string ground_truth_topic;           // if set and the session has ground truth: clean keypoints too
+  double start_time = 1.0;                  // stamp of frame 0, seconds (ROS time 0 means "unset")
+  bool images = true;                       // write the images when the session has them
+  int jpeg_quality = 90;                    // when frames come from a video and must be encoded
+  bool lz4 = false;                         // compress the bag's chunks
+};
+
+struct SessionBagSummary {
+  std::int64_t frames = 0;
+  std::int64_t images = 0;
+  std::int64_t camera_infos = 0;
+  std::int64_t keypoint_messages = 0;
+};
+
+// Throws FormatError when the bag cannot be written or a frame cannot be read; the partial bag is removed.
+SessionBagSummary writeSessionBag(const Session& session, const std::string& bag_path, const SessionBagOptions& options);
+
+}  // namespace diffusion_facilitator

@@ -1,0 +1,97 @@
+#include "diffusion_facilitator/ros/session_bag_writer.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <rosbag/bag.h>
+#include <rosbag/exceptions.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/CompressedImage.h>
+
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/session/session_writer.h"
+#include "diffusion_facilitator/ros/people_conversions.h"
+
+namespace diffusion_facilitator {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string join(const std::string& ns, const std::string& name) {
+  if (ns.empty()) return name;
+  return ns.back() == '/' ? ns + name : ns + "/" + name;
+}
+
+std::vector<unsigned char> readBytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw FormatError(path + ": frame image missing");
+  return std::vector<unsigned char>(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+// An equirectangular camera has no pinhole model: the size and frame are what matter to consumers; the
+// distortion model names the projection so that nobody mistakes the zero matrices for a calibration.
+sensor_msgs::CameraInfo cameraInfo(const SessionInfo& info, const std_msgs::Header& header) {
+  sensor_msgs::CameraInfo ci;
+  ci.header = header;
+  ci.width = static_cast<std::uint32_t>(info.image_width);
+  ci.height = static_cast<std::uint32_t>(info.image_height);
+  ci.distortion_model = "equirectangular";
+  return ci;
+}
+
+}  // namespace
+
+SessionBagSummary writeSessionBag(const Session& session, const std::string& bag_path,
+                                  const SessionBagOptions& options) {
+  const SessionInfo& info = session.info();
+  SessionBagSummary summary;
+  const std::string image_topic = join(options.camera, "image_raw/compressed");
+  const std::string info_topic = join(options.camera, "camera_info");
+  const bool images = options.images && session.hasImages();
+  const bool ground_truth = !options.ground_truth_topic.empty() && session.hasGroundTruth();
+  rosbag::Bag bag;
+  try {
+    bag.open(bag_path, rosbag::bagmode::Write);
+    if (options.lz4) bag.setCompression(rosbag::compression::LZ4);
+    for (std::int64_t i = 0; i < session.frameCount(); ++i) {
+      std_msgs::Header header;
+      header.seq = static_cast<std::uint32_t>(i);
+      header.stamp = ros::Time(options.start_time + session.stamp(i));
+      header.frame_id = options.frame_id;
+      if (images) {
+        sensor_msgs::CompressedImage img;
+        img.header = header;
+        img.format = "bgr8; jpeg compressed bgr8";
+        if (info.frames_kind == "images")  // already JPEG: copied, not re-encoded
+          img.data = readBytes((fs::path(session.folder()) / "frames" / sessionFrameFileName(i)).string());
+        else
+          img.data = encodeJpeg(session.image(i), options.jpeg_quality);
+        bag.write(image_topic, header.stamp, img);
+        ++summary.images;
+      }
+      bag.write(info_topic, header.stamp, cameraInfo(info, header));
+      ++summary.camera_infos;
+      PeopleFrame kp = session.keypoints(i);
+      kp.image_width = info.image_width;
+      kp.image_height = info.image_height;
+      bag.write(options.keypoints_topic, header.stamp, toPeopleMsg(kp, header));
+      ++summary.keypoint_messages;
+      if (ground_truth) bag.write(options.ground_truth_topic, header.stamp, toPeopleMsg(session.groundTruth(i), header));
+      ++summary.frames;
+    }
+    bag.close();
+  } catch (const rosbag::BagException& e) {
+    bag.close();
+    std::remove(bag_path.c_str());
+    throw FormatError(bag_path + ": cannot write the bag: " + e.what());
+  } catch (const Error&) {
+    bag.close();
+    std::remove(bag_path.c_str());
+    throw;
+  }
+  return summary;
+}
+
+}  // namespace diffusion_facilitator
