@@ -9,7 +9,7 @@ image_width: 1920       # equirectangular: width = 2 x height
 image_height: 960
 seed: 1
 render: true            # false: keypoints only (no frames/), a 5-minute session in about a second
-jpeg_quality: 90
+jpeg_quality: 85
 
 scene:
   camera_height: 0.98   # metres above the floor (lens of the 360-degree camera on the table)

@@ -86,7 +86,7 @@ struct SimulatorConfig {
   int image_height = 960;
   std::uint64_t seed = 1;
   bool render = true;
-  int jpeg_quality = 90;
+  int jpeg_quality = 85;
   SceneParams scene;
   DiscussionParams discussion;
   EstimatorNoiseParams estimator;
