@@ -84,7 +84,7 @@ styles:
   music_teacher:
     speak_share: 0.35
     speak_gesture_rate: 35.0
-    listen_gesture_rate: 30.0
+    listen_gesture_rate: 34.0
     gesture_min_m: 0.30
     gesture_max_m: 0.70
     stroke_min_s: 0.18

@@ -134,7 +134,7 @@ StyleParams defaultStyleParams(FacilitatorStyle style) {
       break;
     case FacilitatorStyle::kMusicTeacher:  // large, frequent, expressive gestures and conducting
       s.speak_gesture_rate = 35.0;
-      s.listen_gesture_rate = 30.0;
+      s.listen_gesture_rate = 34.0;
       s.gesture_min_m = 0.30;
       s.gesture_max_m = 0.70;
       s.stroke_min_s = 0.18;
