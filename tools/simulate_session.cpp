@@ -56,7 +56,15 @@ int main(int argc, char** argv) {
     else if (a == "--set") overrides.push_back(value("--set"));
     else if (a == "--name") name = value("--name");
     else if (a == "--sample-png") sample_png = value("--sample-png");
-    else if (a == "--sample-index") sample_index = std::stoll(value("--sample-index"));
+    else if (a == "--sample-index") {
+      const std::string v = value("--sample-index");
+      try {
+        sample_index = std::stoll(v);
+      } catch (const std::exception&) {
+        std::cerr << "simulate_session: --sample-index needs a frame number, got '" << v << "'\n";
+        return 2;
+      }
+    }
     else if (a == "--overwrite") overwrite = true;
     else if (a == "--keypoints-only") keypoints_only = true;
     else if (a == "-h" || a == "--help") { usage(std::cout); return 0; }

@@ -33,10 +33,6 @@ cv::Scalar scaled(const cv::Scalar& c, double k) {
   return cv::Scalar(std::clamp(c[0] * k, 0.0, 255.0), std::clamp(c[1] * k, 0.0, 255.0), std::clamp(c[2] * k, 0.0, 255.0));
 }
 
-cv::Scalar mix(const cv::Scalar& a, const cv::Scalar& b, double t) {
-  return cv::Scalar(a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t);
-}
-
 }  // namespace
 
 SceneRenderer::SceneRenderer(const SimulatorConfig& config, const std::vector<BodyShape>& shapes,
