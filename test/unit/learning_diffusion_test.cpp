@@ -12,6 +12,15 @@
 
 using namespace diffusion_facilitator;
 
+namespace {
+// Tiny models gain nothing from threads, and OpenMP's spinning threads slow to a crawl on a loaded 2-core
+// machine (measured: 8 s single-threaded vs 265 s with 2 threads at load 6 for the two-mode test).
+const bool kSingleThreaded = [] {
+  torch::set_num_threads(1);
+  return true;
+}();
+}  // namespace
+
 TEST(NoiseSchedule, LinearBetaEndpointsAndAlphaBar) {
   const NoiseSchedule s = NoiseSchedule::linear(50, 1e-4, 0.02);
   EXPECT_EQ(s.steps(), 50);

@@ -1,0 +1,156 @@
+// Torch modules: output shapes, the reference size, save/load, and the behaviour that motivates diffusion:
+// on a two-mode action distribution diffusion keeps both modes while the MSE baseline collapses to the mean.
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/learning/model/image_encoder.h"
+#include "diffusion_facilitator/core/learning/model/policy_network.h"
+#include "diffusion_facilitator/core/learning/model/transformer_denoiser.h"
+
+using namespace diffusion_facilitator;
+
+namespace {
+// Tiny models gain nothing from threads, and OpenMP's spinning threads slow to a crawl on a loaded 2-core
+// machine (measured: 8 s single-threaded vs 265 s with 2 threads at load 6 for the two-mode test).
+const bool kSingleThreaded = [] {
+  torch::set_num_threads(1);
+  return true;
+}();
+}  // namespace
+
+namespace {
+int64_t parameterCount(const torch::nn::Module& m) {
+  int64_t n = 0;
+  for (const auto& p : m.parameters()) n += p.numel();
+  return n;
+}
+
+PolicyNetworkConfig tinyConfig(PolicyKind kind, int64_t action_dim) {
+  PolicyNetworkConfig c;
+  c.kind = kind;
+  c.action_dim = action_dim;
+  c.encoder.image_size(16).stem_channels(4).channels({8});
+  c.embed_dim = 32;
+  c.token_dim = 16;
+  c.blocks = 2;
+  c.heads = 2;
+  c.attention_dim = 32;
+  c.feedforward_dim = 32;
+  return c;
+}
+}  // namespace
+
+TEST(LearningModel, ReferenceDenoiserShapesAndSize) {
+  torch::NoGradGuard no_grad;
+  TransformerDenoiser net(TransformerDenoiserOptions(24, 128));
+  // REFERENCE.md: about 18 M parameters, most in the 1024-wide attention projections.
+  const int64_t n = parameterCount(*net);
+  EXPECT_GT(n, 17'000'000);
+  EXPECT_LT(n, 19'000'000);
+  net->eval();
+  torch::Tensor eps = net->forward(torch::randn({5, 24}), torch::rand({5}), torch::randn({5, 128}));
+  EXPECT_EQ(eps.sizes(), (std::vector<int64_t>{5, 24}));
+  // A single t for the whole batch is broadcast.
+  torch::Tensor token = net->embedObservation(torch::randn({5, 128}));
+  EXPECT_EQ(token.sizes(), (std::vector<int64_t>{5, 64}));
+  EXPECT_EQ(net->forwardEmbedded(torch::randn({5, 24}), torch::full({1}, 0.5), token).sizes(),
+            (std::vector<int64_t>{5, 24}));
+  EXPECT_THROW(net->forward(torch::randn({5, 23}), torch::rand({5}), torch::randn({5, 128})), c10::Error);
+  EXPECT_THROW(net->forward(torch::randn({5, 24}), torch::rand({5}), torch::randn({5, 127})), c10::Error);
+}
+
+TEST(LearningModel, ImageEncoderShapes) {
+  torch::NoGradGuard no_grad;
+  ImageEncoder enc{ImageEncoderOptions{}};
+  enc->eval();
+  torch::Tensor f = enc->forward(torch::randn({2, 3, 128, 128}));
+  EXPECT_EQ(f.sizes(), (std::vector<int64_t>{2, 128}));
+  EXPECT_THROW(enc->forward(torch::randn({2, 3, 64, 64})), c10::Error);
+  EXPECT_THROW(enc->forward(torch::randn({2, 1, 128, 128})), c10::Error);
+}
+
+TEST(LearningModel, PolicyNetworkConfigFromYamlAndErrors) {
+  ConfigNode m = ConfigNode::fromString("kind: mse\nattention_dim: 128\nheads: 8\nencoder_channels: [8, 16]\n");
+  PolicyNetworkConfig c = PolicyNetworkConfig::fromConfig(m, 24);
+  EXPECT_EQ(c.kind, PolicyKind::kMse);
+  EXPECT_EQ(c.attention_dim, 128);
+  EXPECT_EQ(c.encoder.channels(), (std::vector<int64_t>{8, 16}));
+  // Round trip through the YAML a checkpoint stores.
+  PolicyNetworkConfig d = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(c.toYaml()), 24);
+  EXPECT_EQ(d.toYaml(), c.toYaml());
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("heads: 7\n"), 24), ConfigError);
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("kind: gan\n"), 24), ConfigError);
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("atention_dim: 64\n"), 24), ConfigError);
+}
+
+TEST(LearningModel, SaveLoadGivesIdenticalOutputs) {
+  torch::manual_seed(3);
+  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 6);
+  PolicyNetwork a(c);
+  // One training step so that BatchNorm running statistics are not the defaults.
+  a->train();
+  a->loss(torch::randn({8, 3, 16, 16}), torch::randn({8, 6}), torch::ones({8, 6})).backward();
+  a->eval();
+  const std::string path = (std::filesystem::temp_directory_path() / "df_learning_model_test.pt").string();
+  torch::save(a, path);
+  torch::manual_seed(99);
+  PolicyNetwork b(c);
+  torch::load(b, path);
+  b->eval();
+  std::remove(path.c_str());
+  torch::NoGradGuard no_grad;
+  torch::Tensor images = torch::randn({3, 3, 16, 16});
+  torch::Tensor initial = torch::randn({3, 6});
+  torch::Tensor z = torch::randn({3, 6});
+  StepNoise noise = [&](int) { return z; };
+  torch::Tensor pa = a->predict(images, initial, noise);
+  torch::Tensor pb = b->predict(images, initial, noise);
+  EXPECT_EQ(pa.sizes(), (std::vector<int64_t>{3, 6}));
+  EXPECT_TRUE(torch::equal(pa, pb));
+}
+
+TEST(LearningModel, DiffusionKeepsTwoModesMseCollapsesToMean) {
+  // The observation (random pixels) says nothing about the action, which is +(1, 1) or -(1, 1) with equal
+  // probability. (Random rather than constant images: a constant image has zero variance in BatchNorm.)
+  const int64_t dim = 2;
+  auto draw = [&](int64_t n) {
+    torch::Tensor sign = torch::randint(0, 2, {n, 1}).to(torch::kFloat32) * 2 - 1;
+    return sign.expand({n, dim}).contiguous();
+  };
+  auto train = [&](PolicyKind kind) {
+    torch::manual_seed(7);
+    PolicyNetwork net(tinyConfig(kind, dim));
+    torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(3e-3));
+    net->train();
+    const int64_t batch = 64;
+    for (int step = 0; step < 400; ++step) {
+      opt.zero_grad();
+      torch::Tensor loss = net->loss(torch::rand({batch, 3, 16, 16}) * 2 - 1, draw(batch), torch::ones({batch, dim}));
+      loss.backward();
+      opt.step();
+    }
+    net->eval();
+    return net;
+  };
+  const int64_t n = 200;
+  PolicyNetwork diffusion = train(PolicyKind::kDiffusion);
+  PolicyNetwork mse = train(PolicyKind::kMse);
+  torch::NoGradGuard no_grad;
+  torch::Tensor batch_images = torch::rand({n, 3, 16, 16}) * 2 - 1;
+  torch::Tensor a = diffusion->predict(batch_images, torch::randn({n, dim}), [&](int) { return torch::randn({n, dim}); });
+  torch::Tensor first = a.select(1, 0);
+  const double near_plus = (first - 1).abs().lt(0.35).to(torch::kFloat32).mean().item<double>();
+  const double near_minus = (first + 1).abs().lt(0.35).to(torch::kFloat32).mean().item<double>();
+  EXPECT_GT(near_plus, 0.25) << "diffusion lost the +1 mode";
+  EXPECT_GT(near_minus, 0.25) << "diffusion lost the -1 mode";
+  EXPECT_GT(near_plus + near_minus, 0.8) << "diffusion samples fall between the modes";
+
+  torch::Tensor m = mse->predict(batch_images, torch::Tensor(), StepNoise());
+  EXPECT_LT(m.abs().max().item<double>(), 0.3) << "the MSE baseline should predict the mean, 0";
+}
