@@ -1,0 +1,60 @@
+// A checkpoint folder: everything a node or the evaluator needs, in one place.
+//   checkpoint.yaml          the manifest: conditioning, joint set, observation size, model sizes, normalisation
+//                            statistics, resolved configuration, training progress, and the names and sizes of
+//                            the two files below. Written last, atomically: it always names a complete set.
+//   model_e<epoch>.pt        weights (torch::save of the PolicyNetwork)
+//   optimizer_e<epoch>.pt    Adam state, for resuming
+// Files of older epochs are removed only after the new manifest is in place, so an interruption at any
+// moment leaves the previous checkpoint usable.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <torch/optim/optimizer.h>
+
+#include "diffusion_facilitator/core/dataset/action_normalization.h"
+#include "diffusion_facilitator/core/learning/model/policy_network.h"
+#include "diffusion_facilitator/core/policy/facilitator_policy.h"
+
+namespace diffusion_facilitator {
+
+struct CheckpointInfo {
+  std::int64_t format_version = 1;
+  std::string software_version;
+  Conditioning conditioning = Conditioning::kPlotted;
+  std::vector<int> joints;
+  int observation_size = 128;
+  int image_width = 1920;
+  int image_height = 960;
+  PolicyNetworkConfig model;
+  ActionNormalization normalization;
+  // Training progress.
+  int epochs_done = 0;
+  int epochs_total = 0;
+  std::int64_t steps = 0;
+  double training_seconds = 0.0;
+  std::vector<double> epoch_losses;
+  std::uint64_t seed = 0;
+  std::string dataset;
+  std::string resolved_config;  // the YAML the run was configured with (after --set overrides)
+  // Files (names relative to the folder) and their sizes, to detect truncation before torch reads them.
+  std::string weights_file;
+  std::uint64_t weights_bytes = 0;
+  std::string optimizer_file;
+  std::uint64_t optimizer_bytes = 0;
+};
+
+bool hasCheckpoint(const std::string& folder);
+// Throws FormatError naming the folder and what is wrong (missing, malformed, truncated files).
+CheckpointInfo readCheckpointInfo(const std::string& folder);
+// Saves weights and (if given) optimiser state, then the manifest; fills the file fields of `info`.
+void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetwork& network,
+                     torch::optim::Optimizer* optimizer);
+// Loads the weights (and optimiser state, if given) named by `info`. Throws FormatError for a corrupt file
+// or weights that do not fit the network.
+void loadCheckpointWeights(const std::string& folder, const CheckpointInfo& info, PolicyNetwork& network,
+                           torch::optim::Optimizer* optimizer = nullptr);
+
+}  // namespace diffusion_facilitator

@@ -1,0 +1,184 @@
+#include "diffusion_facilitator/core/learning/training/trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <ostream>
+#include <random>
+
+#include <torch/torch.h>
+
+#include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/learning/training/batch_tensors.h"
+#include "diffusion_facilitator/core/learning/training/checkpoint.h"
+
+namespace diffusion_facilitator {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string formatDuration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--";
+  const long s = std::lround(seconds);
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  return buf;
+}
+
+void shuffleRows(std::vector<std::int64_t>& rows, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  for (std::size_t i = rows.size(); i > 1; --i) std::swap(rows[i - 1], rows[rng() % i]);
+}
+
+}  // namespace
+
+TrainerOptions TrainerOptions::fromConfig(const ConfigNode& c) {
+  c.rejectUnknownKeys({"epochs", "batch_size", "learning_rate", "cosine_decay", "seed", "device", "threads",
+                       "max_steps_per_epoch", "epochs_this_run", "progress_interval_s"});
+  TrainerOptions o;
+  o.epochs = static_cast<int>(c.getInt("epochs", 100, 1, 100000));
+  o.batch_size = static_cast<int>(c.getInt("batch_size", 32, 2, 65536));
+  o.learning_rate = c.getDouble("learning_rate", 1e-4, 1e-9, 1.0);
+  o.cosine_decay = c.getBool("cosine_decay", true);
+  o.seed = static_cast<std::uint64_t>(c.getInt("seed", 0, 0));
+  o.device = c.getString("device", "cpu");
+  if (o.device != "cpu" && o.device.rfind("cuda", 0) != 0)
+    throw ConfigError("training.device: allowed values are cpu, cuda, cuda:N; got '" + o.device + "'");
+  o.threads = static_cast<int>(c.getInt("threads", 0, 0, 256));
+  o.max_steps_per_epoch = c.getInt("max_steps_per_epoch", 0, 0);
+  o.epochs_this_run = static_cast<int>(c.getInt("epochs_this_run", 0, 0, 100000));
+  o.progress_interval_s = c.getDouble("progress_interval_s", 0.5, 0.0, 3600.0);
+  return o;
+}
+
+double cosineLearningRate(double base, int epoch, int epochs) {
+  return base * (1.0 + std::cos(M_PI * static_cast<double>(epoch) / static_cast<double>(epochs))) / 2.0;
+}
+
+Trainer::Trainer(const DatasetReader& dataset, const PolicyNetworkConfig& model, const TrainerOptions& options,
+                 std::string checkpoint_folder, std::string resolved_config)
+    : dataset_(dataset), model_(model), options_(options), folder_(std::move(checkpoint_folder)),
+      resolved_config_(std::move(resolved_config)) {}
+
+TrainingResult Trainer::run(bool resume, std::ostream* progress) {
+  const DatasetMetadata& meta = dataset_.metadata();
+  const torch::Device device = resolveDevice(options_.device);
+  if (options_.threads > 0) torch::set_num_threads(options_.threads);
+  PolicyNetworkConfig model = model_;
+  model.action_dim = 2 * static_cast<int64_t>(meta.joints.size());
+  model.encoder.image_size(meta.observation_size);
+
+  std::vector<std::int64_t> train_rows = dataset_.splitRows(false);
+  if (train_rows.size() < 2)
+    throw InputError(dataset_.path() + ": the training split has " + std::to_string(train_rows.size()) +
+                     " row(s); at least 2 are needed (BatchNorm needs batches of 2 or more)");
+
+  CheckpointInfo info;
+  torch::manual_seed(options_.seed);
+  PolicyNetwork network(model);
+  network->to(device);
+  torch::optim::Adam optimizer(network->parameters(), torch::optim::AdamOptions(options_.learning_rate));
+  if (hasCheckpoint(folder_)) {
+    if (!resume)
+      throw ConfigError(folder_ + " already holds a checkpoint; pass --resume to continue it or choose another folder "
+                        "(nothing was overwritten)");
+    info = readCheckpointInfo(folder_);
+    if (info.conditioning != meta.conditioning || info.joints != meta.joints ||
+        info.observation_size != meta.observation_size)
+      throw ConfigError(folder_ + ": the checkpoint was trained on " + conditioningName(info.conditioning) +
+                        " observations with another joint set or size than " + dataset_.path());
+    if (info.model.toYaml() != model.toYaml())
+      throw ConfigError(folder_ + ": the checkpoint's model section differs from the configured one; resume with the "
+                        "same model settings:\n" + info.model.toYaml());
+    loadCheckpointWeights(folder_, info, network, &optimizer);
+    network->to(device);
+    if (info.epochs_done >= options_.epochs) {
+      if (progress) *progress << "checkpoint already has " << info.epochs_done << " of " << options_.epochs << " epochs\n";
+      return {info.epochs_done, info.steps, info.training_seconds, info.epoch_losses};
+    }
+  } else if (resume && progress) {
+    *progress << "no checkpoint in " << folder_ << " yet; starting from scratch\n";
+  }
+  info.software_version = DF_SOFTWARE_VERSION;
+  info.conditioning = meta.conditioning;
+  info.joints = meta.joints;
+  info.observation_size = meta.observation_size;
+  info.image_width = meta.image_width;
+  info.image_height = meta.image_height;
+  info.model = model;
+  info.normalization = dataset_.normalization();
+  info.epochs_total = options_.epochs;
+  info.seed = options_.seed;
+  info.dataset = std::filesystem::absolute(dataset_.path()).lexically_normal().string();
+  info.resolved_config = resolved_config_;
+
+  const BatchNormalizer normalizer(dataset_.normalization(), meta.joints.size());
+  const std::size_t batch = static_cast<std::size_t>(options_.batch_size);
+  std::int64_t steps_per_epoch = static_cast<std::int64_t>(train_rows.size() / batch);
+  if (train_rows.size() % batch >= 2) ++steps_per_epoch;  // a last partial batch of 2+ rows is kept
+  if (steps_per_epoch == 0) steps_per_epoch = 1;           // fewer rows than a batch: one small batch
+  if (options_.max_steps_per_epoch > 0) steps_per_epoch = std::min(steps_per_epoch, options_.max_steps_per_epoch);
+  const int last_epoch = options_.epochs_this_run > 0 ? std::min(options_.epochs, info.epochs_done + options_.epochs_this_run)
+                                                      : options_.epochs;
+  const std::int64_t remaining_steps = steps_per_epoch * (last_epoch - info.epochs_done);
+  const auto run_start = Clock::now();
+  const double seconds_before = info.training_seconds;
+  std::int64_t steps_this_run = 0;
+
+  for (int epoch = info.epochs_done; epoch < last_epoch; ++epoch) {
+    // Seeding per epoch makes a resumed run draw the same batches and noise as an uninterrupted one.
+    torch::manual_seed(options_.seed * 1000003ull + static_cast<std::uint64_t>(epoch));
+    shuffleRows(train_rows, options_.seed * 7919ull + static_cast<std::uint64_t>(epoch));
+    const double lr = options_.cosine_decay ? cosineLearningRate(options_.learning_rate, epoch, options_.epochs)
+                                            : options_.learning_rate;
+    for (auto& group : optimizer.param_groups())
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    network->train();
+    double loss_sum = 0.0;
+    auto last_print = Clock::now();
+    for (std::int64_t step = 0; step < steps_per_epoch; ++step) {
+      const std::size_t begin = static_cast<std::size_t>(step) * batch;
+      const std::size_t end = std::min(train_rows.size(), begin + batch);
+      const std::vector<std::int64_t> rows(train_rows.begin() + static_cast<std::ptrdiff_t>(begin),
+                                           train_rows.begin() + static_cast<std::ptrdiff_t>(end));
+      const BatchTensors t = normalizer.toTensors(dataset_.read(rows), meta.observation_size, device);
+      optimizer.zero_grad();
+      torch::Tensor loss = network->loss(t.images, t.actions, t.mask);
+      const double value = loss.item<double>();
+      if (!std::isfinite(value))
+        throw InputError("training loss became " + std::to_string(value) + " at epoch " + std::to_string(epoch + 1) +
+                         "; lower training.learning_rate (the last checkpoint is intact)");
+      loss.backward();
+      optimizer.step();
+      loss_sum += value;
+      ++steps_this_run;
+      ++info.steps;
+      const auto now = Clock::now();
+      const double elapsed = std::chrono::duration<double>(now - run_start).count();
+      if (progress && (std::chrono::duration<double>(now - last_print).count() >= options_.progress_interval_s ||
+                       step + 1 == steps_per_epoch)) {
+        last_print = now;
+        const double rate = steps_this_run / std::max(elapsed, 1e-9);
+        char line[256];
+        std::snprintf(line, sizeof(line), "\repoch %d/%d  step %lld/%lld  loss %.4f  %.2f steps/s  lr %.2e  ETA %s   ",
+                      epoch + 1, options_.epochs, static_cast<long long>(step + 1), static_cast<long long>(steps_per_epoch),
+                      loss_sum / static_cast<double>(step + 1), rate, lr,
+                      formatDuration((remaining_steps - steps_this_run) / rate).c_str());
+        *progress << line << std::flush;
+      }
+    }
+    info.epochs_done = epoch + 1;
+    info.epoch_losses.push_back(loss_sum / static_cast<double>(steps_per_epoch));
+    info.training_seconds = seconds_before + std::chrono::duration<double>(Clock::now() - run_start).count();
+    network->to(torch::kCPU);  // checkpoints are device-independent
+    writeCheckpoint(folder_, info, network, &optimizer);
+    network->to(device);
+    if (progress) *progress << "\n";
+  }
+  return {info.epochs_done, info.steps, info.training_seconds, info.epoch_losses};
+}
+
+}  // namespace diffusion_facilitator
