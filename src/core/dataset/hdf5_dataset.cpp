@@ -413,7 +413,13 @@ DatasetReader::DatasetReader(const std::string& path) : impl_(std::make_unique<I
   };
   m.norm.mean = readStats("normalization/action_mean");
   m.norm.std = readStats("normalization/action_std");
-  m.norm.count.assign(2 * j, 0);
+  {
+    Handle group = must(H5Gopen2(f, "normalization", H5P_DEFAULT), H5Gclose, path + ": cannot open normalization");
+    m.norm.count = H5Aexists(group.get(), "count") > 0
+                       ? readNumericAttribute<std::int64_t>(group.get(), path, "count", H5T_NATIVE_INT64)
+                       : std::vector<std::int64_t>();
+    if (m.norm.count.size() != 2 * j) m.norm.count.assign(2 * j, 0);
+  }
   for (float sd : m.norm.std)
     if (!(sd > 0.f)) throw FormatError(path + ": normalisation std must be positive");
 }

@@ -71,7 +71,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   model.action_dim = 2 * static_cast<int64_t>(meta.joints.size());
   model.encoder.image_size(meta.observation_size);
 
-  std::vector<std::int64_t> train_rows = dataset_.splitRows(false);
+  const std::vector<std::int64_t> train_rows = dataset_.splitRows(false);
   if (train_rows.size() < 2)
     throw InputError(dataset_.path() + ": the training split has " + std::to_string(train_rows.size()) +
                      " row(s); at least 2 are needed (BatchNorm needs batches of 2 or more)");
@@ -131,7 +131,9 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   for (int epoch = info.epochs_done; epoch < last_epoch; ++epoch) {
     // Seeding per epoch makes a resumed run draw the same batches and noise as an uninterrupted one.
     torch::manual_seed(options_.seed * 1000003ull + static_cast<std::uint64_t>(epoch));
-    shuffleRows(train_rows, options_.seed * 7919ull + static_cast<std::uint64_t>(epoch));
+    // A fresh permutation of the sorted rows (not of the previous epoch's order), so it depends on the epoch only.
+    std::vector<std::int64_t> epoch_rows = train_rows;
+    shuffleRows(epoch_rows, options_.seed * 7919ull + static_cast<std::uint64_t>(epoch));
     const double lr = options_.cosine_decay ? cosineLearningRate(options_.learning_rate, epoch, options_.epochs)
                                             : options_.learning_rate;
     for (auto& group : optimizer.param_groups())
@@ -142,8 +144,8 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     for (std::int64_t step = 0; step < steps_per_epoch; ++step) {
       const std::size_t begin = static_cast<std::size_t>(step) * batch;
       const std::size_t end = std::min(train_rows.size(), begin + batch);
-      const std::vector<std::int64_t> rows(train_rows.begin() + static_cast<std::ptrdiff_t>(begin),
-                                           train_rows.begin() + static_cast<std::ptrdiff_t>(end));
+      const std::vector<std::int64_t> rows(epoch_rows.begin() + static_cast<std::ptrdiff_t>(begin),
+                                           epoch_rows.begin() + static_cast<std::ptrdiff_t>(end));
       const BatchTensors t = normalizer.toTensors(dataset_.read(rows), meta.observation_size, device);
       optimizer.zero_grad();
       torch::Tensor loss = network->loss(t.images, t.actions, t.mask);

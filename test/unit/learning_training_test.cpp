@@ -1,0 +1,216 @@
+// Trainer, checkpoints and the policy on a small synthetic session: the loss falls, checkpoints resume to
+// the same result as an uninterrupted run, and wrong or damaged checkpoints give typed errors.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/dataset/dataset_builder.h"
+#include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/learning/policy/diffusion_policy.h"
+#include "diffusion_facilitator/core/learning/training/batch_tensors.h"
+#include "diffusion_facilitator/core/learning/training/checkpoint.h"
+#include "diffusion_facilitator/core/learning/training/trainer.h"
+#include "diffusion_facilitator/core/session/session.h"
+#include "learning_test_session.h"
+
+using namespace diffusion_facilitator;
+namespace fs = std::filesystem;
+
+namespace {
+const bool kSingleThreaded = [] {
+  torch::set_num_threads(1);  // tiny models; see learning_model_test.cpp
+  return true;
+}();
+
+const char* kTinyModel =
+    "kind: diffusion\nimage_size: 32\nencoder_stem_channels: 4\nencoder_channels: [8, 8]\nembed_dim: 32\n"
+    "token_dim: 16\nblocks: 2\nheads: 2\nattention_dim: 32\nfeedforward_dim: 32\n";
+
+struct Fixture {
+  std::string dir;
+  std::string session;
+  std::string dataset;
+};
+
+// Built once for the whole file: a 120-frame session and its 32x32 plotted dataset.
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    Fixture x;
+    x.dir = (fs::temp_directory_path() / "df_learning_training_test").string();
+    fs::remove_all(x.dir);
+    fs::create_directories(x.dir);
+    test_session::Options so;
+    so.frames = 120;
+    so.images = false;
+    x.session = test_session::writeSession(x.dir + "/session", so);
+    DatasetBuildOptions o;
+    o.observation_size = 32;
+    o.block_frames = 20;
+    x.dataset = x.dir + "/plotted.h5";
+    buildDataset(Session::open(x.session), x.dataset, o);
+    return x;
+  }();
+  return f;
+}
+
+TrainerOptions quickOptions(int epochs) {
+  TrainerOptions o;
+  o.epochs = epochs;
+  o.batch_size = 16;
+  o.learning_rate = 2e-3;
+  o.seed = 11;
+  o.progress_interval_s = 1000.0;
+  return o;
+}
+
+PolicyNetworkConfig tinyModel(std::int64_t action_dim) {
+  return PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kTinyModel), action_dim);
+}
+
+TrainingResult train(const std::string& folder, int epochs, bool resume, PolicyKind kind = PolicyKind::kDiffusion,
+                     int epochs_this_run = 0) {
+  const DatasetReader reader(fixture().dataset);
+  PolicyNetworkConfig model = tinyModel(2 * static_cast<std::int64_t>(reader.joints()));
+  model.kind = kind;
+  TrainerOptions options = quickOptions(epochs);
+  options.epochs_this_run = epochs_this_run;
+  Trainer trainer(reader, model, options, folder, "model:\n  kind: test\n");
+  std::ostringstream log;
+  return trainer.run(resume, &log);
+}
+}  // namespace
+
+TEST(LearningTraining, CosineScheduleByHand) {
+  EXPECT_DOUBLE_EQ(cosineLearningRate(1e-4, 0, 100), 1e-4);
+  EXPECT_NEAR(cosineLearningRate(1e-4, 50, 100), 0.5e-4, 1e-15);
+  EXPECT_NEAR(cosineLearningRate(1e-4, 25, 100), 1e-4 * (1 + std::cos(M_PI / 4)) / 2, 1e-15);
+}
+
+TEST(LearningTraining, LossFallsAndCheckpointResumesIdentically) {
+  const std::string a = fixture().dir + "/run_a";
+  const std::string b = fixture().dir + "/run_b";
+  fs::remove_all(a);
+  fs::remove_all(b);
+  const TrainingResult full = train(a, 8, false);
+  ASSERT_EQ(full.epoch_losses.size(), 8u);
+  EXPECT_LT(full.epoch_losses.back(), 0.8 * full.epoch_losses.front())
+      << "loss did not fall: " << full.epoch_losses.front() << " -> " << full.epoch_losses.back();
+  const CheckpointInfo info = readCheckpointInfo(a);
+  EXPECT_EQ(info.epochs_done, 8);
+  EXPECT_EQ(info.conditioning, Conditioning::kPlotted);
+  EXPECT_EQ(info.joints, defaultFacilitatorJoints());
+  EXPECT_GT(info.training_seconds, 0.0);
+  EXPECT_NE(info.resolved_config.find("kind: test"), std::string::npos);
+  EXPECT_TRUE(fs::exists(fs::path(a) / info.weights_file));
+  EXPECT_TRUE(fs::exists(fs::path(a) / info.optimizer_file));
+  // Only the latest epoch's files remain.
+  int pt_files = 0;
+  for (const auto& e : fs::directory_iterator(a)) pt_files += e.path().extension() == ".pt";
+  EXPECT_EQ(pt_files, 2);
+
+  // Interrupted after 3 epochs, resumed to 8: the same losses as the uninterrupted run.
+  train(b, 8, false, PolicyKind::kDiffusion, 3);
+  EXPECT_THROW(train(b, 8, false), ConfigError);  // no silent overwrite
+  EXPECT_EQ(readCheckpointInfo(b).epochs_done, 3);
+  const TrainingResult resumed = train(b, 8, true);
+  ASSERT_EQ(resumed.epoch_losses.size(), 8u);
+  for (std::size_t e = 0; e < 8; ++e) EXPECT_NEAR(resumed.epoch_losses[e], full.epoch_losses[e], 1e-5) << "epoch " << e;
+  EXPECT_EQ(resumed.steps, full.steps);
+}
+
+TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
+  const std::string folder = fixture().dir + "/policy";
+  fs::remove_all(folder);
+  train(folder, 2, false);
+  const Session session = Session::open(fixture().session);
+  PolicyObservation obs;
+  obs.people = session.keypoints(10);
+
+  PolicyLoadOptions options;
+  options.seed = 5;
+  auto p1 = DiffusionPolicy::load(folder, options);
+  auto p2 = loadFacilitatorPolicy(folder, options);
+  EXPECT_EQ(p1->conditioning(), Conditioning::kPlotted);
+  EXPECT_EQ(p1->kindName(), "diffusion");
+  const PolicyPrediction a = p1->predict(obs);
+  const PolicyPrediction b = p2->predict(obs);
+  ASSERT_EQ(a.dx.rows(), 1);
+  ASSERT_EQ(a.dx.cols(), static_cast<Eigen::Index>(defaultFacilitatorJoints().size()));
+  EXPECT_TRUE(a.dx.allFinite());
+  EXPECT_TRUE(a.dx.isApprox(b.dx) && a.dy.isApprox(b.dy)) << "same checkpoint and seed, different outputs";
+  EXPECT_EQ(a.joints, defaultFacilitatorJoints());
+  // A plotted policy needs a sized people frame.
+  EXPECT_THROW(p1->predict(PolicyObservation{}), InputError);
+
+  PolicyLoadOptions raw;
+  raw.expected_conditioning = Conditioning::kRaw;
+  EXPECT_THROW(DiffusionPolicy::load(folder, raw), ConfigError);
+  PolicyLoadOptions joints;
+  joints.expected_joints = std::vector<int>{4, 7};
+  EXPECT_THROW(DiffusionPolicy::load(folder, joints), ConfigError);
+  EXPECT_THROW(DiffusionPolicy::load(fixture().dir + "/nowhere"), FormatError);
+  PolicyLoadOptions cuda;
+  cuda.device = "cuda";
+  if (!torch::cuda::is_available()) {
+    EXPECT_THROW(DiffusionPolicy::load(folder, cuda), ConfigError);
+  }
+
+  // Damaged copies: truncated weights, garbage weights of the right size, a corrupt manifest.
+  const CheckpointInfo info = readCheckpointInfo(folder);
+  auto copyOf = [&](const std::string& name) {
+    const std::string c = fixture().dir + "/" + name;
+    fs::remove_all(c);
+    fs::copy(folder, c);
+    return c;
+  };
+  const std::string truncated = copyOf("truncated");
+  fs::resize_file(fs::path(truncated) / info.weights_file, info.weights_bytes / 2);
+  EXPECT_THROW(DiffusionPolicy::load(truncated), FormatError);
+  const std::string garbage = copyOf("garbage");
+  {
+    std::ofstream f(fs::path(garbage) / info.weights_file, std::ios::binary | std::ios::trunc);
+    f << std::string(info.weights_bytes, 'x');
+  }
+  EXPECT_THROW(DiffusionPolicy::load(garbage), FormatError);
+  const std::string manifest = copyOf("manifest");
+  {
+    std::ofstream f(fs::path(manifest) / "checkpoint.yaml", std::ios::trunc);
+    f << "format: diffusion_facilitator_checkpoint\nformat_version: 1\nconditioning: [";
+  }
+  EXPECT_THROW(DiffusionPolicy::load(manifest), FormatError);
+  // The original is untouched by all of this.
+  EXPECT_NO_THROW(DiffusionPolicy::load(folder));
+}
+
+TEST(LearningTraining, MseBaselineTrainsThroughTheSamePath) {
+  const std::string folder = fixture().dir + "/mse";
+  fs::remove_all(folder);
+  const TrainingResult r = train(folder, 3, false, PolicyKind::kMse);
+  EXPECT_LT(r.epoch_losses.back(), r.epoch_losses.front());
+  auto p = DiffusionPolicy::load(folder);
+  EXPECT_EQ(p->kindName(), "mse");
+  PolicyObservation obs;
+  obs.people = Session::open(fixture().session).keypoints(3);
+  EXPECT_TRUE(p->predict(obs).dy.allFinite());
+}
+
+TEST(LearningTraining, TooSmallDatasetIsAnError) {
+  const std::string dir = fixture().dir + "/small";
+  test_session::Options so;
+  so.frames = 2;  // one pair, which lands in training, so the training split has 1 row
+  so.images = false;
+  const std::string s = test_session::writeSession(dir, so);
+  DatasetBuildOptions o;
+  o.observation_size = 32;
+  buildDataset(Session::open(s), dir + "/one.h5", o);
+  const DatasetReader reader(dir + "/one.h5");
+  Trainer trainer(reader, tinyModel(24), quickOptions(1), dir + "/ckpt", "");
+  EXPECT_THROW(trainer.run(false, nullptr), InputError);
+  EXPECT_FALSE(hasCheckpoint(dir + "/ckpt"));
+}
