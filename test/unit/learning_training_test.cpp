@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
@@ -42,7 +44,8 @@ struct Fixture {
 const Fixture& fixture() {
   static const Fixture f = [] {
     Fixture x;
-    x.dir = (fs::temp_directory_path() / "df_learning_training_test").string();
+    // One folder per process: ctest runs each case as its own process, possibly in parallel.
+    x.dir = (fs::temp_directory_path() / ("df_learning_training_test_" + std::to_string(::getpid()))).string();
     fs::remove_all(x.dir);
     fs::create_directories(x.dir);
     test_session::Options so;
