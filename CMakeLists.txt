@@ -50,8 +50,10 @@ endif()
 file(GLOB DF_CORE_SOURCES CONFIGURE_DEPENDS src/core/*/*.cpp)
 add_library(df_core ${DF_CORE_SOURCES})
 target_include_directories(df_core PUBLIC include ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(df_core PUBLIC DF_SOFTWARE_VERSION="${PROJECT_VERSION}-${DF_GIT_VERSION}"
-                                   DF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(df_core PUBLIC DF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# Only this file sees the version, so a commit does not rebuild the whole core (see software_version.h).
+set_source_files_properties(src/core/config/software_version.cpp PROPERTIES
+  COMPILE_DEFINITIONS DF_SOFTWARE_VERSION="${PROJECT_VERSION}-${DF_GIT_VERSION}")
 target_link_libraries(df_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
                                      ${HDF5_C_LIBRARIES} Threads::Threads urdfdom::urdfdom_model)
 

@@ -1,12 +1,21 @@
-# The main job (scripts/main.sh): simulate a session, build datasets for both conditionings, train a
-# short policy on each and compare them with the no-motion baseline. Sized to run in minutes on 2 cores;
-# raise the numbers for a real experiment (the paper used ~90,000 frames and 100 epochs).
+# The main job (scripts/main.sh -> scripts/run-experiment.sh): the paper's experiment in miniature.
+# Simulate a session, build a dataset per conditioning (raw frames, plotted keypoints), train a diffusion
+# policy on each, and evaluate both beside predict-no-motion: MPJPE against processing time per frame.
+# Sized to finish in about 10 minutes on 2 cores; raise the numbers for a real run (the paper used about
+# 90,000 frames and 100 epochs; see docs/learning.md).
 session:
-  style: teacher          # teacher, musician, music_teacher
+  style: teacher          # teacher | musician | music_teacher
   seconds: 60
   seed: 1
 train:
   epochs: 2
-  batch_size: 32
+  max_steps_per_epoch: 40
+  learning_rate: 0.001
+  # The compact denoiser (0.86 M parameters) that runs in real time on a CPU; the reference size is
+  # attention_dim 1024, heads 16, feedforward_dim 256 (config/learning.yaml).
+  attention_dim: 128
+  heads: 4
+  feedforward_dim: 128
+  threads: 1
 evaluate:
-  max_frames: 300
+  max_rows: 150

@@ -1,9 +1,54 @@
 #!/usr/bin/env bash
-# The main job, on an already built tree: draws the recorded sample keypoints as plotted observations.
-# (Grows into simulate -> dataset -> train -> evaluate as those tools land.)
+# The main job, on a built tree: simulate -> dataset (raw, plotted) -> train -> evaluate, then one table of
+# MPJPE and processing time per frame beside predict-no-motion. Settings: config/pipeline.yaml
+# (or DF_PIPELINE_CONFIG). Output: ${DF_RUN_DIR:-runs/main}; an existing run folder is reused step by step
+# (a finished step is skipped), so an interrupted run continues where it stopped.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
+config="${DF_PIPELINE_CONFIG:-$DF_SOURCE_DIR/config/pipeline.yaml}"
 run_dir="${DF_RUN_DIR:-$DF_SOURCE_DIR/runs/main}"
+bin="$DF_BIN_DIR"
 mkdir -p "$run_dir"
-echo "[main] plotting the sample keypoints into $run_dir/plotted"
-"$DF_BIN_DIR/plot_keypoints" --input "$DF_SOURCE_DIR/test/data/openpose_sample" --out "$run_dir/plotted"
+
+# One value of the pipeline configuration (Debian's python3-yaml comes with ROS).
+setting() { /usr/bin/python3 -c "import sys, yaml; c = yaml.safe_load(open(sys.argv[1])); print(c[sys.argv[2]][sys.argv[3]])" "$config" "$1" "$2"; }
+style="$(setting session style)"; seconds="$(setting session seconds)"; seed="$(setting session seed)"
+model_sets=(--set "model.attention_dim=$(setting train attention_dim)" --set "model.heads=$(setting train heads)"
+            --set "model.feedforward_dim=$(setting train feedforward_dim)")
+threads="$(setting train threads)"
+
+session="$run_dir/session"
+if [ ! -f "$session/session.yaml" ]; then
+  echo "[main] 1/5 simulating a ${seconds} s $style session (seed $seed) -> $session"
+  rm -rf "$session"
+  "$bin/simulate_session" --out "$session" --set "style=$style" --set "duration_s=$seconds" --set "seed=$seed" \
+    --sample-png "$run_dir/sample_frame.png"
+else
+  echo "[main] 1/5 session exists: $session"
+fi
+echo "[main] 2/5 facilitator right-wrist displacement (the paper's Table II statistics)"
+"$bin/session_stats" "$session"
+
+for conditioning in plotted raw; do
+  dataset="$run_dir/${conditioning}.h5"
+  if [ ! -f "$dataset" ]; then
+    echo "[main] 3/5 building the $conditioning dataset -> $dataset"
+    "$bin/build_dataset" --session "$session" --output "$dataset" --config "$DF_SOURCE_DIR/config/learning.yaml" \
+      --set "dataset.conditioning=$conditioning"
+  fi
+  checkpoint="$run_dir/policy_${conditioning}"
+  if [ ! -f "$checkpoint/checkpoint.yaml" ]; then
+    echo "[main] 4/5 training the $conditioning diffusion policy -> $checkpoint"
+    "$bin/train_policy" --dataset "$dataset" --checkpoint "$checkpoint" --config "$DF_SOURCE_DIR/config/learning.yaml" \
+      --epochs "$(setting train epochs)" --set "training.max_steps_per_epoch=$(setting train max_steps_per_epoch)" \
+      --set "training.learning_rate=$(setting train learning_rate)" --set "training.threads=$threads" "${model_sets[@]}"
+  fi
+  echo "[main] 5/5 evaluating the $conditioning policy on the held-out blocks"
+  "$bin/evaluate_policy" --dataset "$dataset" --checkpoint "$checkpoint" --session "$session" \
+    --output "$run_dir/eval_${conditioning}" --config "$DF_SOURCE_DIR/config/learning.yaml" \
+    --set "evaluation.max_rows=$(setting evaluate max_rows)" --set "evaluation.threads=$threads"
+done
+
+echo
+echo "[main] results ($run_dir/eval_*.md): MPJPE in pixels of the 1920x960 frame and processing time per frame"
+for conditioning in plotted raw; do cat "$run_dir/eval_${conditioning}.md"; echo; done

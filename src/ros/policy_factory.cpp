@@ -3,22 +3,23 @@
 #include <filesystem>
 
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/learning/policy/diffusion_policy.h"
 
 namespace diffusion_facilitator {
 
 const char* const kNoMotionCheckpoint = "no_motion";
 
 std::unique_ptr<FacilitatorPolicy> makeFacilitatorPolicy(const std::string& checkpoint,
-                                                         Conditioning no_motion_conditioning) {
+                                                         Conditioning no_motion_conditioning, int threads) {
   if (checkpoint == kNoMotionCheckpoint)
     return std::make_unique<NoMotionPolicy>(defaultFacilitatorJoints(), no_motion_conditioning);
   if (checkpoint.empty()) throw ConfigError("checkpoint: empty; give a checkpoint folder or 'no_motion'");
   if (!std::filesystem::is_directory(checkpoint))
     throw FormatError(checkpoint + ": checkpoint folder not found (or give 'no_motion' for the no-motion baseline)");
-  // The learning core's loader goes here:
-  //   return loadFacilitatorPolicy(checkpoint);
-  throw ConfigError(checkpoint + ": loading trained checkpoints is not linked into this build yet; only '" +
-                    std::string(kNoMotionCheckpoint) + "' is available");
+  // A trained checkpoint knows its own conditioning and joints; the node follows them.
+  PolicyLoadOptions options;
+  options.threads = threads;
+  return loadFacilitatorPolicy(checkpoint, options);
 }
 
 }  // namespace diffusion_facilitator

@@ -19,7 +19,7 @@ PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   if (!private_nh.getParam("checkpoint", checkpoint) || checkpoint.empty())
     throw ConfigError("parameter ~checkpoint is required: a checkpoint folder or 'no_motion'");
   const Conditioning conditioning = parseConditioning(private_nh.param<std::string>("conditioning", "plotted"));
-  policy_ = makeFacilitatorPolicy(checkpoint, conditioning);
+  policy_ = makeFacilitatorPolicy(checkpoint, conditioning, private_nh.param("threads", 0));
   ROS_INFO("policy_node: checkpoint %s, %s conditioning, %zu joints", checkpoint.c_str(),
            conditioningName(policy_->conditioning()).c_str(), policy_->joints().size());
   setUp(nh, private_nh);

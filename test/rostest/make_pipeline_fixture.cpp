@@ -2,10 +2,11 @@
 //   make_pipeline_fixture FOLDER bag|folder
 // bag:    FOLDER/session.bag with /image_raw/compressed at 30 Hz, 1920x960 JPEG, stamps 1000 + i/30;
 // folder: FOLDER/frames/*.jpg at 960x480 (keypoints stay in 1920x960 pixels: the backend scales them).
-// Both: FOLDER/keypoints/ (OpenPose JSON: a facilitator waving and five seated participants, one of them
-// across the seam), FOLDER/pose.yaml for pose_node and FOLDER/fixture.yaml saying which frames are corrupt,
+// Both are a simulated session (config/simulator.yaml, music teacher style; one participant sits across the
+// seam) with FOLDER/keypoints/ (its estimator-like OpenPose JSON), FOLDER/pose.yaml for pose_node and FOLDER/fixture.yaml saying which frames are corrupt,
 // of the wrong size, or lack the facilitator. Run by the .test files through <param command=...>, before
-// any node starts. The lead can replace it with a simulated session bag.
+// any node starts.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -18,7 +19,10 @@
 #include <rosbag/bag.h>
 #include <sensor_msgs/CompressedImage.h>
 
+#include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
+#include "diffusion_facilitator/core/sim/scene_renderer.h"
+#include "diffusion_facilitator/core/sim/simulator.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
 #include "diffusion_facilitator/ros/image_codec.h"
 
@@ -35,61 +39,45 @@ constexpr int kWrongSize = 70;    // a 640x480 frame: not equirectangular
 constexpr int kMissingFrom = 100; // facilitator absent from the keypoints for one second
 constexpr int kMissingTo = 130;
 constexpr int kWidth = 1920, kHeight = 960;
+constexpr int kSeed = 3;
 
-Person seated(int id, Role role, double x, double t, double wave) {
-  Person p;
-  p.id = id;
-  p.role = role;
-  const double y = 520.0, w = 90.0;
-  auto set = [&](int k, double px, double py) { p.keypoints[k] = Keypoint{std::fmod(px + kWidth, kWidth), py, 0.85}; };
-  set(kNeck, x, y);
-  set(kNose, x + 10.0 * std::sin(0.7 * t + id), y - 0.45 * w + 6.0 * std::sin(0.5 * t));
-  set(kREye, x - 8.0, y - 0.52 * w);
-  set(kLEye, x + 8.0, y - 0.52 * w);
-  set(kRShoulder, x - w / 2, y);
-  set(kLShoulder, x + w / 2, y);
-  set(kMidHip, x, y + 1.3 * w);
-  set(kRHip, x - w / 3, y + 1.3 * w);
-  set(kLHip, x + w / 3, y + 1.3 * w);
-  // Right arm: abducts 0..1.3 rad and bends the elbow as it rises (a wave); left arm reaches forwards
-  // (its upper arm foreshortens).
-  const double roll = 1.3 * wave, upper = 0.75 * w, fore = 0.7 * w;
-  const double ex = x - w / 2 - upper * std::sin(roll), ey = y + upper * std::cos(roll);
-  set(kRElbow, ex, ey);
-  const double fa = roll + 1.6 * wave;
-  set(kRWrist, ex - fore * std::sin(fa), ey + fore * std::cos(fa));
-  const double reach = 0.8 * wave;
-  set(kLElbow, x + w / 2, y + upper * std::cos(reach));
-  set(kLWrist, x + w / 2 + 0.2 * fore, y + upper * std::cos(reach) + fore * std::cos(reach));
-  return p;
+// A short simulated session (the package's simulator, config/simulator.yaml): 8 s at 30 fps, the music
+// teacher style, whose facilitator gestures widely. The facilitator is then removed from the keypoints of
+// frames kMissingFrom..kMissingTo to stand for a person the pose extraction lost.
+struct SimulatedClip {
+  std::vector<PeopleFrame> keypoints;
+  std::vector<cv::Mat> images;  // 1920x960 renders, JPEG-ready
+};
+
+SimulatedClip simulateClip() {
+  ConfigNode config = ConfigNode::loadFile(std::string(DF_SOURCE_DIR) + "/config/simulator.yaml");
+  config.applyOverrides({"style=music_teacher", "duration_s=" + std::to_string(kFrames / kFps),
+                         "fps=" + std::to_string(kFps), "seed=" + std::to_string(kSeed)});
+  const SimulatorConfig sim_config = loadSimulatorConfig(config);
+  Simulator sim(sim_config);
+  SceneRenderer renderer(sim_config, sim.shapes(), sim.seatFrames(), deriveSeed(sim_config.seed, 4));
+  SimulatedClip clip;
+  for (int i = 0; i < kFrames && !sim.done(); ++i) {
+    const SimFrame& f = sim.step();
+    PeopleFrame people = f.keypoints;
+    people.frame_index = i;
+    people.stamp = i / kFps;
+    if (i >= kMissingFrom && i < kMissingTo)
+      people.people.erase(std::remove_if(people.people.begin(), people.people.end(),
+                                         [](const Person& p) { return p.role == Role::kFacilitator; }),
+                          people.people.end());
+    clip.keypoints.push_back(std::move(people));
+    clip.images.push_back(renderer.render(f));
+  }
+  if (static_cast<int>(clip.keypoints.size()) != kFrames) throw std::runtime_error("the simulator made too few frames");
+  return clip;
 }
 
-PeopleFrame makeFrame(int i) {
-  PeopleFrame f;
-  f.frame_index = i;
-  f.stamp = i / kFps;
-  f.image_width = kWidth;
-  f.image_height = kHeight;
-  const double t = i / kFps;
-  const double wave = 0.5 - 0.5 * std::cos(2.0 * M_PI * t / 2.5);  // 2.5 s gesture cycle
-  if (i < kMissingFrom || i >= kMissingTo) f.people.push_back(seated(0, Role::kFacilitator, 959.5, t, wave));
-  const double seat_x[] = {1343.5, 1727.5, 0.0, 191.5, 575.5};  // 72-degree seats; id 3 sits on the seam
-  for (int s = 0; s < 5; ++s) f.people.push_back(seated(s + 1, Role::kParticipant, seat_x[s], t, 0.1));
-  return f;
-}
-
-cv::Mat drawFrame(const PeopleFrame& f, int width, int height) {
-  cv::Mat img(height, width, CV_8UC3, cv::Scalar(96, 110, 120));
-  cv::rectangle(img, cv::Rect(0, height * 2 / 3, width, height / 3), cv::Scalar(60, 80, 100), cv::FILLED);
-  const double sx = static_cast<double>(width) / f.image_width, sy = static_cast<double>(height) / f.image_height;
-  for (const Person& p : f.people)
-    for (const auto& [a, b] : body25DrawnLimbs()) {
-      const Keypoint &ka = p.keypoints[a], &kb = p.keypoints[b];
-      if (!ka.valid() || !kb.valid() || std::abs(ka.x - kb.x) > f.image_width / 2) continue;
-      cv::line(img, cv::Point2d(ka.x * sx, ka.y * sy), cv::Point2d(kb.x * sx, kb.y * sy),
-               p.role == Role::kFacilitator ? cv::Scalar(40, 40, 220) : cv::Scalar(220, 200, 60), 4, cv::LINE_AA);
-    }
-  return img;
+cv::Mat resized(const cv::Mat& image, int width, int height) {
+  if (image.cols == width && image.rows == height) return image;
+  cv::Mat out;
+  cv::resize(image, out, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+  return out;
 }
 
 }  // namespace
@@ -104,9 +92,8 @@ int main(int argc, char** argv) {
   try {
     fs::remove_all(dir);
     fs::create_directories(dir / "frames");
-    std::vector<PeopleFrame> frames;
-    for (int i = 0; i < kFrames; ++i) frames.push_back(makeFrame(i));
-    writeOpenPoseJsonFolder((dir / "keypoints").string(), frames);
+    const SimulatedClip clip = simulateClip();
+    writeOpenPoseJsonFolder((dir / "keypoints").string(), clip.keypoints);
 
     std::mt19937 rng(3);
     std::uniform_int_distribution<int> byte(0, 255);
@@ -124,9 +111,9 @@ int main(int argc, char** argv) {
           msg.data.resize(20000);
           for (auto& b : msg.data) b = static_cast<unsigned char>(byte(rng));
         } else if (i == kWrongSize) {
-          msg = toCompressedMsg(drawFrame(frames[i], 640, 480), header, 80);
+          msg = toCompressedMsg(resized(clip.images[i], 640, 480), header, 80);
         } else {
-          msg = toCompressedMsg(drawFrame(frames[i], kWidth, kHeight), header, 80);
+          msg = toCompressedMsg(clip.images[i], header, 80);
         }
         bag.write("/image_raw/compressed", header.stamp, msg);
       }
@@ -138,7 +125,7 @@ int main(int argc, char** argv) {
           std::ofstream out(path, std::ios::binary);
           for (int b = 0; b < 20000; ++b) out.put(static_cast<char>(byte(rng)));
         } else {
-          cv::imwrite(path, drawFrame(frames[i], i == kWrongSize ? 640 : kWidth / 2, i == kWrongSize ? 480 : kHeight / 2),
+          cv::imwrite(path, resized(clip.images[i], i == kWrongSize ? 640 : kWidth / 2, i == kWrongSize ? 480 : kHeight / 2),
                       {cv::IMWRITE_JPEG_QUALITY, 80});
         }
       }

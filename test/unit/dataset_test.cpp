@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/config/software_version.h"
 #include "diffusion_facilitator/core/dataset/action_normalization.h"
 #include "diffusion_facilitator/core/dataset/dataset_builder.h"
 #include "diffusion_facilitator/core/dataset/facilitator_motion.h"
@@ -140,7 +141,7 @@ TEST(DatasetBuild, PlottedRoundTripThroughHdf5) {
   EXPECT_EQ(reader.rows(), 49);
   EXPECT_EQ(m.conditioning, Conditioning::kPlotted);
   EXPECT_EQ(m.joints, defaultFacilitatorJoints());
-  EXPECT_EQ(m.software_version, DF_SOFTWARE_VERSION);
+  EXPECT_EQ(m.software_version, softwareVersion());
   EXPECT_EQ(m.seed, 3u);
   EXPECT_EQ(m.image_width, 480);
   EXPECT_NE(m.build_config.find("conditioning: plotted"), std::string::npos);

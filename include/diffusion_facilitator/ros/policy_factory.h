@@ -13,9 +13,11 @@ namespace diffusion_facilitator {
 // The pseudo-checkpoint of the no-motion baseline.
 extern const char* const kNoMotionCheckpoint;
 
+// threads: libtorch's intra-op threads for a trained policy (0 keeps libtorch's default).
 // no_motion_conditioning: what the no-motion baseline claims to be conditioned on (a real checkpoint
 // says so itself). Throws ConfigError/FormatError when the checkpoint cannot be loaded.
 std::unique_ptr<FacilitatorPolicy> makeFacilitatorPolicy(const std::string& checkpoint,
-                                                         Conditioning no_motion_conditioning = Conditioning::kPlotted);
+                                                         Conditioning no_motion_conditioning = Conditioning::kPlotted,
+                                                         int threads = 0);
 
 }  // namespace diffusion_facilitator

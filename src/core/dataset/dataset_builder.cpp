@@ -1,4 +1,5 @@
 #include "diffusion_facilitator/core/dataset/dataset_builder.h"
+#include "diffusion_facilitator/core/config/software_version.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -87,7 +88,7 @@ DatasetBuildSummary buildDataset(const Session& session, const std::string& outp
   const std::vector<std::uint8_t> split = timeBlockSplit(pairs, split_options);
 
   DatasetMetadata meta;
-  meta.software_version = DF_SOFTWARE_VERSION;
+  meta.software_version = softwareVersion();
   meta.conditioning = options.conditioning;
   meta.joints = options.joints;
   meta.observation_size = options.observation_size;

@@ -1,4 +1,5 @@
 #include "diffusion_facilitator/core/session/recording_importer.h"
+#include "diffusion_facilitator/core/config/software_version.h"
 
 #include <algorithm>
 #include <cmath>
@@ -168,7 +169,7 @@ SessionInfo importRecording(const std::string& video_path, const std::string& js
   info.fps = fps;
   info.image_width = width;
   info.image_height = height;
-  info.software_version = DF_SOFTWARE_VERSION;
+  info.software_version = softwareVersion();
   info.facilitator_id = facilitator;
   info.frames_kind = "video";
   info.video_file = video_name;

@@ -1,4 +1,5 @@
 #include "diffusion_facilitator/core/sim/simulator.h"
+#include "diffusion_facilitator/core/config/software_version.h"
 
 #include "diffusion_facilitator/core/errors.h"
 
@@ -103,7 +104,7 @@ SessionInfo Simulator::sessionInfo(const std::string& name) const {
   info.image_width = config_.image_width;
   info.image_height = config_.image_height;
   info.seed = config_.seed;
-  info.software_version = DF_SOFTWARE_VERSION;
+  info.software_version = softwareVersion();
   info.frame_count = next_index_;
   info.facilitator_id = facilitatorId();
   for (const SeatSpec& s : config_.scene.seats) info.seats.push_back({s.id, s.role, s.azimuth});

@@ -1,4 +1,5 @@
 #include "diffusion_facilitator/core/learning/training/trainer.h"
+#include "diffusion_facilitator/core/config/software_version.h"
 
 #include <chrono>
 #include <cmath>
@@ -102,7 +103,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   } else if (resume && progress) {
     *progress << "no checkpoint in " << folder_ << " yet; starting from scratch\n";
   }
-  info.software_version = DF_SOFTWARE_VERSION;
+  info.software_version = softwareVersion();
   info.conditioning = meta.conditioning;
   info.joints = meta.joints;
   info.observation_size = meta.observation_size;
