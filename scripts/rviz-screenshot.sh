@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Screenshot of rviz showing the robot mid-gesture, under Xvfb (no display needed):
 #   scripts/rviz-screenshot.sh OUT.png [BAG POSE_CONFIG]
-# Without a bag it replays the rostests' generated session (8 s of a facilitator waving) through
+# Without a bag it replays the rostests' simulated session (8 s, music teacher style) through
 # replay.launch with rviz; the bag starts once rviz has had time to come up (DF_SCREENSHOT_WARMUP seconds,
-# 15), then the script waits until the robot's right arm is raised (right_shoulder_roll > 1.1 rad on
-# joint_states) and grabs the virtual screen with ImageMagick's `import`. The bag is not looped: a loop
+# 15), then the script waits until the robot's right arm is raised (right_shoulder_roll above
+# DF_SCREENSHOT_MIN_ROLL rad, 0.45, on joint_states) and grabs the virtual screen with ImageMagick's `import`. The bag is not looped: a loop
 # sends the simulated clock back, and rviz then drops its transforms for a moment. Uses its own master port and
 # display, so it does not disturb a running ROS system. Needs a built package (scripts/build.sh).
 set -euo pipefail
@@ -51,8 +51,8 @@ done
 # Wait for the raised arm: column 20 of `rostopic echo -p` is position[7], right_shoulder_roll (the joints
 # are sorted by name).
 if ! ( "$here/with-devel-env.sh" "$DF_BUILD_DIR" timeout "$((warmup + 30))" rostopic echo -p /joint_states 2>/dev/null || true ) |
-    awk -F, 'NR > 1 && $12 == "right_shoulder_roll" && $20 + 0 > 1.1 { found = 1; exit } END { exit !found }'; then
-  echo "rviz-screenshot: the robot's right arm never rose above 1.1 rad; see $work/launch.log" >&2
+    awk -F, -v min="${DF_SCREENSHOT_MIN_ROLL:-0.45}" 'NR > 1 && $12 == "right_shoulder_roll" && $20 + 0 > min + 0 { found = 1; exit } END { exit !found }'; then
+  echo "rviz-screenshot: the robot's right arm never rose above ${DF_SCREENSHOT_MIN_ROLL:-0.45} rad; see $work/launch.log" >&2
   exit 1
 fi
 echo "rviz-screenshot: arm raised at $(date +%T)" >&2
