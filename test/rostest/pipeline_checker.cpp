@@ -155,7 +155,7 @@ TEST(Pipeline, HoldsThePoseWhileTheFacilitatorIsMissing) {
 }
 
 TEST(Pipeline, TheRobotActuallyGestures) {
-  // The facilitator waves: the arm joints must travel, or the checks above prove nothing.
+  // The facilitator gestures: the arm joints must travel, or the checks above prove nothing.
   const auto actions = actionSamples();
   ASSERT_FALSE(actions.empty());
   const int roll = g->limits.indexOf("right_shoulder_roll");
@@ -165,7 +165,9 @@ TEST(Pipeline, TheRobotActuallyGestures) {
     lo = std::min(lo, v);
     hi = std::max(hi, v);
   }
-  EXPECT_GT(hi - lo, 0.5) << "right_shoulder_roll only moved between " << lo << " and " << hi;
+  // The simulated clip's facilitator swings the roll over about 0.45 rad (0.07-0.54); a pipeline that
+  // passed no motion through would stay within a few hundredths. 0.25 leaves room for dropped frames.
+  EXPECT_GT(hi - lo, 0.25) << "right_shoulder_roll only moved between " << lo << " and " << hi;
 }
 
 TEST(Pipeline, TfFramesForRobotCameraAndPeople) {
