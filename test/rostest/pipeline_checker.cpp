@@ -166,7 +166,7 @@ TEST(Pipeline, TheRobotActuallyGestures) {
     hi = std::max(hi, v);
   }
   // The simulated clip's facilitator swings the roll over about 0.45 rad (0.07-0.54); a pipeline that
-  // passed no motion through would stay within a few hundredths. 0.25 leaves room for dropped frames.
+  // lost the facilitator's motion would barely move it. 0.25 leaves room for dropped frames.
   EXPECT_GT(hi - lo, 0.25) << "right_shoulder_roll only moved between " << lo << " and " << hi;
 }
 
