@@ -7,6 +7,7 @@
   <arg name="pose_backend" default="" doc="pose backend (recorded, ...); empty: the one in pose_config"/>
   <arg name="pose_config" default="" doc="YAML of the pose configuration (config/pose_recorded.yaml shows the keys)"/>
   <arg name="keypoints" default="" doc="recorded backend: a session folder or a folder of OpenPose JSON"/>
+  <arg name="pose_input" default="image" doc="image: keypoints from the frames; people: recorded People messages on recorded_people, checked and passed on"/>
   <arg name="input_transport" default="raw" doc="raw | compressed: the frames pose_node (and a raw-conditioned policy) read"/>
   <arg name="retarget_config" default="$(find diffusion_facilitator)/config/retarget.yaml"/>
   <arg name="urdf" default="$(find diffusion_facilitator)/urdf/facilitator_robot.urdf"/>
@@ -19,6 +20,7 @@
   <param name="robot_description" textfile="$(arg urdf)"/>
 
   <node pkg="diffusion_facilitator" type="pose_node" name="pose_node" output="screen" required="true">
+    <param name="input" value="$(arg pose_input)"/>
     <param name="input_transport" value="$(arg input_transport)"/>
     <param name="config" value="$(arg pose_config)"/>
     <param name="backend" value="$(arg pose_backend)"/>

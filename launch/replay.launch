@@ -1,12 +1,18 @@
 <!-- A recorded session bag through the whole pipeline to robot_state_publisher, on the bag's clock.
      roslaunch diffusion_facilitator replay.launch bag:=session.bag keypoints:=SESSION_FOLDER rviz:=true
-     The bag needs the frames on image_raw/compressed ("bgr8; jpeg compressed bgr8") or image_raw. -->
+     The bag needs the frames on image_raw/compressed ("bgr8; jpeg compressed bgr8") or image_raw, or,
+     with pose_input:=people, its recorded keypoints (People, e.g. session_to_bag's /people):
+     roslaunch diffusion_facilitator replay.launch bag:=session.bag pose_input:=people -->
 <launch>
   <arg name="bag" doc="the session bag"/>
   <arg name="rate" default="1.0" doc="playback speed factor"/>
   <arg name="loop" default="false"/>
   <arg name="start_delay" default="2.0" doc="seconds between advertising and playing, so that every node has subscribed"/>
-  <arg name="topics" default="/image_raw/compressed /image_raw" doc="bag topics played (recorded people messages are not)"/>
+  <arg name="topics" default="/image_raw/compressed /image_raw" doc="bag topics of the frames played"/>
+  <arg name="pose_input" default="image" doc="image: pose_node extracts keypoints from the frames; people: it passes on the bag's recorded keypoints"/>
+  <arg name="people_topic" default="/people" doc="pose_input people: the bag's keypoints topic (People), played on recorded_people"/>
+  <arg     if="$(eval pose_input == 'people')" name="played" value="$(arg topics) $(arg people_topic)"/>
+  <arg unless="$(eval pose_input == 'people')" name="played" value="$(arg topics)"/>
   <arg name="input_transport" default="compressed"/>
   <arg name="checkpoint" default="no_motion"/>
   <arg name="conditioning" default="plotted"/>
@@ -26,10 +32,15 @@
   </node>
 
   <param name="use_sim_time" value="true"/>
+  <!-- The recorded keypoints go to pose_node on recorded_people; it publishes people as it would from frames. -->
   <node unless="$(arg loop)" pkg="rosbag" type="play" name="player" output="screen"
-        args="--clock -d $(arg start_delay) -r $(arg rate) $(arg bag) --topics $(arg topics)"/>
+        args="--clock -d $(arg start_delay) -r $(arg rate) $(arg bag) --topics $(arg played)">
+    <remap if="$(eval pose_input == 'people')" from="$(arg people_topic)" to="recorded_people"/>
+  </node>
   <node if="$(arg loop)" pkg="rosbag" type="play" name="player" output="screen"
-        args="--clock -l -d $(arg start_delay) -r $(arg rate) $(arg bag) --topics $(arg topics)"/>
+        args="--clock -l -d $(arg start_delay) -r $(arg rate) $(arg bag) --topics $(arg played)">
+    <remap if="$(eval pose_input == 'people')" from="$(arg people_topic)" to="recorded_people"/>
+  </node>
 
   <include file="$(find diffusion_facilitator)/launch/pipeline.launch">
     <arg name="checkpoint" value="$(arg checkpoint)"/>
@@ -37,6 +48,7 @@
     <arg name="pose_backend" value="$(arg pose_backend)"/>
     <arg name="pose_config" value="$(arg pose_config)"/>
     <arg name="keypoints" value="$(arg keypoints)"/>
+    <arg name="pose_input" value="$(arg pose_input)"/>
     <arg name="input_transport" value="$(arg input_transport)"/>
     <arg name="retarget_config" value="$(arg retarget_config)"/>
     <arg name="facilitator_azimuth" value="$(arg facilitator_azimuth)"/>

@@ -1,5 +1,5 @@
 // Converts a session folder into a rosbag (see include/diffusion_facilitator/ros/session_bag_writer.h).
-//   session_to_bag SESSION OUT.bag [--camera camera] [--frame-id camera] [--keypoints-topic people]
+//   session_to_bag SESSION OUT.bag [--camera NS] [--frame-id camera] [--keypoints-topic people]
 //                  [--ground-truth-topic people_ground_truth] [--start-time 1.0] [--no-images] [--lz4]
 #include <iostream>
 #include <string>
@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
     }
   }
   if (session_dir.empty() || bag.empty()) {
-    std::cerr << "usage: session_to_bag SESSION OUT.bag [--camera camera] [--frame-id camera] [--keypoints-topic people]\n"
+    std::cerr << "usage: session_to_bag SESSION OUT.bag [--camera NS] [--frame-id camera] [--keypoints-topic people]\n"
                  "       [--ground-truth-topic TOPIC] [--start-time 1.0] [--no-images] [--lz4]\n";
     return 2;
   }
@@ -45,8 +45,8 @@ int main(int argc, char** argv) {
     const Session s = Session::open(session_dir);
     const SessionBagSummary sum = writeSessionBag(s, bag, o);
     std::cout << "wrote " << bag << ": " << sum.frames << " frames at " << s.info().fps << " fps; " << sum.images
-              << " images on " << o.camera << "/image_raw/compressed, " << sum.camera_infos << " on " << o.camera
-              << "/camera_info, " << sum.keypoint_messages << " People on " << o.keypoints_topic << "\n";
+              << " images on " << sum.image_topic << ", " << sum.camera_infos << " on " << sum.info_topic << ", "
+              << sum.keypoint_messages << " People on " << sum.keypoints_topic << "\n";
     return 0;
   } catch (const Error& e) {
     std::cerr << "session_to_bag: " << e.what() << "\n";

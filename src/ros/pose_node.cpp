@@ -32,9 +32,18 @@ ConfigNode poseConfigFromParams(ros::NodeHandle& private_nh) {
 PoseNode::PoseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   readParams(private_nh);
   const ConfigNode config = poseConfigFromParams(private_nh);
-  const std::string file = private_nh.param<std::string>("config", "");
-  const std::string base_dir = file.empty() ? "" : std::filesystem::path(file).parent_path().string();
-  estimator_ = makePoseEstimator(config.has("pose") ? config.child("pose") : config, base_dir);
+  const ConfigNode pose = config.has("pose") ? config.child("pose") : config;
+  if (input_ == "people") {
+    RecordedPeopleOptions options = RecordedPeopleOptions::fromPoseConfig(pose);
+    options.default_width = default_width_;
+    options.default_height = default_height_;
+    options.require_equirect = require_equirect_;
+    recorded_ = std::make_unique<RecordedPeopleFilter>(options);
+  } else {
+    const std::string file = private_nh.param<std::string>("config", "");
+    const std::string base_dir = file.empty() ? "" : std::filesystem::path(file).parent_path().string();
+    estimator_ = makePoseEstimator(pose, base_dir);
+  }
   advertise(nh);
 }
 
@@ -42,10 +51,14 @@ PoseNode::PoseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, std::unique
     : estimator_(std::move(estimator)) {
   if (!estimator_) throw ConfigError("PoseNode needs an estimator");
   readParams(private_nh);
+  input_ = "image";
   advertise(nh);
 }
 
 void PoseNode::readParams(ros::NodeHandle& private_nh) {
+  input_ = private_nh.param<std::string>("input", "image");
+  if (input_ != "image" && input_ != "people")
+    throw ConfigError("parameter ~input must be image or people, got '" + input_ + "'");
   input_transport_ = private_nh.param<std::string>("input_transport", "raw");
   if (input_transport_ != "raw" && input_transport_ != "compressed")
     throw ConfigError("parameter ~input_transport must be raw or compressed, got '" + input_transport_ + "'");
@@ -57,12 +70,16 @@ void PoseNode::readParams(ros::NodeHandle& private_nh) {
   expected_width_ = private_nh.param("expected_width", 0);
   expected_height_ = private_nh.param("expected_height", 0);
   require_equirect_ = private_nh.param("require_equirect", true);
+  default_width_ = private_nh.param("default_width", 1920);
+  default_height_ = private_nh.param("default_height", 960);
 }
 
 void PoseNode::advertise(ros::NodeHandle& nh) {
   people_pub_ = nh.advertise<People>("people", 10);
   if (publish_plotted_) plotted_pub_ = nh.advertise<sensor_msgs::Image>("plotted", 2);
-  if (input_transport_ == "raw")
+  if (input_ == "people")
+    subscriber_ = nh.subscribe("recorded_people", queue_size_, &PoseNode::onPeople, this);
+  else if (input_transport_ == "raw")
     subscriber_ = nh.subscribe("image_raw", queue_size_, &PoseNode::onImage, this);
   else
     subscriber_ = nh.subscribe("image_raw/compressed", queue_size_, &PoseNode::onCompressed, this);
@@ -106,16 +123,47 @@ void PoseNode::process(const cv::Mat& frame, const std_msgs::Header& header) {
     PeopleFrame people = estimator_->estimate(frame, header.stamp.toSec());
     people.image_width = frame.cols;
     people.image_height = frame.rows;
-    people_pub_.publish(toPeopleMsg(people, header));
-    if (publish_plotted_ && plotted_pub_.getNumSubscribers() > 0)
-      plotted_pub_.publish(toImageMsg(plotPeople(people, plot_options_), header));
-    if (!people.facilitator())
-      ROS_WARN_THROTTLE(10.0, "pose_node: no facilitator in frame %u (%zu people)", header.seq, people.people.size());
+    publish(people, header);
   } catch (const Error& e) {
     ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: %s", header.seq, e.what());
   } catch (const cv::Exception& e) {
     ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: OpenCV: %s", header.seq, e.what());
   }
+}
+
+void PoseNode::onPeople(const PeopleConstPtr& msg) {
+  try {
+    const PeopleFrame people = recorded_->filter(fromPeopleMsg(*msg));
+    const RecordedPeopleReport& r = recorded_->lastReport();
+    if (r.default_size)
+      ROS_WARN_ONCE("pose_node: recorded people without an image size: taken as %dx%d (~default_width/height)",
+                    default_width_, default_height_);
+    if (r.dropped_keypoints > 0 || r.dropped_people > 0)
+      ROS_WARN_THROTTLE(5.0, "pose_node: frame %u: %d recorded keypoints outside the frame or not finite, %d people left with none",
+                        msg->header.seq, r.dropped_keypoints, r.dropped_people);
+    if (r.demoted_facilitators > 0)
+      ROS_WARN_THROTTLE(5.0, "pose_node: frame %u names %d facilitators; the first is kept", msg->header.seq,
+                        r.demoted_facilitators + 1);
+    if ((expected_width_ > 0 && people.image_width != expected_width_) ||
+        (expected_height_ > 0 && people.image_height != expected_height_)) {
+      ROS_WARN_THROTTLE(2.0, "pose_node: recorded people in a %dx%d frame skipped, expected %dx%d", people.image_width,
+                        people.image_height, expected_width_, expected_height_);
+      return;
+    }
+    publish(people, msg->header);
+  } catch (const Error& e) {
+    ROS_WARN_THROTTLE(2.0, "pose_node: recorded people of frame %u skipped: %s", msg->header.seq, e.what());
+  } catch (const cv::Exception& e) {
+    ROS_WARN_THROTTLE(2.0, "pose_node: recorded people of frame %u skipped: OpenCV: %s", msg->header.seq, e.what());
+  }
+}
+
+void PoseNode::publish(const PeopleFrame& people, const std_msgs::Header& header) {
+  people_pub_.publish(toPeopleMsg(people, header));
+  if (publish_plotted_ && plotted_pub_.getNumSubscribers() > 0)
+    plotted_pub_.publish(toImageMsg(plotPeople(people, plot_options_), header));
+  if (!people.facilitator())
+    ROS_WARN_THROTTLE(10.0, "pose_node: no facilitator in frame %u (%zu people)", header.seq, people.people.size());
 }
 
 }  // namespace diffusion_facilitator

@@ -19,9 +19,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Topics are stored as global names, as `rosbag record` stores them: `rosbag play --topics` matches the
+// stored string exactly, so "people" would not be played by `--topics /people`.
+std::string globalName(const std::string& name) { return !name.empty() && name[0] == '/' ? name : "/" + name; }
+
 std::string join(const std::string& ns, const std::string& name) {
-  if (ns.empty()) return name;
-  return ns.back() == '/' ? ns + name : ns + "/" + name;
+  if (ns.empty()) return globalName(name);
+  return globalName(ns.back() == '/' ? ns + name : ns + "/" + name);
 }
 
 std::vector<unsigned char> readBytes(const std::string& path) {
@@ -50,7 +54,12 @@ SessionBagSummary writeSessionBag(const Session& session, const std::string& bag
   const std::string image_topic = join(options.camera, "image_raw/compressed");
   const std::string info_topic = join(options.camera, "camera_info");
   const bool images = options.images && session.hasImages();
+  const std::string keypoints_topic = globalName(options.keypoints_topic);
+  const std::string ground_truth_topic = globalName(options.ground_truth_topic);
   const bool ground_truth = !options.ground_truth_topic.empty() && session.hasGroundTruth();
+  summary.image_topic = image_topic;
+  summary.info_topic = info_topic;
+  summary.keypoints_topic = keypoints_topic;
   rosbag::Bag bag;
   try {
     bag.open(bag_path, rosbag::bagmode::Write);
@@ -76,9 +85,9 @@ SessionBagSummary writeSessionBag(const Session& session, const std::string& bag
       PeopleFrame kp = session.keypoints(i);
       kp.image_width = info.image_width;
       kp.image_height = info.image_height;
-      bag.write(options.keypoints_topic, header.stamp, toPeopleMsg(kp, header));
+      bag.write(keypoints_topic, header.stamp, toPeopleMsg(kp, header));
       ++summary.keypoint_messages;
-      if (ground_truth) bag.write(options.ground_truth_topic, header.stamp, toPeopleMsg(session.groundTruth(i), header));
+      if (ground_truth) bag.write(ground_truth_topic, header.stamp, toPeopleMsg(session.groundTruth(i), header));
       ++summary.frames;
     }
     bag.close();

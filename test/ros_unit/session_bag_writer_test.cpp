@@ -83,7 +83,7 @@ TEST(SessionBagWriter, WritesImagesCameraInfoAndPeopleAtTheFrameRate) {
     } else if (auto people = m.instantiate<People>()) {
       stamps[m.getTopic()].push_back(people->header.stamp.toSec());
       ASSERT_EQ(people->people.size(), 6u);
-      if (m.getTopic() == "people" && people->header.seq == 2) {
+      if (m.getTopic() == "/people" && people->header.seq == 2) {
         const PeopleFrame back = fromPeopleMsg(*people);
         const PeopleFrame& orig = s.keypoints(2);
         ASSERT_NE(back.facilitator(), nullptr);
@@ -94,10 +94,10 @@ TEST(SessionBagWriter, WritesImagesCameraInfoAndPeopleAtTheFrameRate) {
     }
   }
   const int n = static_cast<int>(s.frameCount());
-  EXPECT_EQ(counts["theta/image_raw/compressed"], n);
-  EXPECT_EQ(counts["theta/camera_info"], n);
-  EXPECT_EQ(counts["people"], n);
-  EXPECT_EQ(counts["people_ground_truth"], n);
+  EXPECT_EQ(counts["/theta/image_raw/compressed"], n);
+  EXPECT_EQ(counts["/theta/camera_info"], n);
+  EXPECT_EQ(counts["/people"], n);
+  EXPECT_EQ(counts["/people_ground_truth"], n);
   for (const auto& [topic, ts] : stamps) {
     ASSERT_EQ(static_cast<int>(ts.size()), n) << topic;
     for (int i = 0; i < n; ++i) EXPECT_NEAR(ts[i], 100.0 + i / 29.97, 1e-6) << topic;
@@ -114,9 +114,9 @@ TEST(SessionBagWriter, KeypointsOnlySessionHasNoImageTopic) {
   const SessionBagSummary sum = writeSessionBag(s, bag_path, SessionBagOptions{});
   EXPECT_EQ(sum.images, 0);
   rosbag::Bag bag(bag_path, rosbag::bagmode::Read);
-  rosbag::View images(bag, rosbag::TopicQuery(std::vector<std::string>{"camera/image_raw/compressed"}));
+  rosbag::View images(bag, rosbag::TopicQuery(std::vector<std::string>{"/image_raw/compressed"}));
   EXPECT_EQ(images.size(), 0u);
-  rosbag::View people(bag, rosbag::TopicQuery(std::vector<std::string>{"people"}));
+  rosbag::View people(bag, rosbag::TopicQuery(std::vector<std::string>{"/people"}));
   EXPECT_EQ(static_cast<std::int64_t>(people.size()), s.frameCount());
   bag.close();
   fs::remove_all(dir);

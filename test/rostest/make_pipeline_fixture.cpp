@@ -1,7 +1,10 @@
 // Writes the inputs the pipeline rostests replay, deterministically, and prints the folder:
-//   make_pipeline_fixture FOLDER bag|folder
+//   make_pipeline_fixture FOLDER bag|folder|people
 // bag:    FOLDER/session.bag with /image_raw/compressed at 30 Hz, 1920x960 JPEG, stamps 1000 + i/30;
-// folder: FOLDER/frames/*.jpg at 960x480 (keypoints stay in 1920x960 pixels: the backend scales them).
+// folder: FOLDER/frames/*.jpg at 960x480 (keypoints stay in 1920x960 pixels: the backend scales them);
+// people: FOLDER/session.bag with only the keypoints, People on /people at the same stamps (no frames
+//         rendered); the "corrupt" message has a person of 24 keypoints, the "wrong size" one a 640x480
+//         pixel space, and in frame nan_frame one keypoint is NaN.
 // Both are a simulated session (config/simulator.yaml, music teacher style; one participant sits across the
 // seam) with FOLDER/keypoints/ (its estimator-like OpenPose JSON), FOLDER/pose.yaml for pose_node and FOLDER/fixture.yaml saying which frames are corrupt,
 // of the wrong size, or lack the facilitator. Run by the .test files through <param command=...>, before
@@ -11,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -25,6 +29,7 @@
 #include "diffusion_facilitator/core/sim/simulator.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
 #include "diffusion_facilitator/ros/image_codec.h"
+#include "diffusion_facilitator/ros/people_conversions.h"
 
 using namespace diffusion_facilitator;
 namespace fs = std::filesystem;
@@ -40,6 +45,7 @@ constexpr int kMissingFrom = 100; // facilitator absent from the keypoints for o
 constexpr int kMissingTo = 130;
 constexpr int kWidth = 1920, kHeight = 960;
 constexpr int kSeed = 3;
+constexpr int kNanFrame = 20;     // people mode: person 0's right wrist x is NaN
 
 // A short simulated session (the package's simulator, config/simulator.yaml): 8 s at 30 fps, the music
 // teacher style, whose facilitator gestures widely. The facilitator is then removed from the keypoints of
@@ -49,13 +55,14 @@ struct SimulatedClip {
   std::vector<cv::Mat> images;  // 1920x960 renders, JPEG-ready
 };
 
-SimulatedClip simulateClip() {
+SimulatedClip simulateClip(bool render) {
   ConfigNode config = ConfigNode::loadFile(std::string(DF_SOURCE_DIR) + "/config/simulator.yaml");
   config.applyOverrides({"style=music_teacher", "duration_s=" + std::to_string(kFrames / kFps),
                          "fps=" + std::to_string(kFps), "seed=" + std::to_string(kSeed)});
   const SimulatorConfig sim_config = loadSimulatorConfig(config);
   Simulator sim(sim_config);
   SceneRenderer renderer(sim_config, sim.shapes(), sim.seatFrames(), deriveSeed(sim_config.seed, 4));
+  // The renderer draws its own random numbers, so skipping it leaves the keypoints as they are.
   SimulatedClip clip;
   for (int i = 0; i < kFrames && !sim.done(); ++i) {
     const SimFrame& f = sim.step();
@@ -67,7 +74,7 @@ SimulatedClip simulateClip() {
                                          [](const Person& p) { return p.role == Role::kFacilitator; }),
                           people.people.end());
     clip.keypoints.push_back(std::move(people));
-    clip.images.push_back(renderer.render(f));
+    if (render) clip.images.push_back(renderer.render(f));
   }
   if (static_cast<int>(clip.keypoints.size()) != kFrames) throw std::runtime_error("the simulator made too few frames");
   return clip;
@@ -80,24 +87,47 @@ cv::Mat resized(const cv::Mat& image, int width, int height) {
   return out;
 }
 
+// The keypoints as a bag's People topic, with the bad messages of the people mode.
+void writePeopleBag(const std::string& path, const std::vector<PeopleFrame>& keypoints) {
+  rosbag::Bag bag(path, rosbag::bagmode::Write);
+  for (int i = 0; i < kFrames; ++i) {
+    std_msgs::Header header;
+    header.seq = static_cast<std::uint32_t>(i);
+    header.stamp = ros::Time(kStart + i / kFps);
+    header.frame_id = "camera";
+    PeopleFrame frame = keypoints[static_cast<std::size_t>(i)];
+    frame.image_width = kWidth;
+    frame.image_height = kHeight;
+    People msg = toPeopleMsg(frame, header);
+    if (i == kCorrupt) msg.people.at(0).keypoints.resize(24);
+    if (i == kWrongSize) msg.image_width = msg.image_height = 640;
+    if (i == kNanFrame) msg.people.at(0).keypoints[kRWrist].x = std::numeric_limits<float>::quiet_NaN();
+    bag.write("/people", header.stamp, msg);
+  }
+  bag.close();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3 || (std::string(argv[2]) != "bag" && std::string(argv[2]) != "folder")) {
-    std::fprintf(stderr, "usage: %s FOLDER bag|folder\n", argv[0]);
+  const std::string mode = argc == 3 ? argv[2] : "";
+  if (mode != "bag" && mode != "folder" && mode != "people") {
+    std::fprintf(stderr, "usage: %s FOLDER bag|folder|people\n", argv[0]);
     return 2;
   }
   const fs::path dir = argv[1];
-  const bool bag_mode = std::string(argv[2]) == "bag";
+  const bool bag_mode = mode == "bag" || mode == "people";
   try {
     fs::remove_all(dir);
     fs::create_directories(dir / "frames");
-    const SimulatedClip clip = simulateClip();
+    const SimulatedClip clip = simulateClip(mode != "people");
     writeOpenPoseJsonFolder((dir / "keypoints").string(), clip.keypoints);
 
     std::mt19937 rng(3);
     std::uniform_int_distribution<int> byte(0, 255);
-    if (bag_mode) {
+    if (mode == "people") {
+      writePeopleBag((dir / "session.bag").string(), clip.keypoints);
+    } else if (bag_mode) {
       rosbag::Bag bag((dir / "session.bag").string(), rosbag::bagmode::Write);
       for (int i = 0; i < kFrames; ++i) {
         std_msgs::Header header;
@@ -137,7 +167,8 @@ int main(int argc, char** argv) {
     if (bag_mode) pose << "    start_stamp: " << kStart << "\n";
     std::ofstream fixture(dir / "fixture.yaml");
     fixture << "frames: " << kFrames << "\nfps: " << kFps << "\nstart_stamp: " << kStart << "\ncorrupt: " << kCorrupt
-            << "\nwrong_size: " << kWrongSize << "\nmissing_from: " << kMissingFrom << "\nmissing_to: " << kMissingTo << "\n";
+            << "\nwrong_size: " << kWrongSize << "\nmissing_from: " << kMissingFrom << "\nmissing_to: " << kMissingTo
+            << "\nnan_frame: " << (mode == "people" ? kNanFrame : -1) << "\n";
     if (!pose || !fixture) throw std::runtime_error("cannot write " + dir.string());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "make_pipeline_fixture: %s\n", e.what());

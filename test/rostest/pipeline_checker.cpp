@@ -4,6 +4,8 @@
 //   ~mode            bag: the input stamps are the bag's; live: they are learned from image_raw/compressed
 //   ~retarget_config the retarget YAML the pipeline runs with (for the velocity-limit time step)
 //   ~time_limit      wall seconds to watch at most (60); the watch ends 3 s after joint_states stop following frames
+//   ~recorded_people true when pose_node republishes a bag's People (~input people): its `people` and
+//                    `plotted` are checked against the fixture's keypoints/ too
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,13 +16,18 @@
 
 #include <ros/ros.h>
 #include <sensor_msgs/CompressedImage.h>
+#include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <diffusion_facilitator/People.h>
+
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/retarget/joint_limits.h"
 #include "diffusion_facilitator/core/retarget/retarget_config.h"
+#include "diffusion_facilitator/core/session/openpose_json.h"
 
 using namespace diffusion_facilitator;
 
@@ -34,6 +41,7 @@ struct Sample {
 
 struct Observed {
   std::string mode;
+  std::string fixture_dir;
   ConfigNode fixture;
   RobotJointLimits limits;
   RetargetConfig retarget;
@@ -41,6 +49,9 @@ struct Observed {
   std::vector<Sample> samples;
   std::vector<std::string> nodes_at_end;
   std::vector<std::string> tf_missing;
+  bool recorded_people = false;
+  std::vector<diffusion_facilitator::People> people;  // what pose_node published
+  std::vector<sensor_msgs::Image> plotted;             // headers and sizes only (data dropped)
 };
 Observed* g = nullptr;
 
@@ -170,6 +181,53 @@ TEST(Pipeline, TheRobotActuallyGestures) {
   EXPECT_GT(hi - lo, 0.25) << "right_shoulder_roll only moved between " << lo << " and " << hi;
 }
 
+TEST(Pipeline, RepublishesTheRecordedPeople) {
+  if (!g->recorded_people) GTEST_SKIP() << "pose_node runs an estimator here";
+  const std::vector<PeopleFrame> expected =
+      readOpenPoseJsonFolder(g->fixture_dir + "/keypoints");
+  const int corrupt = static_cast<int>(g->fixture.getInt("corrupt", -1));
+  const int wrong = static_cast<int>(g->fixture.getInt("wrong_size", -1));
+  const int nan_frame = static_cast<int>(g->fixture.getInt("nan_frame", -1));
+  std::size_t matched = 0;
+  bool saw_nan_frame = false;
+  for (const auto& msg : g->people) {
+    const auto it = std::lower_bound(g->input_stamps.begin(), g->input_stamps.end(), msg.header.stamp);
+    ASSERT_TRUE(it != g->input_stamps.end() && *it == msg.header.stamp) << "foreign stamp " << msg.header.stamp;
+    const int i = static_cast<int>(it - g->input_stamps.begin());
+    ASSERT_NE(i, corrupt) << "a message with a 24-keypoint person was passed on";
+    ASSERT_NE(i, wrong) << "a message in a 640x480 pixel space was passed on";
+    const PeopleFrame& want = expected.at(static_cast<std::size_t>(i));
+    EXPECT_EQ(msg.image_width, 1920u);
+    ASSERT_EQ(msg.people.size(), want.people.size()) << "frame " << i;
+    for (std::size_t p = 0; p < want.people.size(); ++p) {
+      EXPECT_EQ(msg.people[p].id, want.people[p].id);
+      EXPECT_EQ(msg.people[p].role, static_cast<std::uint8_t>(want.people[p].role)) << "frame " << i;
+      for (std::size_t k = 0; k < 25; ++k) {
+        const Keypoint& w = want.people[p].keypoints[k];
+        const auto& got = msg.people[p].keypoints[k];
+        if (i == nan_frame && p == 0 && k == kRWrist) {
+          EXPECT_EQ(got.confidence, 0.0f) << "a NaN keypoint should be passed on as missing";
+          saw_nan_frame = true;
+          continue;
+        }
+        ASSERT_NEAR(got.confidence, w.valid() ? w.confidence : 0.0, 1e-4) << "frame " << i << " person " << p << " keypoint " << k;
+        if (!w.valid()) continue;
+        ASSERT_NEAR(got.x, w.x, 0.01) << "frame " << i << " person " << p << " keypoint " << k;
+        ASSERT_NEAR(got.y, w.y, 0.01) << "frame " << i << " person " << p << " keypoint " << k;
+      }
+    }
+    ++matched;
+  }
+  EXPECT_GE(matched, (g->input_stamps.size() - 2) * 3 / 4) << "people messages republished";
+  EXPECT_TRUE(saw_nan_frame) << "the frame with a NaN keypoint did not come through";
+  ASSERT_FALSE(g->plotted.empty()) << "no plotted observation published";
+  for (const auto& img : g->plotted) {
+    EXPECT_EQ(img.width, 128u);
+    EXPECT_EQ(img.height, 128u);
+    EXPECT_TRUE(std::binary_search(g->input_stamps.begin(), g->input_stamps.end(), img.header.stamp));
+  }
+}
+
 TEST(Pipeline, TfFramesForRobotCameraAndPeople) {
   for (const std::string& f : g->tf_missing) ADD_FAILURE() << "no transform base_link -> " << f;
 }
@@ -183,7 +241,9 @@ int main(int argc, char** argv) {
   g = &observed;
   try {
     g->mode = pnh.param<std::string>("mode", "bag");
-    g->fixture = ConfigNode::loadFile(pnh.param<std::string>("fixture", "") + "/fixture.yaml");
+    g->fixture_dir = pnh.param<std::string>("fixture", "");
+    g->fixture = ConfigNode::loadFile(g->fixture_dir + "/fixture.yaml");
+    g->recorded_people = pnh.param("recorded_people", false);
     std::string urdf;
     // robot_description is set by the launch file before any node starts.
     if (!nh.getParam("robot_description", urdf)) throw std::runtime_error("robot_description is not set");
@@ -217,6 +277,21 @@ int main(int argc, char** argv) {
       last_action = ros::WallTime::now();
     }
   });
+  ros::Subscriber people, plotted;
+  if (g->recorded_people) {
+    people = nh.subscribe<diffusion_facilitator::People>("people", 100, [&](const diffusion_facilitator::PeopleConstPtr& m) {
+      std::lock_guard<std::mutex> lock(mutex);
+      g->people.push_back(*m);
+    });
+    plotted = nh.subscribe<sensor_msgs::Image>("plotted", 100, [&](const sensor_msgs::ImageConstPtr& m) {
+      std::lock_guard<std::mutex> lock(mutex);
+      sensor_msgs::Image header_only;
+      header_only.header = m->header;
+      header_only.width = m->width;
+      header_only.height = m->height;
+      g->plotted.push_back(header_only);
+    });
+  }
   tf2_ros::Buffer tf_buffer;
   tf2_ros::TransformListener tf_listener(tf_buffer);
   ros::AsyncSpinner spinner(2);
@@ -236,6 +311,8 @@ int main(int argc, char** argv) {
   }
   frames.shutdown();
   joints.shutdown();
+  people.shutdown();
+  plotted.shutdown();
   ros::master::getNodes(g->nodes_at_end);
   for (const std::string f : {"camera", "right_hand", "left_hand", "head", "participant_1", "participant_3", "participant_5"})
     if (!tf_buffer.canTransform("base_link", f, ros::Time(0), ros::Duration(1.0))) g->tf_missing.push_back(f);

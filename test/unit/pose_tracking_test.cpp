@@ -1,5 +1,5 @@
 // Tracking: stable ids by azimuth and skeleton distance, the facilitator role from configuration, kept
-// through short gaps; also the recorded backend and the factory.
+// through short gaps; also the recorded backend, the check of recorded People messages and the factory.
 #include <filesystem>
 #include <fstream>
 
@@ -8,6 +8,7 @@
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/pose/pose_estimator_factory.h"
 #include "diffusion_facilitator/core/pose/pose_tracker.h"
+#include "diffusion_facilitator/core/pose/recorded_people_filter.h"
 #include "diffusion_facilitator/core/pose/recorded_pose_estimator.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
 #include "pose_test_support.h"
@@ -235,6 +236,100 @@ TEST(PoseFactory, ShippedConfigBuildsTheDefaultBackend) {
   EXPECT_THROW(
       makePoseEstimator(ConfigNode::fromString("views: {count: 3, horizontal_fov_deg: 90}\n")), ConfigError);
   EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("posenet: {input_width: 300}\n")), ConfigError);
+}
+
+TEST(RecordedPeopleFilter, PassesGoodFramesThroughUnchanged) {
+  RecordedPeopleFilter filter(RecordedPeopleOptions{});
+  PeopleFrame in = frameOf(5.0, {100, 740, 1380});
+  in.people[0].id = 7;
+  in.people[0].role = Role::kFacilitator;
+  in.people[1].id = 3;
+  in.people[1].role = Role::kParticipant;
+  const PeopleFrame out = filter.filter(in);
+  ASSERT_EQ(out.people.size(), 3u);
+  EXPECT_EQ(out.people[0].id, 7);
+  EXPECT_EQ(out.people[0].role, Role::kFacilitator);
+  EXPECT_EQ(out.people[1].id, 3);
+  EXPECT_EQ(out.people[2].role, Role::kUnknown);
+  for (std::size_t i = 0; i < 3; ++i)
+    for (int k = 0; k < 25; ++k) {
+      EXPECT_EQ(out.people[i].keypoints[k].x, in.people[i].keypoints[k].x);
+      EXPECT_EQ(out.people[i].keypoints[k].confidence, in.people[i].keypoints[k].confidence);
+    }
+  const RecordedPeopleReport& r = filter.lastReport();
+  EXPECT_EQ(r.dropped_keypoints + r.wrapped_keypoints + r.dropped_people + r.demoted_facilitators, 0);
+  EXPECT_FALSE(r.default_size);
+}
+
+TEST(RecordedPeopleFilter, BadKeypointsBecomeMissingAndEmptyPeopleGo) {
+  RecordedPeopleFilter filter(RecordedPeopleOptions{});
+  PeopleFrame in = frameOf(1.0, {300, 900});
+  in.people[0].keypoints[kNeck].x = std::numeric_limits<double>::quiet_NaN();
+  in.people[0].keypoints[2].y = kH + 40.0;      // below the frame
+  in.people[0].keypoints[3].confidence = -0.2;  // not a confidence
+  in.people[0].keypoints[4].x = kW + 10.0;      // just past the seam: wrapped, kept
+  for (Keypoint& k : in.people[1].keypoints) k.y = -100.0;  // nobody left
+  const PeopleFrame out = filter.filter(in);
+  ASSERT_EQ(out.people.size(), 1u);
+  EXPECT_FALSE(out.people[0].keypoints[kNeck].valid());
+  EXPECT_FALSE(out.people[0].keypoints[2].valid());
+  EXPECT_FALSE(out.people[0].keypoints[3].valid());
+  ASSERT_TRUE(out.people[0].keypoints[4].valid());
+  EXPECT_DOUBLE_EQ(out.people[0].keypoints[4].x, 10.0);
+  EXPECT_EQ(out.people[0].validCount(), in.people[0].validCount() - 2);  // NaN x still had confidence
+  const RecordedPeopleReport& r = filter.lastReport();
+  EXPECT_EQ(r.dropped_keypoints, 3 + 9);
+  EXPECT_EQ(r.wrapped_keypoints, 1);
+  EXPECT_EQ(r.dropped_people, 1);
+}
+
+TEST(RecordedPeopleFilter, FrameSizeDefaultsAndNonEquirectFramesAreRefused) {
+  RecordedPeopleFilter filter(RecordedPeopleOptions{});
+  PeopleFrame unsized = frameOf(1.0, {300});
+  unsized.image_width = unsized.image_height = 0;
+  const PeopleFrame out = filter.filter(unsized);
+  EXPECT_EQ(out.image_width, 1920);
+  EXPECT_EQ(out.image_height, 960);
+  EXPECT_TRUE(filter.lastReport().default_size);
+
+  PeopleFrame square = frameOf(2.0, {300});
+  square.image_width = square.image_height = 640;
+  try {
+    filter.filter(square);
+    ADD_FAILURE() << "a 640x640 frame was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("640x640"), std::string::npos) << e.what();
+  }
+  PeopleFrame no_stamp = frameOf(std::numeric_limits<double>::infinity(), {300});
+  EXPECT_THROW(filter.filter(no_stamp), InputError);
+  RecordedPeopleOptions bad;
+  bad.default_height = 0;
+  EXPECT_THROW(RecordedPeopleFilter{bad}, ConfigError);
+}
+
+TEST(RecordedPeopleFilter, OneFacilitatorAtMost) {
+  RecordedPeopleFilter filter(RecordedPeopleOptions{});
+  PeopleFrame in = frameOf(1.0, {300, 900});
+  in.people[0].role = in.people[1].role = Role::kFacilitator;
+  const PeopleFrame out = filter.filter(in);
+  EXPECT_EQ(out.people[0].role, Role::kFacilitator);
+  EXPECT_EQ(out.people[1].role, Role::kParticipant);
+  EXPECT_EQ(filter.lastReport().demoted_facilitators, 1);
+}
+
+TEST(RecordedPeopleFilter, RetracksWhenAskedAndRestartsWhenTheBagLoops) {
+  const auto options = RecordedPeopleOptions::fromPoseConfig(ConfigNode::fromString(
+      "tracking: {enabled: true, facilitator: {seat_azimuth_deg: " + std::to_string(azimuthOf(740) * 180.0 / M_PI) + "}}\n"));
+  ASSERT_TRUE(options.tracking.has_value());
+  EXPECT_FALSE(RecordedPeopleOptions::fromPoseConfig(ConfigNode::fromString("backend: posenet\n")).tracking);
+  RecordedPeopleFilter filter(options);
+  // No roles recorded: the tracker gives them by seat.
+  for (double t : {10.0, 10.1, 10.2, 0.0, 0.1}) {  // the bag starts again at 0.0
+    const PeopleFrame out = filter.filter(frameOf(t, {100, 740, 1380}));
+    ASSERT_EQ(out.people.size(), 3u);
+    EXPECT_EQ(out.people[1].role, Role::kFacilitator) << "at " << t;
+    EXPECT_NE(out.people[0].role, Role::kFacilitator);
+  }
 }
 
 }  // namespace

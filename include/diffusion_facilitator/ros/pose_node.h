@@ -1,6 +1,9 @@
 // pose_node: runs the configured PoseEstimator on every frame of `image_raw` (or its JPEG
 // `image_raw/compressed`) and publishes everyone's keypoints on `people` and the 128x128 plotted
 // observation (core/pose/pose_plot.h) on `plotted`, both with the frame's header.
+// With ~input people it runs no estimator: keypoints extracted earlier arrive as People messages on
+// `recorded_people` (a bag's keypoints topic, remapped there) and are checked (core/pose/
+// recorded_people_filter.h) and republished the same way, so the rest of the pipeline cannot tell.
 #pragma once
 
 #include <memory>
@@ -10,14 +13,18 @@
 #include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 
+#include <diffusion_facilitator/People.h>
+
 #include "diffusion_facilitator/core/pose/pose_estimator.h"
 #include "diffusion_facilitator/core/pose/pose_plot.h"
+#include "diffusion_facilitator/core/pose/recorded_people_filter.h"
 
 namespace diffusion_facilitator {
 
 class PoseNode {
  public:
   // Parameters (private, read once):
+  //   ~input            "image" (frames through the estimator; default) or "people" (recorded People).
   //   ~input_transport  "raw" (image_raw) or "compressed" (image_raw/compressed); default raw.
   //   ~config           YAML file of the pose configuration (optional; see config/pose_recorded.yaml).
   //   ~backend          overrides the configuration's `backend`.
@@ -26,6 +33,8 @@ class PoseNode {
   //   ~plot_size (128), ~publish_plotted (true), ~queue_size (2).
   //   ~expected_width, ~expected_height   frames of another size are skipped (0 = any size).
   //   ~require_equirect  skip frames whose width is not twice their height (true).
+  //   ~default_width, ~default_height  input people: the pixel space of messages that carry none (1920x960).
+  //   With input people, only the configuration's `tracking` section is read; it is off unless enabled.
   // Throws diffusion_facilitator::Error when the estimator cannot be made.
   PoseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
   // For tests: a ready estimator instead of the factory's.
@@ -36,9 +45,13 @@ class PoseNode {
   void advertise(ros::NodeHandle& nh);
   void onImage(const sensor_msgs::ImageConstPtr& msg);
   void onCompressed(const sensor_msgs::CompressedImageConstPtr& msg);
+  void onPeople(const PeopleConstPtr& msg);
   void process(const cv::Mat& frame, const std_msgs::Header& header);
+  void publish(const PeopleFrame& people, const std_msgs::Header& header);
 
-  std::unique_ptr<PoseEstimator> estimator_;
+  std::unique_ptr<PoseEstimator> estimator_;         // input image
+  std::unique_ptr<RecordedPeopleFilter> recorded_;  // input people
+  std::string input_;
   std::string input_transport_;
   PosePlotOptions plot_options_;
   bool publish_plotted_ = true;
@@ -46,6 +59,8 @@ class PoseNode {
   int expected_width_ = 0;
   int expected_height_ = 0;
   bool require_equirect_ = true;
+  int default_width_ = 1920;
+  int default_height_ = 960;
   ros::Subscriber subscriber_;
   ros::Publisher people_pub_;
   ros::Publisher plotted_pub_;

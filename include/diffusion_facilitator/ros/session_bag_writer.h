@@ -1,7 +1,9 @@
 // Writes a session folder (core/session/session.h) to a rosbag as a standard ROS camera set-up would have
 // recorded it: sensor_msgs/CompressedImage (JPEG, format "bgr8; jpeg compressed bgr8") on
 // <camera>/image_raw/compressed, sensor_msgs/CameraInfo on <camera>/camera_info and the package's People
-// message on a keypoints topic, all stamped start_time + i / fps with the same header per frame.
+// message on a keypoints topic, all stamped start_time + i / fps with the same header per frame. Topics
+// are global names (a leading '/'), as `rosbag record` writes them; with the default camera namespace
+// (none) they are the ones the package's nodes use, so replay.launch plays the bag as it is.
 #pragma once
 
 #include <cstdint>
@@ -12,7 +14,7 @@
 namespace diffusion_facilitator {
 
 struct SessionBagOptions {
-  std::string camera = "camera";            // topic namespace of the camera
+  std::string camera;                       // topic namespace of the camera (none: /image_raw/compressed)
   std::string frame_id = "camera";          // header.frame_id of every message
   std::string keypoints_topic = "people";   // estimator-like keypoints (People)
   std::string ground_truth_topic;           // if set and the session has ground truth: clean keypoints too
@@ -27,6 +29,7 @@ struct SessionBagSummary {
   std::int64_t images = 0;
   std::int64_t camera_infos = 0;
   std::int64_t keypoint_messages = 0;
+  std::string image_topic, info_topic, keypoints_topic;  // as written, global
 };
 
 // Throws FormatError when the bag cannot be written or a frame cannot be read; the partial bag is removed.
