@@ -1,19 +1,7 @@
 // Replays recorded keypoints as People messages. See include/diffusion_facilitator/ros/people_replay.h.
-#include <ros/ros.h>
-
-#include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/ros/people_replay.h"
+#include "diffusion_facilitator/ros/node_main.h"
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "people_replay");
-  ros::NodeHandle nh;
-  ros::NodeHandle private_nh("~");
-  try {
-    diffusion_facilitator::PeopleReplay replay(nh, private_nh);
-    ros::spin();
-  } catch (const diffusion_facilitator::Error& e) {
-    ROS_FATAL("people_replay: %s", e.what());
-    return 1;
-  }
-  return 0;
+  return diffusion_facilitator::runNode<diffusion_facilitator::PeopleReplay>(argc, argv, "people_replay");
 }
