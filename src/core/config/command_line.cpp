@@ -1,17 +1,31 @@
 #include "diffusion_facilitator/core/config/command_line.h"
 
+#include <algorithm>
 #include <iostream>
 #include <sstream>
-
-#include "diffusion_facilitator/core/errors.h"
 
 namespace diffusion_facilitator {
 
 CommandLine::CommandLine(std::string program, std::string summary, std::vector<CommandLineOption> options)
     : program_(std::move(program)), summary_(std::move(summary)), options_(std::move(options)) {
-  options_.push_back({"config", "YAML configuration file", "", false});
-  options_.push_back({"set", "override a configuration value, key=value (repeatable)", "", false});
-  options_.push_back({"help", "print this help", "", true});
+  const CommandLineOption built_in[] = {
+      {"config", "YAML configuration file", "", false, ""},
+      {"set", "override a configuration value, key=value (repeatable)", "", false, ""},
+      {"help", "print this help", "", true, ""}};
+  for (const auto& o : built_in)
+    if (!find(o.name)) options_.push_back(o);
+}
+
+void CommandLine::withoutConfig() {
+  options_.erase(std::remove_if(options_.begin(), options_.end(),
+                                [](const CommandLineOption& o) { return o.name == "config" || o.name == "set"; }),
+                 options_.end());
+}
+
+void CommandLine::acceptPositional(std::string metavar, std::string help, std::size_t min_count) {
+  positional_metavar_ = std::move(metavar);
+  positional_help_ = std::move(help);
+  positional_min_ = min_count;
 }
 
 const CommandLineOption* CommandLine::find(const std::string& name) const {
@@ -23,7 +37,13 @@ const CommandLineOption* CommandLine::find(const std::string& name) const {
 bool CommandLine::parse(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
-    if (arg.rfind("--", 0) != 0) throw ConfigError(program_ + ": unexpected argument '" + arg + "'\n" + usage());
+    if (arg == "-h") arg = "--help";
+    if (arg.empty() || arg[0] != '-' || arg == "-") {
+      if (positional_metavar_.empty()) throw UsageError("unexpected argument '" + arg + "'");
+      positional_.push_back(arg);
+      continue;
+    }
+    if (arg.rfind("--", 0) != 0) throw UsageError("unknown option " + arg);
     arg = arg.substr(2);
     std::string value;
     bool inline_value = false;
@@ -33,24 +53,33 @@ bool CommandLine::parse(int argc, char** argv) {
       inline_value = true;
     }
     const CommandLineOption* option = find(arg);
-    if (!option) throw ConfigError(program_ + ": unknown option --" + arg + "\n" + usage());
+    if (!option) throw UsageError("unknown option --" + arg);
     if (option->name == "help") {
       std::cout << usage();
       return false;
     }
     if (option->is_flag) {
+      if (inline_value) throw UsageError("option --" + arg + " takes no value");
       values_[arg] = "true";
       continue;
     }
     if (!inline_value) {
-      if (i + 1 >= argc) throw ConfigError(program_ + ": option --" + arg + " needs a value");
+      if (i + 1 >= argc) throw UsageError("option --" + arg + " needs a value");
       value = argv[++i];
     }
-    if (arg == "set")
+    if (arg == "set") {
+      const auto eq = value.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw UsageError("option --set needs key=value (e.g. --set training.epochs=5), got '" + value + "'");
       overrides_.push_back(value);
-    else
+    } else {
       values_[arg] = value;
+      if (!option->config_key.empty()) overrides_.push_back(option->config_key + "=" + value);
+    }
   }
+  if (positional_.size() < positional_min_)
+    throw UsageError("needs at least " + std::to_string(positional_min_) + " " + positional_metavar_ + " argument" +
+                     (positional_min_ == 1 ? "" : "s"));
   return true;
 }
 
@@ -72,7 +101,7 @@ long CommandLine::getInt(const std::string& name) const {
     if (used == text.size()) return value;
   } catch (const std::exception&) {
   }
-  throw ConfigError(program_ + ": option --" + name + " needs an integer, got '" + text + "'");
+  throw UsageError("option --" + name + " needs an integer, got '" + text + "'");
 }
 
 double CommandLine::getDouble(const std::string& name) const {
@@ -83,12 +112,12 @@ double CommandLine::getDouble(const std::string& name) const {
     if (used == text.size()) return value;
   } catch (const std::exception&) {
   }
-  throw ConfigError(program_ + ": option --" + name + " needs a number, got '" + text + "'");
+  throw UsageError("option --" + name + " needs a number, got '" + text + "'");
 }
 
 std::string CommandLine::require(const std::string& name) const {
   const std::string value = get(name);
-  if (value.empty()) throw ConfigError(program_ + ": option --" + name + " is required\n" + usage());
+  if (value.empty()) throw UsageError("option --" + name + " is required");
   return value;
 }
 
@@ -101,7 +130,13 @@ ConfigNode CommandLine::config(const std::string& default_config) const {
 
 std::string CommandLine::usage() const {
   std::ostringstream out;
-  out << "usage: " << program_ << " [options]\n" << summary_ << "\n\noptions:\n";
+  out << "usage: " << program_ << " [options]";
+  if (!positional_metavar_.empty())
+    out << " " << (positional_min_ > 0 ? positional_metavar_ + "..." : "[" + positional_metavar_ + "...]");
+  out << "\n" << summary_ << "\n";
+  if (!positional_metavar_.empty())
+    out << "\narguments:\n  " << positional_metavar_ << "...\n      " << positional_help_ << "\n";
+  out << "\noptions:\n";
   for (const auto& o : options_) {
     out << "  --" << o.name << (o.is_flag ? "" : " VALUE") << "\n      " << o.help;
     if (!o.default_value.empty()) out << " (default: " << o.default_value << ")";
@@ -113,9 +148,12 @@ std::string CommandLine::usage() const {
 int runTool(const std::string& program, int (*body)(int, char**), int argc, char** argv) {
   try {
     return body(argc, argv);
-  } catch (const Error& e) {
-    std::cerr << program << ": error: " << e.what() << "\n";
+  } catch (const UsageError& e) {
+    std::cerr << program << ": " << e.what() << " (see " << program << " --help)\n";
     return 2;
+  } catch (const Error& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << program << ": unexpected error: " << e.what() << "\n";
     return 1;
