@@ -24,6 +24,7 @@ int plotKeypoints(int argc, char** argv) {
                        {"width", "source frame width (OpenPose folders carry no size)", "1920"},
                        {"height", "source frame height", "960"},
                        {"max-frames", "stop after this many frames (0 = all)", "0"}});
+  cli.withoutConfig();
   if (!cli.parse(argc, argv)) return 0;
   const std::string input = cli.require("input");
   const fs::path out = cli.require("out");

@@ -1,11 +1,13 @@
 // Prints the paper's Table II statistics (the facilitator's per-frame displacement of a joint, pixels) for
 // any session folder, simulated or imported.
 //   session_stats SESSION [SESSION...] [--joint RWrist] [--ground-truth]
+// A folder that cannot be read is reported and skipped; the exit status is then 1.
 #include <cstdio>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include "diffusion_facilitator/core/config/command_line.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/session/displacement_stats.h"
@@ -13,37 +15,24 @@
 
 using namespace diffusion_facilitator;
 
-int main(int argc, char** argv) {
-  std::vector<std::string> folders;
-  std::string joint_name = "RWrist";
-  bool ground_truth = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--joint" && i + 1 < argc) {
-      joint_name = argv[++i];
-    } else if (a == "--ground-truth") {
-      ground_truth = true;
-    } else if (a == "-h" || a == "--help") {
-      std::cout << "usage: session_stats SESSION [SESSION...] [--joint RWrist] [--ground-truth]\n"
-                   "Prints mean, std and range of the facilitator's per-frame displacement (pixels) of a BODY_25\n"
-                   "joint, seam-aware, over frames where the joint is seen in both (Table II of the paper).\n";
-      return 0;
-    } else if (!a.empty() && a[0] == '-') {
-      std::cerr << "session_stats: unknown option " << a << " (see --help)\n";
-      return 2;
-    } else {
-      folders.push_back(a);
-    }
-  }
-  if (folders.empty()) {
-    std::cerr << "usage: session_stats SESSION [SESSION...] [--joint RWrist] [--ground-truth]\n";
-    return 2;
-  }
+namespace {
+
+int sessionStats(int argc, char** argv) {
+  CommandLine cli("session_stats",
+                  "Prints mean, std and range of the facilitator's per-frame displacement (pixels) of a BODY_25\n"
+                  "joint, seam-aware, over frames where the joint is seen in both (Table II of the paper).",
+                  {{"joint", "BODY_25 joint name (e.g. RWrist, LWrist, Nose)", "RWrist"},
+                   {"ground-truth", "use the session's clean ground truth instead of the estimator's keypoints", "",
+                    true}});
+  cli.withoutConfig();
+  cli.acceptPositional("SESSION", "session folders (simulated, imported or bag-derived)", 1);
+  if (!cli.parse(argc, argv)) return 0;
+  const std::vector<std::string>& folders = cli.positional();
+  const std::string joint_name = cli.get("joint");
+  const bool ground_truth = cli.flag("ground-truth");
   const int joint = jointIndex(KeypointFormat::kBody25, joint_name);
-  if (joint < 0) {
-    std::cerr << "session_stats: '" << joint_name << "' is not a BODY_25 joint name (e.g. RWrist, LWrist, Nose)\n";
-    return 2;
-  }
+  if (joint < 0)
+    throw UsageError("option --joint: '" + joint_name + "' is not a BODY_25 joint name, e.g. RWrist, LWrist, Nose");
   std::printf("%-40s %-14s %8s %8s %8s %8s %9s\n", "session", "style", "frames", "mean", "std", "range", "pairs");
   int rc = 0;
   for (const std::string& folder : folders) {
@@ -63,3 +52,7 @@ int main(int argc, char** argv) {
               joint_name.c_str(), ground_truth ? "ground-truth" : "estimator");
   return rc;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return runTool("session_stats", sessionStats, argc, argv); }
