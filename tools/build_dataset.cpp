@@ -1,10 +1,10 @@
 // build_dataset: a session folder -> an (o, a) dataset file (HDF5).
 //   build_dataset --session DIR --output FILE.h5 [--config config/learning.yaml] [--set dataset.key=value]...
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <string>
-#include <vector>
 
 #include "diffusion_facilitator/core/config/command_line.h"
 #include "diffusion_facilitator/core/config/config_node.h"

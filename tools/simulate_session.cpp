@@ -8,9 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <future>
-#include <iostream>
 #include <string>
-#include <vector>
 
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
