@@ -1,55 +1,55 @@
 // Converts a session folder into a rosbag (see include/diffusion_facilitator/ros/session_bag_writer.h).
 //   session_to_bag SESSION OUT.bag [--camera NS] [--frame-id camera] [--keypoints-topic people]
 //                  [--ground-truth-topic people_ground_truth] [--start-time 1.0] [--no-images] [--lz4]
-#include <iostream>
+#include <cstdio>
 #include <string>
 
 #include <ros/time.h>
 
-#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/config/command_line.h"
 #include "diffusion_facilitator/ros/session_bag_writer.h"
 
-int main(int argc, char** argv) {
-  using namespace diffusion_facilitator;
+using namespace diffusion_facilitator;
+
+namespace {
+
+int sessionToBag(int argc, char** argv) {
+  CommandLine cli("session_to_bag",
+                  "Writes a session folder as a rosbag: JPEG frames on [/NS]/image_raw/compressed, camera_info,\n"
+                  "and the keypoints as People, stamped start-time + i / fps. Topics are global names, so that\n"
+                  "replay.launch plays the bag as it is (docs/simulator.md).",
+                  {{"camera", "topic namespace of the camera (none: /image_raw/compressed)", ""},
+                   {"frame-id", "header.frame_id of every message", "camera"},
+                   {"keypoints-topic", "topic of the estimator-like keypoints", "people"},
+                   {"ground-truth-topic", "also write the session's clean keypoints on this topic", ""},
+                   {"start-time", "stamp of frame 0, seconds (ROS time 0 means unset)", "1.0"},
+                   {"no-images", "keypoints only, even if the session has frames", "", true},
+                   {"lz4", "compress the bag's chunks", "", true}});
+  cli.withoutConfig();
+  cli.acceptPositional("SESSION OUT.bag", "the session folder and the bag to write", 2, 2);
+  if (!cli.parse(argc, argv)) return 0;
   SessionBagOptions o;
-  std::string session_dir, bag;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) throw ConfigError(a + " needs a value");
-      return argv[++i];
-    };
-    try {
-      if (a == "--camera") o.camera = next();
-      else if (a == "--frame-id") o.frame_id = next();
-      else if (a == "--keypoints-topic") o.keypoints_topic = next();
-      else if (a == "--ground-truth-topic") o.ground_truth_topic = next();
-      else if (a == "--start-time") o.start_time = std::stod(next());
-      else if (a == "--no-images") o.images = false;
-      else if (a == "--lz4") o.lz4 = true;
-      else if (!a.empty() && a[0] == '-') throw ConfigError("unknown option " + a);
-      else if (session_dir.empty()) session_dir = a;
-      else bag = a;
-    } catch (const std::exception& e) {
-      std::cerr << "session_to_bag: " << e.what() << "\n";
-      return 2;
-    }
-  }
-  if (session_dir.empty() || bag.empty()) {
-    std::cerr << "usage: session_to_bag SESSION OUT.bag [--camera NS] [--frame-id camera] [--keypoints-topic people]\n"
-                 "       [--ground-truth-topic TOPIC] [--start-time 1.0] [--no-images] [--lz4]\n";
-    return 2;
-  }
-  try {
-    ros::Time::init();
-    const Session s = Session::open(session_dir);
-    const SessionBagSummary sum = writeSessionBag(s, bag, o);
-    std::cout << "wrote " << bag << ": " << sum.frames << " frames at " << s.info().fps << " fps; " << sum.images
-              << " images on " << sum.image_topic << ", " << sum.camera_infos << " on " << sum.info_topic << ", "
-              << sum.keypoint_messages << " People on " << sum.keypoints_topic << "\n";
-    return 0;
-  } catch (const Error& e) {
-    std::cerr << "session_to_bag: " << e.what() << "\n";
-    return 1;
-  }
+  o.camera = cli.get("camera");
+  o.frame_id = cli.get("frame-id");
+  o.keypoints_topic = cli.get("keypoints-topic");
+  o.ground_truth_topic = cli.get("ground-truth-topic");
+  o.start_time = cli.getDouble("start-time");
+  if (!(o.start_time > 0.0)) throw UsageError("option --start-time: must be positive (ROS time 0 means unset)");
+  o.images = !cli.flag("no-images");
+  o.lz4 = cli.flag("lz4");
+  const std::string& session_dir = cli.positional()[0];
+  const std::string& bag = cli.positional()[1];
+
+  ros::Time::init();
+  const Session s = Session::open(session_dir);
+  const SessionBagSummary sum = writeSessionBag(s, bag, o);
+  std::printf("wrote %s: %lld frames at %g fps; %lld images on %s, %lld on %s, %lld People on %s\n", bag.c_str(),
+              static_cast<long long>(sum.frames), s.info().fps, static_cast<long long>(sum.images),
+              sum.image_topic.c_str(), static_cast<long long>(sum.camera_infos), sum.info_topic.c_str(),
+              static_cast<long long>(sum.keypoint_messages), sum.keypoints_topic.c_str());
+  return 0;
 }
+
+}  // namespace
+
+int main(int argc, char** argv) { return runTool("session_to_bag", sessionToBag, argc, argv); }

@@ -114,6 +114,33 @@ TEST(CommandLine, PositionalArgumentsInOrderBetweenOptions) {
   EXPECT_THROW(none.parse(n.argc(), n.argv()), UsageError);
 }
 
+TEST(CommandLine, AFixedNumberOfPositionalArguments) {
+  auto make = [] {
+    CommandLine cli = makeCli();
+    cli.acceptPositional("IN OUT", "input and output", 2, 2);
+    return cli;
+  };
+  CommandLine two = make();
+  Argv a({"tool", "in", "out"});
+  ASSERT_TRUE(two.parse(a.argc(), a.argv()));
+  EXPECT_EQ(two.positional(), (std::vector<std::string>{"in", "out"}));
+  EXPECT_NE(two.usage().find("usage: tool [options] IN OUT\n"), std::string::npos) << two.usage();
+  for (const std::vector<std::string>& words : {std::vector<std::string>{"tool", "in"},
+                                                std::vector<std::string>{"tool", "in", "out", "extra"}}) {
+    CommandLine cli = make();
+    Argv w(words);
+    try {
+      cli.parse(w.argc(), w.argv());
+      ADD_FAILURE() << words.size() - 1 << " positional arguments were accepted";
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("expects 2 IN OUT argument(s), got " + std::to_string(words.size() - 1)),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_THROW(makeCli().acceptPositional("X", "", 3, 1), ConfigError);
+}
+
 TEST(CommandLine, ShorthandOptionsAreOverridesInCommandLineOrder) {
   auto make = [] {
     return CommandLine("tool", "", {{"epochs", "epochs", "", false, "training.epochs"}});

@@ -22,10 +22,13 @@ void CommandLine::withoutConfig() {
                  options_.end());
 }
 
-void CommandLine::acceptPositional(std::string metavar, std::string help, std::size_t min_count) {
+void CommandLine::acceptPositional(std::string metavar, std::string help, std::size_t min_count,
+                                   std::size_t max_count) {
+  if (max_count < min_count) throw ConfigError(program_ + ": positional arguments: max_count < min_count");
   positional_metavar_ = std::move(metavar);
   positional_help_ = std::move(help);
   positional_min_ = min_count;
+  positional_max_ = max_count;
 }
 
 const CommandLineOption* CommandLine::find(const std::string& name) const {
@@ -77,9 +80,13 @@ bool CommandLine::parse(int argc, char** argv) {
       if (!option->config_key.empty()) overrides_.push_back(option->config_key + "=" + value);
     }
   }
-  if (positional_.size() < positional_min_)
-    throw UsageError("needs at least " + std::to_string(positional_min_) + " " + positional_metavar_ + " argument" +
-                     (positional_min_ == 1 ? "" : "s"));
+  const std::size_t n = positional_.size();
+  if (n < positional_min_ || n > positional_max_) {
+    const std::string want = positional_max_ == positional_min_ ? std::to_string(positional_min_)
+                             : n < positional_min_            ? "at least " + std::to_string(positional_min_)
+                                                               : "at most " + std::to_string(positional_max_);
+    throw UsageError("expects " + want + " " + positional_metavar_ + " argument(s), got " + std::to_string(n));
+  }
   return true;
 }
 
@@ -131,11 +138,13 @@ ConfigNode CommandLine::config(const std::string& default_config) const {
 std::string CommandLine::usage() const {
   std::ostringstream out;
   out << "usage: " << program_ << " [options]";
+  // "..." only where more than min_count may follow.
+  const std::string repeat = positional_max_ > positional_min_ ? "..." : "";
   if (!positional_metavar_.empty())
-    out << " " << (positional_min_ > 0 ? positional_metavar_ + "..." : "[" + positional_metavar_ + "...]");
+    out << " " << (positional_min_ > 0 ? positional_metavar_ + repeat : "[" + positional_metavar_ + repeat + "]");
   out << "\n" << summary_ << "\n";
   if (!positional_metavar_.empty())
-    out << "\narguments:\n  " << positional_metavar_ << "...\n      " << positional_help_ << "\n";
+    out << "\narguments:\n  " << positional_metavar_ << repeat << "\n      " << positional_help_ << "\n";
   out << "\noptions:\n";
   for (const auto& o : options_) {
     out << "  --" << o.name << (o.is_flag ? "" : " VALUE") << "\n      " << o.help;

@@ -41,8 +41,10 @@ class CommandLine {
   void withoutConfig();
 
   // Lets the tool take arguments that are not options (e.g. session folders), in order. `metavar` names
-  // them in usage(); `min_count` of them are required. Without this call a positional argument is an error.
-  void acceptPositional(std::string metavar, std::string help, std::size_t min_count = 0);
+  // them in usage(); `min_count` to `max_count` of them must be given (a UsageError otherwise). Without
+  // this call a positional argument is an error.
+  void acceptPositional(std::string metavar, std::string help, std::size_t min_count = 0,
+                        std::size_t max_count = static_cast<std::size_t>(-1));
 
   // Returns false if the program should exit 0 (help was printed on stdout). Throws UsageError for an
   // unknown option, a missing value, a malformed --set or too few positional arguments.
@@ -73,6 +75,7 @@ class CommandLine {
   std::string positional_metavar_;  // "" = positional arguments not accepted
   std::string positional_help_;
   std::size_t positional_min_ = 0;
+  std::size_t positional_max_ = static_cast<std::size_t>(-1);
   std::vector<std::string> positional_;
 };
 
