@@ -1,23 +1,35 @@
 # Offline learning: dataset building (build_dataset), model and training (train_policy), evaluation
 # (evaluate_policy). Every tool takes --config FILE and --set section.key=value overrides.
 dataset:
-  conditioning: plotted        # plotted | raw
+  # The observation spec (core/policy/observation_spec.h): written into the dataset and the checkpoint.
+  conditioning: keypoints      # keypoints | plotted | raw
   joints: [0, 1, 2, 3, 4, 5, 6, 7, 15, 16, 17, 18]  # BODY_25: nose, neck, shoulders, elbows, wrists, eyes, ears
-  observation_size: 128
-  action_source: keypoints     # keypoints (as an estimator gives them) | ground_truth (simulated sessions)
+  history: 2                   # observed frames (To)
+  history_stride: 3            # frames between them (0.1 s)
+  horizon: 30                  # predicted frames per chunk (H; 1.0 s)
+  execute_steps: 8             # chunk steps executed before the next decision (receding horizon)
+  image_size: 64               # raw / plotted observation images
+  max_people: 6                # keypoints: person slots
   min_confidence: 0.05
-  block_frames: 300            # 10 s blocks for the 80/20 time split
-  eval_fraction: 0.2
+  plot_limb_thickness: 1
+  plot_joint_radius: 1
+  # Targets.
+  action_source: keypoints     # keypoints (as an estimator gives them) | ground_truth (simulated) | smoothed
+  smoothing_sigma_frames: 2.0  # smoothed: Gaussian of a zero-lag smoother
+  max_step_px: 60              # a joint moving further per frame is an estimator failure, masked (0: off)
+  max_gap_frames: 5
+  # Split and storage.
+  block_frames: 300            # 10 s blocks for the time split
+  eval_fraction: 0.2           # 1: the whole session is held out (a test session)
   seed: 0
   compression: 1               # deflate level of the image chunks, 0-9
   max_frames: 0                # 0 = whole session
-  skip_missing_facilitator: true
 
 model:
   kind: diffusion              # diffusion | mse (the regression baseline on the same backbone)
-  image_size: 128              # overridden by the dataset's observation size
-  encoder_stem_channels: 16
-  encoder_channels: [32, 64, 128]
+  encoder_stem_channels: 16    # image conditionings only
+  encoder_channels: [16, 32, 64]
+  encoder_pooling: flatten     # average | flatten | spatial_softmax
   # Pearce et al.'s reference denoiser sizes (about 18 M parameters). For real time on a 2-core CPU use
   # the compact size of docs/learning.md (attention_dim: 128, heads: 4, feedforward_dim: 128).
   embed_dim: 128
@@ -26,10 +38,17 @@ model:
   heads: 16
   attention_dim: 1024
   feedforward_dim: 256
+  schedule: linear             # linear (the paper's, alpha-bar_T = 0.60) | squared_cosine (alpha-bar_T near 0)
   diffusion_steps: 50          # T
-  beta_first: 0.0001
+  beta_first: 0.0001           # linear
   beta_last: 0.02
+  max_beta: 0.999              # squared_cosine
+  sampler: diffusion_x         # diffusion_x | ddpm | ddim
   extra_steps: 8               # Diffusion-X M
+  ddim_steps: 10               # ddim: S
+  ddim_eta: 0.0
+  clip_sample: 0               # > 0: clip the predicted x0 to +-clip_sample (normalised units)
+  blind: false                 # ablation: the observation replaced by zeros
 
 training:
   epochs: 100
@@ -44,7 +63,11 @@ training:
   progress_interval_s: 0.5
 
 evaluation:
-  max_rows: 0                  # 0 = every held-out row
+  split: eval                  # eval (the held-out blocks) | all (a dataset of a held-out session)
+  max_samples: 0               # 0 = every held-out sample; else an even spread
+  samples: 20                  # K, for mean-of-K, best-of-K and diversity
+  horizons_s: [0.5, 1.0]
+  bootstrap_resamples: 2000
   seed: 0                      # sampling noise
   device: cpu
   threads: 0

@@ -18,8 +18,9 @@ namespace {
 
 int buildDatasetTool(int argc, char** argv) {
   CommandLine cli("build_dataset",
-                  "Streams the session's frames into 128x128 observations (raw or plotted) and the facilitator's\n"
-                  "next-frame joint deltas, split 80/20 by time blocks, with normalisation statistics (HDF5).",
+                  "A session's frames as a dataset (HDF5): everyone's keypoints, the facilitator's target joints\n"
+                  "(estimator keypoints, ground truth or smoothed; failures masked), a time-block split, the\n"
+                  "observation images for raw and plotted conditioning, and the statistics of the action chunks.",
                   {{"session", "session folder to read", ""},
                    {"output", "dataset file to write (.h5)", ""},
                    {"config", "learning configuration, e.g. config/learning.yaml (its dataset section is used; "
@@ -33,7 +34,8 @@ int buildDatasetTool(int argc, char** argv) {
   const Session session = Session::open(session_dir);
   std::cerr << "session " << session.info().name << ": " << session.frameCount() << " frames, "
             << session.info().image_width << "x" << session.info().image_height << ", conditioning "
-            << conditioningName(options.conditioning) << "\n";
+            << conditioningName(options.spec.conditioning) << ", horizon " << options.spec.horizon << ", history "
+            << options.spec.history << " x " << options.spec.history_stride << "\n";
   const auto start = std::chrono::steady_clock::now();
   auto last = start;
   const DatasetBuildSummary s = buildDataset(session, output, options, [&](std::int64_t done, std::int64_t total) {
@@ -42,16 +44,16 @@ int buildDatasetTool(int argc, char** argv) {
     last = now;
     const double elapsed = std::chrono::duration<double>(now - start).count();
     const double rate = done / std::max(elapsed, 1e-9);
-    std::fprintf(stderr, "\r%lld/%lld pairs  %.0f frames/s  ETA %.0f s   ", static_cast<long long>(done),
+    std::fprintf(stderr, "\r%lld/%lld frames  %.0f frames/s  ETA %.0f s   ", static_cast<long long>(done),
                  static_cast<long long>(total), rate, (total - done) / std::max(rate, 1e-9));
   });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::fprintf(stderr, "\n");
-  std::printf("wrote %s: %lld rows (%lld train, %lld eval), %lld pairs skipped (no facilitator), "
-              "%.1f%% of joints valid, %.1f s\n",
-              output.c_str(), static_cast<long long>(s.rows), static_cast<long long>(s.train_rows),
-              static_cast<long long>(s.eval_rows), static_cast<long long>(s.skipped_pairs),
-              100.0 * s.valid_joint_fraction, seconds);
+  std::printf("wrote %s: %lld frames, %lld training and %lld held-out samples, %.1f%% of facilitator joint-frames "
+              "valid, %lld masked as estimator failures, %.1f s\n",
+              output.c_str(), static_cast<long long>(s.frames), static_cast<long long>(s.train_samples),
+              static_cast<long long>(s.eval_samples), 100.0 * s.valid_target_fraction,
+              static_cast<long long>(s.failures), seconds);
   return 0;
 }
 

@@ -1,19 +1,18 @@
-// evaluate_policy: MPJPE of trained policies on a dataset's held-out time blocks, beside predict-no-motion.
+// evaluate_policy: trained policies on a dataset's held-out samples, beside predict-no-motion, with 95%
+// block-bootstrap confidence intervals.
 //   evaluate_policy --dataset FILE.h5 --checkpoint DIR [--baseline DIR] [--session DIR] --output PREFIX
 //                   [--config config/learning.yaml] [--set evaluation.key=value]...
-// For every evaluation row the policy gets the observation as a node would (the session's frame, or its
-// keypoints), so the time per frame covers pre-processing (resize or plotting) through prediction. MPJPE is
-// the mean over the facilitator's valid joints of |current + predicted delta - true next position|, i.e.
-// |predicted delta - true delta|, averaged over rows; in pixels and divided by the frame width.
-// Writes PREFIX.csv (one line per policy), PREFIX_frames.csv (per row) and PREFIX.md.
+// Every policy gets the observation history as a node would (the session's frames, or its keypoints), so
+// the time per decision covers pre-processing (resize or plotting) through the chunk; all policies are
+// scored on the same samples (core/evaluation/policy_evaluation.h lists the metrics).
+// Writes PREFIX.csv (policy, metric, mean and interval), PREFIX_samples.csv (per sample) and PREFIX.md.
 #include <algorithm>
-#include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +20,8 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/evaluation/block_bootstrap.h"
+#include "diffusion_facilitator/core/evaluation/policy_evaluation.h"
 #include "diffusion_facilitator/core/learning/policy/diffusion_policy.h"
 #include "diffusion_facilitator/core/learning/tool/libtorch_errors.h"
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
@@ -30,15 +31,6 @@ using namespace diffusion_facilitator;
 
 namespace {
 
-struct Candidate {
-  std::string name;
-  std::unique_ptr<FacilitatorPolicy> policy;
-  double error_sum = 0.0;
-  std::int64_t rows = 0;
-  std::vector<double> ms;
-  std::vector<double> row_error;  // NaN where the row has no valid joint
-};
-
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
@@ -47,11 +39,10 @@ double median(std::vector<double> v) {
 
 int evaluatePolicy(int argc, char** argv) {
   CommandLine cli("evaluate_policy",
-                  "MPJPE of trained policies on a dataset's held-out time blocks, beside predict-no-motion. Each\n"
-                  "policy gets the observation as a node would (the session's frame, or its keypoints), so the time\n"
-                  "per frame covers pre-processing through prediction. MPJPE: the mean over the facilitator's valid\n"
-                  "joints of |predicted delta - true delta|, averaged over rows, in pixels and divided by the frame\n"
-                  "width. Writes PREFIX.csv (one line per policy), PREFIX_frames.csv (per row) and PREFIX.md.",
+                  "Trained policies on a dataset's held-out samples beside predict-no-motion: next-frame MPJPE,\n"
+                  "average and final displacement error at 0.5 s and 1 s (one sample, the mean of K, the best of K),\n"
+                  "the samples' diversity, and the time per decision, each metric with a 95% block-bootstrap\n"
+                  "interval over the held-out time blocks. Writes PREFIX.csv, PREFIX_samples.csv and PREFIX.md.",
                   {{"dataset", "dataset file (.h5) made by build_dataset", ""},
                    {"checkpoint", "checkpoint folder of the policy to evaluate", ""},
                    {"baseline", "checkpoint folder of a second policy to evaluate beside it (e.g. the MSE baseline)",
@@ -60,7 +51,7 @@ int evaluatePolicy(int argc, char** argv) {
                    {"output", "PREFIX of the result files", ""},
                    {"config", "learning configuration, e.g. config/learning.yaml (its evaluation section is used; "
                               "default: the built-in settings)", ""},
-                   {"set", "override a setting, e.g. --set evaluation.max_rows=150 (repeatable)", ""}});
+                   {"set", "override a setting, e.g. --set evaluation.max_samples=150 (repeatable)", ""}});
   if (!cli.parse(argc, argv)) return 0;
   const std::string dataset_path = cli.require("dataset");
   const std::string checkpoint = cli.require("checkpoint");
@@ -68,115 +59,93 @@ int evaluatePolicy(int argc, char** argv) {
   const std::string baseline = cli.get("baseline");
   const std::string session_dir = cli.get("session");
   const ConfigNode config = cli.config();
+  config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
   const ConfigNode ev = config.child("evaluation");
-  ev.rejectUnknownKeys({"max_rows", "seed", "device", "threads"});
-  const std::int64_t max_rows = ev.getInt("max_rows", 0, 0);
+  ev.rejectUnknownKeys({"split", "max_samples", "samples", "horizons_s", "bootstrap_resamples", "seed", "device",
+                        "threads", "sampler", "extra_steps", "ddim_steps"});
+  EvaluationOptions options;
+  options.split = ev.getChoice("split", {"eval", "all"}, "eval") == "all" ? DatasetSplit::kAll : DatasetSplit::kEval;
+  options.max_samples = ev.getInt("max_samples", 0, 0);
+  options.samples = static_cast<int>(ev.getInt("samples", 20, 1, 1000));
+  options.horizons_s = ev.getDoubleList("horizons_s", {0.5, 1.0});
+  const int resamples = static_cast<int>(ev.getInt("bootstrap_resamples", 2000, 1, 1000000));
 
   const DatasetReader dataset(dataset_path);
-  const DatasetMetadata& meta = dataset.metadata();
-  const Session session = Session::open(session_dir.empty() ? meta.session_folder : session_dir);
-  if (session.info().image_width != meta.image_width || session.info().image_height != meta.image_height)
-    throw InputError("the session's frames are " + std::to_string(session.info().image_width) + "x" +
-                     std::to_string(session.info().image_height) + " but the dataset was built from " +
-                     std::to_string(meta.image_width) + "x" + std::to_string(meta.image_height));
+  const Session session = Session::open(session_dir.empty() ? dataset.metadata().session_folder : session_dir);
   PolicyLoadOptions load;
-  load.expected_conditioning = meta.conditioning;
-  load.expected_joints = meta.joints;
+  load.expected_spec = dataset.spec();
   load.device = ev.getString("device", "cpu");
   load.seed = static_cast<std::uint64_t>(ev.getInt("seed", 0, 0));
   load.threads = static_cast<int>(ev.getInt("threads", 0, 0, 256));
+  load.sampler = ev.has("sampler") ? ev.getChoice("sampler", {"diffusion_x", "ddpm", "ddim"}, "diffusion_x") : "";
+  load.extra_steps = static_cast<int>(ev.getInt("extra_steps", -1, -1, 1000));
+  load.ddim_steps = static_cast<int>(ev.getInt("ddim_steps", -1, -1, 10000));
 
-  std::vector<Candidate> candidates;
-  auto addPolicy = [&](const std::string& folder) {
+  std::vector<std::unique_ptr<FacilitatorPolicy>> owned;
+  for (const std::string& folder : {checkpoint, baseline}) {
+    if (folder.empty()) continue;
     auto p = DiffusionPolicy::load(folder, load);
     std::cerr << "loaded " << p->description() << "\n";
-    Candidate c;
-    c.name = p->kindName() + ":" + std::filesystem::path(folder).filename().string();
-    c.policy = std::move(p);
-    candidates.push_back(std::move(c));
-  };
-  addPolicy(checkpoint);
-  if (!baseline.empty()) addPolicy(baseline);
-  {
-    Candidate c;
-    c.name = "no_motion";
-    c.policy = std::make_unique<NoMotionPolicy>(meta.joints, meta.conditioning);
-    candidates.push_back(std::move(c));
+    owned.push_back(std::move(p));
   }
+  owned.push_back(std::make_unique<NoMotionPolicy>(dataset.spec()));
+  std::vector<FacilitatorPolicy*> policies;
+  for (auto& p : owned) policies.push_back(p.get());
 
-  std::vector<std::int64_t> rows = dataset.splitRows(true);
-  if (rows.empty()) throw InputError(dataset_path + ": the dataset has no evaluation rows");
-  if (max_rows > 0 && static_cast<std::int64_t>(rows.size()) > max_rows) {
-    // An even spread over the held-out blocks rather than the first rows only.
-    std::vector<std::int64_t> picked;
-    for (std::int64_t k = 0; k < max_rows; ++k)
-      picked.push_back(rows[static_cast<std::size_t>(k * static_cast<std::int64_t>(rows.size()) / max_rows)]);
-    rows = picked;
-  }
-  const std::size_t J = meta.joints.size();
-  std::vector<std::int64_t> frames;
-  for (std::size_t r = 0; r < rows.size(); ++r) {
-    const DatasetBatch b = dataset.read({rows[r]});
-    frames.push_back(b.frame_index[0]);
-    PolicyObservation obs;
-    obs.people = session.keypoints(b.frame_index[0]);
-    if (meta.conditioning == Conditioning::kRaw) obs.image = session.image(b.frame_index[0]);
-    for (Candidate& c : candidates) {
-      const auto start = std::chrono::steady_clock::now();
-      const PolicyPrediction p = c.policy->predict(obs);
-      c.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-      double sum = 0.0;
-      int n = 0;
-      for (std::size_t j = 0; j < J; ++j) {
-        if (!b.action_valid[j]) continue;
-        const double ex = p.dx(0, static_cast<Eigen::Index>(j)) - b.actions[2 * j];
-        const double ey = p.dy(0, static_cast<Eigen::Index>(j)) - b.actions[2 * j + 1];
-        sum += std::sqrt(ex * ex + ey * ey);
-        ++n;
-      }
-      if (n > 0) {
-        c.error_sum += sum / n;
-        ++c.rows;
-        c.row_error.push_back(sum / n);
-      } else {
-        c.row_error.push_back(std::nan(""));
-      }
-    }
-    if ((r + 1) % 20 == 0 || r + 1 == rows.size())
-      std::fprintf(stderr, "\r%zu/%zu held-out rows", r + 1, rows.size());
-  }
+  const EvaluationResult r = evaluatePolicies(policies, dataset, session, options, [](std::size_t done, std::size_t total) {
+    if (done % 20 == 0 || done == total) std::fprintf(stderr, "\r%zu/%zu held-out samples", done, total);
+  });
   std::fprintf(stderr, "\n");
 
   const std::filesystem::path prefix(output);
   if (!prefix.parent_path().empty()) std::filesystem::create_directories(prefix.parent_path());
+  const ObservationSpec& spec = dataset.spec();
   std::ofstream csv(output + ".csv");
-  csv << "policy,conditioning,rows,mpjpe_px,mpjpe_normalized,ms_per_frame_mean,ms_per_frame_median\n";
-  std::ofstream md(output + ".md");
-  md << "| policy | conditioning | rows | MPJPE (px, " << meta.image_width << "x" << meta.image_height
-     << ") | MPJPE / width | ms/frame (mean) | ms/frame (median) |\n|---|---|---|---|---|---|---|\n";
-  for (const Candidate& c : candidates) {
-    const double mpjpe = c.rows ? c.error_sum / c.rows : std::nan("");
-    double ms_mean = 0.0;
-    for (double v : c.ms) ms_mean += v;
-    ms_mean /= std::max<std::size_t>(c.ms.size(), 1);
-    char line[512];
-    std::snprintf(line, sizeof(line), "%s,%s,%lld,%.4f,%.6f,%.3f,%.3f", c.name.c_str(),
-                  conditioningName(meta.conditioning).c_str(), static_cast<long long>(c.rows), mpjpe,
-                  mpjpe / meta.image_width, ms_mean, median(c.ms));
-    csv << line << "\n";
-    std::snprintf(line, sizeof(line), "| %s | %s | %lld | %.3f | %.5f | %.2f | %.2f |", c.name.c_str(),
-                  conditioningName(meta.conditioning).c_str(), static_cast<long long>(c.rows), mpjpe,
-                  mpjpe / meta.image_width, ms_mean, median(c.ms));
-    md << line << "\n";
-    std::printf("%s\n", line);
+  csv << "policy,conditioning,metric,mean,low,high,count,network_calls,ms_median\n";
+  // The Markdown table shows the headline metrics; the CSV has all of them.
+  std::vector<std::string> shown;
+  for (const std::string& m : {"next_frame", "ade@0.5s", "fde@0.5s", "fde@1.0s", "mean_fde@1.0s", "best_fde@1.0s", "apd@1.0s"})
+    if (std::find(r.metric_names.begin(), r.metric_names.end(), m) != r.metric_names.end()) shown.push_back(m);
+  std::ostringstream md;
+  md << "Held-out samples: " << r.frames.size() << " of " << dataset.path() << " (" << conditioningName(spec.conditioning)
+     << ", horizon " << spec.horizon << " frames, history " << spec.history << " x " << spec.history_stride
+     << "); pixels of the " << spec.frame_width << "x" << spec.frame_height
+     << " frame; mean [95% block-bootstrap interval]; K = " << options.samples << " samples.\n\n";
+  md << "| policy | calls/decision | ms/decision (median) |";
+  for (const std::string& m : shown) md << " " << m << " |";
+  md << "\n|---|---|---|";
+  for (std::size_t i = 0; i < shown.size(); ++i) md << "---|";
+  md << "\n";
+  for (const PolicyScores& s : r.policies) {
+    char ms[32];
+    std::snprintf(ms, sizeof(ms), "%.2f", median(s.ms));
+    md << "| " << s.name << " | " << s.network_calls << " | " << ms << " |";
+    for (std::size_t m = 0; m < r.metric_names.size(); ++m) {
+      const Interval iv = blockBootstrapMean(s.metrics[m], r.blocks, resamples, 0);
+      char line[512];
+      std::snprintf(line, sizeof(line), "%s,%s,%s,%.5f,%.5f,%.5f,%lld,%d,%.3f", s.name.c_str(),
+                    conditioningName(spec.conditioning).c_str(), r.metric_names[m].c_str(), iv.mean, iv.low, iv.high,
+                    static_cast<long long>(iv.count), s.network_calls, median(s.ms));
+      csv << line << "\n";
+      if (std::find(shown.begin(), shown.end(), r.metric_names[m]) != shown.end()) md << " " << formatInterval(iv, 3) << " |";
+    }
+    md << "\n";
   }
-  std::ofstream per(output + "_frames.csv");
-  per << "row,frame,policy,mpjpe_px,ms\n";
-  for (const Candidate& c : candidates)
-    for (std::size_t r = 0; r < rows.size(); ++r)
-      per << rows[r] << "," << frames[r] << "," << c.name << "," << c.row_error[r] << "," << c.ms[r] << "\n";
-  if (!csv || !md || !per) throw FormatError(output + ": cannot write the results (disk full?)");
-  std::cerr << "wrote " << output << ".csv, " << output << ".md, " << output << "_frames.csv\n";
+  std::ofstream md_file(output + ".md");
+  md_file << md.str();
+  std::cout << md.str();
+  std::ofstream per(output + "_samples.csv");
+  per << "frame,block,policy,ms";
+  for (const std::string& m : r.metric_names) per << "," << m;
+  per << "\n";
+  for (const PolicyScores& s : r.policies)
+    for (std::size_t i = 0; i < r.frames.size(); ++i) {
+      per << r.frames[i] << "," << r.blocks[i] << "," << s.name << "," << s.ms[i];
+      for (std::size_t m = 0; m < r.metric_names.size(); ++m) per << "," << s.metrics[m][i];
+      per << "\n";
+    }
+  if (!csv || !md_file || !per) throw FormatError(output + ": cannot write the results (disk full?)");
+  std::cerr << "wrote " << output << ".csv, " << output << ".md, " << output << "_samples.csv\n";
   return 0;
 }
 

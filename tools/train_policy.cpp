@@ -37,11 +37,11 @@ int trainPolicy(int argc, char** argv) {
   config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
   const DatasetReader dataset(dataset_path);
   const auto& meta = dataset.metadata();
-  const PolicyNetworkConfig model =
-      PolicyNetworkConfig::fromConfig(config.child("model"), 2 * static_cast<int64_t>(meta.joints.size()));
+  const PolicyNetworkConfig model = PolicyNetworkConfig::fromConfig(config.child("model"));
   const TrainerOptions options = TrainerOptions::fromConfig(config.child("training"));
-  std::cerr << "dataset " << dataset_path << ": " << meta.train_count << " training rows, "
-            << conditioningName(meta.conditioning) << ", " << meta.joints.size() << " joints; "
+  std::cerr << "dataset " << dataset_path << ": " << meta.train_count << " training samples, "
+            << conditioningName(meta.spec.conditioning) << ", " << meta.spec.joints.size() << " joints, horizon "
+            << meta.spec.horizon << ", history " << meta.spec.history << "; "
             << policyKindName(model.kind) << " model, " << options.epochs << " epochs on " << options.device << "\n";
   Trainer trainer(dataset, model, options, folder, config.dump());
   TrainingResult r;

@@ -12,7 +12,11 @@ const char* const kNoMotionCheckpoint = "no_motion";
 std::unique_ptr<FacilitatorPolicy> makeFacilitatorPolicy(const std::string& checkpoint,
                                                          Conditioning no_motion_conditioning, int threads) {
   if (checkpoint == kNoMotionCheckpoint)
-    return std::make_unique<NoMotionPolicy>(defaultFacilitatorJoints(), no_motion_conditioning);
+  {
+    ObservationSpec spec;
+    spec.conditioning = no_motion_conditioning;
+    return std::make_unique<NoMotionPolicy>(spec);
+  }
   if (checkpoint.empty()) throw ConfigError("checkpoint: empty; give a checkpoint folder or 'no_motion'");
   if (!std::filesystem::is_directory(checkpoint))
     throw FormatError(checkpoint + ": checkpoint folder not found (or give 'no_motion' for the no-motion baseline)");

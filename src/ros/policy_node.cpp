@@ -38,6 +38,12 @@ void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   step_period_ = private_nh.param("step_period", 1.0 / 29.97);
   if (!(step_period_ > 0.0)) throw ConfigError("parameter ~step_period must be positive");
   image_cache_ = static_cast<std::size_t>(std::max(1, private_nh.param("image_cache", 15)));
+  history_ = std::make_unique<ObservationHistory>(policy_->spec());
+  const int execute_steps = private_nh.param("execute_steps", policy_->spec().execute_steps);
+  if (execute_steps < 1 || execute_steps > policy_->spec().horizon)
+    throw ConfigError("parameter ~execute_steps must be in 1.." + std::to_string(policy_->spec().horizon) + ", got " +
+                      std::to_string(execute_steps));
+  horizon_ = std::make_unique<RecedingHorizon>(execute_steps);
   const double report_period = private_nh.param("report_period", 10.0);
   // Small by default: a slow policy should predict from the newest observation, not work through a
   // backlog; replays that must process every frame raise it.
@@ -110,13 +116,18 @@ void PolicyNode::tryPending() {
 
 void PolicyNode::predictAndPublish(const People& people_msg, const cv::Mat& image, const ros::WallTime& arrival) {
   try {
-    PolicyObservation observation;
-    observation.people = fromPeopleMsg(people_msg);
-    observation.image = image;
-    if (observation.people.image_width <= 0 || observation.people.image_height <= 0)
+    ObservedFrame frame;
+    frame.people = fromPeopleMsg(people_msg);
+    frame.image = image;
+    if (frame.people.image_width <= 0 || frame.people.image_height <= 0)
       throw InputError("people message has no image size");
-    const PolicyPrediction prediction = policy_->predict(observation);
-    action_pub_.publish(toActionMsg(prediction, observation.people, people_msg.header, step_period_));
+    const PeopleFrame people = frame.people;
+    history_->push(std::move(frame));
+    // Receding horizon: a decision every execute_steps frames; in between the rest of the chunk is sent.
+    if (horizon_->needsDecision()) horizon_->start(policy_->predict(history_->observation()));
+    const PolicyPrediction prediction = horizon_->remaining();
+    horizon_->advance();
+    action_pub_.publish(toActionMsg(prediction, people, people_msg.header, step_period_));
     const double ms = (ros::WallTime::now() - arrival).toSec() * 1e3;
     latencies_ms_.push_back(ms);
     std_msgs::Float32 latency;

@@ -105,14 +105,22 @@ TEST(RosActionConversions, RoundTripKeepsStepsJointsAndCurrentPose) {
   const FacilitatorAction msg = toActionMsg(p, people, header, 1.0 / 30);
   ASSERT_EQ(msg.joint_names, (std::vector<std::string>{"Neck", "RWrist"}));
   EXPECT_EQ(msg.steps, 2u);
-  EXPECT_FLOAT_EQ(msg.dx[1 * 2 + 0], 3.0f);  // row-major: step 1, joint 0
+  // The prediction is cumulative, the message per step (row-major: step 1, joint 0 moved 3 - 1).
+  EXPECT_FLOAT_EQ(msg.dx[1 * 2 + 0], 2.0f);
+  EXPECT_FLOAT_EQ(msg.dx[0 * 2 + 1], 2.0f);
   EXPECT_FLOAT_EQ(msg.current[0].x, 500.0f);
   EXPECT_FLOAT_EQ(msg.current[1].confidence, 0.0f);  // RWrist unknown
   const RetargetInput in = fromActionMsg(msg);
   EXPECT_DOUBLE_EQ(in.stamp, 12.5);
   EXPECT_EQ(in.joints, p.joints);
-  EXPECT_TRUE(in.dx.isApprox(p.dx));
-  EXPECT_TRUE(in.dy.isApprox(p.dy));
+  // Summed over the steps, the message gives back the cumulative chunk.
+  Eigen::MatrixXf cum_dx = in.dx, cum_dy = in.dy;
+  for (Eigen::Index s = 1; s < cum_dx.rows(); ++s) {
+    cum_dx.row(s) += cum_dx.row(s - 1);
+    cum_dy.row(s) += cum_dy.row(s - 1);
+  }
+  EXPECT_TRUE(cum_dx.isApprox(p.dx));
+  EXPECT_TRUE(cum_dy.isApprox(p.dy));
   // No facilitator: every current keypoint unknown.
   people.people.clear();
   const FacilitatorAction lost = toActionMsg(p, people, header, 1.0 / 30);

@@ -77,16 +77,16 @@ TEST(LearningModel, ImageEncoderShapes) {
 
 TEST(LearningModel, PolicyNetworkConfigFromYamlAndErrors) {
   ConfigNode m = ConfigNode::fromString("kind: mse\nattention_dim: 128\nheads: 8\nencoder_channels: [8, 16]\n");
-  PolicyNetworkConfig c = PolicyNetworkConfig::fromConfig(m, 24);
+  PolicyNetworkConfig c = PolicyNetworkConfig::fromConfig(m);
   EXPECT_EQ(c.kind, PolicyKind::kMse);
   EXPECT_EQ(c.attention_dim, 128);
   EXPECT_EQ(c.encoder.channels(), (std::vector<int64_t>{8, 16}));
   // Round trip through the YAML a checkpoint stores.
-  PolicyNetworkConfig d = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(c.toYaml()), 24);
+  PolicyNetworkConfig d = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(c.toYaml()));
   EXPECT_EQ(d.toYaml(), c.toYaml());
-  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("heads: 7\n"), 24), ConfigError);
-  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("kind: gan\n"), 24), ConfigError);
-  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("atention_dim: 64\n"), 24), ConfigError);
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("heads: 7\n")), ConfigError);
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("kind: gan\n")), ConfigError);
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("atention_dim: 64\n")), ConfigError);
 }
 
 TEST(LearningModel, SaveLoadGivesIdenticalOutputs) {

@@ -31,7 +31,7 @@ const bool kSingleThreaded = [] {
 }();
 
 const char* kTinyModel =
-    "kind: diffusion\nimage_size: 32\nencoder_stem_channels: 4\nencoder_channels: [8, 8]\nembed_dim: 32\n"
+    "kind: diffusion\nencoder_stem_channels: 4\nencoder_channels: [8, 8]\nembed_dim: 32\n"
     "token_dim: 16\nblocks: 2\nheads: 2\nattention_dim: 32\nfeedforward_dim: 32\n";
 
 struct Fixture {
@@ -40,7 +40,7 @@ struct Fixture {
   std::string dataset;
 };
 
-// Built once for the whole file: a 120-frame session and its 32x32 plotted dataset.
+// Built once for the whole file: a 120-frame session and its 32x32 plotted dataset (history 2, horizon 4).
 const Fixture& fixture() {
   static const Fixture f = [] {
     Fixture x;
@@ -53,7 +53,10 @@ const Fixture& fixture() {
     so.images = false;
     x.session = test_session::writeSession(x.dir + "/session", so);
     DatasetBuildOptions o;
-    o.observation_size = 32;
+    o.spec.conditioning = Conditioning::kPlotted;
+    o.spec.image_size = 32;
+    o.spec.horizon = 4;
+    o.spec.execute_steps = 2;
     o.block_frames = 20;
     x.dataset = x.dir + "/plotted.h5";
     buildDataset(Session::open(x.session), x.dataset, o);
@@ -72,14 +75,19 @@ TrainerOptions quickOptions(int epochs) {
   return o;
 }
 
-PolicyNetworkConfig tinyModel(std::int64_t action_dim) {
-  return PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kTinyModel), action_dim);
+PolicyNetworkConfig tinyModel() { return PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kTinyModel)); }
+
+// The observation a node would give at frame t of the fixture session.
+PolicyObservation observationAt(const Session& session, std::int64_t t) {
+  PolicyObservation obs;
+  for (std::int64_t f : {t, std::max<std::int64_t>(0, t - 3)}) obs.frames.push_back({cv::Mat(), session.keypoints(f)});
+  return obs;
 }
 
 TrainingResult train(const std::string& folder, int epochs, bool resume, PolicyKind kind = PolicyKind::kDiffusion,
                      int epochs_this_run = 0) {
   const DatasetReader reader(fixture().dataset);
-  PolicyNetworkConfig model = tinyModel(2 * static_cast<std::int64_t>(reader.joints()));
+  PolicyNetworkConfig model = tinyModel();
   model.kind = kind;
   TrainerOptions options = quickOptions(epochs);
   options.epochs_this_run = epochs_this_run;
@@ -102,12 +110,16 @@ TEST(LearningTraining, LossFallsAndCheckpointResumesIdentically) {
   fs::remove_all(b);
   const TrainingResult full = train(a, 8, false);
   ASSERT_EQ(full.epoch_losses.size(), 8u);
-  EXPECT_LT(full.epoch_losses.back(), 0.8 * full.epoch_losses.front())
+  // The noise-prediction loss of 96-d chunks has a high floor (most of each chunk's noise cannot be told
+  // from its signal at small t); 48 steps take it from about 1.14 to 1.01. That the observation is used is
+  // tested on a learnable session (learning_policy_learns_test.cpp).
+  EXPECT_LT(full.epoch_losses.back(), 0.95 * full.epoch_losses.front())
       << "loss did not fall: " << full.epoch_losses.front() << " -> " << full.epoch_losses.back();
   const CheckpointInfo info = readCheckpointInfo(a);
   EXPECT_EQ(info.epochs_done, 8);
-  EXPECT_EQ(info.conditioning, Conditioning::kPlotted);
-  EXPECT_EQ(info.joints, defaultFacilitatorJoints());
+  EXPECT_EQ(info.spec.conditioning, Conditioning::kPlotted);
+  EXPECT_EQ(info.spec.joints, defaultFacilitatorJoints());
+  EXPECT_EQ(info.spec.horizon, 4);
   EXPECT_GT(info.training_seconds, 0.0);
   EXPECT_NE(info.resolved_config.find("kind: test"), std::string::npos);
   EXPECT_TRUE(fs::exists(fs::path(a) / info.weights_file));
@@ -132,8 +144,7 @@ TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
   fs::remove_all(folder);
   train(folder, 2, false);
   const Session session = Session::open(fixture().session);
-  PolicyObservation obs;
-  obs.people = session.keypoints(10);
+  const PolicyObservation obs = observationAt(session, 10);
 
   PolicyLoadOptions options;
   options.seed = 5;
@@ -143,20 +154,38 @@ TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
   EXPECT_EQ(p1->kindName(), "diffusion");
   const PolicyPrediction a = p1->predict(obs);
   const PolicyPrediction b = p2->predict(obs);
-  ASSERT_EQ(a.dx.rows(), 1);
+  ASSERT_EQ(a.dx.rows(), 4);  // the dataset's horizon
   ASSERT_EQ(a.dx.cols(), static_cast<Eigen::Index>(defaultFacilitatorJoints().size()));
   EXPECT_TRUE(a.dx.allFinite());
   EXPECT_TRUE(a.dx.isApprox(b.dx) && a.dy.isApprox(b.dy)) << "same checkpoint and seed, different outputs";
   EXPECT_EQ(a.joints, defaultFacilitatorJoints());
-  // A plotted policy needs a sized people frame.
+  // A plotted policy needs a frame, and a sized people frame.
   EXPECT_THROW(p1->predict(PolicyObservation{}), InputError);
+  PolicyObservation unsized = obs;
+  unsized.frames[0].people.image_width = 0;
+  EXPECT_THROW(p1->predict(unsized), InputError);
+  // K samples in one batch: as many chunks, not all the same.
+  const std::vector<PolicyPrediction> k = p1->predictSamples(obs, 5);
+  ASSERT_EQ(k.size(), 5u);
+  EXPECT_FALSE(k[0].dx.isApprox(k[1].dx));
+  EXPECT_EQ(p1->networkCallsPerDecision(), 58);
 
   PolicyLoadOptions raw;
   raw.expected_conditioning = Conditioning::kRaw;
   EXPECT_THROW(DiffusionPolicy::load(folder, raw), ConfigError);
   PolicyLoadOptions joints;
-  joints.expected_joints = std::vector<int>{4, 7};
+  joints.expected_spec = DatasetReader(fixture().dataset).spec();
+  EXPECT_NO_THROW(DiffusionPolicy::load(folder, joints));
+  joints.expected_spec->joints = {4, 7};
   EXPECT_THROW(DiffusionPolicy::load(folder, joints), ConfigError);
+  // The same trained network, sampled by DDIM with 5 steps: 5 + M calls.
+  PolicyLoadOptions ddim;
+  ddim.sampler = "ddim";
+  ddim.ddim_steps = 5;
+  ddim.extra_steps = 0;
+  auto fast = DiffusionPolicy::load(folder, ddim);
+  EXPECT_EQ(fast->networkCallsPerDecision(), 5);
+  EXPECT_TRUE(fast->predict(obs).dx.allFinite());
   EXPECT_THROW(DiffusionPolicy::load(fixture().dir + "/nowhere"), FormatError);
   PolicyLoadOptions cuda;
   cuda.device = "cuda";
@@ -184,9 +213,25 @@ TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
   const std::string manifest = copyOf("manifest");
   {
     std::ofstream f(fs::path(manifest) / "checkpoint.yaml", std::ios::trunc);
-    f << "format: diffusion_facilitator_checkpoint\nformat_version: 1\nconditioning: [";
+    f << "format: diffusion_facilitator_checkpoint\nformat_version: 2\nobservation_spec: [";
   }
   EXPECT_THROW(DiffusionPolicy::load(manifest), FormatError);
+  // A checkpoint of the previous format (one-frame actions) is refused with both versions named.
+  const std::string old = copyOf("old_version");
+  {
+    std::ifstream in(fs::path(folder) / "checkpoint.yaml");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string yaml = text.str();
+    yaml.replace(yaml.find("format_version: 2"), 17, "format_version: 1");
+    std::ofstream(fs::path(old) / "checkpoint.yaml", std::ios::trunc) << yaml;
+  }
+  try {
+    DiffusionPolicy::load(old);
+    ADD_FAILURE() << "an old checkpoint was loaded";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("version 1, but this software reads version 2"), std::string::npos) << e.what();
+  }
   // The original is untouched by all of this.
   EXPECT_NO_THROW(DiffusionPolicy::load(folder));
 }
@@ -198,22 +243,22 @@ TEST(LearningTraining, MseBaselineTrainsThroughTheSamePath) {
   EXPECT_LT(r.epoch_losses.back(), r.epoch_losses.front());
   auto p = DiffusionPolicy::load(folder);
   EXPECT_EQ(p->kindName(), "mse");
-  PolicyObservation obs;
-  obs.people = Session::open(fixture().session).keypoints(3);
-  EXPECT_TRUE(p->predict(obs).dy.allFinite());
+  EXPECT_EQ(p->networkCallsPerDecision(), 1);
+  EXPECT_TRUE(p->predict(observationAt(Session::open(fixture().session), 3)).dy.allFinite());
 }
 
 TEST(LearningTraining, TooSmallDatasetIsAnError) {
   const std::string dir = fixture().dir + "/small";
   test_session::Options so;
-  so.frames = 2;  // one pair, which lands in training, so the training split has 1 row
+  so.frames = 2;  // one sample, which lands in training, so the training split has 1 sample
   so.images = false;
   const std::string s = test_session::writeSession(dir, so);
   DatasetBuildOptions o;
-  o.observation_size = 32;
+  o.spec.conditioning = Conditioning::kPlotted;
+  o.spec.image_size = 32;
   buildDataset(Session::open(s), dir + "/one.h5", o);
   const DatasetReader reader(dir + "/one.h5");
-  Trainer trainer(reader, tinyModel(24), quickOptions(1), dir + "/ckpt", "");
+  Trainer trainer(reader, tinyModel(), quickOptions(1), dir + "/ckpt", "");
   EXPECT_THROW(trainer.run(false, nullptr), InputError);
   EXPECT_FALSE(hasCheckpoint(dir + "/ckpt"));
 }

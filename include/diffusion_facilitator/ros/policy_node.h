@@ -16,6 +16,8 @@
 #include <sensor_msgs/Image.h>
 
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
+#include "diffusion_facilitator/core/policy/observation_history.h"
+#include "diffusion_facilitator/core/policy/receding_horizon.h"
 
 namespace diffusion_facilitator {
 
@@ -28,6 +30,7 @@ class PolicyNode {
   //   ~step_period      seconds between predicted steps (1 / 29.97).
   //   ~image_cache      frames kept to match people by stamp (15).   ~report_period  s between log summaries (10).
   //   ~queue_size       subscriber queues (2: a slow policy predicts from the newest observation).
+  //   ~execute_steps    steps of each predicted chunk executed before the next decision (the checkpoint's).
   // Throws diffusion_facilitator::Error when the policy cannot be loaded.
   PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
   PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, std::unique_ptr<FacilitatorPolicy> policy);
@@ -48,6 +51,8 @@ class PolicyNode {
   };
 
   std::unique_ptr<FacilitatorPolicy> policy_;
+  std::unique_ptr<ObservationHistory> history_;
+  std::unique_ptr<RecedingHorizon> horizon_;
   std::string image_transport_;
   double step_period_ = 1.0 / 29.97;
   std::size_t image_cache_ = 15;

@@ -35,30 +35,28 @@ ActionNormalization ActionNormalization::fromYaml(const YAML::Node& node, const 
   return a;
 }
 
-ActionStatsAccumulator::ActionStatsAccumulator(std::size_t joints)
-    : joints_(joints), n_(2 * joints, 0), mean_(2 * joints, 0.0), m2_(2 * joints, 0.0) {}
+ActionStatsAccumulator::ActionStatsAccumulator(std::size_t dims) : dims_(dims), n_(dims, 0), mean_(dims, 0.0), m2_(dims, 0.0) {
+  if (dims % 2 != 0) throw InputError("action statistics need (dx, dy) pairs, got " + std::to_string(dims) + " dims");
+}
 
-void ActionStatsAccumulator::add(const FacilitatorMotion& motion) {
-  if (motion.valid.size() != joints_) throw InputError("motion has the wrong number of joints for the statistics");
-  for (std::size_t j = 0; j < joints_; ++j) {
-    if (!motion.valid[j]) continue;
-    const double v[2] = {motion.dx[j], motion.dy[j]};
-    for (int c = 0; c < 2; ++c) {
-      const std::size_t d = 2 * j + static_cast<std::size_t>(c);
-      ++n_[d];
-      const double delta = v[c] - mean_[d];
-      mean_[d] += delta / static_cast<double>(n_[d]);
-      m2_[d] += delta * (v[c] - mean_[d]);
-    }
+void ActionStatsAccumulator::add(const std::vector<float>& values, const std::vector<std::uint8_t>& valid) {
+  if (values.size() != dims_ || valid.size() * 2 != dims_)
+    throw InputError("action of " + std::to_string(values.size()) + " values for statistics of " + std::to_string(dims_));
+  for (std::size_t d = 0; d < dims_; ++d) {
+    if (!valid[d / 2]) continue;
+    ++n_[d];
+    const double delta = values[d] - mean_[d];
+    mean_[d] += delta / static_cast<double>(n_[d]);
+    m2_[d] += delta * (values[d] - mean_[d]);
   }
 }
 
 ActionNormalization ActionStatsAccumulator::finish(double min_std) const {
   ActionNormalization a;
-  a.mean.resize(2 * joints_);
-  a.std.resize(2 * joints_);
+  a.mean.resize(dims_);
+  a.std.resize(dims_);
   a.count = n_;
-  for (std::size_t d = 0; d < 2 * joints_; ++d) {
+  for (std::size_t d = 0; d < dims_; ++d) {
     if (n_[d] < 2) {
       a.mean[d] = 0.f;
       a.std[d] = 1.f;

@@ -1,5 +1,4 @@
 #include "diffusion_facilitator/core/dataset/dataset_builder.h"
-#include "diffusion_facilitator/core/config/software_version.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -8,93 +7,144 @@
 #include <yaml-cpp/yaml.h>
 
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/config/software_version.h"
 #include "diffusion_facilitator/core/dataset/action_normalization.h"
-#include "diffusion_facilitator/core/dataset/facilitator_motion.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/dataset/observation.h"
 #include "diffusion_facilitator/core/dataset/time_block_split.h"
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/session/session.h"
 
 namespace diffusion_facilitator {
 
-DatasetBuildOptions DatasetBuildOptions::fromConfig(const ConfigNode& c) {
-  c.rejectUnknownKeys({"conditioning", "joints", "observation_size", "action_source", "min_confidence", "block_frames",
-                       "eval_fraction", "seed", "compression", "max_frames", "skip_missing_facilitator"});
-  DatasetBuildOptions o;
-  o.conditioning = parseConditioning(c.getChoice("conditioning", {"raw", "plotted"}, "plotted"));
-  if (c.has("joints")) {
-    o.joints.clear();
-    for (double v : c.getDoubleList("joints", {})) {
-      if (v < 0 || v >= kBody25Count || v != static_cast<double>(static_cast<int>(v)))
-        throw ConfigError(c.path() + (c.path().empty() ? "" : ".") + "joints: entries must be BODY_25 indices 0..24");
-      o.joints.push_back(static_cast<int>(v));
-    }
-    if (o.joints.empty()) throw ConfigError("dataset.joints: needs at least one joint");
+std::string actionSourceName(ActionSource source) {
+  switch (source) {
+    case ActionSource::kKeypoints: return "keypoints";
+    case ActionSource::kGroundTruth: return "ground_truth";
+    case ActionSource::kSmoothed: return "smoothed";
   }
-  o.observation_size = static_cast<int>(c.getInt("observation_size", 128, 16, 1024));
-  o.action_source = c.getChoice("action_source", {"keypoints", "ground_truth"}, "keypoints");
-  o.min_confidence = c.getDouble("min_confidence", 0.05, 0.0, 1.0);
+  return "?";
+}
+
+DatasetBuildOptions DatasetBuildOptions::fromConfig(const ConfigNode& c) {
+  std::vector<std::string> known = ObservationSpec::configKeys();
+  for (const char* k : {"action_source", "smoothing_sigma_frames", "max_step_px", "max_gap_frames", "block_frames",
+                        "eval_fraction", "seed", "compression", "max_frames"})
+    known.push_back(k);
+  c.rejectUnknownKeys(known);
+  DatasetBuildOptions o;
+  o.spec = ObservationSpec::fromConfig(c);
+  const std::string source = c.getChoice("action_source", {"keypoints", "ground_truth", "smoothed"}, "keypoints");
+  o.action_source = source == "ground_truth" ? ActionSource::kGroundTruth
+                    : source == "smoothed"   ? ActionSource::kSmoothed
+                                             : ActionSource::kKeypoints;
+  o.track.min_confidence = o.spec.min_confidence;
+  o.track.smoothing_sigma_frames = c.getDouble("smoothing_sigma_frames", 2.0, 0.1, 100.0);
+  o.track.max_step_px = c.getDouble("max_step_px", 60.0, 0.0, 1e6);
+  o.track.max_gap_frames = static_cast<int>(c.getInt("max_gap_frames", 5, 1, 1000));
   o.block_frames = c.getInt("block_frames", 300, 1);
-  o.eval_fraction = c.getDouble("eval_fraction", 0.2, 0.0, 0.99);
+  o.eval_fraction = c.getDouble("eval_fraction", 0.2, 0.0, 1.0);
   o.seed = static_cast<std::uint64_t>(c.getInt("seed", 0, 0));
   o.compression = static_cast<int>(c.getInt("compression", 1, 0, 9));
   o.max_frames = c.getInt("max_frames", 0, 0);
-  o.skip_missing_facilitator = c.getBool("skip_missing_facilitator", true);
   return o;
 }
 
 std::string DatasetBuildOptions::toYaml() const {
+  YAML::Node n = spec.toYaml();
+  n.remove("frame_width");
+  n.remove("frame_height");
+  n.remove("fps");
+  n["action_source"] = actionSourceName(action_source);
+  n["smoothing_sigma_frames"] = track.smoothing_sigma_frames;
+  n["max_step_px"] = track.max_step_px;
+  n["max_gap_frames"] = track.max_gap_frames;
+  n["block_frames"] = block_frames;
+  n["eval_fraction"] = eval_fraction;
+  n["seed"] = seed;
+  n["compression"] = compression;
+  n["max_frames"] = max_frames;
   YAML::Emitter out;
-  out << YAML::BeginMap;
-  out << YAML::Key << "conditioning" << YAML::Value << conditioningName(conditioning);
-  out << YAML::Key << "joints" << YAML::Value << YAML::Flow << joints;
-  out << YAML::Key << "observation_size" << YAML::Value << observation_size;
-  out << YAML::Key << "action_source" << YAML::Value << action_source;
-  out << YAML::Key << "min_confidence" << YAML::Value << min_confidence;
-  out << YAML::Key << "block_frames" << YAML::Value << block_frames;
-  out << YAML::Key << "eval_fraction" << YAML::Value << eval_fraction;
-  out << YAML::Key << "seed" << YAML::Value << seed;
-  out << YAML::Key << "compression" << YAML::Value << compression;
-  out << YAML::Key << "max_frames" << YAML::Value << max_frames;
-  out << YAML::Key << "skip_missing_facilitator" << YAML::Value << skip_missing_facilitator;
-  out << YAML::EndMap;
+  out << n;
   return out.c_str();
 }
 
+namespace {
+
+DatasetFrames peopleTable(const Session& session, std::int64_t frames) {
+  DatasetFrames fr;
+  fr.count = frames;
+  fr.image_width = session.info().image_width;
+  fr.image_height = session.info().image_height;
+  for (std::int64_t t = 0; t < frames; ++t)
+    fr.slots = std::max(fr.slots, static_cast<int>(session.keypoints(t).people.size()));
+  fr.slots = std::max(fr.slots, 1);
+  const std::size_t P = static_cast<std::size_t>(fr.slots);
+  fr.keypoints.assign(static_cast<std::size_t>(frames) * P * 75, 0.f);
+  fr.person_id.assign(static_cast<std::size_t>(frames) * P, -1);
+  fr.person_role.assign(static_cast<std::size_t>(frames) * P, 0);
+  for (std::int64_t t = 0; t < frames; ++t) {
+    const PeopleFrame& pf = session.keypoints(t);
+    for (std::size_t p = 0; p < pf.people.size(); ++p) {
+      const std::size_t slot = static_cast<std::size_t>(t) * P + p;
+      fr.person_id[slot] = pf.people[p].id;
+      fr.person_role[slot] = static_cast<std::uint8_t>(pf.people[p].role);
+      for (std::size_t k = 0; k < 25; ++k) {
+        const Keypoint& kp = pf.people[p].keypoints[k];
+        if (!kp.valid() || !std::isfinite(kp.x) || !std::isfinite(kp.y) || !std::isfinite(kp.confidence)) continue;
+        float* v = &fr.keypoints[(slot * 25 + k) * 3];
+        v[0] = static_cast<float>(kp.x);
+        v[1] = static_cast<float>(kp.y);
+        v[2] = static_cast<float>(kp.confidence);
+      }
+    }
+  }
+  return fr;
+}
+
+}  // namespace
+
 DatasetBuildSummary buildDataset(const Session& session, const std::string& output_path,
                                  const DatasetBuildOptions& options, const BuildProgress& progress) {
-  if (options.joints.empty()) throw ConfigError("dataset.joints: needs at least one joint");
-  if (options.conditioning == Conditioning::kRaw && !session.hasImages())
+  ObservationSpec spec = options.spec;
+  spec.frame_width = session.info().image_width;
+  spec.frame_height = session.info().image_height;
+  spec.fps = session.info().fps;
+  spec.validate();
+  if (spec.conditioning == Conditioning::kRaw && !session.hasImages())
     throw InputError(session.folder() + ": raw conditioning needs camera frames, but the session has none "
-                     "(use conditioning: plotted, or a session with frames/ or a video)");
-  const bool from_truth = options.action_source == "ground_truth";
+                     "(use conditioning: plotted or keypoints, or a session with frames/ or a video)");
+  const bool from_truth = options.action_source == ActionSource::kGroundTruth;
   if (from_truth && !session.hasGroundTruth())
-    throw InputError(session.folder() + ": action_source ground_truth, but the session has no ground_truth/ folder");
-  if (!from_truth && options.action_source != "keypoints")
-    throw ConfigError("dataset.action_source must be keypoints or ground_truth, got '" + options.action_source + "'");
-
+    throw InputError(session.folder() + ": action_source ground_truth, but the session has no ground_truth/ folder "
+                     "(use keypoints or smoothed)");
   std::int64_t frames = session.frameCount();
   if (options.max_frames > 0) frames = std::min(frames, options.max_frames);
-  const std::int64_t pairs = std::max<std::int64_t>(frames - 1, 0);
-  if (pairs == 0)
-    throw InputError(session.folder() + ": " + std::to_string(frames) + " frame(s) give no (observation, next frame) pair");
+  if (frames < 2) throw InputError(session.folder() + ": " + std::to_string(frames) + " frame(s) give no sample");
 
-  TimeBlockSplitOptions split_options;
-  split_options.block_frames = options.block_frames;
-  split_options.eval_fraction = options.eval_fraction;
-  split_options.seed = options.seed;
-  const std::vector<std::uint8_t> split = timeBlockSplit(pairs, split_options);
+  DatasetFrames fr = peopleTable(session, frames);
+  FacilitatorTrackOptions track_options = options.track;
+  track_options.min_confidence = spec.min_confidence;
+  if (options.action_source != ActionSource::kSmoothed) track_options.smoothing_sigma_frames = 0.0;
+  fr.track = facilitatorTrack(
+      frames, [&](std::int64_t t) -> const PeopleFrame& { return from_truth ? session.groundTruth(t) : session.keypoints(t); },
+      spec.joints, spec.frame_width, track_options);
+  if (options.eval_fraction >= 1.0) {
+    fr.split.assign(static_cast<std::size_t>(frames), 1);
+  } else {
+    TimeBlockSplitOptions split_options;
+    split_options.block_frames = options.block_frames;
+    split_options.eval_fraction = options.eval_fraction;
+    split_options.seed = options.seed;
+    fr.split = timeBlockSplit(frames, split_options);
+  }
+  fr.block.resize(static_cast<std::size_t>(frames));
+  for (std::int64_t t = 0; t < frames; ++t) fr.block[static_cast<std::size_t>(t)] = static_cast<std::int32_t>(t / options.block_frames);
 
   DatasetMetadata meta;
   meta.software_version = softwareVersion();
-  meta.conditioning = options.conditioning;
-  meta.joints = options.joints;
-  meta.observation_size = options.observation_size;
-  meta.image_width = session.info().image_width;
-  meta.image_height = session.info().image_height;
-  meta.fps = session.info().fps;
+  meta.spec = spec;
+  meta.action_source = actionSourceName(options.action_source);
   meta.session_name = session.info().name;
   meta.session_folder = std::filesystem::absolute(session.folder()).lexically_normal().string();
   meta.seed = options.seed;
@@ -102,43 +152,47 @@ DatasetBuildSummary buildDataset(const Session& session, const std::string& outp
   meta.block_frames = options.block_frames;
   meta.eval_fraction = options.eval_fraction;
 
-  ObservationOptions obs_options;
-  obs_options.conditioning = options.conditioning;
-  obs_options.size = options.observation_size;
-  obs_options.plot.min_confidence = options.min_confidence;
-
   DatasetWriter writer(output_path, meta, options.compression);
-  ActionStatsAccumulator stats(options.joints.size());
-  DatasetBuildSummary summary;
-  std::int64_t valid_joints = 0;
-  for (std::int64_t t = 0; t < pairs; ++t) {
-    const PeopleFrame& pose_now = from_truth ? session.groundTruth(t) : session.keypoints(t);
-    const PeopleFrame& pose_next = from_truth ? session.groundTruth(t + 1) : session.keypoints(t + 1);
-    const FacilitatorMotion motion = facilitatorMotion(pose_now, pose_next, options.joints, options.min_confidence);
-    const int valid = motion.validCount();
-    if (valid == 0 && options.skip_missing_facilitator) {
-      ++summary.skipped_pairs;
-    } else {
+  if (isImageConditioning(spec.conditioning)) {
+    ObservationOptions obs_options;
+    obs_options.conditioning = spec.conditioning;
+    obs_options.size = spec.image_size;
+    obs_options.plot = spec.plotOptions();
+    for (std::int64_t t = 0; t < frames; ++t) {
       // One frame at a time: the image is decoded, reduced to the observation and dropped.
-      const cv::Mat frame = options.conditioning == Conditioning::kRaw ? session.image(t) : cv::Mat();
-      const cv::Mat observation = makeObservation(obs_options, frame, session.keypoints(t));
-      const bool eval = split[static_cast<std::size_t>(t)] != 0;
-      writer.append(observation, motion, t, eval, static_cast<std::int32_t>(t / options.block_frames));
-      if (!eval) stats.add(motion);
-      (eval ? summary.eval_rows : summary.train_rows) += 1;
-      valid_joints += valid;
+      const cv::Mat frame = spec.conditioning == Conditioning::kRaw ? session.image(t) : cv::Mat();
+      writer.appendImage(makeObservation(obs_options, frame, session.keypoints(t)));
+      if (progress) progress(t + 1, frames);
     }
-    if (progress) progress(t + 1, pairs);
+  } else if (progress) {
+    progress(frames, frames);
   }
+
+  DatasetBuildSummary summary;
   summary.frames = frames;
-  summary.rows = writer.rows();
-  if (summary.rows == 0)
-    throw InputError(session.folder() + ": no pair has a visible facilitator (facilitator_id " +
+  summary.failures = fr.track.failures;
+  const std::vector<std::int64_t> train = sampleFrames(fr, spec, 0);
+  const std::vector<std::int64_t> eval = sampleFrames(fr, spec, 1);
+  summary.train_samples = static_cast<std::int64_t>(train.size());
+  summary.eval_samples = static_cast<std::int64_t>(eval.size());
+  if (train.empty() && eval.empty())
+    throw InputError(session.folder() + ": no frame has a visible facilitator with a next frame (facilitator_id " +
                      std::to_string(session.info().facilitator_id) + "); the dataset would be empty");
-  if (summary.train_rows == 0) throw InputError(session.folder() + ": every pair fell into the evaluation split");
-  summary.valid_joint_fraction =
-      static_cast<double>(valid_joints) / static_cast<double>(summary.rows * static_cast<std::int64_t>(options.joints.size()));
-  writer.finish(stats.finish());
+  if (train.empty() && options.eval_fraction < 1.0)
+    throw InputError(session.folder() + ": every sample fell into the evaluation split (use a longer session or "
+                     "smaller block_frames)");
+  std::int64_t valid = 0;
+  for (std::uint8_t v : fr.track.valid) valid += v;
+  summary.valid_target_fraction = static_cast<double>(valid) / static_cast<double>(fr.track.valid.size());
+
+  ActionStatsAccumulator stats(static_cast<std::size_t>(spec.actionDim()));
+  std::vector<float> values;
+  std::vector<std::uint8_t> mask;
+  for (std::int64_t t : train) {
+    chunkTarget(fr.track, t, spec.horizon, spec.frame_width, values, mask);
+    stats.add(values, mask);
+  }
+  writer.finish(fr, stats.finish(), summary.train_samples, summary.eval_samples);
   return summary;
 }
 

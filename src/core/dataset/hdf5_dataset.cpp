@@ -1,14 +1,19 @@
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <sstream>
 #include <string>
 
 #include <hdf5.h>
 
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/policy/keypoint_features.h"
+
+#include <yaml-cpp/yaml.h>
 
 namespace diffusion_facilitator {
 namespace {
@@ -155,18 +160,79 @@ void appendRows(Column& c, hsize_t start, hsize_t count, const void* data, const
         "cannot write " + name + " (disk full?)");
 }
 
-void writeSmallArray(hid_t parent, const std::string& name, const std::vector<float>& values,
-                     const std::vector<hsize_t>& dims) {
+// A fixed-shape dataset written in one go from memory.
+template <typename T>
+void writeArray(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type, const std::vector<T>& values,
+                const std::vector<hsize_t>& dims) {
+  std::size_t n = 1;
+  for (hsize_t d : dims) n *= d;
+  if (values.size() != n) throw InputError("dataset column " + name + " has " + std::to_string(values.size()) +
+                                           " values, expected " + std::to_string(n));
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  Handle d = must(H5Dcreate2(parent, name.c_str(), H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  Handle d = must(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                   H5Dclose, "cannot create " + name);
-  check(H5Dwrite(d.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "cannot write " + name);
+  if (n > 0) check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "cannot write " + name + " (disk full?)");
 }
 
-constexpr hsize_t kVectorChunkRows = 1024;
-constexpr std::size_t kWriteBufferRows = 64;
+constexpr const char* kObservations = "observations";
 
 }  // namespace
+
+PeopleFrame DatasetFrames::people(std::int64_t f) const {
+  PeopleFrame frame;
+  frame.frame_index = f;
+  frame.image_width = image_width;
+  frame.image_height = image_height;
+  for (int p = 0; p < slots; ++p) {
+    const std::size_t slot = static_cast<std::size_t>(f) * static_cast<std::size_t>(slots) + static_cast<std::size_t>(p);
+    if (person_id[slot] < 0 && person_role[slot] == 0) {
+      // An empty slot has id -1 and no keypoint; an untracked person (id -1) still has keypoints.
+      bool any = false;
+      for (int k = 0; k < 25 && !any; ++k) any = keypoints[(slot * 25 + static_cast<std::size_t>(k)) * 3 + 2] > 0.f;
+      if (!any) continue;
+    }
+    Person person;
+    person.id = person_id[slot];
+    person.role = static_cast<Role>(person_role[slot]);
+    for (int k = 0; k < 25; ++k) {
+      const float* v = &keypoints[(slot * 25 + static_cast<std::size_t>(k)) * 3];
+      person.keypoints[static_cast<std::size_t>(k)] = {v[0], v[1], v[2]};
+    }
+    frame.people.push_back(person);
+  }
+  return frame;
+}
+
+std::vector<std::int64_t> segmentStarts(const std::vector<std::uint8_t>& split) {
+  std::vector<std::int64_t> start(split.size(), 0);
+  for (std::size_t f = 1; f < split.size(); ++f) start[f] = split[f] == split[f - 1] ? start[f - 1] : static_cast<std::int64_t>(f);
+  return start;
+}
+
+std::vector<std::int64_t> historyFrames(std::int64_t t, std::int64_t segment_start, const ObservationSpec& spec) {
+  std::vector<std::int64_t> h;
+  for (int k = 0; k < spec.history; ++k) h.push_back(std::max(segment_start, t - static_cast<std::int64_t>(k) * spec.history_stride));
+  return h;
+}
+
+std::vector<std::int64_t> sampleFrames(const DatasetFrames& frames, const ObservationSpec& spec, int split) {
+  std::vector<std::int64_t> out;
+  std::vector<float> values;
+  std::vector<std::uint8_t> mask;
+  const std::int64_t H = spec.horizon;
+  for (std::int64_t t = 0; t + 1 < frames.count; ++t) {
+    const std::uint8_t s = frames.split[static_cast<std::size_t>(t)];
+    if (split >= 0 && s != split) continue;
+    // The chunk must stay in t's segment: a training target never reaches into held-out frames. The last
+    // frames of a segment (fewer than H ahead) are samples with the missing steps masked.
+    bool same = true;
+    for (std::int64_t u = t + 1; u <= std::min(t + H, frames.count - 1) && same; ++u) same = frames.split[static_cast<std::size_t>(u)] == s;
+    if (!same) continue;
+    if (chunkTarget(frames.track, t, spec.horizon, frames.image_width, values, mask) == 0) continue;
+    out.push_back(t);
+  }
+  return out;
+}
 
 // ---------------------------------------------------------------------------------------------- writer
 
@@ -174,138 +240,108 @@ struct DatasetWriter::Impl {
   std::string path, tmp_path;
   DatasetMetadata meta;
   Handle file;
-  Column observations, actions, action_valid, current_position, current_valid, frame_index, split, block;
-  hsize_t rows = 0;
+  Column observations;
+  bool with_images = false;
+  hsize_t images = 0;
   bool finished = false;
-  // A few rows are buffered so that the vector columns are not extended one row at a time.
-  std::vector<std::uint8_t> b_obs, b_valid, b_cvalid, b_split;
-  std::vector<float> b_act, b_cur;
-  std::vector<std::int64_t> b_frame;
-  std::vector<std::int32_t> b_block;
-  std::int64_t train = 0, eval = 0;
-
-  std::size_t buffered() const { return b_frame.size(); }
-  void flush() {
-    const hsize_t n = buffered();
-    if (n == 0) return;
-    appendRows(observations, rows, n, b_obs.data(), "observations");
-    appendRows(actions, rows, n, b_act.data(), "actions");
-    appendRows(action_valid, rows, n, b_valid.data(), "action_valid");
-    appendRows(current_position, rows, n, b_cur.data(), "current_position");
-    appendRows(current_valid, rows, n, b_cvalid.data(), "current_valid");
-    appendRows(frame_index, rows, n, b_frame.data(), "frame_index");
-    appendRows(split, rows, n, b_split.data(), "split");
-    appendRows(block, rows, n, b_block.data(), "block");
-    rows += n;
-    for (auto* v : {&b_obs, &b_valid, &b_cvalid, &b_split}) v->clear();
-    b_act.clear();
-    b_cur.clear();
-    b_frame.clear();
-    b_block.clear();
-  }
 };
 
 DatasetWriter::DatasetWriter(const std::string& path, const DatasetMetadata& metadata, int compression_level)
     : impl_(std::make_unique<Impl>()) {
   quietHdf5();
-  if (compression_level < 0 || compression_level > 9)
-    throw ConfigError("dataset.compression must be 0..9, got " + std::to_string(compression_level));
-  if (metadata.joints.empty()) throw ConfigError("a dataset needs at least one joint");
+  metadata.spec.validate();
   Impl& m = *impl_;
   m.path = path;
   m.tmp_path = path + ".tmp";
   m.meta = metadata;
+  m.with_images = isImageConditioning(metadata.spec.conditioning);
   const fs::path parent = fs::path(path).parent_path();
   if (!parent.empty()) fs::create_directories(parent);
   m.file = must(H5Fcreate(m.tmp_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
                 m.tmp_path + ": cannot create the dataset file");
-  const hsize_t s = static_cast<hsize_t>(metadata.observation_size);
-  const hsize_t j = metadata.joints.size();
-  const hid_t f = m.file.get();
-  m.observations = createColumn(f, "observations", H5T_STD_U8LE, H5T_NATIVE_UINT8, {s, s, 3}, 1, compression_level);
-  m.actions = createColumn(f, "actions", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {j, 2}, kVectorChunkRows, 0);
-  m.action_valid = createColumn(f, "action_valid", H5T_STD_U8LE, H5T_NATIVE_UINT8, {j}, kVectorChunkRows, 0);
-  m.current_position = createColumn(f, "current_position", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {j, 2}, kVectorChunkRows, 0);
-  m.current_valid = createColumn(f, "current_valid", H5T_STD_U8LE, H5T_NATIVE_UINT8, {j}, kVectorChunkRows, 0);
-  m.frame_index = createColumn(f, "frame_index", H5T_STD_I64LE, H5T_NATIVE_INT64, {}, kVectorChunkRows, 0);
-  m.split = createColumn(f, "split", H5T_STD_U8LE, H5T_NATIVE_UINT8, {}, kVectorChunkRows, 0);
-  m.block = createColumn(f, "block", H5T_STD_I32LE, H5T_NATIVE_INT32, {}, kVectorChunkRows, 0);
+  if (m.with_images) {
+    const hsize_t s = static_cast<hsize_t>(metadata.spec.image_size);
+    m.observations = createColumn(m.file.get(), kObservations, H5T_STD_U8LE, H5T_NATIVE_UINT8, {s, s, 3}, 1,
+                                  compression_level);
+  }
 }
 
 DatasetWriter::~DatasetWriter() {
   if (!impl_ || impl_->finished) return;
+  impl_->observations.dataset.reset();
   impl_->file.reset();
   std::error_code ec;
   fs::remove(impl_->tmp_path, ec);
 }
 
-std::int64_t DatasetWriter::rows() const { return static_cast<std::int64_t>(impl_->rows + impl_->buffered()); }
+std::int64_t DatasetWriter::images() const { return static_cast<std::int64_t>(impl_->images); }
 
-void DatasetWriter::append(const cv::Mat& observation, const FacilitatorMotion& motion, std::int64_t frame_index,
-                           bool eval, std::int32_t block) {
+void DatasetWriter::appendImage(const cv::Mat& observation) {
   Impl& m = *impl_;
   if (m.finished) throw InputError("dataset writer already finished");
-  const int s = m.meta.observation_size;
+  if (!m.with_images) throw InputError("a " + conditioningName(m.meta.spec.conditioning) + " dataset stores no images");
+  const int s = m.meta.spec.image_size;
   if (observation.rows != s || observation.cols != s || observation.type() != CV_8UC3)
-    throw InputError("observation must be " + std::to_string(s) + "x" + std::to_string(s) +
-                     " 8-bit BGR, got " + std::to_string(observation.cols) + "x" + std::to_string(observation.rows) +
-                     " of type " + std::to_string(observation.type()));
-  const std::size_t j = m.meta.joints.size();
-  if (motion.valid.size() != j || motion.dx.size() != j || motion.current_valid.size() != j)
-    throw InputError("motion has " + std::to_string(motion.valid.size()) + " joints, the dataset " + std::to_string(j));
+    throw InputError("observation must be " + std::to_string(s) + "x" + std::to_string(s) + " 8-bit BGR, got " +
+                     std::to_string(observation.cols) + "x" + std::to_string(observation.rows) + " of type " +
+                     std::to_string(observation.type()));
   cv::Mat contiguous = observation.isContinuous() ? observation : observation.clone();
-  m.b_obs.insert(m.b_obs.end(), contiguous.data, contiguous.data + contiguous.total() * 3);
-  for (std::size_t i = 0; i < j; ++i) {
-    m.b_act.push_back(motion.valid[i] ? motion.dx[i] : 0.f);
-    m.b_act.push_back(motion.valid[i] ? motion.dy[i] : 0.f);
-    m.b_cur.push_back(motion.x[i]);
-    m.b_cur.push_back(motion.y[i]);
-    m.b_valid.push_back(motion.valid[i] ? 1 : 0);
-    m.b_cvalid.push_back(motion.current_valid[i] ? 1 : 0);
-  }
-  m.b_frame.push_back(frame_index);
-  m.b_split.push_back(eval ? 1 : 0);
-  m.b_block.push_back(block);
-  (eval ? m.eval : m.train) += 1;
-  if (m.buffered() >= kWriteBufferRows) m.flush();
+  appendRows(m.observations, m.images, 1, contiguous.data, kObservations);
+  ++m.images;
 }
 
-void DatasetWriter::finish(const ActionNormalization& normalization) {
+void DatasetWriter::finish(const DatasetFrames& fr, const ActionNormalization& normalization, std::int64_t train_count,
+                           std::int64_t eval_count) {
   Impl& m = *impl_;
   if (m.finished) return;
-  m.flush();
-  if (m.rows == 0) throw InputError(m.path + ": no (o, a) pair to write; the dataset would be empty");
-  const hsize_t j = m.meta.joints.size();
-  if (normalization.dims() != 2 * j) throw InputError("normalisation statistics have the wrong size");
+  const ObservationSpec& spec = m.meta.spec;
+  const hsize_t F = static_cast<hsize_t>(fr.count), P = static_cast<hsize_t>(fr.slots);
+  const hsize_t J = spec.joints.size(), H = static_cast<hsize_t>(spec.horizon);
+  if (fr.count == 0) throw InputError(m.path + ": no frame to write; the dataset would be empty");
+  if (m.with_images && m.images != F)
+    throw InputError(m.path + ": " + std::to_string(m.images) + " observation images for " + std::to_string(F) + " frames");
+  if (fr.track.frames != fr.count || fr.track.joints != static_cast<int>(J))
+    throw InputError(m.path + ": the facilitator track does not match the frames or the joint set");
+  if (normalization.dims() != 2 * J * H) throw InputError("normalisation statistics have the wrong size");
   const hid_t f = m.file.get();
+  writeArray(f, "keypoints", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, fr.keypoints, {F, P, 25, 3});
+  writeArray(f, "person_id", H5T_STD_I32LE, H5T_NATIVE_INT32, fr.person_id, {F, P});
+  writeArray(f, "person_role", H5T_STD_U8LE, H5T_NATIVE_UINT8, fr.person_role, {F, P});
+  std::vector<float> xy(static_cast<std::size_t>(F * J * 2));
+  for (std::size_t i = 0; i < static_cast<std::size_t>(F * J); ++i) {
+    xy[2 * i] = fr.track.x[i];
+    xy[2 * i + 1] = fr.track.y[i];
+  }
+  writeArray(f, "facilitator_xy", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, xy, {F, J, 2});
+  writeArray(f, "facilitator_valid", H5T_STD_U8LE, H5T_NATIVE_UINT8, fr.track.valid, {F, J});
+  writeArray(f, "split", H5T_STD_U8LE, H5T_NATIVE_UINT8, fr.split, {F});
+  writeArray(f, "block", H5T_STD_I32LE, H5T_NATIVE_INT32, fr.block, {F});
   Handle group = must(H5Gcreate2(f, "normalization", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
                       "cannot create the normalization group");
-  writeSmallArray(group.get(), "action_mean", normalization.mean, {j, 2});
-  writeSmallArray(group.get(), "action_std", normalization.std, {j, 2});
+  writeArray(group.get(), "action_mean", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, normalization.mean, {H, J, 2});
+  writeArray(group.get(), "action_std", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, normalization.std, {H, J, 2});
   writeNumericAttribute<std::int64_t>(group.get(), "count", H5T_NATIVE_INT64, normalization.count, false);
   group.reset();
 
   const DatasetMetadata& d = m.meta;
-  writeNumericAttribute<std::int64_t>(f, "format_version", H5T_NATIVE_INT64, {d.format_version}, true);
+  YAML::Emitter spec_yaml;
+  spec_yaml << spec.toYaml();
+  writeNumericAttribute<std::int64_t>(f, "format_version", H5T_NATIVE_INT64, {kDatasetFormatVersion}, true);
   writeStringAttribute(f, "software_version", d.software_version);
-  writeStringAttribute(f, "conditioning", conditioningName(d.conditioning));
-  writeNumericAttribute<int>(f, "joints", H5T_NATIVE_INT, d.joints, false);
-  writeNumericAttribute<int>(f, "observation_size", H5T_NATIVE_INT, {d.observation_size}, true);
+  writeStringAttribute(f, "observation_spec", spec_yaml.c_str());
+  writeStringAttribute(f, "action_source", d.action_source);
   writeStringAttribute(f, "channel_order", "BGR");
-  writeNumericAttribute<int>(f, "image_width", H5T_NATIVE_INT, {d.image_width}, true);
-  writeNumericAttribute<int>(f, "image_height", H5T_NATIVE_INT, {d.image_height}, true);
-  writeNumericAttribute<double>(f, "fps", H5T_NATIVE_DOUBLE, {d.fps}, true);
   writeStringAttribute(f, "session_name", d.session_name);
   writeStringAttribute(f, "session_folder", d.session_folder);
   writeNumericAttribute<std::uint64_t>(f, "seed", H5T_NATIVE_UINT64, {d.seed}, true);
   writeStringAttribute(f, "build_config", d.build_config);
   writeNumericAttribute<std::int64_t>(f, "block_frames", H5T_NATIVE_INT64, {d.block_frames}, true);
   writeNumericAttribute<double>(f, "eval_fraction", H5T_NATIVE_DOUBLE, {d.eval_fraction}, true);
-  writeNumericAttribute<std::int64_t>(f, "train_count", H5T_NATIVE_INT64, {m.train}, true);
-  writeNumericAttribute<std::int64_t>(f, "eval_count", H5T_NATIVE_INT64, {m.eval}, true);
-  for (Column* c : {&m.observations, &m.actions, &m.action_valid, &m.current_position, &m.current_valid, &m.frame_index,
-                    &m.split, &m.block})
-    c->dataset.reset();
+  writeNumericAttribute<std::int64_t>(f, "frames", H5T_NATIVE_INT64, {fr.count}, true);
+  writeNumericAttribute<std::int64_t>(f, "train_count", H5T_NATIVE_INT64, {train_count}, true);
+  writeNumericAttribute<std::int64_t>(f, "eval_count", H5T_NATIVE_INT64, {eval_count}, true);
+  writeNumericAttribute<std::int64_t>(f, "failures", H5T_NATIVE_INT64, {fr.track.failures}, true);
+  m.observations.dataset.reset();
   check(H5Fflush(f, H5F_SCOPE_GLOBAL), m.tmp_path + ": flush failed (disk full?)");
   m.file.reset();
   fs::rename(m.tmp_path, m.path);
@@ -318,15 +354,13 @@ struct DatasetReader::Impl {
   std::string path;
   DatasetMetadata meta;
   ActionNormalization norm;
+  DatasetFrames frames;
   Handle file;
   Handle observations;
-  std::int64_t rows = 0;
-  std::vector<float> actions, current;
-  std::vector<std::uint8_t> valid, cvalid, split;
-  std::vector<std::int64_t> frame;
+  std::vector<std::int64_t> segment_start;
+  std::vector<float> features;  // keypoints conditioning: frames x keypointFrameFeatureDim
 
-  Handle openDataset(const std::string& name, std::vector<hsize_t> expected_row_shape, hsize_t expected_rows,
-                     hid_t dapl = H5P_DEFAULT) const {
+  Handle openDataset(const std::string& name, const std::vector<hsize_t>& expected, hid_t dapl = H5P_DEFAULT) const {
     if (H5Lexists(file.get(), name.c_str(), H5P_DEFAULT) <= 0)
       throw FormatError(path + ": dataset '" + name + "' is missing; not a diffusion_facilitator dataset?");
     Handle d = must(H5Dopen2(file.get(), name.c_str(), dapl), H5Dclose, path + ": cannot open dataset " + name);
@@ -334,16 +368,15 @@ struct DatasetReader::Impl {
     const int rank = H5Sget_simple_extent_ndims(space.get());
     std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
     H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
-    expected_row_shape.insert(expected_row_shape.begin(), expected_rows);
-    if (dims != expected_row_shape) throw FormatError(path + ": dataset " + name + " has an unexpected shape");
+    if (dims != expected) throw FormatError(path + ": dataset " + name + " has an unexpected shape");
     return d;
   }
 
   template <typename T>
-  std::vector<T> readAll(const std::string& name, hid_t mem_type, const std::vector<hsize_t>& row_shape) const {
-    Handle d = openDataset(name, row_shape, static_cast<hsize_t>(rows));
-    std::size_t n = static_cast<std::size_t>(rows);
-    for (hsize_t s : row_shape) n *= s;
+  std::vector<T> readAll(const std::string& name, hid_t mem_type, const std::vector<hsize_t>& dims) const {
+    Handle d = openDataset(name, dims);
+    std::size_t n = 1;
+    for (hsize_t s : dims) n *= s;
     std::vector<T> v(n);
     if (n > 0) check(H5Dread(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
                      path + ": cannot read " + name + " (truncated or corrupt file?)");
@@ -362,66 +395,97 @@ DatasetReader::DatasetReader(const std::string& path) : impl_(std::make_unique<I
   DatasetMetadata& d = m.meta;
   try {
     d.format_version = readNumericAttribute<std::int64_t>(f, path, "format_version", H5T_NATIVE_INT64).at(0);
-    if (d.format_version != 1)
-      throw FormatError(path + ": dataset format version " + std::to_string(d.format_version) + " is not supported");
+    if (d.format_version != kDatasetFormatVersion)
+      throw FormatError(path + ": dataset format version " + std::to_string(d.format_version) + ", but this software reads "
+                        "version " + std::to_string(kDatasetFormatVersion) + "; rebuild it with build_dataset");
     d.software_version = readStringAttribute(f, path, "software_version");
-    d.conditioning = parseConditioning(readStringAttribute(f, path, "conditioning"));
-    d.joints = readNumericAttribute<int>(f, path, "joints", H5T_NATIVE_INT);
-    d.observation_size = readNumericAttribute<int>(f, path, "observation_size", H5T_NATIVE_INT).at(0);
-    d.image_width = readNumericAttribute<int>(f, path, "image_width", H5T_NATIVE_INT).at(0);
-    d.image_height = readNumericAttribute<int>(f, path, "image_height", H5T_NATIVE_INT).at(0);
-    d.fps = readNumericAttribute<double>(f, path, "fps", H5T_NATIVE_DOUBLE).at(0);
+    YAML::Node spec_node;
+    try {
+      spec_node = YAML::Load(readStringAttribute(f, path, "observation_spec"));
+    } catch (const YAML::Exception& e) {
+      throw FormatError(path + ": the observation_spec attribute is not valid YAML (" + e.what() + ")");
+    }
+    d.spec = ObservationSpec::fromYaml(spec_node, path);
+    d.action_source = readStringAttribute(f, path, "action_source");
     d.session_name = readStringAttribute(f, path, "session_name");
     d.session_folder = readStringAttribute(f, path, "session_folder");
     d.seed = readNumericAttribute<std::uint64_t>(f, path, "seed", H5T_NATIVE_UINT64).at(0);
     d.build_config = readStringAttribute(f, path, "build_config");
     d.block_frames = readNumericAttribute<std::int64_t>(f, path, "block_frames", H5T_NATIVE_INT64).at(0);
     d.eval_fraction = readNumericAttribute<double>(f, path, "eval_fraction", H5T_NATIVE_DOUBLE).at(0);
+    d.frames = readNumericAttribute<std::int64_t>(f, path, "frames", H5T_NATIVE_INT64).at(0);
     d.train_count = readNumericAttribute<std::int64_t>(f, path, "train_count", H5T_NATIVE_INT64).at(0);
     d.eval_count = readNumericAttribute<std::int64_t>(f, path, "eval_count", H5T_NATIVE_INT64).at(0);
+    d.failures = readNumericAttribute<std::int64_t>(f, path, "failures", H5T_NATIVE_INT64).at(0);
   } catch (const ConfigError& e) {
     throw FormatError(path + ": " + e.what());
   } catch (const std::out_of_range&) {
     throw FormatError(path + ": an attribute is empty");
   }
-  if (d.joints.empty() || d.observation_size <= 0) throw FormatError(path + ": no joints or no observation size");
-  m.rows = d.train_count + d.eval_count;
-  const hsize_t j = d.joints.size();
-  const hsize_t s = static_cast<hsize_t>(d.observation_size);
-  // A bounded chunk cache (a few images) keeps the reader's memory flat whatever the file size.
-  Handle dapl(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
-  H5Pset_chunk_cache(dapl.get(), 521, 4u << 20, 1.0);
-  m.observations = m.openDataset("observations", {s, s, 3}, static_cast<hsize_t>(m.rows), dapl.get());
-  m.actions = m.readAll<float>("actions", H5T_NATIVE_FLOAT, {j, 2});
-  m.valid = m.readAll<std::uint8_t>("action_valid", H5T_NATIVE_UINT8, {j});
-  m.current = m.readAll<float>("current_position", H5T_NATIVE_FLOAT, {j, 2});
-  m.cvalid = m.readAll<std::uint8_t>("current_valid", H5T_NATIVE_UINT8, {j});
-  m.frame = m.readAll<std::int64_t>("frame_index", H5T_NATIVE_INT64, {});
-  m.split = m.readAll<std::uint8_t>("split", H5T_NATIVE_UINT8, {});
-  // Statistics.
-  for (const char* name : {"normalization/action_mean", "normalization/action_std"})
-    if (H5Lexists(f, "normalization", H5P_DEFAULT) <= 0 || H5Lexists(f, name, H5P_DEFAULT) <= 0)
-      throw FormatError(path + ": " + name + " is missing");
-  auto readStats = [&](const char* name) {
-    Handle ds = must(H5Dopen2(f, name, H5P_DEFAULT), H5Dclose, path + ": cannot open " + name);
+  const ObservationSpec& spec = d.spec;
+  if (d.frames <= 0) throw FormatError(path + ": the dataset has no frame");
+  DatasetFrames& fr = m.frames;
+  fr.count = d.frames;
+  fr.image_width = spec.frame_width;
+  fr.image_height = spec.frame_height;
+  const hsize_t F = static_cast<hsize_t>(d.frames), J = spec.joints.size(), H = static_cast<hsize_t>(spec.horizon);
+  // The slot count is whatever the builder found; read it from the column's shape.
+  {
+    if (H5Lexists(f, "person_id", H5P_DEFAULT) <= 0) throw FormatError(path + ": dataset 'person_id' is missing");
+    Handle ds = must(H5Dopen2(f, "person_id", H5P_DEFAULT), H5Dclose, path + ": cannot open person_id");
     Handle space(H5Dget_space(ds.get()), H5Sclose);
-    if (H5Sget_simple_extent_npoints(space.get()) != static_cast<hssize_t>(2 * j))
-      throw FormatError(path + ": " + name + " has the wrong size");
-    std::vector<float> v(2 * j);
-    check(H5Dread(ds.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), path + ": cannot read " + name);
-    return v;
-  };
-  m.norm.mean = readStats("normalization/action_mean");
-  m.norm.std = readStats("normalization/action_std");
+    hsize_t dims[2] = {0, 0};
+    if (H5Sget_simple_extent_ndims(space.get()) != 2) throw FormatError(path + ": person_id has an unexpected shape");
+    H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+    fr.slots = static_cast<int>(dims[1]);
+  }
+  const hsize_t P = static_cast<hsize_t>(fr.slots);
+  fr.keypoints = m.readAll<float>("keypoints", H5T_NATIVE_FLOAT, {F, P, 25, 3});
+  fr.person_id = m.readAll<std::int32_t>("person_id", H5T_NATIVE_INT32, {F, P});
+  fr.person_role = m.readAll<std::uint8_t>("person_role", H5T_NATIVE_UINT8, {F, P});
+  const std::vector<float> xy = m.readAll<float>("facilitator_xy", H5T_NATIVE_FLOAT, {F, J, 2});
+  fr.track.joints = static_cast<int>(J);
+  fr.track.frames = d.frames;
+  fr.track.valid = m.readAll<std::uint8_t>("facilitator_valid", H5T_NATIVE_UINT8, {F, J});
+  fr.track.failures = d.failures;
+  fr.track.x.resize(static_cast<std::size_t>(F * J));
+  fr.track.y.resize(static_cast<std::size_t>(F * J));
+  for (std::size_t i = 0; i < static_cast<std::size_t>(F * J); ++i) {
+    fr.track.x[i] = xy[2 * i];
+    fr.track.y[i] = xy[2 * i + 1];
+  }
+  fr.split = m.readAll<std::uint8_t>("split", H5T_NATIVE_UINT8, {F});
+  fr.block = m.readAll<std::int32_t>("block", H5T_NATIVE_INT32, {F});
+  for (float v : fr.keypoints)
+    if (!std::isfinite(v)) throw FormatError(path + ": a stored keypoint is not finite (corrupt file?)");
+  m.norm.mean = m.readAll<float>("normalization/action_mean", H5T_NATIVE_FLOAT, {H, J, 2});
+  m.norm.std = m.readAll<float>("normalization/action_std", H5T_NATIVE_FLOAT, {H, J, 2});
   {
     Handle group = must(H5Gopen2(f, "normalization", H5P_DEFAULT), H5Gclose, path + ": cannot open normalization");
     m.norm.count = H5Aexists(group.get(), "count") > 0
                        ? readNumericAttribute<std::int64_t>(group.get(), path, "count", H5T_NATIVE_INT64)
                        : std::vector<std::int64_t>();
-    if (m.norm.count.size() != 2 * j) m.norm.count.assign(2 * j, 0);
+    if (m.norm.count.size() != m.norm.mean.size()) m.norm.count.assign(m.norm.mean.size(), 0);
   }
   for (float sd : m.norm.std)
-    if (!(sd > 0.f)) throw FormatError(path + ": normalisation std must be positive");
+    if (!(sd > 0.f) || !std::isfinite(sd)) throw FormatError(path + ": normalisation std must be positive and finite");
+  for (float mu : m.norm.mean)
+    if (!std::isfinite(mu)) throw FormatError(path + ": normalisation mean is not finite");
+  if (isImageConditioning(spec.conditioning)) {
+    const hsize_t s = static_cast<hsize_t>(spec.image_size);
+    // A bounded chunk cache (a few images) keeps the reader's memory flat whatever the file size.
+    Handle dapl(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
+    H5Pset_chunk_cache(dapl.get(), 521, 4u << 20, 1.0);
+    m.observations = m.openDataset(kObservations, {F, s, s, 3}, dapl.get());
+  } else {
+    const int dim = keypointFrameFeatureDim(spec);
+    m.features.reserve(static_cast<std::size_t>(F) * static_cast<std::size_t>(dim));
+    for (std::int64_t t = 0; t < d.frames; ++t) {
+      const std::vector<float> v = keypointFrameFeatures(fr.people(t), spec);
+      m.features.insert(m.features.end(), v.begin(), v.end());
+    }
+  }
+  m.segment_start = segmentStarts(fr.split);
 }
 
 DatasetReader::~DatasetReader() = default;
@@ -429,41 +493,55 @@ DatasetReader::~DatasetReader() = default;
 const std::string& DatasetReader::path() const { return impl_->path; }
 const DatasetMetadata& DatasetReader::metadata() const { return impl_->meta; }
 const ActionNormalization& DatasetReader::normalization() const { return impl_->norm; }
-std::int64_t DatasetReader::rows() const { return impl_->rows; }
+const DatasetFrames& DatasetReader::frames() const { return impl_->frames; }
 
-std::vector<std::int64_t> DatasetReader::splitRows(bool eval) const {
-  std::vector<std::int64_t> out;
-  for (std::int64_t i = 0; i < impl_->rows; ++i)
-    if ((impl_->split[static_cast<std::size_t>(i)] != 0) == eval) out.push_back(i);
-  return out;
+std::vector<std::int64_t> DatasetReader::samples(DatasetSplit split) const {
+  return sampleFrames(impl_->frames, impl_->meta.spec,
+                      split == DatasetSplit::kAll ? -1 : (split == DatasetSplit::kEval ? 1 : 0));
 }
 
-DatasetBatch DatasetReader::read(const std::vector<std::int64_t>& rows) const {
+std::vector<std::int64_t> DatasetReader::historyOf(std::int64_t t) const {
+  if (t < 0 || t >= impl_->frames.count)
+    throw InputError("dataset frame " + std::to_string(t) + " outside 0.." + std::to_string(impl_->frames.count - 1));
+  return historyFrames(t, impl_->segment_start[static_cast<std::size_t>(t)], impl_->meta.spec);
+}
+
+DatasetBatch DatasetReader::read(const std::vector<std::int64_t>& samples) const {
   const Impl& m = *impl_;
-  const std::size_t j = m.meta.joints.size();
-  const hsize_t s = static_cast<hsize_t>(m.meta.observation_size);
-  const std::size_t image_bytes = static_cast<std::size_t>(s * s * 3);
+  const ObservationSpec& spec = m.meta.spec;
   DatasetBatch b;
-  b.rows = rows;
-  b.observations.resize(rows.size() * image_bytes);
-  Handle file_space(H5Dget_space(m.observations.get()), H5Sclose);
+  b.samples = samples;
+  std::vector<float> values;
+  std::vector<std::uint8_t> mask;
+  const bool images = isImageConditioning(spec.conditioning);
+  const hsize_t s = static_cast<hsize_t>(spec.image_size);
+  const std::size_t image_bytes = static_cast<std::size_t>(s * s * 3);
+  const std::size_t frame_dim = images ? 0 : static_cast<std::size_t>(keypointFrameFeatureDim(spec));
+  Handle file_space, mem_space;
   const hsize_t count[4] = {1, s, s, 3};
-  Handle mem_space(H5Screate_simple(4, count, nullptr), H5Sclose);
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const std::int64_t r = rows[k];
-    if (r < 0 || r >= m.rows)
-      throw InputError("dataset row " + std::to_string(r) + " outside 0.." + std::to_string(m.rows - 1));
-    const hsize_t start[4] = {static_cast<hsize_t>(r), 0, 0, 0};
-    check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), "bad selection");
-    check(H5Dread(m.observations.get(), H5T_NATIVE_UINT8, mem_space.get(), file_space.get(), H5P_DEFAULT,
-                  b.observations.data() + k * image_bytes),
-          m.path + ": cannot read observation row " + std::to_string(r) + " (truncated or corrupt file?)");
-    const std::size_t ur = static_cast<std::size_t>(r);
-    b.actions.insert(b.actions.end(), m.actions.begin() + ur * j * 2, m.actions.begin() + (ur + 1) * j * 2);
-    b.current_position.insert(b.current_position.end(), m.current.begin() + ur * j * 2, m.current.begin() + (ur + 1) * j * 2);
-    b.action_valid.insert(b.action_valid.end(), m.valid.begin() + ur * j, m.valid.begin() + (ur + 1) * j);
-    b.current_valid.insert(b.current_valid.end(), m.cvalid.begin() + ur * j, m.cvalid.begin() + (ur + 1) * j);
-    b.frame_index.push_back(m.frame[ur]);
+  if (images) {
+    file_space = Handle(H5Dget_space(m.observations.get()), H5Sclose);
+    mem_space = Handle(H5Screate_simple(4, count, nullptr), H5Sclose);
+    b.images.resize(samples.size() * static_cast<std::size_t>(spec.history) * image_bytes);
+  }
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const std::vector<std::int64_t> history = historyOf(samples[k]);
+    for (std::size_t h = 0; h < history.size(); ++h) {
+      const std::int64_t f = history[h];
+      if (images) {
+        const hsize_t start[4] = {static_cast<hsize_t>(f), 0, 0, 0};
+        check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), "bad selection");
+        check(H5Dread(m.observations.get(), H5T_NATIVE_UINT8, mem_space.get(), file_space.get(), H5P_DEFAULT,
+                      b.images.data() + (k * history.size() + h) * image_bytes),
+              m.path + ": cannot read observation of frame " + std::to_string(f) + " (truncated or corrupt file?)");
+      } else {
+        const auto first = m.features.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(f) * frame_dim);
+        b.features.insert(b.features.end(), first, first + static_cast<std::ptrdiff_t>(frame_dim));
+      }
+    }
+    chunkTarget(m.frames.track, samples[k], spec.horizon, spec.frame_width, values, mask);
+    b.actions.insert(b.actions.end(), values.begin(), values.end());
+    b.action_valid.insert(b.action_valid.end(), mask.begin(), mask.end());
   }
   return b;
 }

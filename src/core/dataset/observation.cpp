@@ -10,6 +10,8 @@ namespace diffusion_facilitator {
 
 cv::Mat makeObservation(const ObservationOptions& options, const cv::Mat& frame, const PeopleFrame& people) {
   if (options.size <= 0) throw InputError("observation size must be positive, got " + std::to_string(options.size));
+  if (options.conditioning == Conditioning::kKeypoints)
+    throw InputError("keypoints conditioning has no observation image (see keypoint_features.h)");
   if (options.conditioning == Conditioning::kPlotted) {
     PosePlotOptions plot = options.plot;
     plot.size = options.size;

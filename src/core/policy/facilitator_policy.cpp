@@ -1,33 +1,32 @@
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
 
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/pose/keypoint_formats.h"
 
 namespace diffusion_facilitator {
 
-std::string conditioningName(Conditioning conditioning) {
-  return conditioning == Conditioning::kRaw ? "raw" : "plotted";
+const ObservedFrame& PolicyObservation::current() const {
+  if (frames.empty()) throw InputError("the policy observation has no frame");
+  return frames.front();
 }
 
-Conditioning parseConditioning(const std::string& name) {
-  if (name == "raw") return Conditioning::kRaw;
-  if (name == "plotted") return Conditioning::kPlotted;
-  throw ConfigError("unknown conditioning '" + name + "': allowed values are raw, plotted");
+std::vector<PolicyPrediction> FacilitatorPolicy::predictSamples(const PolicyObservation& observation, int count) {
+  if (count < 1) throw InputError("predictSamples needs at least one sample, got " + std::to_string(count));
+  std::vector<PolicyPrediction> out;
+  out.reserve(static_cast<std::size_t>(count));
+  for (int k = 0; k < count; ++k) out.push_back(predict(observation));
+  return out;
 }
 
-NoMotionPolicy::NoMotionPolicy(std::vector<int> joints, Conditioning conditioning)
-    : joints_(std::move(joints)), conditioning_(conditioning) {}
+NoMotionPolicy::NoMotionPolicy(ObservationSpec spec) : spec_(std::move(spec)) { spec_.validate(); }
 
-PolicyPrediction NoMotionPolicy::predict(const PolicyObservation&) {
+PolicyPrediction NoMotionPolicy::predict(const PolicyObservation&) { return zeroPrediction(spec_.joints, spec_.horizon); }
+
+PolicyPrediction zeroPrediction(const std::vector<int>& joints, int steps) {
   PolicyPrediction p;
-  p.joints = joints_;
-  p.dx = Eigen::MatrixXf::Zero(1, static_cast<Eigen::Index>(joints_.size()));
-  p.dy = Eigen::MatrixXf::Zero(1, static_cast<Eigen::Index>(joints_.size()));
+  p.joints = joints;
+  p.dx = Eigen::MatrixXf::Zero(steps, static_cast<Eigen::Index>(joints.size()));
+  p.dy = Eigen::MatrixXf::Zero(steps, static_cast<Eigen::Index>(joints.size()));
   return p;
-}
-
-std::vector<int> defaultFacilitatorJoints() {
-  return {kNose, kNeck, kRShoulder, kRElbow, kRWrist, kLShoulder, kLElbow, kLWrist, kREye, kLEye, kREar, kLEar};
 }
 
 }  // namespace diffusion_facilitator

@@ -1,5 +1,5 @@
-// Per-dimension mean and standard deviation of the actions, from the training rows' valid entries only.
-// Actions are flattened per joint as (dx_0, dy_0, dx_1, dy_1, ...).
+// Per-dimension mean and standard deviation of the action chunks, from the training samples' valid entries
+// only. Chunks are flattened as [(step * joints + joint) * 2 + {0: dx, 1: dy}].
 #pragma once
 
 #include <cstdint>
@@ -8,7 +8,6 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "diffusion_facilitator/core/dataset/facilitator_motion.h"
 
 namespace diffusion_facilitator {
 
@@ -26,14 +25,15 @@ struct ActionNormalization {
 // Streaming (Welford) accumulation, so building never needs all actions at once.
 class ActionStatsAccumulator {
  public:
-  explicit ActionStatsAccumulator(std::size_t joints);
-  void add(const FacilitatorMotion& motion);
+  explicit ActionStatsAccumulator(std::size_t dims);
+  // `values` has dims() entries; `valid` one per (dx, dy) pair, i.e. dims() / 2.
+  void add(const std::vector<float>& values, const std::vector<std::uint8_t>& valid);
   // A dimension with fewer than two samples gets mean 0, std 1; std is floored at `min_std` pixels so a
   // joint that never moves does not blow up the normalised values.
   ActionNormalization finish(double min_std = 0.01) const;
 
  private:
-  std::size_t joints_;
+  std::size_t dims_;
   std::vector<std::int64_t> n_;
   std::vector<double> mean_, m2_;
 };

@@ -1,34 +1,38 @@
-// Builds the (o, a) dataset of one session: streams frames one at a time (observation, facilitator motion
-// to the next frame), assigns time-block splits, accumulates the training statistics and writes HDF5.
+// Builds the dataset of one session: the frames' everyone-keypoints, the facilitator's target track
+// (estimator keypoints, ground truth or smoothed keypoints, failures masked), the time-block split, the
+// observation images for raw and plotted conditioning (streamed, one frame at a time), and the training
+// statistics of the action chunks. Writes HDF5 (hdf5_dataset.h).
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <string>
-#include <vector>
 
-#include "diffusion_facilitator/core/policy/facilitator_policy.h"
+#include "diffusion_facilitator/core/dataset/facilitator_track.h"
+#include "diffusion_facilitator/core/policy/observation_spec.h"
 
 namespace diffusion_facilitator {
 
 class ConfigNode;
 class Session;
 
+enum class ActionSource { kKeypoints, kGroundTruth, kSmoothed };
+std::string actionSourceName(ActionSource source);  // "keypoints", "ground_truth", "smoothed"
+
 struct DatasetBuildOptions {
-  Conditioning conditioning = Conditioning::kPlotted;
-  std::vector<int> joints = defaultFacilitatorJoints();
-  int observation_size = 128;
-  // Where the facilitator's joints (the actions) come from: "keypoints" (what an estimator gave, as in the
-  // paper) or "ground_truth" (a simulated session's clean poses). Plotted observations always draw
-  // `keypoints`, since that is what the live pose node will have.
-  std::string action_source = "keypoints";
-  double min_confidence = 0.05;
+  // What the policy will observe and predict; frame size and fps are taken from the session.
+  ObservationSpec spec;
+  // Where the facilitator's target joints come from: the estimator's keypoints (as in the paper), a
+  // simulated session's clean poses, or the keypoints through a zero-lag smoother (real recordings have no
+  // ground truth, and the estimator's frame-to-frame jitter is no behaviour to imitate). Observations always
+  // use the estimator keypoints, as the live pose node will.
+  ActionSource action_source = ActionSource::kKeypoints;
+  FacilitatorTrackOptions track;  // min_confidence is the spec's
   std::int64_t block_frames = 300;
-  double eval_fraction = 0.2;
+  double eval_fraction = 0.2;     // 1: the whole session is held out (a test session)
   std::uint64_t seed = 0;
   int compression = 1;            // deflate level 0-9 of the observation chunks
   std::int64_t max_frames = 0;    // 0: the whole session
-  bool skip_missing_facilitator = true;  // drop pairs where no facilitator joint is valid
 
   // Reads the `dataset:` section; unknown keys are errors.
   static DatasetBuildOptions fromConfig(const ConfigNode& section);
@@ -36,17 +40,16 @@ struct DatasetBuildOptions {
 };
 
 struct DatasetBuildSummary {
-  std::int64_t frames = 0;          // frames read
-  std::int64_t rows = 0;            // pairs written
-  std::int64_t train_rows = 0;
-  std::int64_t eval_rows = 0;
-  std::int64_t skipped_pairs = 0;   // no valid facilitator joint
-  double valid_joint_fraction = 0;  // over written rows
+  std::int64_t frames = 0;
+  std::int64_t train_samples = 0;
+  std::int64_t eval_samples = 0;
+  std::int64_t failures = 0;            // joint-frames masked as estimator failures
+  double valid_target_fraction = 0;     // valid facilitator joint-frames
 };
 
 using BuildProgress = std::function<void(std::int64_t done, std::int64_t total)>;
 
-// Throws InputError for a session that gives no pair (too short, no facilitator) or lacks images for raw
+// Throws InputError for a session that gives no sample (too short, no facilitator) or lacks images for raw
 // conditioning, ConfigError for bad options, FormatError for unreadable frames. `output_path` is only
 // replaced once the new file is complete.
 DatasetBuildSummary buildDataset(const Session& session, const std::string& output_path,

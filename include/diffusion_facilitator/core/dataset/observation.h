@@ -5,7 +5,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "diffusion_facilitator/core/policy/facilitator_policy.h"
+#include "diffusion_facilitator/core/policy/observation_spec.h"
 #include "diffusion_facilitator/core/pose/keypoint.h"
 #include "diffusion_facilitator/core/pose/pose_plot.h"
 
@@ -18,6 +18,7 @@ struct ObservationOptions {
 };
 
 // raw: `frame` (BGR, any size, 8-bit 1 or 3 channels) resized with area averaging; plotted: plotPeople(people).
+// Keypoints conditioning has no image: InputError.
 // Throws InputError for an empty/odd frame (raw) or a people frame without an image size (plotted).
 cv::Mat makeObservation(const ObservationOptions& options, const cv::Mat& frame, const PeopleFrame& people);
 

@@ -1,5 +1,6 @@
 #include "diffusion_facilitator/core/learning/policy/diffusion_policy.h"
 
+#include <filesystem>
 #include <sstream>
 
 #include <ATen/CPUGeneratorImpl.h>
@@ -10,15 +11,9 @@
 #include "diffusion_facilitator/core/learning/model/policy_network.h"
 #include "diffusion_facilitator/core/learning/training/batch_tensors.h"
 #include "diffusion_facilitator/core/learning/training/checkpoint.h"
+#include "diffusion_facilitator/core/policy/keypoint_features.h"
 
 namespace diffusion_facilitator {
-namespace {
-std::string jointList(const std::vector<int>& joints) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < joints.size(); ++i) s += (i ? ", " : "") + std::to_string(joints[i]);
-  return s + "]";
-}
-}  // namespace
 
 struct DiffusionPolicy::Impl {
   std::string folder;
@@ -28,6 +23,32 @@ struct DiffusionPolicy::Impl {
   ObservationOptions observation;
   torch::Device device{torch::kCPU};
   at::Generator generator;
+
+  // The network input of one observation, repeated `count` times along the batch.
+  torch::Tensor input(const PolicyObservation& o, int64_t count) {
+    if (o.frames.empty()) throw InputError("the policy observation has no frame");
+    const ObservationSpec& spec = info.spec;
+    std::vector<std::uint8_t> images;
+    std::vector<float> features;
+    for (int k = 0; k < spec.history; ++k) {
+      const ObservedFrame& f = o.frames[std::min(o.frames.size() - 1, static_cast<std::size_t>(k))];
+      if (isImageConditioning(spec.conditioning)) {
+        if (spec.conditioning == Conditioning::kRaw && f.image.empty())
+          throw InputError("this raw-image policy needs a camera frame, the observation has none");
+        cv::Mat obs = makeObservation(observation, f.image, f.people);
+        if (!obs.isContinuous()) obs = obs.clone();
+        images.insert(images.end(), obs.data, obs.data + obs.total() * 3);
+      } else {
+        const std::vector<float> v = keypointFrameFeatures(f.people, spec);
+        features.insert(features.end(), v.begin(), v.end());
+      }
+    }
+    torch::Tensor one = normalizer->observationTensor(images, features, 1, device);
+    if (count == 1) return one;
+    std::vector<int64_t> sizes(static_cast<std::size_t>(one.dim()), -1);
+    sizes[0] = count;
+    return one.expand(sizes).contiguous();
+  }
 };
 
 DiffusionPolicy::DiffusionPolicy() : impl_(std::make_unique<Impl>()) {}
@@ -38,72 +59,88 @@ std::unique_ptr<DiffusionPolicy> DiffusionPolicy::load(const std::string& folder
   Impl& m = *policy->impl_;
   m.folder = folder;
   m.info = readCheckpointInfo(folder);
-  if (options.expected_conditioning && *options.expected_conditioning != m.info.conditioning)
-    throw ConfigError(folder + ": the checkpoint was trained on " + conditioningName(m.info.conditioning) +
+  if (options.expected_spec) options.expected_spec->requireSame(m.info.spec, "the caller", "checkpoint " + folder);
+  if (options.expected_conditioning && *options.expected_conditioning != m.info.spec.conditioning)
+    throw ConfigError(folder + ": the checkpoint was trained on " + conditioningName(m.info.spec.conditioning) +
                       " observations, but " + conditioningName(*options.expected_conditioning) +
                       " was asked for (train a policy for that conditioning or change the setting)");
-  if (options.expected_joints && *options.expected_joints != m.info.joints)
-    throw ConfigError(folder + ": the checkpoint predicts joints " + jointList(m.info.joints) + ", but joints " +
-                      jointList(*options.expected_joints) + " were asked for");
   if (options.threads > 0) torch::set_num_threads(options.threads);
   m.device = resolveDevice(options.device);
   PolicyNetworkConfig config = m.info.model;
-  if (options.extra_steps >= 0) config.extra_steps = options.extra_steps;
+  if (!options.sampler.empty()) config.sampler.kind = parseSamplerKind(options.sampler);
+  if (options.extra_steps >= 0) config.sampler.extra_steps = options.extra_steps;
+  if (options.ddim_steps >= 0) {
+    if (options.ddim_steps < 1 || options.ddim_steps > config.diffusion_steps)
+      throw ConfigError("ddim_steps must be in 1.." + std::to_string(config.diffusion_steps) + ", got " +
+                        std::to_string(options.ddim_steps));
+    config.sampler.ddim_steps = options.ddim_steps;
+  }
   m.network = PolicyNetwork(config);
   loadCheckpointWeights(folder, m.info, m.network);
   m.network->to(m.device);
   m.network->eval();
-  m.normalizer = std::make_unique<BatchNormalizer>(m.info.normalization, m.info.joints.size());
-  m.observation.conditioning = m.info.conditioning;
-  m.observation.size = m.info.observation_size;
+  m.normalizer = std::make_unique<BatchNormalizer>(m.info.normalization, m.info.spec);
+  m.observation.conditioning = m.info.spec.conditioning;
+  m.observation.size = m.info.spec.image_size;
+  m.observation.plot = m.info.spec.plotOptions();
   m.generator = at::make_generator<at::CPUGeneratorImpl>(options.seed);
   return policy;
 }
 
-Conditioning DiffusionPolicy::conditioning() const { return impl_->info.conditioning; }
-std::vector<int> DiffusionPolicy::joints() const { return impl_->info.joints; }
+const ObservationSpec& DiffusionPolicy::spec() const { return impl_->info.spec; }
 std::string DiffusionPolicy::kindName() const { return policyKindName(impl_->info.model.kind); }
+std::string DiffusionPolicy::name() const {
+  return kindName() + ":" + std::filesystem::path(impl_->folder).lexically_normal().filename().string();
+}
+int DiffusionPolicy::networkCallsPerDecision() const { return impl_->network->networkCalls(); }
 
 std::string DiffusionPolicy::description() const {
   std::ostringstream s;
   const CheckpointInfo& i = impl_->info;
-  s << kindName() << " policy (" << conditioningName(i.conditioning) << ", " << i.joints.size() << " joints, attention "
-    << i.model.attention_dim << "x" << i.model.heads << " heads, " << i.epochs_done << " epochs) from " << impl_->folder;
+  s << kindName() << " policy (" << conditioningName(i.spec.conditioning) << ", " << i.spec.joints.size()
+    << " joints, history " << i.spec.history << " x " << i.spec.history_stride << " frames, horizon " << i.spec.horizon
+    << ", attention " << i.model.attention_dim << "x" << i.model.heads << " heads, " << samplerKindName(impl_->network->config().sampler.kind)
+    << " with " << networkCallsPerDecision() << " network calls, " << i.epochs_done << " epochs) from " << impl_->folder;
   return s.str();
 }
 
 PolicyPrediction DiffusionPolicy::predict(const PolicyObservation& observation) {
-  if (impl_->info.conditioning == Conditioning::kRaw && observation.image.empty())
-    throw InputError("this raw-image policy needs a camera frame, the observation has none");
-  return predictFromObservation(makeObservation(impl_->observation, observation.image, observation.people));
+  return predictSamples(observation, 1).front();
 }
 
-PolicyPrediction DiffusionPolicy::predictFromObservation(const cv::Mat& observation) {
+std::vector<PolicyPrediction> DiffusionPolicy::predictSamples(const PolicyObservation& observation, int count) {
+  if (count < 1) throw InputError("predictSamples needs at least one sample, got " + std::to_string(count));
   Impl& m = *impl_;
-  const int s = m.info.observation_size;
-  if (observation.rows != s || observation.cols != s || observation.type() != CV_8UC3)
-    throw InputError("observation must be " + std::to_string(s) + "x" + std::to_string(s) + " 8-bit BGR");
   torch::InferenceMode inference;
-  cv::Mat contiguous = observation.isContinuous() ? observation : observation.clone();
-  torch::Tensor image = torch::from_blob(contiguous.data, {1, s, s, 3}, torch::kUInt8).to(m.device);
+  const torch::Tensor input = m.input(observation, count);
   const int64_t d = m.info.model.action_dim;
   // Noise is drawn on the CPU from the policy's own seeded generator, so runs repeat on any device.
-  torch::Tensor initial = torch::randn({1, d}, m.generator).to(m.device);
-  torch::Tensor normalized = m.network->predict(PolicyNetworkImpl::prepareImages(image), initial, [&](int) {
-    return torch::randn({1, d}, m.generator).to(m.device);
+  torch::Tensor initial = torch::randn({count, d}, m.generator).to(m.device);
+  torch::Tensor normalized = m.network->predict(input, initial, [&](int) {
+    return torch::randn({count, d}, m.generator).to(m.device);
   });
   torch::Tensor pixels = m.normalizer->denormalize(normalized).contiguous();
-  PolicyPrediction p;
-  p.joints = m.info.joints;
-  const Eigen::Index j = static_cast<Eigen::Index>(m.info.joints.size());
-  p.dx.resize(1, j);
-  p.dy.resize(1, j);
+  if (!torch::isfinite(pixels).all().item<bool>())
+    throw Error(m.folder + ": the policy produced a non-finite action (corrupt weights?); nothing is published");
+  const ObservationSpec& spec = m.info.spec;
+  const Eigen::Index J = static_cast<Eigen::Index>(spec.joints.size());
+  std::vector<PolicyPrediction> out;
   const float* data = pixels.data_ptr<float>();
-  for (Eigen::Index k = 0; k < j; ++k) {
-    p.dx(0, k) = data[2 * k];
-    p.dy(0, k) = data[2 * k + 1];
+  for (int k = 0; k < count; ++k) {
+    PolicyPrediction p;
+    p.joints = spec.joints;
+    p.dx.resize(spec.horizon, J);
+    p.dy.resize(spec.horizon, J);
+    const float* row = data + static_cast<std::size_t>(k) * static_cast<std::size_t>(d);
+    for (int s = 0; s < spec.horizon; ++s)
+      for (Eigen::Index j = 0; j < J; ++j) {
+        const std::size_t e = static_cast<std::size_t>(s * J + j);
+        p.dx(s, j) = row[2 * e];
+        p.dy(s, j) = row[2 * e + 1];
+      }
+    out.push_back(std::move(p));
   }
-  return p;
+  return out;
 }
 
 std::unique_ptr<FacilitatorPolicy> loadFacilitatorPolicy(const std::string& folder, const PolicyLoadOptions& options) {

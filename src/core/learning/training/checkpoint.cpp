@@ -51,29 +51,25 @@ CheckpointInfo readCheckpointInfo(const std::string& folder) {
     throw FormatError(where + ": not a diffusion_facilitator checkpoint manifest");
   CheckpointInfo c;
   c.format_version = field<std::int64_t>(root, "format_version", where);
-  if (c.format_version != 1)
-    throw FormatError(where + ": checkpoint format version " + std::to_string(c.format_version) + " is not supported");
+  if (c.format_version != kCheckpointFormatVersion)
+    throw FormatError(where + ": checkpoint format version " + std::to_string(c.format_version) +
+                      ", but this software reads version " + std::to_string(kCheckpointFormatVersion) +
+                      " (action chunks and observation specs); retrain it with train_policy on a dataset rebuilt by "
+                      "build_dataset");
   c.software_version = field<std::string>(root, "software_version", where);
-  try {
-    c.conditioning = parseConditioning(field<std::string>(root, "conditioning", where));
-  } catch (const ConfigError& e) {
-    throw FormatError(where + ": " + e.what());
-  }
-  c.joints = field<std::vector<int>>(root, "joints", where);
-  c.observation_size = field<int>(root, "observation_size", where);
-  c.image_width = field<int>(root, "image_width", where);
-  c.image_height = field<int>(root, "image_height", where);
+  c.spec = ObservationSpec::fromYaml(root["observation_spec"], where);
   if (!root["model"] || !root["model"].IsMap()) throw FormatError(where + ": 'model' is missing");
   try {
     YAML::Emitter e;
     e << root["model"];
-    c.model = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(e.c_str(), where), 2 * static_cast<int64_t>(c.joints.size()));
+    c.model = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(e.c_str(), where));
+    c.model.configureFor(c.spec);
   } catch (const ConfigError& e) {
     throw FormatError(where + ": model section: " + e.what());
   }
   c.normalization = ActionNormalization::fromYaml(root["normalization"], where);
-  if (c.joints.empty() || c.normalization.dims() != 2 * c.joints.size())
-    throw FormatError(where + ": the joint set and the normalisation statistics do not agree");
+  if (c.normalization.dims() != static_cast<std::size_t>(c.spec.actionDim()))
+    throw FormatError(where + ": the observation spec and the normalisation statistics do not agree");
   const YAML::Node t = root["training"];
   if (!t || !t.IsMap()) throw FormatError(where + ": 'training' is missing");
   c.epochs_done = field<int>(t, "epochs_done", where);
@@ -133,11 +129,7 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
   out << YAML::Key << "format" << YAML::Value << kFormat;
   out << YAML::Key << "format_version" << YAML::Value << info.format_version;
   out << YAML::Key << "software_version" << YAML::Value << info.software_version;
-  out << YAML::Key << "conditioning" << YAML::Value << conditioningName(info.conditioning);
-  out << YAML::Key << "joints" << YAML::Value << YAML::Flow << info.joints;
-  out << YAML::Key << "observation_size" << YAML::Value << info.observation_size;
-  out << YAML::Key << "image_width" << YAML::Value << info.image_width;
-  out << YAML::Key << "image_height" << YAML::Value << info.image_height;
+  out << YAML::Key << "observation_spec" << YAML::Value << info.spec.toYaml();
   out << YAML::Key << "model" << YAML::Value << YAML::Load(info.model.toYaml());
   out << YAML::Key << "normalization" << YAML::Value << info.normalization.toYaml();
   out << YAML::Key << "training" << YAML::Value << YAML::BeginMap;

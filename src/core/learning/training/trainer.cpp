@@ -69,13 +69,13 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   const torch::Device device = resolveDevice(options_.device);
   if (options_.threads > 0) torch::set_num_threads(options_.threads);
   PolicyNetworkConfig model = model_;
-  model.action_dim = 2 * static_cast<int64_t>(meta.joints.size());
-  model.encoder.image_size(meta.observation_size);
+  model.configureFor(meta.spec);
 
-  const std::vector<std::int64_t> train_rows = dataset_.splitRows(false);
+  const std::vector<std::int64_t> train_rows = dataset_.samples(DatasetSplit::kTrain);
   if (train_rows.size() < 2)
     throw InputError(dataset_.path() + ": the training split has " + std::to_string(train_rows.size()) +
-                     " row(s); at least 2 are needed (BatchNorm needs batches of 2 or more)");
+                     " sample(s); at least 2 are needed (BatchNorm needs batches of 2 or more; a dataset built "
+                     "with eval_fraction 1 is for evaluation only)");
 
   CheckpointInfo info;
   torch::manual_seed(options_.seed);
@@ -87,10 +87,10 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
       throw ConfigError(folder_ + " already holds a checkpoint; pass --resume to continue it or choose another folder "
                         "(nothing was overwritten)");
     info = readCheckpointInfo(folder_);
-    if (info.conditioning != meta.conditioning || info.joints != meta.joints ||
-        info.observation_size != meta.observation_size)
-      throw ConfigError(folder_ + ": the checkpoint was trained on " + conditioningName(info.conditioning) +
-                        " observations with another joint set or size than " + dataset_.path());
+    info.spec.requireSame(meta.spec, "checkpoint " + folder_, "dataset " + dataset_.path());
+    if (info.normalization.mean != dataset_.normalization().mean || info.normalization.std != dataset_.normalization().std)
+      throw ConfigError(folder_ + ": the checkpoint was trained with other normalisation statistics than " +
+                        dataset_.path() + " has (another dataset?); resume on the dataset it was trained on");
     if (info.model.toYaml() != model.toYaml())
       throw ConfigError(folder_ + ": the checkpoint's model section differs from the configured one; resume with the "
                         "same model settings:\n" + info.model.toYaml());
@@ -104,11 +104,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     *progress << "no checkpoint in " << folder_ << " yet; starting from scratch\n";
   }
   info.software_version = softwareVersion();
-  info.conditioning = meta.conditioning;
-  info.joints = meta.joints;
-  info.observation_size = meta.observation_size;
-  info.image_width = meta.image_width;
-  info.image_height = meta.image_height;
+  info.spec = meta.spec;
   info.model = model;
   info.normalization = dataset_.normalization();
   info.epochs_total = options_.epochs;
@@ -116,7 +112,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   info.dataset = std::filesystem::absolute(dataset_.path()).lexically_normal().string();
   info.resolved_config = resolved_config_;
 
-  const BatchNormalizer normalizer(dataset_.normalization(), meta.joints.size());
+  const BatchNormalizer normalizer(dataset_.normalization(), meta.spec);
   const std::size_t batch = static_cast<std::size_t>(options_.batch_size);
   std::int64_t steps_per_epoch = static_cast<std::int64_t>(train_rows.size() / batch);
   if (train_rows.size() % batch >= 2) ++steps_per_epoch;  // a last partial batch of 2+ rows is kept
@@ -147,9 +143,9 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
       const std::size_t end = std::min(train_rows.size(), begin + batch);
       const std::vector<std::int64_t> rows(epoch_rows.begin() + static_cast<std::ptrdiff_t>(begin),
                                            epoch_rows.begin() + static_cast<std::ptrdiff_t>(end));
-      const BatchTensors t = normalizer.toTensors(dataset_.read(rows), meta.observation_size, device);
+      const BatchTensors t = normalizer.toTensors(dataset_.read(rows), device);
       optimizer.zero_grad();
-      torch::Tensor loss = network->loss(t.images, t.actions, t.mask);
+      torch::Tensor loss = network->loss(t.observation, t.actions, t.mask);
       const double value = loss.item<double>();
       if (!std::isfinite(value))
         throw InputError("training loss became " + std::to_string(value) + " at epoch " + std::to_string(epoch + 1) +

@@ -1,6 +1,6 @@
-// The trained policy as a node and the evaluator use it: loaded from a checkpoint folder, it turns one
-// observation (a raw frame, or the people's keypoints) into the facilitator's next joint deltas. The header
-// is torch-free, so ROS code including it stays quick to compile.
+// The trained policy as a node and the evaluator use it: loaded from a checkpoint folder, it turns an
+// observation history (raw frames, or the people's keypoints) into a chunk of the facilitator's future
+// joint displacements. The header is torch-free, so ROS code including it stays quick to compile.
 #pragma once
 
 #include <cstdint>
@@ -9,35 +9,39 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/core.hpp>
-
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
 
 namespace diffusion_facilitator {
 
 struct PolicyLoadOptions {
-  // What the caller was configured for; a checkpoint trained otherwise is a ConfigError at load time.
-  std::optional<Conditioning> expected_conditioning;
-  std::optional<std::vector<int>> expected_joints;
+  // What the caller was configured for; a checkpoint trained otherwise is a ConfigError at load time that
+  // names the differing field (ObservationSpec::requireSame).
+  std::optional<ObservationSpec> expected_spec;
+  std::optional<Conditioning> expected_conditioning;  // a node that only knows its conditioning
   std::string device = "cpu";
   std::uint64_t seed = 0;  // of the sampling noise
-  int extra_steps = -1;    // Diffusion-X M; -1 keeps the checkpoint's
-  int threads = 0;         // 0 keeps libtorch's default
+  // Sampling on the same trained network: "" keeps the checkpoint's; diffusion_x, ddpm or ddim.
+  std::string sampler;
+  int extra_steps = -1;  // Diffusion-X / DDIM M; -1 keeps the checkpoint's
+  int ddim_steps = -1;   // DDIM S; -1 keeps the checkpoint's
+  int threads = 0;       // 0 keeps libtorch's default
 };
 
 class DiffusionPolicy : public FacilitatorPolicy {
  public:
-  // Throws FormatError for a missing/corrupt/truncated checkpoint, ConfigError for a mismatch with the
-  // expectations.
+  // Throws FormatError for a missing/corrupt/truncated checkpoint (or one of an older format version),
+  // ConfigError for a mismatch with the expectations.
   static std::unique_ptr<DiffusionPolicy> load(const std::string& folder, const PolicyLoadOptions& options = {});
   ~DiffusionPolicy() override;
 
-  Conditioning conditioning() const override;
-  std::vector<int> joints() const override;
-  // InputError: raw policy without an image; plotted policy with a people frame of no size.
+  const ObservationSpec& spec() const override;
+  // The observation's frames beyond spec().history are ignored; missing ones repeat the oldest given.
+  // InputError: no frame, a raw policy without an image, a people frame of no size. Error: the network
+  // produced a non-finite action (a corrupt checkpoint), so nothing non-finite ever reaches a robot.
   PolicyPrediction predict(const PolicyObservation& observation) override;
-  // From an already built S x S BGR observation (as stored in a dataset).
-  PolicyPrediction predictFromObservation(const cv::Mat& observation);
+  std::vector<PolicyPrediction> predictSamples(const PolicyObservation& observation, int count) override;
+  int networkCallsPerDecision() const override;
+  std::string name() const override;
 
   std::string kindName() const;  // "diffusion" or "mse"
   std::string description() const;

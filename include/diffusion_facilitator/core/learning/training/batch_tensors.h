@@ -1,4 +1,4 @@
-// Turning dataset rows into the tensors the network trains on, and choosing the device.
+// Turning dataset samples (and live observations) into the tensors the network takes, and choosing the device.
 #pragma once
 
 #include <string>
@@ -11,20 +11,25 @@
 namespace diffusion_facilitator {
 
 struct BatchTensors {
-  torch::Tensor images;   // float [B, 3, S, S] in [-1, 1]
-  torch::Tensor actions;  // float [B, 2J] normalised; 0 where invalid
-  torch::Tensor mask;     // float [B, 2J], 1 = valid
+  torch::Tensor observation;  // float [B, 3 * history, S, S] in [-1, 1], or keypoint features [B, F]
+  torch::Tensor actions;      // float [B, D] normalised; 0 where invalid
+  torch::Tensor mask;         // float [B, D], 1 = valid
 };
 
 class BatchNormalizer {
  public:
-  BatchNormalizer(const ActionNormalization& normalization, std::size_t joints);
-  BatchTensors toTensors(const DatasetBatch& batch, int observation_size, const torch::Device& device) const;
-  // Normalised [B, 2J] -> pixels.
+  // Throws InputError if the statistics do not have spec.actionDim() entries.
+  BatchNormalizer(const ActionNormalization& normalization, const ObservationSpec& spec);
+  BatchTensors toTensors(const DatasetBatch& batch, const torch::Device& device) const;
+  // The network input for B observations given as stored: images B x history x S x S x 3 uint8 or
+  // features B x F float (whichever the conditioning uses).
+  torch::Tensor observationTensor(const std::vector<std::uint8_t>& images, const std::vector<float>& features,
+                                  int64_t batch, const torch::Device& device) const;
+  // Normalised [B, D] -> pixels (on the CPU).
   torch::Tensor denormalize(const torch::Tensor& normalized) const;
 
  private:
-  std::size_t joints_;
+  ObservationSpec spec_;
   torch::Tensor mean_, std_;
 };
 

@@ -1,7 +1,8 @@
 // A checkpoint folder: everything a node or the evaluator needs, in one place.
-//   checkpoint.yaml          the manifest: conditioning, joint set, observation size, model sizes, normalisation
-//                            statistics, resolved configuration, training progress, and the names and sizes of
-//                            the two files below. Written last, atomically: it always names a complete set.
+//   checkpoint.yaml          the manifest: the observation spec (conditioning, joints, history, horizon, sizes),
+//                            model settings, normalisation statistics, resolved configuration, training
+//                            progress, and the names and sizes of the two files below. Written last,
+//                            atomically: it always names a complete set.
 //   model_e<epoch>.pt        weights (torch::save of the PolicyNetwork)
 //   optimizer_e<epoch>.pt    Adam state, for resuming
 // Files of older epochs are removed only after the new manifest is in place, so an interruption at any
@@ -16,19 +17,18 @@
 
 #include "diffusion_facilitator/core/dataset/action_normalization.h"
 #include "diffusion_facilitator/core/learning/model/policy_network.h"
-#include "diffusion_facilitator/core/policy/facilitator_policy.h"
+#include "diffusion_facilitator/core/policy/observation_spec.h"
 
 namespace diffusion_facilitator {
 
+// Version 2: action chunks, observation histories and the keypoints conditioning (ObservationSpec).
+constexpr std::int64_t kCheckpointFormatVersion = 2;
+
 struct CheckpointInfo {
-  std::int64_t format_version = 1;
+  std::int64_t format_version = kCheckpointFormatVersion;
   std::string software_version;
-  Conditioning conditioning = Conditioning::kPlotted;
-  std::vector<int> joints;
-  int observation_size = 128;
-  int image_width = 1920;
-  int image_height = 960;
-  PolicyNetworkConfig model;
+  ObservationSpec spec;
+  PolicyNetworkConfig model;  // configured for `spec`
   ActionNormalization normalization;
   // Training progress.
   int epochs_done = 0;

@@ -1,0 +1,34 @@
+// Receding-horizon execution of action chunks (as in Diffusion Policy): a decision predicts H steps, the
+// first k = execute_steps of them are executed one per frame, then the policy decides again from a fresh
+// observation. Between decisions no network runs, which is what makes a chunked policy cheap per frame.
+#pragma once
+
+#include <optional>
+
+#include "diffusion_facilitator/core/policy/facilitator_policy.h"
+
+namespace diffusion_facilitator {
+
+class RecedingHorizon {
+ public:
+  // Throws ConfigError unless execute_steps >= 1.
+  explicit RecedingHorizon(int execute_steps);
+  // No chunk yet, or execute_steps of the current one are done (or it has no steps left).
+  bool needsDecision() const;
+  // Starts executing `chunk` from its first step.
+  void start(PolicyPrediction chunk);
+  // The rest of the current chunk from where execution stands, re-based to the pose the plan expected
+  // now: row s is the displacement from now to s + 1 frames ahead. Throws InputError without a chunk.
+  PolicyPrediction remaining() const;
+  // One frame passed: the next step of the chunk is executed.
+  void advance();
+  int executed() const { return executed_; }
+  void reset();
+
+ private:
+  int execute_steps_;
+  std::optional<PolicyPrediction> chunk_;
+  int executed_ = 0;
+};
+
+}  // namespace diffusion_facilitator

@@ -1,0 +1,145 @@
+#include "diffusion_facilitator/core/evaluation/block_bootstrap.h"
+
+#include <algorithm>
+#include <cmath>
+#include <locale>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "diffusion_facilitator/core/errors.h"
+
+namespace diffusion_facilitator {
+namespace {
+
+// Uniform integer in [0, n), n >= 1, unbiased, identical on every platform: rejects the lowest
+// 2^64 mod n outputs so that the remaining range is a whole multiple of n, then reduces modulo n.
+std::uint64_t uniformIndex(std::mt19937_64& rng, std::uint64_t n) {
+  const std::uint64_t threshold = (0 - n) % n;  // = 2^64 mod n
+  for (;;) {
+    const std::uint64_t x = rng();
+    if (x >= threshold) return x % n;
+  }
+}
+
+// Quantile of sorted values by linear interpolation between order statistics (R's type 7).
+double quantile(const std::vector<double>& sorted, double q) {
+  const double position = q * static_cast<double>(sorted.size() - 1);
+  const std::size_t below = static_cast<std::size_t>(std::floor(position));
+  const std::size_t above = std::min(below + 1, sorted.size() - 1);
+  const double weight = position - static_cast<double>(below);
+  return sorted[below] + weight * (sorted[above] - sorted[below]);
+}
+
+void checkOptions(int resamples, double level) {
+  if (resamples < 1) throw ConfigError("bootstrap resamples must be >= 1, got " + std::to_string(resamples));
+  if (!(level > 0.0 && level < 1.0))
+    throw ConfigError("bootstrap confidence level must be in (0, 1), got " + std::to_string(level));
+}
+
+// The bootstrap proper, on values already known to be finite.
+Interval bootstrapFinite(const std::vector<double>& values, const std::vector<std::int64_t>& blocks, int resamples,
+                         std::uint64_t seed, double level) {
+  Interval result;
+  result.count = static_cast<std::int64_t>(values.size());
+  if (values.empty()) return result;
+  // Sums of deviations from the first value: better conditioned than raw sums, and exact for a constant.
+  const double shift = values.front();
+  std::map<std::int64_t, std::size_t> block_index;  // sorted ids: the draw does not depend on row order
+  for (std::int64_t id : blocks) block_index.emplace(id, 0);
+  std::size_t next = 0;
+  for (auto& entry : block_index) entry.second = next++;
+  std::vector<double> block_sum(block_index.size(), 0.0);
+  std::vector<std::int64_t> block_count(block_index.size(), 0);
+  double total = 0.0;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const std::size_t b = block_index[blocks[i]];
+    block_sum[b] += values[i] - shift;
+    ++block_count[b];
+    total += values[i] - shift;
+  }
+  result.mean = shift + total / static_cast<double>(values.size());
+  const std::uint64_t block_total = block_sum.size();
+  if (block_total == 1) {  // every resample is the one block: degenerate interval
+    result.low = result.high = result.mean;
+    return result;
+  }
+  std::mt19937_64 rng(seed);
+  std::vector<double> means(static_cast<std::size_t>(resamples));
+  for (double& mean : means) {
+    double sum = 0.0;
+    std::int64_t count = 0;
+    for (std::uint64_t k = 0; k < block_total; ++k) {
+      const std::uint64_t b = uniformIndex(rng, block_total);
+      sum += block_sum[b];
+      count += block_count[b];
+    }
+    mean = shift + sum / static_cast<double>(count);
+  }
+  std::sort(means.begin(), means.end());
+  result.low = quantile(means, (1.0 - level) / 2.0);
+  result.high = quantile(means, (1.0 + level) / 2.0);
+  return result;
+}
+
+std::string formatNumber(double value, int decimals) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  std::ostringstream out;
+  out.imbue(std::locale::classic());
+  out.setf(std::ios::fixed);
+  out.precision(decimals);
+  out << value;
+  std::string text = out.str();
+  if (!text.empty() && text.front() == '-' && text.find_first_not_of("-0.") == std::string::npos) text.erase(0, 1);
+  return text;
+}
+
+}  // namespace
+
+Interval blockBootstrapMean(const std::vector<double>& values, const std::vector<std::int64_t>& blocks, int resamples,
+                            std::uint64_t seed, double level) {
+  if (values.size() != blocks.size())
+    throw InputError("block bootstrap: " + std::to_string(values.size()) + " values but " +
+                     std::to_string(blocks.size()) + " block ids (one per value expected)");
+  checkOptions(resamples, level);
+  std::vector<double> finite_values;
+  std::vector<std::int64_t> finite_blocks;
+  finite_values.reserve(values.size());
+  finite_blocks.reserve(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (!std::isfinite(values[i])) continue;
+    finite_values.push_back(values[i]);
+    finite_blocks.push_back(blocks[i]);
+  }
+  return bootstrapFinite(finite_values, finite_blocks, resamples, seed, level);
+}
+
+Interval pairedBlockBootstrapDifference(const std::vector<double>& a, const std::vector<double>& b,
+                                        const std::vector<std::int64_t>& blocks, int resamples, std::uint64_t seed,
+                                        double level) {
+  if (a.size() != b.size() || a.size() != blocks.size())
+    throw InputError("paired block bootstrap: " + std::to_string(a.size()) + " values of a, " +
+                     std::to_string(b.size()) + " of b and " + std::to_string(blocks.size()) +
+                     " block ids (one each per row expected)");
+  checkOptions(resamples, level);
+  std::vector<double> differences;
+  std::vector<std::int64_t> difference_blocks;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!std::isfinite(a[i]) || !std::isfinite(b[i])) continue;
+    const double d = a[i] - b[i];
+    if (!std::isfinite(d)) continue;  // overflow of two huge finite values
+    differences.push_back(d);
+    difference_blocks.push_back(blocks[i]);
+  }
+  return bootstrapFinite(differences, difference_blocks, resamples, seed, level);
+}
+
+std::string formatInterval(const Interval& interval, int decimals) {
+  if (decimals < 0 || decimals > 17)
+    throw ConfigError("formatInterval: decimals must be in 0..17, got " + std::to_string(decimals));
+  return formatNumber(interval.mean, decimals) + " [" + formatNumber(interval.low, decimals) + ", " +
+         formatNumber(interval.high, decimals) + "]";
+}
+
+}  // namespace diffusion_facilitator

@@ -1,0 +1,126 @@
+#include "diffusion_facilitator/core/evaluation/policy_evaluation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/evaluation/displacement_metrics.h"
+#include "diffusion_facilitator/core/session/session.h"
+
+namespace diffusion_facilitator {
+namespace {
+
+Chunk toChunk(const PolicyPrediction& p) { return {p.dx, p.dy}; }
+
+std::string horizonName(const char* prefix, double seconds) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%s@%.1fs", prefix, seconds);
+  return buf;
+}
+
+}  // namespace
+
+int EvaluationResult::metricIndex(const std::string& name) const {
+  for (std::size_t i = 0; i < metric_names.size(); ++i)
+    if (metric_names[i] == name) return static_cast<int>(i);
+  throw InputError("no metric named '" + name + "'");
+}
+
+EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policies, const DatasetReader& dataset,
+                                  const Session& session, const EvaluationOptions& options,
+                                  const EvaluationProgress& progress) {
+  const ObservationSpec& spec = dataset.spec();
+  if (session.info().image_width != spec.frame_width || session.info().image_height != spec.frame_height)
+    throw InputError("the session's frames are " + std::to_string(session.info().image_width) + "x" +
+                     std::to_string(session.info().image_height) + " but the dataset was built from " +
+                     std::to_string(spec.frame_width) + "x" + std::to_string(spec.frame_height));
+  if (session.frameCount() < dataset.frames().count)
+    throw InputError(session.folder() + " has fewer frames than the dataset; is it the session the dataset was built from?");
+  for (FacilitatorPolicy* p : policies) p->spec().requireSame(spec, "policy " + p->name(), "dataset " + dataset.path());
+  if (options.samples < 1) throw ConfigError("evaluation.samples must be >= 1");
+
+  std::vector<std::int64_t> samples = dataset.samples(options.split);
+  if (samples.empty()) throw InputError(dataset.path() + ": the dataset has no sample in the evaluated split");
+  if (options.max_samples > 0 && static_cast<std::int64_t>(samples.size()) > options.max_samples) {
+    std::vector<std::int64_t> picked;
+    for (std::int64_t k = 0; k < options.max_samples; ++k)
+      picked.push_back(samples[static_cast<std::size_t>(k * static_cast<std::int64_t>(samples.size()) / options.max_samples)]);
+    samples = picked;
+  }
+
+  EvaluationResult r;
+  std::vector<int> horizon_steps;
+  std::vector<double> horizon_seconds;
+  for (double h : options.horizons_s) {
+    const int steps = static_cast<int>(std::lround(h * spec.fps));
+    if (steps < 1 || steps > spec.horizon) continue;
+    horizon_steps.push_back(steps);
+    horizon_seconds.push_back(h);
+  }
+  r.metric_names.push_back("next_frame");
+  for (double h : horizon_seconds)
+    for (const char* m : {"ade", "fde", "mean_ade", "mean_fde", "best_ade", "best_fde", "apd"})
+      r.metric_names.push_back(horizonName(m, h));
+  for (FacilitatorPolicy* p : policies) {
+    PolicyScores s;
+    s.name = p->name();
+    s.network_calls = p->networkCallsPerDecision();
+    s.metrics.assign(r.metric_names.size(), {});
+    r.policies.push_back(std::move(s));
+  }
+
+  const Eigen::Index J = static_cast<Eigen::Index>(spec.joints.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const std::int64_t t = samples[i];
+    r.frames.push_back(t);
+    r.blocks.push_back(dataset.frames().block[static_cast<std::size_t>(t)]);
+    const DatasetBatch truth_batch = dataset.read({t});
+    Chunk truth{Eigen::MatrixXf(spec.horizon, J), Eigen::MatrixXf(spec.horizon, J)};
+    ChunkMask mask(spec.horizon, J);
+    for (int st = 0; st < spec.horizon; ++st)
+      for (Eigen::Index j = 0; j < J; ++j) {
+        const std::size_t e = static_cast<std::size_t>(st * J + j);
+        truth.dx(st, j) = truth_batch.actions[2 * e];
+        truth.dy(st, j) = truth_batch.actions[2 * e + 1];
+        mask(st, j) = truth_batch.action_valid[e];
+      }
+    // What a node would have seen: the real history (reaching before a held-out block is fine: it is
+    // observation, not target), padded at the start of the session.
+    PolicyObservation observation;
+    for (int k = 0; k < spec.history; ++k) {
+      const std::int64_t f = std::max<std::int64_t>(0, t - static_cast<std::int64_t>(k) * spec.history_stride);
+      ObservedFrame frame;
+      frame.people = session.keypoints(f);
+      if (spec.conditioning == Conditioning::kRaw) frame.image = session.image(f);
+      observation.frames.push_back(std::move(frame));
+    }
+    for (std::size_t pi = 0; pi < policies.size(); ++pi) {
+      FacilitatorPolicy& policy = *policies[pi];
+      PolicyScores& s = r.policies[pi];
+      const auto start = std::chrono::steady_clock::now();
+      const PolicyPrediction one = policy.predict(observation);
+      s.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      std::vector<Chunk> k_samples;
+      for (const PolicyPrediction& p : policy.predictSamples(observation, options.samples)) k_samples.push_back(toChunk(p));
+      const Chunk single = toChunk(one);
+      const Chunk mean = meanChunk(k_samples);
+      std::size_t m = 0;
+      s.metrics[m++].push_back(nextFrameError(single, truth, mask));
+      for (int steps : horizon_steps) {
+        s.metrics[m++].push_back(averageDisplacementError(single, truth, mask, steps));
+        s.metrics[m++].push_back(finalDisplacementError(single, truth, mask, steps));
+        s.metrics[m++].push_back(averageDisplacementError(mean, truth, mask, steps));
+        s.metrics[m++].push_back(finalDisplacementError(mean, truth, mask, steps));
+        s.metrics[m++].push_back(bestOfKAde(k_samples, truth, mask, steps));
+        s.metrics[m++].push_back(bestOfKFde(k_samples, truth, mask, steps));
+        s.metrics[m++].push_back(averagePairwiseDistance(k_samples, steps));
+      }
+    }
+    if (progress) progress(i + 1, samples.size());
+  }
+  return r;
+}
+
+}  // namespace diffusion_facilitator
