@@ -38,7 +38,10 @@ model:
   heads: 16
   attention_dim: 1024
   feedforward_dim: 256
-  schedule: linear             # linear (the paper's, alpha-bar_T = 0.60) | squared_cosine (alpha-bar_T near 0)
+  # Denoising: the paper's is schedule linear, prediction epsilon, clip_sample 0. On action chunks a
+  # squared-cosine schedule (alpha-bar_T near 0, so sampling from N(0, I) starts where training ended),
+  # predicting the clean chunk, with x0 clipped, learned several times faster (docs/learning.md, section 2).
+  schedule: squared_cosine     # linear (alpha-bar_T = 0.60) | squared_cosine
   diffusion_steps: 50          # T
   beta_first: 0.0001           # linear
   beta_last: 0.02
@@ -47,7 +50,8 @@ model:
   extra_steps: 8               # Diffusion-X M
   ddim_steps: 10               # ddim: S
   ddim_eta: 0.0
-  clip_sample: 0               # > 0: clip the predicted x0 to +-clip_sample (normalised units)
+  clip_sample: 3               # > 0: clip the predicted x0 to +-clip_sample (normalised units)
+  prediction: sample           # epsilon (the noise) | sample (the clean chunk)
   blind: false                 # ablation: the observation replaced by zeros
 
 training:

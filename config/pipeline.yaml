@@ -1,6 +1,6 @@
 # The main job (scripts/main.sh -> scripts/run-experiment.sh): the paper's experiment in miniature.
-# Simulate a session, build a dataset per conditioning (raw frames, plotted keypoints), train a diffusion
-# policy on each, and evaluate both beside predict-no-motion: MPJPE against processing time per frame.
+# Simulate a session, build a dataset per conditioning (keypoints, plotted keypoints, raw frames), train a
+# diffusion policy on each, and evaluate them beside predict-no-motion on the held-out blocks.
 # Sized to finish in about 10 minutes on 2 cores; raise the numbers for a real run (the paper used about
 # 90,000 frames and 100 epochs; see docs/learning.md).
 session:
@@ -18,4 +18,5 @@ train:
   feedforward_dim: 128
   threads: 1
 evaluate:
-  max_rows: 150
+  max_samples: 100
+  samples: 5              # K, for mean- and best-of-K

@@ -29,7 +29,7 @@ fi
 echo "[main] 2/5 facilitator right-wrist displacement (the paper's Table II statistics)"
 "$bin/session_stats" "$session"
 
-for conditioning in plotted raw; do
+for conditioning in keypoints plotted raw; do
   dataset="$run_dir/${conditioning}.h5"
   if [ ! -f "$dataset" ]; then
     echo "[main] 3/5 building the $conditioning dataset -> $dataset"
@@ -46,9 +46,10 @@ for conditioning in plotted raw; do
   echo "[main] 5/5 evaluating the $conditioning policy on the held-out blocks"
   "$bin/evaluate_policy" --dataset "$dataset" --checkpoint "$checkpoint" --session "$session" \
     --output "$run_dir/eval_${conditioning}" --config "$DF_SOURCE_DIR/config/learning.yaml" \
-    --set "evaluation.max_rows=$(setting evaluate max_rows)" --set "evaluation.threads=$threads"
+    --set "evaluation.max_samples=$(setting evaluate max_samples)" \
+    --set "evaluation.samples=$(setting evaluate samples)" --set "evaluation.threads=$threads"
 done
 
 echo
-echo "[main] results ($run_dir/eval_*.md): MPJPE in pixels of the 1920x960 frame and processing time per frame"
-for conditioning in plotted raw; do cat "$run_dir/eval_${conditioning}.md"; echo; done
+echo "[main] results ($run_dir/eval_*.md): displacement errors in pixels of the 1920x960 frame, time per decision"
+for conditioning in keypoints plotted raw; do cat "$run_dir/eval_${conditioning}.md"; echo; done

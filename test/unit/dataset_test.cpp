@@ -8,6 +8,7 @@
 #include <set>
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <opencv2/imgproc.hpp>
 
 #include "diffusion_facilitator/core/config/config_node.h"
@@ -372,6 +373,25 @@ TEST(DatasetBuild, ErrorsLeaveExistingFilesAlone) {
   fs::copy_file(dir + "/good.h5", dir + "/truncated.h5");
   fs::resize_file(dir + "/truncated.h5", size / 2);
   EXPECT_THROW(DatasetReader{dir + "/truncated.h5"}, FormatError);
+
+  // A dataset of the previous format (one-frame pairs) is refused, naming both versions.
+  fs::copy_file(dir + "/good.h5", dir + "/old.h5");
+  {
+    const hid_t file = H5Fopen((dir + "/old.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(file, 0);
+    const hid_t attr = H5Aopen(file, "format_version", H5P_DEFAULT);
+    const std::int64_t one = 1;
+    H5Awrite(attr, H5T_NATIVE_INT64, &one);
+    H5Aclose(attr);
+    H5Fclose(file);
+  }
+  try {
+    DatasetReader old(dir + "/old.h5");
+    ADD_FAILURE() << "a format-1 dataset was read";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("format version 1, but this software reads version 2"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(DatasetBuild, OptionsFromConfig) {

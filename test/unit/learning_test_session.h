@@ -62,23 +62,32 @@ struct Options {
   bool facilitator_present = true;  // false: everyone is a participant
 };
 
-// Writes the session into `folder` (created) and returns the folder.
-inline std::string writeSession(const std::string& folder, const Options& options = {}) {
+// A fresh session folder with keypoints/ (and frames/) and the metadata of a 480x240 test session.
+inline SessionInfo startSession(const std::string& folder, long long frames, bool images, int facilitator_id,
+                                std::uint64_t seed) {
   namespace fs = std::filesystem;
   fs::remove_all(folder);
   fs::create_directories(fs::path(folder) / "keypoints");
-  if (options.images) fs::create_directories(fs::path(folder) / "frames");
+  if (images) fs::create_directories(fs::path(folder) / "frames");
   SessionInfo info;
   info.name = fs::path(folder).filename().string();
   info.source = "simulated";
   info.style = "teacher";
   info.image_width = kWidth;
   info.image_height = kHeight;
-  info.seed = 1;
+  info.seed = seed;
   info.software_version = "test";
-  info.frame_count = options.frames;
-  info.facilitator_id = options.facilitator_present ? kFacilitatorId : -1;
-  info.frames_kind = options.images ? "images" : "none";
+  info.frame_count = frames;
+  info.facilitator_id = facilitator_id;
+  info.frames_kind = images ? "images" : "none";
+  return info;
+}
+
+// Writes the session into `folder` (created) and returns the folder.
+inline std::string writeSession(const std::string& folder, const Options& options = {}) {
+  namespace fs = std::filesystem;
+  SessionInfo info =
+      startSession(folder, options.frames, options.images, options.facilitator_present ? kFacilitatorId : -1, 1);
   for (int i = 0; i < 6; ++i)
     info.seats.push_back({i, i == kFacilitatorId ? Role::kFacilitator : Role::kParticipant, -M_PI + i * M_PI / 3.0});
   writeSessionInfo((fs::path(folder) / "session.yaml").string(), info);

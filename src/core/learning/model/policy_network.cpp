@@ -1,5 +1,7 @@
 #include "diffusion_facilitator/core/learning/model/policy_network.h"
 
+#include <cmath>
+
 #include <torch/torch.h>
 #include <yaml-cpp/yaml.h>
 
@@ -21,7 +23,7 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   m.rejectUnknownKeys({"kind", "encoder_stem_channels", "encoder_channels", "encoder_pooling", "embed_dim",
                        "token_dim", "blocks", "heads", "attention_dim", "feedforward_dim", "schedule",
                        "diffusion_steps", "beta_first", "beta_last", "max_beta", "sampler", "extra_steps",
-                       "ddim_steps", "ddim_eta", "clip_sample", "blind"});
+                       "ddim_steps", "ddim_eta", "clip_sample", "blind", "prediction"});
   PolicyNetworkConfig c;
   c.kind = parsePolicyKind(m.getChoice("kind", {"diffusion", "mse"}, "diffusion"));
   c.encoder.stem_channels(m.getInt("encoder_stem_channels", 16, 1, 1024));
@@ -54,6 +56,7 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.sampler.ddim_eta = m.getDouble("ddim_eta", 0.0, 0.0, 1.0);
   c.sampler.clip_sample = m.getDouble("clip_sample", 0.0, 0.0, 1e6);
   c.blind = m.getBool("blind", false);
+  c.prediction = m.getChoice("prediction", {"epsilon", "sample"}, "epsilon");
   c.makeSchedule();  // validates the schedule
   return c;
 }
@@ -61,6 +64,7 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
 void PolicyNetworkConfig::configureFor(const ObservationSpec& spec) {
   spec.validate();
   action_dim = spec.actionDim();
+  action_tokens = spec.horizon;
   if (isImageConditioning(spec.conditioning)) {
     keypoint_features = 0;
     encoder.image_size(spec.image_size);
@@ -99,6 +103,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "ddim_eta" << YAML::Value << sampler.ddim_eta;
   out << YAML::Key << "clip_sample" << YAML::Value << sampler.clip_sample;
   out << YAML::Key << "blind" << YAML::Value << blind;
+  out << YAML::Key << "prediction" << YAML::Value << prediction;
   out << YAML::EndMap;
   return out.c_str();
 }
@@ -112,6 +117,7 @@ PolicyNetworkImpl::PolicyNetworkImpl(const PolicyNetworkConfig& config) : config
   }
   denoiser_ = register_module(
       "denoiser", TransformerDenoiser(TransformerDenoiserOptions(config.action_dim, observation_dim)
+                                          .action_tokens(config.action_tokens)
                                           .embed_dim(config.embed_dim)
                                           .token_dim(config.token_dim)
                                           .blocks(config.blocks)
@@ -169,7 +175,7 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
   // Missing entries are set to 0 (the mean) and left out of the loss.
   torch::Tensor noisy = addNoise(schedule_, actions * mask, eps, t);
   torch::Tensor prediction = denoiser_->forwardEmbedded(noisy, t.to(actions.dtype()) / T, token);
-  return maskedMse(prediction, eps, mask);
+  return maskedMse(prediction, config_.prediction == "sample" ? actions * mask : eps, mask);
 }
 
 torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const torch::Tensor& initial,
@@ -182,8 +188,12 @@ torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const
   TORCH_CHECK(initial.dim() == 2 && initial.size(0) == batch && initial.size(1) == config_.action_dim,
               "initial noise must be [", batch, ", ", config_.action_dim, "], got ", initial.sizes());
   const double T = schedule_.steps();
+  const bool sample_prediction = config_.prediction == "sample";
   Denoiser denoiser = [&](const at::Tensor& a, int t) {
-    return denoiser_->forwardEmbedded(a, torch::full({1}, t / T, opts), token);
+    torch::Tensor out = denoiser_->forwardEmbedded(a, torch::full({1}, t / T, opts), token);
+    if (!sample_prediction) return out;
+    const double ab = schedule_.alphaBar(t);
+    return (a - std::sqrt(ab) * out) / std::sqrt(1.0 - ab);
   };
   return sample(schedule_, denoiser, initial, step_noise, config_.sampler);
 }

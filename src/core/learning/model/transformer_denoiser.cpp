@@ -45,11 +45,14 @@ torch::Tensor TransformerBlockImpl::forward(const torch::Tensor& x) {
 
 TransformerDenoiserImpl::TransformerDenoiserImpl(const TransformerDenoiserOptions& o) : options_(o) {
   TORCH_CHECK(o.action_dim() > 0 && o.observation_dim() > 0, "action and observation sizes must be positive");
+  TORCH_CHECK(o.action_tokens() >= 1 && o.action_dim() % o.action_tokens() == 0, "action size ", o.action_dim(),
+              " is not a multiple of the ", o.action_tokens(), " action tokens");
   const int64_t e = o.embed_dim();
+  const int64_t step_dim = o.action_dim() / o.action_tokens();
   observation_embed_ = register_module(
       "observation_embed", torch::nn::Sequential(torch::nn::Linear(o.observation_dim(), e), torch::nn::LeakyReLU(),
                                                  torch::nn::Linear(e, e)));
-  action_embed_ = register_module("action_embed", torch::nn::Sequential(torch::nn::Linear(o.action_dim(), e),
+  action_embed_ = register_module("action_embed", torch::nn::Sequential(torch::nn::Linear(step_dim, e),
                                                                         torch::nn::LeakyReLU(), torch::nn::Linear(e, e)));
   time_embed_ = register_module("time_embed", SineEmbedding(1, e));
   time_to_token_ = register_module("time_to_token", torch::nn::Linear(e, o.token_dim()));
@@ -63,13 +66,13 @@ TransformerDenoiserImpl::TransformerDenoiserImpl(const TransformerDenoiserOption
                                             .attention_dim(o.attention_dim())
                                             .heads(o.heads())
                                             .feedforward_dim(o.feedforward_dim())));
-  readout_ = register_module("readout", torch::nn::Linear(3 * o.token_dim(), o.action_dim()));
+  readout_ = register_module("readout", torch::nn::Linear(3 * o.token_dim(), step_dim));
 }
 
 torch::Tensor TransformerDenoiserImpl::embedObservation(const torch::Tensor& features) {
   TORCH_CHECK(features.dim() == 2 && features.size(1) == options_.observation_dim(),
               "observation features must be [batch, ", options_.observation_dim(), "], got ", features.sizes());
-  torch::Tensor position = torch::full({1, 1}, 3.0, features.options());
+  torch::Tensor position = torch::full({1, 1}, static_cast<double>(options_.action_tokens() + 2), features.options());
   return observation_to_token_(observation_embed_->forward(features)) + position_embed_(position);
 }
 
@@ -84,13 +87,22 @@ torch::Tensor TransformerDenoiserImpl::forwardEmbedded(const torch::Tensor& nois
   torch::Tensor t = t_normalized.reshape({-1, 1}).to(noisy_action.dtype());
   TORCH_CHECK(t.size(0) == batch || t.size(0) == 1, "timestep must have 1 or ", batch, " entries, got ", t.size(0));
   if (t.size(0) != batch) t = t.expand({batch, 1});
-  torch::Tensor positions = torch::tensor({1.0f, 2.0f}, noisy_action.options()).reshape({2, 1});
-  torch::Tensor position_tokens = position_embed_(positions);  // [2, token_dim]
-  torch::Tensor t_token = time_to_token_(time_embed_(t)) + position_tokens[0];
-  torch::Tensor a_token = action_to_token_(action_embed_->forward(noisy_action)) + position_tokens[1];
-  torch::Tensor x = torch::stack({t_token, a_token, observation_token}, 0);  // [3, B, token_dim]
-  for (const auto& block : *blocks_) x = block->as<TransformerBlock>()->forward(x);
-  return readout_(x.permute({1, 0, 2}).reshape({batch, 3 * options_.token_dim()}));
+  const int64_t H = options_.action_tokens();
+  const int64_t step_dim = options_.action_dim() / H;
+  // Positions 1 (timestep) and 2 .. H + 1 (action steps); the observation token has H + 2.
+  torch::Tensor positions = torch::arange(1, H + 2, noisy_action.options()).reshape({H + 1, 1});
+  torch::Tensor position_tokens = position_embed_(positions);  // [H + 1, token_dim]
+  torch::Tensor t_token = time_to_token_(time_embed_(t)) + position_tokens[0];                   // [B, C]
+  torch::Tensor steps = noisy_action.reshape({batch, H, step_dim});
+  torch::Tensor a_tokens = action_to_token_(action_embed_->forward(steps)) + position_tokens.slice(0, 1).unsqueeze(0);  // [B, H, C]
+  torch::Tensor x = torch::cat({t_token.unsqueeze(0), a_tokens.permute({1, 0, 2}), observation_token.unsqueeze(0)}, 0);
+  for (const auto& block : *blocks_) x = block->as<TransformerBlock>()->forward(x);  // [H + 2, B, C]
+  // Step k reads [timestep, a_k, observation]: for H = 1, Pearce's flattened read-off of the three tokens.
+  torch::Tensor a_out = x.slice(0, 1, H + 1);                                            // [H, B, C]
+  torch::Tensor context_t = x[0].unsqueeze(0).expand({H, batch, options_.token_dim()});
+  torch::Tensor context_o = x[H + 1].unsqueeze(0).expand({H, batch, options_.token_dim()});
+  torch::Tensor read = torch::cat({context_t, a_out, context_o}, 2).permute({1, 0, 2});  // [B, H, 3C]
+  return readout_(read).reshape({batch, options_.action_dim()});
 }
 
 torch::Tensor TransformerDenoiserImpl::forward(const torch::Tensor& noisy_action, const torch::Tensor& t_normalized,

@@ -99,8 +99,9 @@ std::string DiffusionPolicy::description() const {
   const CheckpointInfo& i = impl_->info;
   s << kindName() << " policy (" << conditioningName(i.spec.conditioning) << ", " << i.spec.joints.size()
     << " joints, history " << i.spec.history << " x " << i.spec.history_stride << " frames, horizon " << i.spec.horizon
-    << ", attention " << i.model.attention_dim << "x" << i.model.heads << " heads, " << samplerKindName(impl_->network->config().sampler.kind)
-    << " with " << networkCallsPerDecision() << " network calls, " << i.epochs_done << " epochs) from " << impl_->folder;
+    << ", attention " << i.model.attention_dim << "x" << i.model.heads << " heads, ";
+  if (i.model.kind == PolicyKind::kDiffusion) s << samplerKindName(impl_->network->config().sampler.kind) << " with ";
+  s << networkCallsPerDecision() << " network call(s) a decision, " << i.epochs_done << " epochs) from " << impl_->folder;
   return s.str();
 }
 

@@ -32,12 +32,16 @@ struct PolicyNetworkConfig {
   int diffusion_steps = 50;
   double beta_first = 1e-4, beta_last = 0.02, max_beta = 0.999;
   SamplerOptions sampler;           // Diffusion-X T = 50, M = 8 by default
+  // What the denoiser predicts: the noise (epsilon, Pearce et al.) or the clean chunk (sample). The
+  // samplers always receive noise; a sample prediction is converted, eps = (a_t - sqrt(ab) a_0) / sqrt(1 - ab).
+  std::string prediction = "epsilon";
   // An ablation: the observation is replaced by zeros in training and at run time, so the model can only
   // learn the marginal distribution of the actions. A policy that beats it uses what it sees.
   bool blind = false;
 
   // Derived from the observation spec (configureFor), not configured.
   int64_t action_dim = 0;
+  int64_t action_tokens = 1;      // one denoiser token per chunk step (the spec's horizon)
   int64_t keypoint_features = 0;  // > 0: keypoints conditioning, no image encoder
 
   // Reads the `model:` section; unknown keys are errors. Call configureFor() before building a network.

@@ -1,7 +1,15 @@
-// The transformer denoiser of Pearce et al. (REFERENCE.md section 2): three 64-d tokens
-// [timestep, noisy action, observation], 4 post-norm encoder blocks (BatchNorm, residuals scaled by 1/1.414,
-// 16-head attention of width 1024), and a linear read-off of the flattened tokens. The sizes are options so a
-// compact variant can run in real time on a CPU.
+// The transformer denoiser of Pearce et al. (REFERENCE.md section 2): 64-d tokens [timestep, noisy action,
+// observation], 4 post-norm encoder blocks (BatchNorm, residuals scaled by 1/1.414, 16-head attention of width
+// 1024), and a linear read-off of the flattened tokens. The sizes are options so a compact variant can run in
+// real time on a CPU.
+//
+// Action chunks: a chunk of H steps is H action tokens, one per step (as in Diffusion Policy's transformer),
+// not one token. Squeezing a whole chunk (12 joints x 30 steps x 2 = 720 numbers) through one 64-d token
+// cannot carry the noise of every entry, so the noise-prediction loss stays near 1 (measured: 0.99 after
+// 660 steps, against 0.87 for the MSE model on the same data, and samples far worse than no motion). Tokens
+// are [timestep, a_1 .. a_H, observation] with sine position embeddings of 1 .. H + 2, and step k is read off
+// from the concatenation of the timestep, a_k and observation tokens. With H = 1 this is exactly Pearce's
+// three tokens and flattened read-off.
 #pragma once
 
 #include <torch/nn/module.h>
@@ -54,8 +62,9 @@ TORCH_MODULE(TransformerBlock);
 struct TransformerDenoiserOptions {
   TransformerDenoiserOptions(int64_t action_dim, int64_t observation_dim)
       : action_dim_(action_dim), observation_dim_(observation_dim) {}
-  TORCH_ARG(int64_t, action_dim);
+  TORCH_ARG(int64_t, action_dim);  // the whole chunk: action_tokens x per-step size
   TORCH_ARG(int64_t, observation_dim);
+  TORCH_ARG(int64_t, action_tokens) = 1;
   TORCH_ARG(int64_t, embed_dim) = 128;
   TORCH_ARG(int64_t, token_dim) = 64;
   TORCH_ARG(int64_t, blocks) = 4;
