@@ -7,6 +7,9 @@ session:
   style: teacher          # teacher | musician | music_teacher
   seconds: 60
   seed: 1
+dataset:
+  # 3 s blocks: the 60 s session then holds out 4 of 20 blocks, so the bootstrap intervals are not degenerate.
+  block_frames: 90
 train:
   epochs: 2
   max_steps_per_epoch: 40

@@ -34,7 +34,7 @@ for conditioning in keypoints plotted raw; do
   if [ ! -f "$dataset" ]; then
     echo "[main] 3/5 building the $conditioning dataset -> $dataset"
     "$bin/build_dataset" --session "$session" --output "$dataset" --config "$DF_SOURCE_DIR/config/learning.yaml" \
-      --set "dataset.conditioning=$conditioning"
+      --set "dataset.conditioning=$conditioning" --set "dataset.block_frames=$(setting dataset block_frames)"
   fi
   checkpoint="$run_dir/policy_${conditioning}"
   if [ ! -f "$checkpoint/checkpoint.yaml" ]; then

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -110,7 +111,12 @@ int evaluatePolicy(int argc, char** argv) {
   md << "Held-out samples: " << r.frames.size() << " of " << dataset.path() << " (" << conditioningName(spec.conditioning)
      << ", horizon " << spec.horizon << " frames, history " << spec.history << " x " << spec.history_stride
      << "); pixels of the " << spec.frame_width << "x" << spec.frame_height
-     << " frame; mean [95% block-bootstrap interval]; K = " << options.samples << " samples.\n\n";
+     << " frame; mean [95% block-bootstrap interval]; K = " << options.samples << " samples.\n";
+  const std::set<std::int64_t> blocks(r.blocks.begin(), r.blocks.end());
+  if (blocks.size() < 2)
+    md << "Only one held-out time block: the intervals are degenerate (a longer session or smaller "
+          "dataset.block_frames gives real ones).\n";
+  md << "\n";
   md << "| policy | calls/decision | ms/decision (median) |";
   for (const std::string& m : shown) md << " " << m << " |";
   md << "\n|---|---|---|";

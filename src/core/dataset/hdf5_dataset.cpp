@@ -5,15 +5,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
-#include <sstream>
 #include <string>
 
 #include <hdf5.h>
+#include <yaml-cpp/yaml.h>
 
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/policy/keypoint_features.h"
-
-#include <yaml-cpp/yaml.h>
 
 namespace diffusion_facilitator {
 namespace {
