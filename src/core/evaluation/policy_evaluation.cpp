@@ -72,19 +72,22 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
   }
 
   const Eigen::Index J = static_cast<Eigen::Index>(spec.joints.size());
+  std::vector<float> values;
+  std::vector<std::uint8_t> valid;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const std::int64_t t = samples[i];
     r.frames.push_back(t);
     r.blocks.push_back(dataset.frames().block[static_cast<std::size_t>(t)]);
-    const DatasetBatch truth_batch = dataset.read({t});
+    // The target chunk straight from the track (dataset.read would also load the sample's images).
+    chunkTarget(dataset.frames().track, t, spec.horizon, spec.frame_width, values, valid);
     Chunk truth{Eigen::MatrixXf(spec.horizon, J), Eigen::MatrixXf(spec.horizon, J)};
     ChunkMask mask(spec.horizon, J);
     for (int st = 0; st < spec.horizon; ++st)
       for (Eigen::Index j = 0; j < J; ++j) {
         const std::size_t e = static_cast<std::size_t>(st * J + j);
-        truth.dx(st, j) = truth_batch.actions[2 * e];
-        truth.dy(st, j) = truth_batch.actions[2 * e + 1];
-        mask(st, j) = truth_batch.action_valid[e];
+        truth.dx(st, j) = values[2 * e];
+        truth.dy(st, j) = values[2 * e + 1];
+        mask(st, j) = valid[e];
       }
     // What a node would have seen: the real history (reaching before a held-out block is fine: it is
     // observation, not target), padded at the start of the session.

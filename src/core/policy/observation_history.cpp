@@ -7,14 +7,14 @@
 namespace diffusion_facilitator {
 
 ObservationHistory::ObservationHistory(const ObservationSpec& spec)
-    : history_(spec.history), stride_(spec.history_stride) {
+    : history_(spec.history), stride_(spec.history_stride),
+      keep_(static_cast<std::size_t>(spec.lookbackFrames()) + 1) {
   spec.validate();
 }
 
 void ObservationHistory::push(ObservedFrame frame) {
   frames_.push_front(std::move(frame));
-  const std::size_t keep = static_cast<std::size_t>((history_ - 1) * stride_ + 1);
-  while (frames_.size() > keep) frames_.pop_back();
+  while (frames_.size() > keep_) frames_.pop_back();
 }
 
 PolicyObservation ObservationHistory::observation() const {
