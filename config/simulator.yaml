@@ -9,6 +9,7 @@ image_width: 1920       # equirectangular: width = 2 x height
 image_height: 960
 seed: 1
 render: true            # false: keypoints only (no frames/), a 5-minute session in about a second
+facilitator: human      # human | robot: robot leaves the facilitator's seat empty and out of the keypoints
 jpeg_quality: 85
 
 scene:

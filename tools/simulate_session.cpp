@@ -104,8 +104,11 @@ int simulateSession(int argc, char** argv) {
               static_cast<long long>(writer.framesWritten()), config.render ? ", frames/ (JPEG)" : "");
   std::printf("  %zu turns, %zu invitations; %.1f s (%.1f frames/s)\n", sim.timeline().size(), sim.invites().size(),
               secs, writer.framesWritten() / secs);
-  std::printf("  facilitator right wrist displacement (px/frame): mean %.2f std %.2f range %.2f\n", st.mean,
-              st.stddev, st.range());
+  if (config.facilitator == FacilitatorSeat::kRobot)
+    std::printf("  facilitator: robot (the seat is empty; keypoints of the participants only)\n");
+  else
+    std::printf("  facilitator right wrist displacement (px/frame): mean %.2f std %.2f range %.2f\n", st.mean,
+                st.stddev, st.range());
   if (!sample_png.empty()) {
     if (!renderer) std::printf("  (no sample PNG: keypoints-only)\n");
     else if (sample_index >= writer.framesWritten()) std::printf("  (no sample PNG: session has fewer frames)\n");

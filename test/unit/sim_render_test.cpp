@@ -75,5 +75,51 @@ TEST(SceneRenderer, WrongFrameIsAnInputError) {
   EXPECT_THROW(renderer.render(bad), InputError);
 }
 
+TEST(SceneRenderer, RobotSeatIsEmpty) {
+  // Small frames keep it fast; the same seeds, so the human and the robot session differ only in the seat.
+  auto make = [](const std::string& facilitator) {
+    ConfigNode cfg;
+    cfg.set("duration_s", "1");
+    cfg.set("image_width", "480");
+    cfg.set("image_height", "240");
+    cfg.set("facilitator", facilitator);
+    return loadSimulatorConfig(cfg);
+  };
+  const SimulatorConfig hc = make("human"), rc = make("robot");
+  Simulator hs(hc), rs(rc);
+  SceneRenderer hr(hc, hs.shapes(), hs.seatFrames(), 5), rr(rc, rs.shapes(), rs.seatFrames(), 5);
+  const cv::Rect image(0, 0, 480, 240);
+  for (int i = 0; !hs.done(); ++i) {
+    const SimFrame& h = hs.step();
+    const SimFrame& r = rs.step();
+    if (i % 10 != 0) continue;
+    const cv::Mat hi = hr.render(h), ri = rr.render(r);
+    ASSERT_EQ(ri.size(), hi.size());
+    ASSERT_EQ(ri.type(), hi.type());
+    // The facilitator's region: the box around the human facilitator's visible joints (image centre, no seam).
+    const Person* f = h.truth.facilitator();
+    ASSERT_NE(f, nullptr);
+    std::vector<cv::Point> pts;
+    for (const Keypoint& k : f->keypoints)
+      if (k.valid()) pts.emplace_back(static_cast<int>(k.x), static_cast<int>(k.y));
+    const cv::Rect seat = cv::boundingRect(pts) & image;
+    ASSERT_GT(seat.area(), 100);
+    // Drawn in the human frame, not in the robot's: there the room shows as in the background (up to the
+    // lighting and the sensor noise, as on the ceiling in PeopleAppearAtTheirKeypoints).
+    EXPECT_GT(cv::norm(hi(seat), ri(seat), cv::NORM_L1) / seat.area(), 25.0) << "frame " << i;
+    cv::Mat diff, gray;
+    cv::absdiff(ri, rr.background(), diff);
+    cv::cvtColor(diff, gray, cv::COLOR_BGR2GRAY);
+    EXPECT_LT(cv::mean(gray(seat))[0], 20.0) << "frame " << i;
+    // The participants are drawn as in the human frame, pixel for pixel (same lighting, same noise).
+    for (const Person& p : h.truth.people) {
+      if (p.role == Role::kFacilitator || !p.keypoints[kNeck].valid()) continue;
+      const cv::Rect r5 = cv::Rect(static_cast<int>(p.keypoints[kNeck].x) - 2, static_cast<int>(p.keypoints[kNeck].y) - 2,
+                                   5, 5) & image;
+      EXPECT_EQ(cv::norm(hi(r5), ri(r5), cv::NORM_L1), 0.0) << "frame " << i << " person " << p.id;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace diffusion_facilitator

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <set>
 
 #include "diffusion_facilitator/core/config/config_node.h"
@@ -38,6 +39,21 @@ TEST(SimConfig, UnknownStyleIsAConfigError) {
     EXPECT_NE(std::string(e.what()).find("music_teacher"), std::string::npos) << e.what();
   }
   EXPECT_THROW(parseFacilitatorStyle("painter"), ConfigError);
+}
+
+TEST(SimConfig, FacilitatorSeatIsHumanOrRobot) {
+  EXPECT_EQ(config({}).facilitator, FacilitatorSeat::kHuman);
+  const SimulatorConfig robot = config({"facilitator=robot"});
+  EXPECT_EQ(robot.facilitator, FacilitatorSeat::kRobot);
+  EXPECT_EQ(robot.resolved["facilitator"].as<std::string>(), "robot");
+  try {
+    config({"facilitator=android"});
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("human, robot"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parseFacilitatorSeat("cat"), ConfigError);
+  for (const std::string& name : facilitatorSeatNames()) EXPECT_EQ(facilitatorSeatName(parseFacilitatorSeat(name)), name);
 }
 
 TEST(SimConfig, ImpossibleSeatLayoutsAreConfigErrors) {
@@ -217,6 +233,53 @@ TEST(Simulator, SessionInfoRecordsTimelineSeatsAndSettings) {
   EXPECT_GT(info.extra["speaking_timeline"].size(), 1u);
   EXPECT_EQ(info.extra["simulator"]["style"].as<std::string>(), "musician");
   EXPECT_THROW(sim.step(), InputError);
+}
+
+TEST(Simulator, RobotSeatLeavesTheFacilitatorOutAndTheParticipantsUnchanged) {
+  // Long enough for invitations (the facilitator's behaviour still runs and is recorded).
+  const std::vector<std::string> common = {"duration_s=40", "seed=5"};
+  std::vector<std::string> robot_overrides = common;
+  robot_overrides.push_back("facilitator=robot");
+  Simulator human(config(common)), robot(config(robot_overrides));
+  ASSERT_EQ(human.frameCount(), robot.frameCount());
+  const int facilitator_id = human.facilitatorId();
+  while (!human.done()) {
+    const SimFrame& h = human.step();
+    const SimFrame& r = robot.step();
+    EXPECT_EQ(r.speaker, h.speaker);
+    ASSERT_EQ(r.skeletons.size(), h.skeletons.size());  // one per seat, the robot's included
+    for (const PeopleFrame* f : {&r.truth, &r.keypoints}) {
+      EXPECT_EQ(f->facilitator(), nullptr);
+      for (const Person& p : f->people) EXPECT_NE(p.id, facilitator_id);
+    }
+    // The participants, in seat order, bit for bit (same random streams).
+    std::vector<const Person*> participants;
+    for (const Person& p : h.keypoints.people)
+      if (p.role != Role::kFacilitator) participants.push_back(&p);
+    ASSERT_EQ(r.keypoints.people.size(), participants.size()) << "frame " << h.index;
+    ASSERT_EQ(r.truth.people.size(), participants.size());
+    for (std::size_t i = 0; i < participants.size(); ++i) {
+      const Person& a = *participants[i];
+      const Person& b = r.keypoints.people[i];
+      ASSERT_EQ(b.id, a.id);
+      EXPECT_EQ(b.role, Role::kParticipant);
+      for (int j = 0; j < kBody25Count; ++j) {
+        // Bitwise (x, y and confidence), not within a tolerance.
+        EXPECT_EQ(std::memcmp(&a.keypoints[j], &b.keypoints[j], sizeof(Keypoint)), 0)
+            << "frame " << h.index << " person " << a.id << " joint " << j;
+      }
+    }
+  }
+  const SessionInfo hi = human.sessionInfo("h"), ri = robot.sessionInfo("r");
+  EXPECT_EQ(hi.extra["facilitator"].as<std::string>(), "human");
+  EXPECT_EQ(ri.extra["facilitator"].as<std::string>(), "robot");
+  EXPECT_EQ(ri.extra["simulator"]["facilitator"].as<std::string>(), "robot");
+  // The seats and the facilitator's seat id are recorded as for the human session; so are the timeline and
+  // the (unseen) facilitator's invitations.
+  EXPECT_EQ(ri.facilitator_id, hi.facilitator_id);
+  ASSERT_EQ(ri.seats.size(), hi.seats.size());
+  EXPECT_EQ(YAML::Dump(ri.extra["speaking_timeline"]), YAML::Dump(hi.extra["speaking_timeline"]));
+  EXPECT_EQ(YAML::Dump(ri.extra["invitations"]), YAML::Dump(hi.extra["invitations"]));
 }
 
 }  // namespace

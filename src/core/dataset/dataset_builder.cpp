@@ -114,6 +114,10 @@ DatasetBuildSummary buildDataset(const Session& session, const std::string& outp
   if (spec.conditioning == Conditioning::kRaw && !session.hasImages())
     throw InputError(session.folder() + ": raw conditioning needs camera frames, but the session has none "
                      "(use conditioning: plotted or keypoints, or a session with frames/ or a video)");
+  const YAML::Node& extra = session.info().extra;
+  if (extra && extra["facilitator"] && extra["facilitator"].as<std::string>("") == "robot")
+    throw InputError(session.folder() + ": a robot sits in the facilitator's seat (facilitator: robot): there is no "
+                     "facilitator behaviour to learn from; build datasets from sessions with a human facilitator");
   const bool from_truth = options.action_source == ActionSource::kGroundTruth;
   if (from_truth && !session.hasGroundTruth())
     throw InputError(session.folder() + ": action_source ground_truth, but the session has no ground_truth/ folder "

@@ -59,9 +59,15 @@ DisplacementStats facilitatorDisplacementStats(const Session& session, int joint
     any_facilitator = any_facilitator || f.facilitator() != nullptr;
     acc.add(f);
   }
-  if (!any_facilitator && session.frameCount() > 0)
+  if (!any_facilitator && session.frameCount() > 0) {
+    const YAML::Node& extra = session.info().extra;
+    if (extra && extra["facilitator"] && extra["facilitator"].as<std::string>("") == "robot")
+      throw InputError(session.folder() + ": a robot sits in the facilitator's seat (facilitator: robot), so no frame "
+                       "has a facilitator; rollout_policy writes the robot's generated facilitator into a session "
+                       "that has one");
     throw InputError(session.folder() + ": no facilitator in any frame (set facilitator_id in session.yaml, or "
                      "give the role in the keypoint files)");
+  }
   return acc.stats();
 }
 

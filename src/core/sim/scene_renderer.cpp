@@ -39,6 +39,14 @@ SceneRenderer::SceneRenderer(const SimulatorConfig& config, const std::vector<Bo
                              const std::vector<SeatFrame>& seats, std::uint64_t seed)
     : config_(config), geometry_(config.image_width, config.image_height), shapes_(shapes), seats_(seats), rng_(seed) {
   if (shapes_.size() != seats_.size()) throw InputError("SceneRenderer: one body shape per seat is needed");
+  if (config_.facilitator == FacilitatorSeat::kRobot) {
+    const auto& specs = config_.scene.seats;
+    if (specs.size() != seats_.size())
+      throw InputError("SceneRenderer: the configuration has " + std::to_string(specs.size()) + " seats, the scene " +
+                       std::to_string(seats_.size()));
+    for (std::size_t i = 0; i < specs.size(); ++i)
+      if (specs[i].role == Role::kFacilitator) empty_seat_ = static_cast<int>(i);
+  }
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const double light_az = u(rng_) * 2 * kPi - kPi;
   light_dir_ = Eigen::Vector3d(std::cos(light_az), -std::sin(light_az), 0.6).normalized();
@@ -291,7 +299,10 @@ void SceneRenderer::render(const SimFrame& frame, cv::Mat& out) {
     return frame.skeletons[a].joints[kNeck].norm() > frame.skeletons[b].joints[kNeck].norm();
   });
   cv::Mat above_table = out.rowRange(0, table_row_);
-  for (std::size_t i : order) drawPerson(out, above_table, i, frame.skeletons[i], gain);
+  // The robot's seat stays empty (drawing people takes nothing from rng_, so the lighting and the noise are
+  // those of the human session's frames).
+  for (std::size_t i : order)
+    if (static_cast<int>(i) != empty_seat_) drawPerson(out, above_table, i, frame.skeletons[i], gain);
   // Sensor noise.
   std::uniform_int_distribution<int> ox(0, noise_pos_.cols - out.cols), oy(0, noise_pos_.rows - out.rows);
   const int x0 = ox(rng_), y0 = oy(rng_);

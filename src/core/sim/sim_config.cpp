@@ -80,6 +80,21 @@ FacilitatorStyle parseFacilitatorStyle(const std::string& name) {
   throw ConfigError("unknown facilitator style '" + name + "'; allowed: teacher, musician, music_teacher");
 }
 
+const std::vector<std::string>& facilitatorSeatNames() {
+  static const std::vector<std::string> names = {"human", "robot"};
+  return names;
+}
+
+std::string facilitatorSeatName(FacilitatorSeat seat) {
+  return seat == FacilitatorSeat::kRobot ? "robot" : "human";
+}
+
+FacilitatorSeat parseFacilitatorSeat(const std::string& name) {
+  if (name == "human") return FacilitatorSeat::kHuman;
+  if (name == "robot") return FacilitatorSeat::kRobot;
+  throw ConfigError("unknown facilitator '" + name + "'; allowed: human, robot");
+}
+
 std::int64_t SimulatorConfig::frameCount() const {
   return static_cast<std::int64_t>(std::llround(duration_s * fps));
 }
@@ -184,7 +199,7 @@ void validateSeats(const std::vector<SeatSpec>& seats, double min_separation) {
 
 SimulatorConfig loadSimulatorConfig(const ConfigNode& node) {
   node.rejectUnknownKeys({"style", "duration_s", "fps", "image_width", "image_height", "seed", "render",
-                          "jpeg_quality", "scene", "discussion", "estimator", "styles"});
+                          "facilitator", "jpeg_quality", "scene", "discussion", "estimator", "styles"});
   SimulatorConfig c;
   c.style = parseFacilitatorStyle(node.getChoice("style", styleNames(), "teacher"));
   c.duration_s = node.getDouble("duration_s", c.duration_s, 0.1, 24 * 3600.0);
@@ -196,6 +211,7 @@ SimulatorConfig loadSimulatorConfig(const ConfigNode& node) {
                       std::to_string(c.image_width) + "x" + std::to_string(c.image_height));
   c.seed = static_cast<std::uint64_t>(node.getInt("seed", 1, 0));
   c.render = node.getBool("render", c.render);
+  c.facilitator = parseFacilitatorSeat(node.getChoice("facilitator", facilitatorSeatNames(), "human"));
   c.jpeg_quality = static_cast<int>(node.getInt("jpeg_quality", c.jpeg_quality, 10, 100));
 
   const ConfigNode sc = node.child("scene");
@@ -275,6 +291,7 @@ SimulatorConfig loadSimulatorConfig(const ConfigNode& node) {
   r["image_height"] = c.image_height;
   r["seed"] = c.seed;
   r["render"] = c.render;
+  r["facilitator"] = facilitatorSeatName(c.facilitator);
   r["jpeg_quality"] = c.jpeg_quality;
   YAML::Node rs;
   rs["camera_height"] = s.camera_height;

@@ -66,6 +66,7 @@ const SimFrame& Simulator::step() {
   // The facilitator decides from what it sees (the previous frame's heads, the discussion state).
   facilitator_->act(t, *discussion_, view_);
   const auto& seats = config_.scene.seats;
+  const bool robot_seat = config_.facilitator == FacilitatorSeat::kRobot;
   frame_.index = next_index_;
   frame_.stamp = t;
   frame_.speaker = discussion_->state().speaker;
@@ -87,6 +88,9 @@ const SimFrame& Simulator::step() {
     const double large = seats[i].role == Role::kFacilitator ? config_.style_params.outlier_max_px : 90.0;
     k.keypoints = noise_->apply(i, p.keypoints, next_index_ == 0 ? p.keypoints : previous_clean_[i], large, t);
     previous_clean_[i] = p.keypoints;
+    // The robot's seat: everything above still runs (the noise included), so that the random streams and the
+    // participants are those of the human session; only the record of the person is left out.
+    if (robot_seat && seats[i].role == Role::kFacilitator) continue;
     frame_.truth.people.push_back(p);
     frame_.keypoints.people.push_back(k);
   }
@@ -109,6 +113,8 @@ SessionInfo Simulator::sessionInfo(const std::string& name) const {
   info.facilitator_id = facilitatorId();
   for (const SeatSpec& s : config_.scene.seats) info.seats.push_back({s.id, s.role, s.azimuth});
   info.extra = YAML::Node(YAML::NodeType::Map);
+  // Readers tell a robot-facilitated session (no facilitator in the keypoint files) from a human one.
+  info.extra["facilitator"] = facilitatorSeatName(config_.facilitator);
   YAML::Node turns(YAML::NodeType::Sequence);
   for (const Turn& turn : timeline()) {
     YAML::Node n(YAML::NodeType::Map);

@@ -18,12 +18,14 @@ namespace diffusion_facilitator {
 
 class SceneRenderer {
  public:
-  // Precomputes the room (a few hundred milliseconds at 1920x960) and the noise buffers.
+  // Precomputes the room (a few hundred milliseconds at 1920x960) and the noise buffers. With
+  // `config.facilitator` robot, the facilitator's seat (config.scene.seats, in the order of `seats`) is drawn
+  // empty; throws InputError if config.scene.seats and `seats` then differ in number.
   SceneRenderer(const SimulatorConfig& config, const std::vector<BodyShape>& shapes,
                 const std::vector<SeatFrame>& seats, std::uint64_t seed);
 
   // The BGR frame of `frame` (image_width x image_height, CV_8UC3). Throws InputError if the frame does not
-  // hold one skeleton per seat.
+  // hold one skeleton per seat (the robot's seat included, though nobody is drawn there).
   cv::Mat render(const SimFrame& frame);
   // The same into `out` (reused between calls, no allocation once sized).
   void render(const SimFrame& frame, cv::Mat& out);
@@ -44,6 +46,7 @@ class SceneRenderer {
   int table_row_ = 0;              // first image row that is all table (the table hides what is behind)
   Eigen::Vector3d light_dir_;      // toward the main light (a window), camera frame
   double flicker_phase_ = 0.0;
+  int empty_seat_ = -1;            // seat index drawn without a person (the robot's seat), -1 if none
 };
 
 }  // namespace diffusion_facilitator

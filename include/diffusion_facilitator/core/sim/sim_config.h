@@ -18,6 +18,16 @@ std::string styleName(FacilitatorStyle style);  // "teacher", "musician", "music
 FacilitatorStyle parseFacilitatorStyle(const std::string& name);
 const std::vector<std::string>& styleNames();
 
+// Who takes the facilitator's seat. kRobot: the simulated facilitator still acts (so the discussion, the
+// participants and every random stream are those of the human session with the same seed), but it is neither
+// drawn nor written to the keypoints; the seat is left to the robot.
+enum class FacilitatorSeat { kHuman, kRobot };
+
+std::string facilitatorSeatName(FacilitatorSeat seat);  // "human", "robot"
+// Throws ConfigError listing the allowed names.
+FacilitatorSeat parseFacilitatorSeat(const std::string& name);
+const std::vector<std::string>& facilitatorSeatNames();
+
 struct SeatSpec {
   int id = -1;
   Role role = Role::kParticipant;
@@ -86,6 +96,7 @@ struct SimulatorConfig {
   int image_height = 960;
   std::uint64_t seed = 1;
   bool render = true;
+  FacilitatorSeat facilitator = FacilitatorSeat::kHuman;
   int jpeg_quality = 85;
   SceneParams scene;
   DiscussionParams discussion;

@@ -20,9 +20,13 @@ namespace diffusion_facilitator {
 struct SimFrame {
   std::int64_t index = -1;
   double stamp = 0.0;
+  // The people the camera sees. With `facilitator: robot` the facilitator's seat is the robot's, so only
+  // the participants are here (a robot is not what a person-pose estimator reports).
   PeopleFrame truth;      // clean projection (visible joints, confidence 1)
   PeopleFrame keypoints;  // as an estimator gives them
-  std::vector<Skeleton3D> skeletons;  // seat order, for the renderer
+  // Seat order, one per seat whoever sits there (the simulated facilitator's body with `facilitator: robot`;
+  // the renderer leaves that seat empty).
+  std::vector<Skeleton3D> skeletons;
   int speaker = -1;
 };
 
@@ -49,7 +53,8 @@ class Simulator {
   std::vector<Turn> timeline() const;
 
   // The metadata of the session made so far (frame_count = frames stepped); `extra` holds the speaking
-  // timeline, the invitations and the resolved simulator settings.
+  // timeline, the invitations, who took the facilitator's seat (`facilitator`: human or robot) and the
+  // resolved simulator settings. The seats and facilitator_id are recorded either way.
   SessionInfo sessionInfo(const std::string& name) const;
 
  private:
