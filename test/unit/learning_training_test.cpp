@@ -1,5 +1,6 @@
 // Trainer, checkpoints and the policy on a small synthetic session: the loss falls, checkpoints resume to
 // the same result as an uninterrupted run, and wrong or damaged checkpoints give typed errors.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,7 @@
 #include "diffusion_facilitator/core/learning/training/batch_tensors.h"
 #include "diffusion_facilitator/core/learning/training/checkpoint.h"
 #include "diffusion_facilitator/core/learning/training/trainer.h"
+#include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
 #include "diffusion_facilitator/core/session/session.h"
 #include "learning_test_session.h"
 
@@ -234,6 +236,58 @@ TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
   }
   // The original is untouched by all of this.
   EXPECT_NO_THROW(DiffusionPolicy::load(folder));
+}
+
+TEST(LearningTraining, CheckpointCarriesTheRestPoseThatClosesTheLoop) {
+  const std::string folder = fixture().dir + "/closed_loop";
+  fs::remove_all(folder);
+  train(folder, 1, false);
+  // The training facilitator's typical pose relative to their seat (across the seam in this session).
+  const RestPose rest = checkpointRestPose(folder);
+  ASSERT_TRUE(rest.has(kNeck) && rest.has(kRWrist) && rest.has(kMidHip));
+  EXPECT_NEAR(rest.azimuth[kNeck], 0.0, 0.02);
+  EXPECT_NEAR(rest.azimuth[kLWrist], 14.0 * 2.0 * M_PI / test_session::kWidth, 0.02);
+  const DatasetReader reader(fixture().dataset);
+  const DatasetFrames& frames = reader.frames();
+  EXPECT_EQ(rest.frames, std::count(frames.split.begin(), frames.split.end(), 0));  // the training frames only
+
+  // The trained policy closes the loop over the session's participants; the human at the seat is dropped.
+  const Session session = Session::open(fixture().session);
+  auto policy = DiffusionPolicy::load(folder);
+  ClosedLoopOptions options;
+  options.seat_azimuth = -M_PI;
+  ClosedLoopRollout rollout(*policy, rest, options);
+  int decisions = 0;
+  for (std::int64_t t = 0; t < 12; ++t) {
+    const ClosedLoopStep step = rollout.step(session.keypoints(t));
+    EXPECT_EQ(step.dropped, 1) << t;
+    ASSERT_EQ(step.observation.people.size(), 6u);
+    EXPECT_TRUE(step.remaining.dx.allFinite() && step.remaining.dy.allFinite());
+    for (const Keypoint& k : step.facilitator.keypoints)
+      if (k.valid()) {
+        EXPECT_TRUE(std::isfinite(k.x) && std::isfinite(k.y) && k.x >= 0 && k.x < test_session::kWidth);
+      }
+    decisions += step.decided ? 1 : 0;
+  }
+  EXPECT_EQ(decisions, 6);  // execute_steps 2 of the fixture's spec
+
+  // A checkpoint made before rest poses were stored still loads, but cannot drive a robot: it says so.
+  const std::string old = fixture().dir + "/no_rest_pose";
+  fs::remove_all(old);
+  fs::copy(folder, old);
+  {
+    YAML::Node manifest = YAML::LoadFile(old + "/checkpoint.yaml");
+    manifest.remove("rest_pose");
+    std::ofstream(old + "/checkpoint.yaml", std::ios::trunc) << YAML::Dump(manifest) << "\n";
+  }
+  EXPECT_NO_THROW(DiffusionPolicy::load(old));
+  try {
+    checkpointRestPose(old);
+    ADD_FAILURE() << "a checkpoint without a rest pose gave one";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(old), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("retrain"), std::string::npos) << e.what();
+  }
 }
 
 TEST(LearningTraining, MseBaselineTrainsThroughTheSamePath) {

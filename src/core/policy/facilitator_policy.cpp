@@ -29,4 +29,13 @@ PolicyPrediction zeroPrediction(const std::vector<int>& joints, int steps) {
   return p;
 }
 
+PolicyPrediction perStepDeltas(const PolicyPrediction& cumulative) {
+  PolicyPrediction steps = cumulative;
+  for (Eigen::Index s = steps.dx.rows() - 1; s > 0; --s) {
+    steps.dx.row(s) -= cumulative.dx.row(s - 1);
+    steps.dy.row(s) -= cumulative.dy.row(s - 1);
+  }
+  return steps;
+}
+
 }  // namespace diffusion_facilitator

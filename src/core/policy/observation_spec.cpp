@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/config/yaml_field.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 
@@ -20,12 +21,7 @@ std::string jointList(const std::vector<int>& joints) {
 
 template <typename T>
 T field(const YAML::Node& node, const char* key, const std::string& source) {
-  if (!node[key]) throw FormatError(source + ": observation spec field '" + key + "' is missing");
-  try {
-    return node[key].as<T>();
-  } catch (const YAML::Exception& e) {
-    throw FormatError(source + ": observation spec field '" + key + "' is malformed (" + e.what() + ")");
-  }
+  return requiredField<T>(node, key, source, "observation spec field");
 }
 
 }  // namespace

@@ -70,5 +70,8 @@ class NoMotionPolicy : public FacilitatorPolicy {
 
 // A prediction of `steps` steps of zero movement for `joints`.
 PolicyPrediction zeroPrediction(const std::vector<int>& joints, int steps);
+// The per-step movements of a cumulative chunk: row s is the displacement from step s - 1 to step s (row 0
+// from the current pose), what a FacilitatorAction and the retargeter take.
+PolicyPrediction perStepDeltas(const PolicyPrediction& cumulative);
 
 }  // namespace diffusion_facilitator

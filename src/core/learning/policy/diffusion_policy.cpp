@@ -148,4 +148,13 @@ std::unique_ptr<FacilitatorPolicy> loadFacilitatorPolicy(const std::string& fold
   return DiffusionPolicy::load(folder, options);
 }
 
+RestPose checkpointRestPose(const std::string& folder) {
+  const CheckpointInfo info = readCheckpointInfo(folder);
+  if (info.rest_pose.empty())
+    throw ConfigError(folder + ": the checkpoint has no rest pose (it was trained before closed-loop support), so a "
+                      "robot cannot start its generated facilitator from it; retrain it with train_policy, or use "
+                      "the observed facilitator (facilitator_source observed)");
+  return info.rest_pose;
+}
+
 }  // namespace diffusion_facilitator

@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/config/yaml_field.h"
 #include "diffusion_facilitator/core/errors.h"
 
 namespace diffusion_facilitator {
@@ -25,12 +26,7 @@ std::string epochFile(const std::string& stem, int epoch) {
 
 template <typename T>
 T field(const YAML::Node& node, const std::string& key, const std::string& where) {
-  if (!node[key]) throw FormatError(where + ": '" + key + "' is missing");
-  try {
-    return node[key].as<T>();
-  } catch (const YAML::Exception& e) {
-    throw FormatError(where + ": '" + key + "' is malformed (" + e.what() + ")");
-  }
+  return requiredField<T>(node, key, where);
 }
 
 }  // namespace
@@ -70,6 +66,7 @@ CheckpointInfo readCheckpointInfo(const std::string& folder) {
   c.normalization = ActionNormalization::fromYaml(root["normalization"], where);
   if (c.normalization.dims() != static_cast<std::size_t>(c.spec.actionDim()))
     throw FormatError(where + ": the observation spec and the normalisation statistics do not agree");
+  if (root["rest_pose"]) c.rest_pose = RestPose::fromYaml(root["rest_pose"], where);
   const YAML::Node t = root["training"];
   if (!t || !t.IsMap()) throw FormatError(where + ": 'training' is missing");
   c.epochs_done = field<int>(t, "epochs_done", where);
@@ -132,6 +129,7 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
   out << YAML::Key << "observation_spec" << YAML::Value << info.spec.toYaml();
   out << YAML::Key << "model" << YAML::Value << YAML::Load(info.model.toYaml());
   out << YAML::Key << "normalization" << YAML::Value << info.normalization.toYaml();
+  if (!info.rest_pose.empty()) out << YAML::Key << "rest_pose" << YAML::Value << info.rest_pose.toYaml();
   out << YAML::Key << "training" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "epochs_done" << YAML::Value << info.epochs_done;
   out << YAML::Key << "epochs_total" << YAML::Value << info.epochs_total;

@@ -55,6 +55,24 @@ TrainerOptions TrainerOptions::fromConfig(const ConfigNode& c) {
   return o;
 }
 
+// The rest pose of the facilitator of the training split's frames (the robot's starting pose in closed loop).
+RestPose trainingRestPose(const DatasetReader& dataset) {
+  const DatasetFrames& frames = dataset.frames();
+  std::vector<Body25Pose> poses;
+  for (std::int64_t f = 0; f < frames.count; ++f) {
+    if (frames.split[static_cast<std::size_t>(f)] != 0) continue;
+    const PeopleFrame people = frames.people(f);
+    if (const Person* facilitator = people.facilitator()) poses.push_back(facilitator->keypoints);
+  }
+  try {
+    return estimateRestPose(poses, EquirectGeometry(frames.image_width, frames.image_height),
+                            dataset.spec().min_confidence);
+  } catch (const InputError& e) {
+    throw InputError(dataset.path() + ": no rest pose for the checkpoint: the training frames show no facilitator (" +
+                     e.what() + ")");
+  }
+}
+
 double cosineLearningRate(double base, int epoch, int epochs) {
   return base * (1.0 + std::cos(M_PI * static_cast<double>(epoch) / static_cast<double>(epochs))) / 2.0;
 }
@@ -107,6 +125,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   info.spec = meta.spec;
   info.model = model;
   info.normalization = dataset_.normalization();
+  info.rest_pose = trainingRestPose(dataset_);
   info.epochs_total = options_.epochs;
   info.seed = options_.seed;
   info.dataset = std::filesystem::absolute(dataset_.path()).lexically_normal().string();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
+#include "diffusion_facilitator/core/policy/rest_pose.h"
 
 namespace diffusion_facilitator {
 
@@ -54,5 +55,10 @@ class DiffusionPolicy : public FacilitatorPolicy {
 
 // The factory a node calls: any trained policy kind behind the FacilitatorPolicy interface.
 std::unique_ptr<FacilitatorPolicy> loadFacilitatorPolicy(const std::string& folder, const PolicyLoadOptions& options = {});
+
+// The checkpoint's rest pose, where a robot's generated facilitator starts (closed loop). Throws FormatError
+// for an unreadable checkpoint and ConfigError, naming the folder and what to do, for one made before rest
+// poses were stored.
+RestPose checkpointRestPose(const std::string& folder);
 
 }  // namespace diffusion_facilitator

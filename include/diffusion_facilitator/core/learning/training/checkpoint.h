@@ -1,6 +1,6 @@
 // A checkpoint folder: everything a node or the evaluator needs, in one place.
 //   checkpoint.yaml          the manifest: the observation spec (conditioning, joints, history, horizon, sizes),
-//                            model settings, normalisation statistics, resolved configuration, training
+//                            model settings, normalisation statistics, the rest pose, resolved configuration, training
 //                            progress, and the names and sizes of the two files below. Written last,
 //                            atomically: it always names a complete set.
 //   model_e<epoch>.pt        weights (torch::save of the PolicyNetwork)
@@ -18,6 +18,7 @@
 #include "diffusion_facilitator/core/dataset/action_normalization.h"
 #include "diffusion_facilitator/core/learning/model/policy_network.h"
 #include "diffusion_facilitator/core/policy/observation_spec.h"
+#include "diffusion_facilitator/core/policy/rest_pose.h"
 
 namespace diffusion_facilitator {
 
@@ -30,6 +31,9 @@ struct CheckpointInfo {
   ObservationSpec spec;
   PolicyNetworkConfig model;  // configured for `spec`
   ActionNormalization normalization;
+  // The training facilitator's typical pose relative to their seat, where a robot's generated facilitator
+  // starts (closed loop). Empty in checkpoints made before it was stored: they serve the observed mode only.
+  RestPose rest_pose;
   // Training progress.
   int epochs_done = 0;
   int epochs_total = 0;

@@ -1,0 +1,85 @@
+// The robot as the facilitator: the policy drives its own generated pose in closed loop. On a robot no
+// human facilitator is in view, so the observation the policy was trained on (everyone, the facilitator
+// included) is composed each frame from the camera's people and the robot's own generated skeleton:
+//   1. detections whose centre lies within self_radius of the robot's seat are dropped (that is the robot,
+//      or a human facilitator of a recording replayed "as the robot would have done"), and anyone else the
+//      pose tracker called the facilitator becomes a participant;
+//   2. the generated facilitator (generated_skeleton.h) is added at the seat, with role facilitator;
+//   3. every execute_steps frames the policy decides a chunk from the history of such observations
+//      (receding horizon); each frame the skeleton executes the chunk's next step.
+// Plotted and keypoints conditioning close the loop; raw conditioning would need the robot rendered into
+// the camera frame and is refused. No ROS here: policy_node and the rollout_policy tool drive it.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "diffusion_facilitator/core/policy/facilitator_policy.h"
+#include "diffusion_facilitator/core/policy/generated_skeleton.h"
+#include "diffusion_facilitator/core/policy/observation_history.h"
+#include "diffusion_facilitator/core/policy/receding_horizon.h"
+#include "diffusion_facilitator/core/policy/rest_pose.h"
+
+namespace diffusion_facilitator {
+
+class ConfigNode;
+
+struct ClosedLoopOptions {
+  double seat_azimuth = 0.0;  // radians, camera convention: where the camera sees the robot's seat
+  double self_radius = 0.35;  // radians (20 degrees): a detection centred this close to the seat is the robot
+  int execute_steps = 0;      // steps of each chunk executed before the next decision; 0: the checkpoint's
+  int facilitator_id = 0;     // person id of the generated facilitator
+  SkeletonBounds bounds;
+
+  // The `closed_loop:` keys (config/closed_loop.yaml): self_radius_deg, execute_steps, rest_pull_time_s,
+  // max_root_offset_deg, bone_min_ratio, bone_max_ratio. The seat azimuth and id are the caller's (one
+  // parameter shared with the pose tracker and the retargeter). Throws ConfigError for an unknown key or a
+  // value out of range.
+  static ClosedLoopOptions fromConfig(const ConfigNode& section);
+};
+
+// One frame of the closed loop.
+struct ClosedLoopStep {
+  PeopleFrame observation;     // what the policy saw: the camera's people without the robot, plus `facilitator`
+  Person facilitator;          // the generated facilitator at this frame, before this frame's step
+  PolicyPrediction remaining;  // the rest of the current chunk, cumulative from `facilitator` (pixels)
+  bool decided = false;        // the policy predicted a new chunk at this frame
+  int dropped = 0;             // detections dropped as the robot itself
+};
+
+class ClosedLoopRollout {
+ public:
+  // `policy` must outlive the rollout. Throws ConfigError for raw conditioning, an empty rest pose or
+  // invalid options.
+  ClosedLoopRollout(FacilitatorPolicy& policy, RestPose rest, ClosedLoopOptions options);
+
+  // One camera frame (its people, possibly none). Throws InputError for a frame without a positive image
+  // size; what the policy throws passes through, with the rollout's state unchanged. A change of frame size
+  // starts the loop again from the rest pose.
+  ClosedLoopStep step(const PeopleFrame& camera);
+  // Back to the rest pose with an empty history.
+  void reset();
+
+  // The generated facilitator now (the pose the next step() starts from); nullopt before the first frame.
+  std::optional<Person> facilitator() const;
+  const ClosedLoopOptions& options() const { return options_; }
+  int executeSteps() const { return execute_steps_; }
+
+ private:
+  PeopleFrame compose(const PeopleFrame& camera, const Person& generated, int& dropped) const;
+
+  FacilitatorPolicy& policy_;
+  RestPose rest_;
+  ClosedLoopOptions options_;
+  int execute_steps_ = 1;
+  std::unique_ptr<GeneratedSkeleton> skeleton_;  // made at the first frame, for its size
+  ObservationHistory history_;
+  RecedingHorizon horizon_;
+};
+
+// Why the policy of `conditioning` cannot close the loop, or "" when it can.
+std::string closedLoopUnsupportedReason(Conditioning conditioning);
+
+}  // namespace diffusion_facilitator

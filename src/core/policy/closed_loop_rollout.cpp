@@ -1,0 +1,126 @@
+#include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
+
+#include <cmath>
+
+#include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/pose_tracker.h"
+
+namespace diffusion_facilitator {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// The chunk in pixels of a W x H camera frame instead of the training frame's.
+void rescale(PolicyPrediction& chunk, const ObservationSpec& spec, int width, int height) {
+  if (width == spec.frame_width && height == spec.frame_height) return;
+  chunk.dx *= static_cast<float>(static_cast<double>(width) / spec.frame_width);
+  chunk.dy *= static_cast<float>(static_cast<double>(height) / spec.frame_height);
+}
+
+}  // namespace
+
+std::string closedLoopUnsupportedReason(Conditioning conditioning) {
+  if (conditioning != Conditioning::kRaw) return "";
+  return "raw conditioning cannot close the loop: the policy would have to see the robot's generated pose in "
+         "the camera frame, which needs the robot rendered into it; use a plotted or keypoints checkpoint, or "
+         "facilitator_source observed";
+}
+
+ClosedLoopOptions ClosedLoopOptions::fromConfig(const ConfigNode& c) {
+  c.rejectUnknownKeys({"self_radius_deg", "execute_steps", "rest_pull_time_s", "max_root_offset_deg", "bone_min_ratio",
+                       "bone_max_ratio"});
+  ClosedLoopOptions o;
+  o.self_radius = c.getDouble("self_radius_deg", o.self_radius / kDeg, 0.0, 90.0) * kDeg;
+  o.execute_steps = static_cast<int>(c.getInt("execute_steps", o.execute_steps, 0, 600));
+  o.bounds.rest_pull_time_s = c.getDouble("rest_pull_time_s", o.bounds.rest_pull_time_s, 0.0, 1e6);
+  o.bounds.max_root_offset = c.getDouble("max_root_offset_deg", o.bounds.max_root_offset / kDeg, 1e-3, 90.0) * kDeg;
+  o.bounds.bone_min_ratio = c.getDouble("bone_min_ratio", o.bounds.bone_min_ratio, 1e-3, 1.0);
+  o.bounds.bone_max_ratio = c.getDouble("bone_max_ratio", o.bounds.bone_max_ratio, 1.0, 10.0);
+  o.bounds.validate();
+  return o;
+}
+
+ClosedLoopRollout::ClosedLoopRollout(FacilitatorPolicy& policy, RestPose rest, ClosedLoopOptions options)
+    : policy_(policy),
+      rest_(std::move(rest)),
+      options_(options),
+      execute_steps_(options.execute_steps > 0 ? options.execute_steps : policy.spec().execute_steps),
+      history_(policy.spec()),
+      horizon_(execute_steps_) {
+  const std::string reason = closedLoopUnsupportedReason(policy.conditioning());
+  if (!reason.empty()) throw ConfigError(reason);
+  if (rest_.empty()) throw ConfigError("closed loop: the rest pose has no joints");
+  if (execute_steps_ < 1 || execute_steps_ > policy.spec().horizon)
+    throw ConfigError("closed loop: execute_steps must be in 1.." + std::to_string(policy.spec().horizon) + ", got " +
+                      std::to_string(execute_steps_));
+  if (!std::isfinite(options_.seat_azimuth)) throw ConfigError("closed loop: the seat azimuth is not finite");
+  options_.bounds.validate();
+}
+
+void ClosedLoopRollout::reset() {
+  if (skeleton_) skeleton_->reset();
+  history_.reset();
+  horizon_.reset();
+}
+
+std::optional<Person> ClosedLoopRollout::facilitator() const {
+  if (!skeleton_) return std::nullopt;
+  Person p;
+  p.id = options_.facilitator_id;
+  p.role = Role::kFacilitator;
+  p.keypoints = skeleton_->pose();
+  return p;
+}
+
+PeopleFrame ClosedLoopRollout::compose(const PeopleFrame& camera, const Person& generated, int& dropped) const {
+  const EquirectGeometry& g = skeleton_->frame();
+  PeopleFrame out = camera;
+  out.people.clear();
+  out.people.push_back(generated);
+  dropped = 0;
+  for (Person p : camera.people) {
+    Body25Pose usable{};
+    for (std::size_t j = 0; j < usable.size(); ++j)
+      if (p.keypoints[j].valid() && std::isfinite(p.keypoints[j].x) && std::isfinite(p.keypoints[j].y))
+        usable[j] = p.keypoints[j];
+    if (const auto centre = personCentre(g, usable)) {
+      const double azimuth = std::atan2(-centre->y(), centre->x());
+      if (std::abs(std::remainder(azimuth - options_.seat_azimuth, 2.0 * M_PI)) < options_.self_radius) {
+        ++dropped;  // the robot itself (or the human whose seat it takes)
+        continue;
+      }
+    }
+    if (p.role == Role::kFacilitator) p.role = Role::kParticipant;
+    out.people.push_back(std::move(p));
+  }
+  return out;
+}
+
+ClosedLoopStep ClosedLoopRollout::step(const PeopleFrame& camera) {
+  if (camera.image_width <= 0 || camera.image_height <= 0)
+    throw InputError("closed loop: people frame " + std::to_string(camera.frame_index) + " has no image size");
+  if (!skeleton_ || skeleton_->frame().width() != camera.image_width ||
+      skeleton_->frame().height() != camera.image_height) {
+    skeleton_ = std::make_unique<GeneratedSkeleton>(rest_, EquirectGeometry(camera.image_width, camera.image_height),
+                                                    options_.seat_azimuth, policy_.spec().fps, options_.bounds);
+    history_.reset();
+    horizon_.reset();
+  }
+  ClosedLoopStep out;
+  out.facilitator = *facilitator();
+  out.observation = compose(camera, out.facilitator, out.dropped);
+  history_.push(ObservedFrame{cv::Mat(), out.observation});
+  if (horizon_.needsDecision()) {
+    PolicyPrediction chunk = policy_.predict(history_.observation());
+    rescale(chunk, policy_.spec(), camera.image_width, camera.image_height);
+    horizon_.start(std::move(chunk));
+    out.decided = true;
+  }
+  out.remaining = horizon_.remaining();
+  skeleton_->step(out.remaining.joints, out.remaining.dx.row(0).transpose(), out.remaining.dy.row(0).transpose());
+  horizon_.advance();
+  return out;
+}
+
+}  // namespace diffusion_facilitator

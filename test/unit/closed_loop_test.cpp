@@ -1,0 +1,287 @@
+// The closed loop without a network: the rest pose from a facilitator's frames, the generated skeleton's
+// bounds (bones, the pull toward rest, the root, the seam), and the rollout's composition of the
+// observation (the robot's own detection dropped, the generated facilitator added) with a scripted policy.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
+#include "diffusion_facilitator/core/policy/generated_skeleton.h"
+#include "diffusion_facilitator/core/policy/rest_pose.h"
+#include "diffusion_facilitator/core/pose/keypoint_formats.h"
+
+using namespace diffusion_facilitator;
+
+namespace {
+
+constexpr int kW = 960, kH = 480;
+const EquirectGeometry kFrame(kW, kH);
+constexpr double kPxPerRad = kW / (2.0 * M_PI);
+
+// A seated upper body around column cx (wrapped), neck at row 250.
+Body25Pose bodyAt(double cx, double wrist_dy = 0.0) {
+  Body25Pose p{};
+  auto set = [&](int j, double dx, double dy) { p[static_cast<std::size_t>(j)] = {kFrame.wrapX(cx + dx), 250.0 + dy, 0.8}; };
+  set(kNose, 0, -30);
+  set(kNeck, 0, 0);
+  set(kRShoulder, -15, 0);
+  set(kLShoulder, 15, 0);
+  set(kRElbow, -20, 20);
+  set(kLElbow, 20, 20);
+  set(kRWrist, -22, 40 + wrist_dy);
+  set(kLWrist, 22, 40);
+  set(kREye, -5, -34);
+  set(kLEye, 5, -34);
+  set(kREar, -10, -32);
+  set(kLEar, 10, -32);
+  set(kMidHip, 0, 50);
+  return p;
+}
+
+double columnOf(double azimuth) { return kFrame.sphericalToPixel({azimuth, 0.0}).x(); }
+
+double length(const Body25Pose& p, int a, int b) {
+  const Eigen::Vector2d d = kFrame.seamAwareDifference({p[a].x, p[a].y}, {p[b].x, p[b].y});
+  return d.norm();
+}
+
+RestPose restAt(double seat_azimuth) {
+  std::vector<Body25Pose> poses;
+  for (int i = 0; i < 20; ++i) poses.push_back(bodyAt(columnOf(seat_azimuth), (i % 5) - 2.0));
+  return estimateRestPose(poses, kFrame, 0.05);
+}
+
+// A policy that moves the right wrist right by `speed` pixels per step and remembers what it saw.
+class ScriptedPolicy : public FacilitatorPolicy {
+ public:
+  explicit ScriptedPolicy(Conditioning conditioning, float speed = 1.0f) : speed_(speed) {
+    spec_.conditioning = conditioning;
+    spec_.horizon = 6;
+    spec_.execute_steps = 3;
+    spec_.frame_width = kW;
+    spec_.frame_height = kH;
+  }
+  const ObservationSpec& spec() const override { return spec_; }
+  PolicyPrediction predict(const PolicyObservation& o) override {
+    seen.push_back(o.current().people);
+    PolicyPrediction p = zeroPrediction(spec_.joints, spec_.horizon);
+    for (std::size_t c = 0; c < spec_.joints.size(); ++c)
+      if (spec_.joints[c] == kRWrist)
+        for (int s = 0; s < spec_.horizon; ++s) p.dx(s, static_cast<Eigen::Index>(c)) = speed_ * static_cast<float>(s + 1);
+    return p;
+  }
+  std::string name() const override { return "scripted"; }
+  std::vector<PeopleFrame> seen;
+
+ private:
+  ObservationSpec spec_;
+  float speed_;
+};
+
+PeopleFrame cameraFrame(std::int64_t index, std::vector<Person> people) {
+  PeopleFrame f;
+  f.frame_index = index;
+  f.image_width = kW;
+  f.image_height = kH;
+  f.people = std::move(people);
+  return f;
+}
+
+Person person(int id, Role role, double azimuth) {
+  Person p;
+  p.id = id;
+  p.role = role;
+  p.keypoints = bodyAt(columnOf(azimuth));
+  return p;
+}
+
+}  // namespace
+
+TEST(RestPose, EstimatedRelativeToTheSeatAndAcrossTheSeam) {
+  for (double seat : {0.0, 0.4, M_PI - 0.01}) {  // the last: the body straddles the seam
+    const RestPose rest = restAt(seat);
+    EXPECT_EQ(rest.frames, 20);
+    EXPECT_NEAR(rest.azimuth[kNeck], 0.0, 1e-9) << seat;
+    EXPECT_NEAR(rest.azimuth[kRWrist], -22.0 / kPxPerRad, 1e-3) << seat;
+    EXPECT_NEAR(rest.azimuth[kLWrist], 22.0 / kPxPerRad, 1e-3) << seat;
+    EXPECT_NEAR(rest.elevation[kNeck], kFrame.pixelToSpherical(0, 250).elevation, 1e-9);
+    EXPECT_FALSE(rest.has(kRKnee));
+    // Back to pixels at another seat: the same body, moved.
+    const Body25Pose at = rest.toPixels(kFrame, 1.0);
+    EXPECT_NEAR(at[kNeck].x, columnOf(1.0), 1e-6);
+    EXPECT_NEAR(length(at, kRElbow, kRWrist), std::hypot(2.0, 20.0), 0.5);
+  }
+}
+
+TEST(RestPose, JointsSeenInFewerThanHalfTheFramesAreLeftOut) {
+  std::vector<Body25Pose> poses;
+  for (int i = 0; i < 10; ++i) {
+    Body25Pose p = bodyAt(480);
+    if (i < 6) p[kLEar].confidence = 0.0;
+    poses.push_back(p);
+  }
+  const RestPose rest = estimateRestPose(poses, kFrame, 0.05);
+  EXPECT_FALSE(rest.has(kLEar));
+  EXPECT_TRUE(rest.has(kREar));
+  EXPECT_THROW(estimateRestPose({Body25Pose{}}, kFrame, 0.05), InputError);
+}
+
+TEST(RestPose, YamlRoundTripAndBadRecords) {
+  const RestPose rest = restAt(0.3);
+  const RestPose back = RestPose::fromYaml(YAML::Load(YAML::Dump(rest.toYaml())), "test");
+  for (int j = 0; j < 25; ++j) {
+    EXPECT_EQ(back.has(j), rest.has(j));
+    EXPECT_NEAR(back.azimuth[j], rest.azimuth[j], 1e-12);
+    EXPECT_NEAR(back.elevation[j], rest.elevation[j], 1e-12);
+  }
+  EXPECT_THROW(RestPose::fromYaml(YAML::Load("joints: {Elbow: [0, 0, 1]}"), "test"), FormatError);
+  EXPECT_THROW(RestPose::fromYaml(YAML::Load("joints: {Neck: [0, .nan, 1]}"), "test"), FormatError);
+  EXPECT_THROW(RestPose::fromYaml(YAML::Load("joints: {Neck: [0, 0]}"), "test"), FormatError);
+  EXPECT_THROW(RestPose::fromYaml(YAML::Load("joints: {}"), "test"), FormatError);
+  EXPECT_THROW(RestPose::fromYaml(YAML::Node(), "test"), FormatError);
+}
+
+TEST(GeneratedSkeleton, StartsAtRestAndMovesThePredictedJoint) {
+  GeneratedSkeleton s(restAt(0.0), kFrame, 0.0, 30.0, SkeletonBounds{0.0, 0.1, 0.5, 1.2});
+  const Body25Pose rest = s.pose();
+  EXPECT_NEAR(rest[kNeck].x, columnOf(0.0), 1e-6);
+  EXPECT_NEAR(rest[kNeck].confidence, 0.8, 1e-12);
+  s.step({kRWrist}, Eigen::VectorXf::Constant(1, 3.0f), Eigen::VectorXf::Constant(1, -2.0f));
+  EXPECT_NEAR(s.pose()[kRWrist].x, rest[kRWrist].x + 3.0, 1e-4);
+  EXPECT_NEAR(s.pose()[kRWrist].y, rest[kRWrist].y - 2.0, 1e-4);
+  EXPECT_NEAR(s.pose()[kLWrist].x, rest[kLWrist].x, 1e-9);
+  // Undriven joints follow their parent: moving the neck carries the hips.
+  s.step({kNeck}, Eigen::VectorXf::Constant(1, 4.0f), Eigen::VectorXf::Zero(1));
+  EXPECT_NEAR(s.pose()[kMidHip].x, rest[kMidHip].x + 4.0, 1e-4);
+  s.reset();
+  EXPECT_NEAR(s.pose()[kRWrist].x, rest[kRWrist].x, 1e-9);
+}
+
+TEST(GeneratedSkeleton, BonesKeepTheirLengthAndTheRootStaysNearRest) {
+  GeneratedSkeleton s(restAt(0.0), kFrame, 0.0, 30.0, SkeletonBounds{0.0, 0.1, 0.5, 1.2});
+  const Body25Pose rest = s.pose();
+  const double forearm = length(rest, kRElbow, kRWrist);
+  for (int i = 0; i < 50; ++i) s.step({kRWrist}, Eigen::VectorXf::Constant(1, -10.0f), Eigen::VectorXf::Zero(1));
+  EXPECT_LE(length(s.pose(), kRElbow, kRWrist), 1.2 * forearm + 1e-6);
+  EXPECT_GT(s.pose()[kRWrist].x, rest[kRWrist].x - 1.2 * forearm - 1.0);  // the arm did not leave the body
+  for (int i = 0; i < 50; ++i) s.step({kRWrist}, Eigen::VectorXf::Constant(1, 10.0f), Eigen::VectorXf::Zero(1));
+  EXPECT_GE(length(s.pose(), kRElbow, kRWrist), 0.5 * forearm - 1e-6);
+  // The neck is held within max_root_offset (0.1 rad), and its subtree moves with it.
+  for (int i = 0; i < 100; ++i) s.step({kNeck}, Eigen::VectorXf::Constant(1, 5.0f), Eigen::VectorXf::Zero(1));
+  EXPECT_NEAR(s.pose()[kNeck].x - rest[kNeck].x, 0.1 * kPxPerRad, 1e-3);
+  EXPECT_NEAR(length(s.pose(), kNeck, kRShoulder), length(rest, kNeck, kRShoulder), 1e-3);
+}
+
+TEST(GeneratedSkeleton, PullsBackTowardRest) {
+  GeneratedSkeleton s(restAt(0.0), kFrame, 0.0, 30.0, SkeletonBounds{1.0, 0.1, 0.5, 1.2});
+  const Body25Pose rest = s.pose();
+  s.step({kRWrist}, Eigen::VectorXf::Zero(1), Eigen::VectorXf::Constant(1, -10.0f));
+  const double raised = rest[kRWrist].y - s.pose()[kRWrist].y;
+  EXPECT_NEAR(raised, 10.0 * std::exp(-1.0 / 30.0), 1e-3);
+  for (int i = 0; i < 30; ++i) s.step({kRWrist}, Eigen::VectorXf::Zero(1), Eigen::VectorXf::Zero(1));  // 1 s = tau
+  EXPECT_NEAR(rest[kRWrist].y - s.pose()[kRWrist].y, raised * std::exp(-1.0), 1e-3);
+}
+
+TEST(GeneratedSkeleton, WholeAcrossTheSeamAndUnchangedByBadSteps) {
+  GeneratedSkeleton s(restAt(M_PI - 0.01), kFrame, M_PI - 0.01, 30.0, SkeletonBounds{});
+  const Body25Pose rest = s.pose();
+  EXPECT_GT(rest[kLWrist].x, 0.0);
+  EXPECT_LT(rest[kLWrist].x, 40.0);  // wrapped to the left edge
+  EXPECT_GT(rest[kRWrist].x, kW - 40.0);
+  EXPECT_NEAR(length(rest, kRShoulder, kLShoulder), 30.0, 1e-6);
+  for (int i = 0; i < 10; ++i) s.step({kLWrist}, Eigen::VectorXf::Constant(1, 1.0f), Eigen::VectorXf::Zero(1));
+  EXPECT_NEAR(length(s.pose(), kLElbow, kLWrist), length(rest, kLElbow, kLWrist), 12.0);
+  const Body25Pose before = s.pose();
+  EXPECT_THROW(s.step({kLWrist}, Eigen::VectorXf::Constant(1, NAN), Eigen::VectorXf::Zero(1)), InputError);
+  EXPECT_THROW(s.step({kLWrist, kRWrist}, Eigen::VectorXf::Zero(1), Eigen::VectorXf::Zero(1)), InputError);
+  EXPECT_THROW(s.step({40}, Eigen::VectorXf::Zero(1), Eigen::VectorXf::Zero(1)), InputError);
+  EXPECT_DOUBLE_EQ(s.pose()[kLWrist].x, before[kLWrist].x);
+  EXPECT_THROW(GeneratedSkeleton(RestPose{}, kFrame, 0.0, 30.0, SkeletonBounds{}), ConfigError);
+  EXPECT_THROW(GeneratedSkeleton(restAt(0.0), kFrame, 0.0, 30.0, SkeletonBounds{1.0, 0.1, 1.5, 1.2}), ConfigError);
+}
+
+TEST(ClosedLoopRollout, ComposesTheObservationWithTheGeneratedFacilitator) {
+  ScriptedPolicy policy(Conditioning::kKeypoints);
+  ClosedLoopOptions options;
+  options.seat_azimuth = 0.0;
+  options.facilitator_id = 7;
+  options.bounds.rest_pull_time_s = 0.0;  // no pull: the wrist moves exactly as scripted
+  ClosedLoopRollout rollout(policy, restAt(0.0), options);
+  EXPECT_FALSE(rollout.facilitator().has_value());
+  // The robot itself is seen at its seat (tagged facilitator by a tracker), a participant 60 degrees away
+  // is also tagged facilitator by mistake, another sits across the seam.
+  const PeopleFrame camera = cameraFrame(0, {person(3, Role::kFacilitator, 0.05), person(1, Role::kFacilitator, M_PI / 3),
+                                             person(2, Role::kParticipant, M_PI - 0.02)});
+  const ClosedLoopStep first = rollout.step(camera);
+  EXPECT_TRUE(first.decided);
+  EXPECT_EQ(first.dropped, 1);
+  ASSERT_EQ(first.observation.people.size(), 3u);
+  const Person& generated = first.observation.people[0];
+  EXPECT_EQ(generated.role, Role::kFacilitator);
+  EXPECT_EQ(generated.id, 7);
+  EXPECT_NEAR(generated.keypoints[kNeck].x, columnOf(0.0), 1e-6);
+  EXPECT_EQ(first.observation.people[1].id, 1);
+  EXPECT_EQ(first.observation.people[1].role, Role::kParticipant);  // one facilitator: the generated one
+  EXPECT_EQ(first.observation.people[2].id, 2);
+  ASSERT_EQ(policy.seen.size(), 1u);
+  EXPECT_EQ(policy.seen[0].facilitator()->id, 7);
+  EXPECT_EQ(first.facilitator.keypoints[kRWrist].x, generated.keypoints[kRWrist].x);
+  EXPECT_EQ(first.remaining.steps(), 6);
+
+  // Receding horizon: decisions at frames 0, 3, 6; the wrist moves 1 px per frame in between.
+  const double wrist0 = generated.keypoints[kRWrist].x;
+  int decisions = 1;
+  for (int i = 1; i <= 6; ++i) {
+    const ClosedLoopStep s = rollout.step(cameraFrame(i, {}));  // nobody else in view is a valid observation
+    decisions += s.decided ? 1 : 0;
+    EXPECT_EQ(s.decided, i % 3 == 0) << i;
+    EXPECT_NEAR(s.facilitator.keypoints[kRWrist].x, wrist0 + i, 1e-3) << i;
+    EXPECT_EQ(s.observation.people.size(), 1u);
+    EXPECT_EQ(s.remaining.steps(), s.decided ? 6 : 6 - i % 3);
+  }
+  EXPECT_EQ(decisions, 3);
+  // The policy's next observation holds the pose the loop generated.
+  EXPECT_NEAR(policy.seen.back().facilitator()->keypoints[kRWrist].x, wrist0 + 6, 1e-3);
+}
+
+TEST(ClosedLoopRollout, FrameSizeChangesRestartAndBadInputIsRefused) {
+  ScriptedPolicy policy(Conditioning::kPlotted, 2.0f);
+  ClosedLoopRollout rollout(policy, restAt(0.0), ClosedLoopOptions{});
+  for (int i = 0; i < 4; ++i) rollout.step(cameraFrame(i, {}));
+  PeopleFrame unsized = cameraFrame(4, {});
+  unsized.image_width = 0;
+  EXPECT_THROW(rollout.step(unsized), InputError);
+  // The policy was trained on 960x480; a 1920x960 camera gets the chunk in its own pixels, from rest.
+  PeopleFrame big = cameraFrame(5, {});
+  big.image_width = 2 * kW;
+  big.image_height = 2 * kH;
+  const ClosedLoopStep s = rollout.step(big);
+  EXPECT_TRUE(s.decided);
+  EXPECT_FLOAT_EQ(s.remaining.dx(0, 4), 4.0f);  // RWrist column, 2 px per step at 960 wide
+  EXPECT_NEAR(s.facilitator.keypoints[kNeck].x, EquirectGeometry(2 * kW, 2 * kH).sphericalToPixel({0.0, 0.0}).x(), 1e-6);
+}
+
+TEST(ClosedLoopRollout, RawConditioningAndBadOptionsAreConfigErrors) {
+  ScriptedPolicy raw(Conditioning::kRaw);
+  try {
+    ClosedLoopRollout rollout(raw, restAt(0.0), ClosedLoopOptions{});
+    ADD_FAILURE() << "raw conditioning closed the loop";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("rendered"), std::string::npos) << e.what();
+  }
+  ScriptedPolicy keypoints(Conditioning::kKeypoints);
+  EXPECT_THROW(ClosedLoopRollout(keypoints, RestPose{}, ClosedLoopOptions{}), ConfigError);
+  ClosedLoopOptions too_many;
+  too_many.execute_steps = 7;  // the horizon is 6
+  EXPECT_THROW(ClosedLoopRollout(keypoints, restAt(0.0), too_many), ConfigError);
+  const ClosedLoopOptions read = ClosedLoopOptions::fromConfig(
+      ConfigNode::fromString("self_radius_deg: 10\nrest_pull_time_s: 2\nmax_root_offset_deg: 3\nexecute_steps: 4\n"));
+  EXPECT_NEAR(read.self_radius, 10 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(read.bounds.max_root_offset, 3 * M_PI / 180, 1e-12);
+  EXPECT_EQ(read.execute_steps, 4);
+  EXPECT_DOUBLE_EQ(read.bounds.rest_pull_time_s, 2.0);
+  EXPECT_THROW(ClosedLoopOptions::fromConfig(ConfigNode::fromString("self_radius: 10\n")), ConfigError);
+  EXPECT_THROW(ClosedLoopOptions::fromConfig(ConfigNode::fromString("bone_max_ratio: 0.8\n")), ConfigError);
+}
