@@ -11,13 +11,16 @@
   <arg name="input_transport" default="raw" doc="raw | compressed: the frames pose_node (and a raw-conditioned policy) read"/>
   <arg name="retarget_config" default="$(find diffusion_facilitator)/config/retarget.yaml"/>
   <arg name="urdf" default="$(find diffusion_facilitator)/urdf/facilitator_robot.urdf"/>
-  <arg name="facilitator_azimuth" default="0.0" doc="azimuth (rad) at which the camera sees the robot's seat"/>
+  <arg name="facilitator_azimuth" default="0.0" doc="azimuth (rad) at which the camera sees the robot's (= the facilitator's) seat; one parameter, facilitator_seat_azimuth, for pose_node, policy_node and retarget_node"/>
+  <arg name="facilitator_source" default="observed" doc="observed: the policy moves the facilitator the camera sees; generated: closed loop, the robot in the facilitator's seat drives its own generated pose (needs a plotted or keypoints checkpoint)"/>
+  <arg name="closed_loop_config" default="$(find diffusion_facilitator)/config/closed_loop.yaml"/>
   <arg name="hold_rate" default="10.0" doc="Hz of the held pose while no action arrives (0: never)"/>
   <arg name="queue_size" default="2" doc="subscriber queues of pose_node and policy_node: small for a live camera (stale frames are dropped), larger for replays (every frame processed)"/>
   <arg name="policy_threads" default="1" doc="libtorch threads of a trained policy; 1 is fastest on a 2-core machine that also runs pose extraction (0: libtorch's default)"/>
   <arg name="rviz" default="false"/>
 
   <param name="robot_description" textfile="$(arg urdf)"/>
+  <param name="facilitator_seat_azimuth" value="$(arg facilitator_azimuth)"/>
 
   <node pkg="diffusion_facilitator" type="pose_node" name="pose_node" output="screen" required="true">
     <param name="input" value="$(arg pose_input)"/>
@@ -34,11 +37,12 @@
     <param name="conditioning" value="$(arg conditioning)"/>
     <param name="image_transport" value="$(arg input_transport)"/>
     <param name="queue_size" value="$(arg queue_size)"/>
+    <param name="facilitator_source" value="$(arg facilitator_source)"/>
+    <param name="closed_loop_config" value="$(arg closed_loop_config)"/>
   </node>
 
   <node pkg="diffusion_facilitator" type="retarget_node" name="retarget_node" output="screen" required="true">
     <param name="config" value="$(arg retarget_config)"/>
-    <param name="facilitator_azimuth" value="$(arg facilitator_azimuth)"/>
     <param name="hold_rate" value="$(arg hold_rate)"/>
   </node>
 

@@ -20,7 +20,8 @@
   <arg name="pose_config" default=""/>
   <arg name="keypoints" default=""/>
   <arg name="retarget_config" default="$(find diffusion_facilitator)/config/retarget.yaml"/>
-  <arg name="facilitator_azimuth" default="0.0"/>
+  <arg name="facilitator_azimuth" default="0.0" doc="azimuth (rad) at which the camera sees the robot's (= the facilitator's) seat"/>
+  <arg name="facilitator_source" default="observed" doc="observed: the policy moves the recorded facilitator; generated: what the robot would have done in the facilitator's seat (closed loop)"/>
   <arg name="hold_rate" default="10.0"/>
   <arg name="rviz" default="false"/>
   <arg name="measure_latency" default="false" doc="run latency_monitor: image -> joint_states median / p95, printed when the bag ends"/>
@@ -52,6 +53,7 @@
     <arg name="input_transport" value="$(arg input_transport)"/>
     <arg name="retarget_config" value="$(arg retarget_config)"/>
     <arg name="facilitator_azimuth" value="$(arg facilitator_azimuth)"/>
+    <arg name="facilitator_source" value="$(arg facilitator_source)"/>
     <arg name="hold_rate" value="$(arg hold_rate)"/>
     <arg name="queue_size" value="10"/>
     <arg name="rviz" value="$(arg rviz)"/>

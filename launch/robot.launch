@@ -1,19 +1,22 @@
 <!-- Camera to robot: a 360-degree camera (Ricoh Theta Z1 over USB, as a V4L2 device), a video file or an
      image folder through the whole pipeline to robot_state_publisher.
-     roslaunch diffusion_facilitator robot.launch device:=/dev/video0 keypoints:=... (see docs/ros.md) -->
+     roslaunch diffusion_facilitator robot.launch device:=/dev/video0 keypoints:=... (see docs/ros.md)
+     The robot sits in the facilitator's seat (facilitator_azimuth) and drives its own generated pose
+     (closed loop) from the trained checkpoint. -->
 <launch>
   <arg name="device" default="/dev/video0" doc="V4L2 device (or number), video file or image folder"/>
   <arg name="rate" default="29.97" doc="frames per second for files and folders (a camera runs at its own)"/>
   <arg name="loop" default="false"/>
   <arg name="width" default="1920"/>
   <arg name="height" default="960"/>
-  <arg name="checkpoint" default="no_motion"/>
+  <arg name="checkpoint" default="$(find diffusion_facilitator)/runs/main/policy_keypoints" doc="a trained checkpoint (the main job writes this one), or no_motion with facilitator_source:=observed"/>
   <arg name="conditioning" default="plotted"/>
   <arg name="pose_backend" default=""/>
   <arg name="pose_config" default=""/>
   <arg name="keypoints" default=""/>
   <arg name="retarget_config" default="$(find diffusion_facilitator)/config/retarget.yaml"/>
-  <arg name="facilitator_azimuth" default="0.0"/>
+  <arg name="facilitator_azimuth" default="0.0" doc="azimuth (rad) at which the camera sees the robot's (= the facilitator's) seat"/>
+  <arg name="facilitator_source" default="generated" doc="generated: the robot in the facilitator's seat drives its own pose (closed loop); observed: it moves the facilitator the camera sees"/>
   <arg name="hold_rate" default="10.0" doc="Hz of the held pose while no action arrives (0: never)"/>
   <arg name="queue_size" default="2" doc="frames pose_node queues (small: a live camera's stale frames are dropped)"/>
   <arg name="rviz" default="false"/>
@@ -35,6 +38,7 @@
     <arg name="input_transport" value="raw"/>
     <arg name="retarget_config" value="$(arg retarget_config)"/>
     <arg name="facilitator_azimuth" value="$(arg facilitator_azimuth)"/>
+    <arg name="facilitator_source" value="$(arg facilitator_source)"/>
     <arg name="hold_rate" value="$(arg hold_rate)"/>
     <arg name="queue_size" value="$(arg queue_size)"/>
     <arg name="rviz" value="$(arg rviz)"/>

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# The main job, on a built tree: simulate -> dataset (raw, plotted) -> train -> evaluate, then one table of
-# MPJPE and processing time per frame beside predict-no-motion. Settings: config/pipeline.yaml
+# The main job, on a built tree: simulate -> dataset (keypoints, plotted, raw) -> train -> evaluate, then one
+# table of displacement errors and processing time per decision beside predict-no-motion; then the closed
+# loop: the same session with a robot in the facilitator's seat, the keypoints and plotted policies driving
+# its generated pose (rollout_policy), beside the human facilitator. Settings: config/pipeline.yaml
 # (or DF_PIPELINE_CONFIG). Output: ${DF_RUN_DIR:-runs/main}; an existing run folder is reused step by step
 # (a finished step is skipped), so an interrupted run continues where it stopped.
 set -euo pipefail
@@ -19,37 +21,52 @@ threads="$(setting train threads)"
 
 session="$run_dir/session"
 if [ ! -f "$session/session.yaml" ]; then
-  echo "[main] 1/5 simulating a ${seconds} s $style session (seed $seed) -> $session"
+  echo "[main] 1/6 simulating a ${seconds} s $style session (seed $seed) -> $session"
   rm -rf "$session"
   "$bin/simulate_session" --out "$session" --set "style=$style" --set "duration_s=$seconds" --set "seed=$seed" \
     --sample-png "$run_dir/sample_frame.png"
 else
-  echo "[main] 1/5 session exists: $session"
+  echo "[main] 1/6 session exists: $session"
 fi
-echo "[main] 2/5 facilitator right-wrist displacement (the paper's Table II statistics)"
+echo "[main] 2/6 facilitator right-wrist displacement (the paper's Table II statistics)"
 "$bin/session_stats" "$session"
 
 for conditioning in keypoints plotted raw; do
   dataset="$run_dir/${conditioning}.h5"
   if [ ! -f "$dataset" ]; then
-    echo "[main] 3/5 building the $conditioning dataset -> $dataset"
+    echo "[main] 3/6 building the $conditioning dataset -> $dataset"
     "$bin/build_dataset" --session "$session" --output "$dataset" --config "$DF_SOURCE_DIR/config/learning.yaml" \
       --set "dataset.conditioning=$conditioning" --set "dataset.block_frames=$(setting dataset block_frames)"
   fi
   checkpoint="$run_dir/policy_${conditioning}"
   if [ ! -f "$checkpoint/checkpoint.yaml" ]; then
-    echo "[main] 4/5 training the $conditioning diffusion policy -> $checkpoint"
+    echo "[main] 4/6 training the $conditioning diffusion policy -> $checkpoint"
     "$bin/train_policy" --dataset "$dataset" --checkpoint "$checkpoint" --config "$DF_SOURCE_DIR/config/learning.yaml" \
       --epochs "$(setting train epochs)" --set "training.max_steps_per_epoch=$(setting train max_steps_per_epoch)" \
       --set "training.learning_rate=$(setting train learning_rate)" --set "training.threads=$threads" "${model_sets[@]}"
   fi
-  echo "[main] 5/5 evaluating the $conditioning policy on the held-out blocks"
+  echo "[main] 5/6 evaluating the $conditioning policy on the held-out blocks"
   "$bin/evaluate_policy" --dataset "$dataset" --checkpoint "$checkpoint" --session "$session" \
     --output "$run_dir/eval_${conditioning}" --config "$DF_SOURCE_DIR/config/learning.yaml" \
     --set "evaluation.max_samples=$(setting evaluate max_samples)" \
     --set "evaluation.samples=$(setting evaluate samples)" --set "evaluation.threads=$threads"
 done
 
+robot_session="$run_dir/session_robot"
+if [ ! -f "$robot_session/session.yaml" ]; then
+  echo "[main] 6/6 the same session with a robot in the facilitator's seat -> $robot_session"
+  "$bin/simulate_session" --out "$robot_session" --set "style=$style" --set "duration_s=$seconds" --set "seed=$seed" \
+    --set facilitator=robot --keypoints-only
+fi
+for conditioning in keypoints plotted; do
+  echo "[main] 6/6 closed loop: the $conditioning policy drives the robot's own pose -> $run_dir/rollout_${conditioning}"
+  "$bin/rollout_policy" --checkpoint "$run_dir/policy_${conditioning}" --session "$robot_session" \
+    --output "$run_dir/rollout_${conditioning}" --reference "$session" --config "$DF_SOURCE_DIR/config/closed_loop.yaml" \
+    --threads "$threads" --overwrite | tee "$run_dir/rollout_${conditioning}.txt"
+done
+
 echo
 echo "[main] results ($run_dir/eval_*.md): displacement errors in pixels of the 1920x960 frame, time per decision"
 for conditioning in keypoints plotted raw; do cat "$run_dir/eval_${conditioning}.md"; echo; done
+echo "[main] closed loop ($run_dir/rollout_*.txt): the robot's generated facilitator beside the human's"
+for conditioning in keypoints plotted; do cat "$run_dir/rollout_${conditioning}.txt"; echo; done

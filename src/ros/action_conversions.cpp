@@ -35,10 +35,11 @@ FacilitatorAction toActionMsg(const PolicyPrediction& prediction, const PeopleFr
   msg.dx.reserve(static_cast<std::size_t>(prediction.dx.size()));
   msg.dy.reserve(static_cast<std::size_t>(prediction.dy.size()));
   // The prediction is cumulative from the current pose; the message carries per-step movements.
-  for (Eigen::Index s = 0; s < prediction.dx.rows(); ++s)
+  const PolicyPrediction steps = perStepDeltas(prediction);
+  for (Eigen::Index s = 0; s < steps.dx.rows(); ++s)
     for (Eigen::Index c = 0; c < n; ++c) {
-      msg.dx.push_back(prediction.dx(s, c) - (s > 0 ? prediction.dx(s - 1, c) : 0.f));
-      msg.dy.push_back(prediction.dy(s, c) - (s > 0 ? prediction.dy(s - 1, c) : 0.f));
+      msg.dx.push_back(steps.dx(s, c));
+      msg.dy.push_back(steps.dy(s, c));
     }
   return msg;
 }

@@ -26,4 +26,12 @@ std::unique_ptr<FacilitatorPolicy> makeFacilitatorPolicy(const std::string& chec
   return loadFacilitatorPolicy(checkpoint, options);
 }
 
+RestPose restPoseOf(const std::string& checkpoint) {
+  if (checkpoint == kNoMotionCheckpoint)
+    throw ConfigError("the no_motion baseline has no rest pose, so it cannot drive a generated facilitator; give a "
+                      "trained checkpoint (train_policy; the main job writes runs/main/policy_keypoints) or use the "
+                      "observed facilitator");
+  return checkpointRestPose(checkpoint);
+}
+
 }  // namespace diffusion_facilitator

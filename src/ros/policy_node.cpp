@@ -1,10 +1,12 @@
 #include "diffusion_facilitator/ros/policy_node.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <diffusion_facilitator/FacilitatorAction.h>
 #include <std_msgs/Float32.h>
 
+#include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/ros/action_conversions.h"
 #include "diffusion_facilitator/ros/image_codec.h"
@@ -22,16 +24,20 @@ PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   policy_ = makeFacilitatorPolicy(checkpoint, conditioning, private_nh.param("threads", 0));
   ROS_INFO("policy_node: checkpoint %s, %s conditioning, %zu joints", checkpoint.c_str(),
            conditioningName(policy_->conditioning()).c_str(), policy_->joints().size());
-  setUp(nh, private_nh);
+  setUp(nh, private_nh, [&] { return restPoseOf(checkpoint); });
 }
 
-PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, std::unique_ptr<FacilitatorPolicy> policy)
+PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, std::unique_ptr<FacilitatorPolicy> policy,
+                       std::optional<RestPose> rest)
     : policy_(std::move(policy)) {
   if (!policy_) throw ConfigError("PolicyNode needs a policy");
-  setUp(nh, private_nh);
+  setUp(nh, private_nh, [&] {
+    if (!rest) throw ConfigError("facilitator_source generated needs a rest pose for the given policy");
+    return *rest;
+  });
 }
 
-void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
+void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const std::function<RestPose()>& rest_pose) {
   image_transport_ = private_nh.param<std::string>("image_transport", "raw");
   if (image_transport_ != "raw" && image_transport_ != "compressed")
     throw ConfigError("parameter ~image_transport must be raw or compressed, got '" + image_transport_ + "'");
@@ -44,6 +50,19 @@ void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
     throw ConfigError("parameter ~execute_steps must be in 1.." + std::to_string(policy_->spec().horizon) + ", got " +
                       std::to_string(execute_steps));
   horizon_ = std::make_unique<RecedingHorizon>(execute_steps);
+  const std::string source = private_nh.param<std::string>("facilitator_source", "observed");
+  if (source == "generated") {
+    const std::string file = private_nh.param<std::string>("closed_loop_config", "");
+    const ConfigNode config = file.empty() ? ConfigNode() : ConfigNode::loadFile(file);
+    ClosedLoopOptions options = ClosedLoopOptions::fromConfig(config.has("closed_loop") ? config.child("closed_loop") : config);
+    options.seat_azimuth = nh.param("facilitator_seat_azimuth", 0.0);
+    if (private_nh.hasParam("execute_steps")) options.execute_steps = execute_steps;
+    rollout_ = std::make_unique<ClosedLoopRollout>(*policy_, rest_pose(), options);
+    ROS_INFO("policy_node: closed loop, the robot's generated facilitator at azimuth %.1f deg, %d steps per decision",
+             options.seat_azimuth * 180.0 / M_PI, rollout_->executeSteps());
+  } else if (source != "observed") {
+    throw ConfigError("parameter ~facilitator_source must be observed or generated, got '" + source + "'");
+  }
   const double report_period = private_nh.param("report_period", 10.0);
   // Small by default: a slow policy should predict from the newest observation, not work through a
   // backlog; replays that must process every frame raise it.
@@ -75,7 +94,7 @@ void PolicyNode::onCompressed(const sensor_msgs::CompressedImageConstPtr& msg) {
 
 void PolicyNode::onPeople(const PeopleConstPtr& msg) {
   const ros::WallTime arrival = ros::WallTime::now();
-  if (policy_->conditioning() == Conditioning::kPlotted) {
+  if (policy_->conditioning() != Conditioning::kRaw) {  // plotted and keypoints need the people alone
     predictAndPublish(*msg, cv::Mat(), arrival);
     return;
   }
@@ -121,13 +140,23 @@ void PolicyNode::predictAndPublish(const People& people_msg, const cv::Mat& imag
     frame.image = image;
     if (frame.people.image_width <= 0 || frame.people.image_height <= 0)
       throw InputError("people message has no image size");
-    const PeopleFrame people = frame.people;
-    history_->push(std::move(frame));
-    // Receding horizon: a decision every execute_steps frames; in between the rest of the chunk is sent.
-    if (horizon_->needsDecision()) horizon_->start(policy_->predict(history_->observation()));
-    const PolicyPrediction prediction = horizon_->remaining();
-    horizon_->advance();
-    action_pub_.publish(toActionMsg(prediction, people, people_msg.header, step_period_));
+    FacilitatorAction action;
+    if (rollout_) {
+      // Closed loop: the generated facilitator takes the seat in the observation and executes the chunk.
+      const ClosedLoopStep step = rollout_->step(frame.people);
+      action = toActionMsg(step.remaining, step.observation, people_msg.header, step_period_);
+      action.source = "generated";
+    } else {
+      const PeopleFrame people = frame.people;
+      history_->push(std::move(frame));
+      // Receding horizon: a decision every execute_steps frames; in between the rest of the chunk is sent.
+      if (horizon_->needsDecision()) horizon_->start(policy_->predict(history_->observation()));
+      const PolicyPrediction prediction = horizon_->remaining();
+      horizon_->advance();
+      action = toActionMsg(prediction, people, people_msg.header, step_period_);
+      action.source = "observed";
+    }
+    action_pub_.publish(action);
     const double ms = (ros::WallTime::now() - arrival).toSec() * 1e3;
     latencies_ms_.push_back(ms);
     std_msgs::Float32 latency;

@@ -1,5 +1,6 @@
 #include "diffusion_facilitator/ros/pose_node.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <vector>
@@ -15,7 +16,7 @@
 namespace diffusion_facilitator {
 namespace {
 
-ConfigNode poseConfigFromParams(ros::NodeHandle& private_nh) {
+ConfigNode poseConfigFromParams(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   const std::string file = private_nh.param<std::string>("config", "");
   ConfigNode config = file.empty() ? ConfigNode() : ConfigNode::loadFile(file);
   std::string backend, keypoints;
@@ -24,6 +25,16 @@ ConfigNode poseConfigFromParams(ros::NodeHandle& private_nh) {
   if (private_nh.getParam("keypoints", keypoints) && !keypoints.empty()) config.set(prefix + "recorded.source", keypoints);
   std::vector<std::string> overrides;
   if (private_nh.getParam("overrides", overrides)) config.applyOverrides(overrides);
+  // The robot's (= the facilitator's) seat, one parameter for pose_node, policy_node and retarget_node: it
+  // replaces the pose configuration's seat azimuth unless that names the facilitator by track id.
+  double seat_azimuth = 0.0;
+  if (nh.getParam("facilitator_seat_azimuth", seat_azimuth)) {
+    const ConfigNode pose = config.has("pose") ? config.child("pose") : config;
+    if (pose.child("tracking").child("facilitator").has("id"))
+      ROS_WARN("pose_node: facilitator_seat_azimuth ignored: the pose configuration names the facilitator by id");
+    else
+      config.set(prefix + "tracking.facilitator.seat_azimuth_deg", std::to_string(seat_azimuth * 180.0 / M_PI));
+  }
   return config;
 }
 
@@ -31,7 +42,7 @@ ConfigNode poseConfigFromParams(ros::NodeHandle& private_nh) {
 
 PoseNode::PoseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   readParams(private_nh);
-  const ConfigNode config = poseConfigFromParams(private_nh);
+  const ConfigNode config = poseConfigFromParams(nh, private_nh);
   const ConfigNode pose = config.has("pose") ? config.child("pose") : config;
   if (input_ == "people") {
     RecordedPeopleOptions options = RecordedPeopleOptions::fromPoseConfig(pose);

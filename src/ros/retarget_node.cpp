@@ -79,7 +79,10 @@ RetargetNode::RetargetNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   std::vector<double> camera_xyz = {1.0, 0.0, 0.35};
   private_nh.getParam("camera_xyz", camera_xyz);
   if (camera_xyz.size() != 3) throw ConfigError("parameter ~camera_xyz must be a list of 3 numbers");
-  const double facilitator_azimuth = private_nh.param("facilitator_azimuth", 0.0);
+  if (private_nh.hasParam("facilitator_azimuth"))
+    throw ConfigError("parameter ~facilitator_azimuth is gone: set facilitator_seat_azimuth (shared by pose_node, "
+                      "policy_node and retarget_node) instead");
+  const double facilitator_azimuth = nh.param("facilitator_seat_azimuth", 0.0);
   person_distance_ = private_nh.param("person_distance", 1.2);
   if (!(person_distance_ > 0.0)) throw ConfigError("parameter ~person_distance must be positive");
   const double hold_rate = private_nh.param("hold_rate", 10.0);
@@ -113,8 +116,10 @@ void RetargetNode::publish(const ros::Time& stamp, const std::vector<double>& po
 void RetargetNode::onAction(const FacilitatorActionConstPtr& msg) {
   try {
     const RetargetOutput out = retargeter_->update(fromActionMsg(*msg));
+    // A generated facilitator (closed loop) is always whole; only an observed one can be out of view.
     if (!out.facilitator_seen)
-      ROS_WARN_THROTTLE(5.0, "retarget_node: facilitator not seen at %.3f: holding the last pose", msg->header.stamp.toSec());
+      ROS_WARN_THROTTLE(5.0, "retarget_node: %s facilitator not seen at %.3f: holding the last pose",
+                        msg->source == "generated" ? "generated" : "observed", msg->header.stamp.toSec());
     publish(msg->header.stamp, out.positions, true);
   } catch (const Error& e) {
     ROS_WARN_THROTTLE(2.0, "retarget_node: action %u skipped: %s", msg->header.seq, e.what());

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
+#include "diffusion_facilitator/core/policy/rest_pose.h"
 
 namespace diffusion_facilitator {
 
@@ -19,5 +20,9 @@ extern const char* const kNoMotionCheckpoint;
 std::unique_ptr<FacilitatorPolicy> makeFacilitatorPolicy(const std::string& checkpoint,
                                                          Conditioning no_motion_conditioning = Conditioning::kPlotted,
                                                          int threads = 0);
+
+// Where the robot's generated facilitator starts in closed loop: the checkpoint's rest pose. Throws
+// ConfigError for no_motion (it learned no pose) and for a checkpoint made before rest poses were stored.
+RestPose restPoseOf(const std::string& checkpoint);
 
 }  // namespace diffusion_facilitator

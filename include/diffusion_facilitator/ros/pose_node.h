@@ -35,6 +35,9 @@ class PoseNode {
   //   ~require_equirect  skip frames whose width is not twice their height (true).
   //   ~default_width, ~default_height  input people: the pixel space of messages that carry none (1920x960).
   //   With input people, only the configuration's `tracking` section is read; it is off unless enabled.
+  //   facilitator_seat_azimuth  (shared with policy_node and retarget_node, not private) radians: where the
+  //                     facilitator (or the robot) sits; replaces tracking.facilitator.seat_azimuth_deg
+  //                     unless the configuration names the facilitator by id.
   // Throws diffusion_facilitator::Error when the estimator cannot be made.
   PoseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
   // For tests: a ready estimator instead of the factory's.

@@ -1,6 +1,7 @@
 // retarget_node: FacilitatorAction (`facilitator_action`) -> sensor_msgs/JointState (`joint_states`) for
 // every movable joint of the URDF in `robot_description`, stamped with the action's (= the frame's) stamp,
-// for robot_state_publisher. Also broadcasts tf2 frames: the camera (static, in the robot's base frame)
+// for robot_state_publisher. It follows the action's current pose plus its first steps, whichever the source:
+// the observed facilitator, or (closed loop) the robot's generated one, which is never out of view. Also broadcasts tf2 frames: the camera (static, in the robot's base frame)
 // and, from `people`, one frame per seated person in the direction the camera sees them.
 #pragma once
 
@@ -24,8 +25,9 @@ class RetargetNode {
   //   ~config          retarget YAML (config/retarget.yaml); "" = the built-in defaults.
   //   ~robot_frame     ("base_link")  ~camera_frame ("camera")
   //   ~camera_xyz      camera position in the robot frame, metres ([1.0, 0.0, 0.35]: on the table in front)
-  //   ~facilitator_azimuth  azimuth (rad, camera convention) at which the camera sees the robot's seat (0);
-  //                    sets the camera's yaw so that tf directions agree with the image.
+  //   facilitator_seat_azimuth  (shared with pose_node and policy_node, not private) azimuth (rad, camera
+  //                    convention) at which the camera sees the robot's seat (0); sets the camera's yaw so
+  //                    that tf directions agree with the image.
   //   ~person_distance distance (m) from the camera at which person frames are placed (1.2).
   //   ~hold_rate       Hz at which the last pose is republished, stamped now, once actions have stopped
   //                    for ~hold_timeout seconds (10 Hz, 0.5 s; hold_rate 0 = never). Nothing is published

@@ -1,0 +1,221 @@
+// rollout_policy: the closed loop offline, the robot in the facilitator's seat of a recorded or simulated
+// session. For every frame the trained policy sees the session's participants plus its own generated
+// facilitator (core/policy/closed_loop_rollout.h) and moves that facilitator; the result is a session
+// folder like any other: the participants as recorded and the generated facilitator with role facilitator,
+// so session_stats, build_dataset and the experiment read it as they read a human-facilitated session.
+//   rollout_policy --checkpoint DIR --session DIR --output DIR [--video FILE.avi] [--seat-azimuth-deg A]
+//                  [--reference HUMAN_SESSION] [--config config/closed_loop.yaml] [--set closed_loop.key=value]
+//                  [--overwrite]
+// It prints the generated right wrist's Table II statistics and the robot's joint travel (the generated
+// pose through the retargeter onto the URDF), and, with --reference (the same session with its human
+// facilitator), the same of the human beside them.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "diffusion_facilitator/core/config/command_line.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/learning/policy/diffusion_policy.h"
+#include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
+#include "diffusion_facilitator/core/pose/keypoint_formats.h"
+#include "diffusion_facilitator/core/retarget/facilitator_retargeter.h"
+#include "diffusion_facilitator/core/retarget/joint_travel.h"
+#include "diffusion_facilitator/core/session/displacement_stats.h"
+#include "diffusion_facilitator/core/session/session.h"
+#include "diffusion_facilitator/core/session/session_writer.h"
+
+using namespace diffusion_facilitator;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The frame (or white, for a keypoints-only session) at half size with everyone's skeleton: the generated
+// facilitator thick in red, the others thin in grey. Limbs that cross the seam are left out.
+cv::Mat drawFrame(const cv::Mat& image, const PeopleFrame& people, int width, int height) {
+  cv::Mat canvas;
+  if (image.empty()) canvas = cv::Mat(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  else cv::resize(image, canvas, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+  const double sx = static_cast<double>(width) / people.image_width, sy = static_cast<double>(height) / people.image_height;
+  for (const Person& p : people.people) {
+    const bool generated = p.role == Role::kFacilitator;
+    const cv::Scalar colour = generated ? cv::Scalar(0, 0, 230) : cv::Scalar(90, 90, 90);
+    for (const auto& [a, b] : body25DrawnLimbs()) {
+      const Keypoint& ka = p.keypoints[static_cast<std::size_t>(a)];
+      const Keypoint& kb = p.keypoints[static_cast<std::size_t>(b)];
+      if (!ka.valid() || !kb.valid() || std::abs(ka.x - kb.x) > people.image_width / 2.0) continue;
+      cv::line(canvas, cv::Point2d(ka.x * sx, ka.y * sy), cv::Point2d(kb.x * sx, kb.y * sy), colour, generated ? 3 : 1,
+               cv::LINE_AA);
+    }
+  }
+  return canvas;
+}
+
+// One frame's retargeting input: `pose` at `joints` plus the per-step movements of `cumulative` (may be
+// empty: the pose itself).
+RetargetInput retargetInput(const Body25Pose& pose, const std::vector<int>& joints, const PolicyPrediction* cumulative,
+                            int width, int height, double stamp) {
+  RetargetInput in;
+  in.stamp = stamp;
+  in.image_width = width;
+  in.image_height = height;
+  in.joints = joints;
+  for (int j : joints) in.current.push_back(pose[static_cast<std::size_t>(j)]);
+  if (cumulative) {
+    const PolicyPrediction steps = perStepDeltas(*cumulative);
+    in.dx = steps.dx;
+    in.dy = steps.dy;
+  } else {
+    in.dx.resize(0, static_cast<Eigen::Index>(joints.size()));
+    in.dy.resize(0, static_cast<Eigen::Index>(joints.size()));
+  }
+  return in;
+}
+
+struct RobotMotion {
+  JointTravel travel;
+  DisplacementStats wrist;
+};
+
+void printMotion(const std::string& who, const RobotMotion& m) {
+  std::printf("%-28s right wrist px/frame: mean %5.2f std %5.2f range %6.2f |", who.c_str(), m.wrist.mean,
+              m.wrist.stddev, m.wrist.range());
+  for (std::size_t j = 0; j < m.travel.jointNames().size(); ++j)
+    std::printf(" %s %.2f", m.travel.jointNames()[j].c_str(), m.travel.travel(j));
+  std::printf("  (rad travelled over %zu commands)\n", m.travel.commands());
+}
+
+// The human facilitator of `session` through the same retargeter: what the robot would do if it copied them.
+RobotMotion humanMotion(const Session& session, FacilitatorRetargeter retargeter) {
+  RobotMotion m{JointTravel(retargeter.limits().jointNames()), facilitatorDisplacementStats(session, kRWrist, false)};
+  const std::vector<int> joints = defaultFacilitatorJoints();
+  for (std::int64_t i = 0; i < session.frameCount(); ++i) {
+    const PeopleFrame& f = session.keypoints(i);
+    const Person* human = f.facilitator();
+    const RetargetOutput out = human ? retargeter.update(retargetInput(human->keypoints, joints, nullptr, f.image_width,
+                                                                       f.image_height, session.stamp(i)))
+                                     : retargeter.hold(session.stamp(i));
+    m.travel.add(out.positions);
+  }
+  return m;
+}
+
+int rolloutPolicy(int argc, char** argv) {
+  CommandLine cli("rollout_policy",
+                  "The closed loop offline: the trained policy drives a generated facilitator in the facilitator's\n"
+                  "seat of SESSION, seeing the session's participants and its own pose. Writes a session folder with\n"
+                  "the participants and the generated facilitator (role facilitator); optionally a video.",
+                  {{"checkpoint", "trained checkpoint folder (plotted or keypoints conditioning, with a rest pose)", ""},
+                   {"session", "session folder whose participants the robot faces (simulated with facilitator: robot, "
+                               "or any recording: a human at the seat is replaced)", ""},
+                   {"output", "session folder to write", ""},
+                   {"video", "also write this video (.avi, MJPG) of the observation with the generated facilitator", ""},
+                   {"seat-azimuth-deg", "azimuth of the robot's seat (default: the session's facilitator seat, else 0)", ""},
+                   {"reference", "the same session with its human facilitator: their statistics and joint travel "
+                                 "are printed beside the robot's", ""},
+                   {"urdf", "robot model for the joint travel", std::string(DF_SOURCE_DIR) + "/urdf/facilitator_robot.urdf"},
+                   {"retarget-config", "retargeting settings", std::string(DF_SOURCE_DIR) + "/config/retarget.yaml"},
+                   {"seed", "seed of the sampling noise", "0"},
+                   {"threads", "libtorch threads (1 is fastest at batch 1)", "1"},
+                   {"overwrite", "replace a session already in --output", "", true},
+                   {"config", "closed-loop settings, e.g. config/closed_loop.yaml (default: built-in)", ""},
+                   {"set", "override a setting, e.g. --set closed_loop.rest_pull_time_s=3 (repeatable)", ""}});
+  if (!cli.parse(argc, argv)) return 0;
+  const std::string checkpoint = cli.require("checkpoint");
+  const std::string output = cli.require("output");
+  const ConfigNode config = cli.config();
+  config.rejectUnknownKeys({"closed_loop"});
+  const Session session = Session::open(cli.require("session"));
+  const SessionInfo& info = session.info();
+
+  ClosedLoopOptions options = ClosedLoopOptions::fromConfig(config.child("closed_loop"));
+  options.facilitator_id = info.facilitator_id >= 0 ? info.facilitator_id : 0;
+  for (const SeatInfo& seat : info.seats)
+    if (seat.role == Role::kFacilitator) options.seat_azimuth = seat.azimuth;
+  if (!cli.get("seat-azimuth-deg").empty()) options.seat_azimuth = cli.getDouble("seat-azimuth-deg") * M_PI / 180.0;
+
+  PolicyLoadOptions load;
+  load.seed = static_cast<std::uint64_t>(cli.getInt("seed"));
+  load.threads = static_cast<int>(cli.getInt("threads"));
+  const auto policy = DiffusionPolicy::load(checkpoint, load);
+  ClosedLoopRollout rollout(*policy, checkpointRestPose(checkpoint), options);
+  std::cerr << "loaded " << policy->description() << "\n";
+
+  const FacilitatorRetargeter retargeter(RetargetConfig::fromConfig(ConfigNode::loadFile(cli.get("retarget-config"))),
+                                         RobotJointLimits::fromUrdfFile(cli.get("urdf")));
+  FacilitatorRetargeter robot = retargeter;
+  JointTravel robot_travel(retargeter.limits().jointNames());
+
+  SessionWriterOptions wo;
+  wo.ground_truth = false;  // the participants' clean poses are the input session's; the robot has none
+  wo.overwrite = cli.flag("overwrite");
+  SessionWriter writer(output, wo);
+  cv::VideoWriter video;
+  const int video_w = info.image_width / 2, video_h = info.image_height / 2;
+  if (!cli.get("video").empty()) {
+    fs::create_directories(fs::absolute(cli.get("video")).parent_path());
+    if (!video.open(cli.get("video"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), info.fps, cv::Size(video_w, video_h)))
+      throw FormatError(cli.get("video") + ": OpenCV cannot write this video (use an .avi name)");
+  }
+
+  int decisions = 0, dropped_frames = 0;
+  double decision_ms = 0.0;
+  for (std::int64_t i = 0; i < session.frameCount(); ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    const ClosedLoopStep step = rollout.step(session.keypoints(i));
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (step.decided) {
+      ++decisions;
+      decision_ms += ms;
+    }
+    if (step.dropped > 0) ++dropped_frames;
+    robot_travel.add(robot.update(retargetInput(step.facilitator.keypoints, step.remaining.joints, &step.remaining,
+                                                info.image_width, info.image_height, session.stamp(i))).positions);
+    writer.writeFrame(step.observation);
+    if (video.isOpened())
+      video.write(drawFrame(session.hasImages() ? session.image(i) : cv::Mat(), step.observation, video_w, video_h));
+    if (i % 300 == 0 || i + 1 == session.frameCount())
+      std::fprintf(stderr, "\r%lld/%lld frames", static_cast<long long>(i + 1), static_cast<long long>(session.frameCount()));
+  }
+  std::fprintf(stderr, "\n");
+
+  SessionInfo out = info;
+  out.name = fs::path(output).filename().string();
+  out.source = "rollout";
+  out.facilitator_id = options.facilitator_id;
+  out.frames_kind = "none";
+  out.video_file.clear();
+  out.extra = info.extra ? YAML::Clone(info.extra) : YAML::Node(YAML::NodeType::Map);
+  YAML::Node r(YAML::NodeType::Map);
+  r["checkpoint"] = fs::absolute(checkpoint).lexically_normal().string();
+  r["policy"] = policy->description();
+  r["input_session"] = fs::absolute(session.folder()).lexically_normal().string();
+  r["seat_azimuth_deg"] = options.seat_azimuth * 180.0 / M_PI;
+  r["execute_steps"] = rollout.executeSteps();
+  r["decisions"] = decisions;
+  r["frames_with_seat_detections_dropped"] = dropped_frames;
+  r["closed_loop_config"] = YAML::Load(config.child("closed_loop").dump());
+  out.extra["rollout"] = r;
+  out.extra["facilitator"] = "generated";
+  const std::string folder = writer.finish(out);
+
+  const Session written = Session::open(folder);
+  std::printf("%s: %lld frames, %d decisions (%.1f ms each, mean), detections at the robot's seat dropped in %d frames\n",
+              folder.c_str(), static_cast<long long>(session.frameCount()), decisions,
+              decisions > 0 ? decision_ms / decisions : 0.0, dropped_frames);
+  printMotion("robot (generated, closed loop)",
+              RobotMotion{robot_travel, facilitatorDisplacementStats(written, kRWrist, false)});
+  if (!cli.get("reference").empty()) printMotion("human facilitator (reference)", humanMotion(Session::open(cli.get("reference")), retargeter));
+  if (video.isOpened()) std::printf("video: %s\n", cli.get("video").c_str());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return runTool("rollout_policy", rolloutPolicy, argc, argv); }
