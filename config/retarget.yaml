@@ -9,6 +9,8 @@ retarget:
   max_step_seconds: 0.1
   # Fraction of the URDF velocity limits the robot may use.
   velocity_scale: 1.0
+  # Velocity limit (rad/s) of a joint whose URDF gives none; retarget_node warns which joints got it.
+  default_velocity: 1.0
   geometry:
     min_confidence: 0.1        # keypoints below this are missing
     upper_arm_ratio: 0.75      # upper arm length seen square-on, in shoulder widths

@@ -73,6 +73,12 @@ RetargetNode::RetargetNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
       config_file.empty() ? RetargetConfig::defaults() : RetargetConfig::fromConfig(ConfigNode::loadFile(config_file));
   retargeter_ = std::make_unique<FacilitatorRetargeter>(config, std::move(limits));
   joint_names_ = retargeter_->limits().jointNames();
+  if (!retargeter_->defaultVelocityJoints().empty()) {
+    std::string names;
+    for (const std::string& n : retargeter_->defaultVelocityJoints()) names += (names.empty() ? "" : ", ") + n;
+    ROS_WARN("retarget_node: the URDF gives no velocity limit for %s; limiting %s to default_velocity %.3f rad/s",
+             names.c_str(), retargeter_->defaultVelocityJoints().size() == 1 ? "it" : "them", config.default_velocity);
+  }
 
   robot_frame_ = private_nh.param<std::string>("robot_frame", "base_link");
   camera_frame_ = private_nh.param<std::string>("camera_frame", "camera");
@@ -115,7 +121,11 @@ void RetargetNode::publish(const ros::Time& stamp, const std::vector<double>& po
 
 void RetargetNode::onAction(const FacilitatorActionConstPtr& msg) {
   try {
-    const RetargetOutput out = retargeter_->update(fromActionMsg(*msg));
+    RetargetInput in = fromActionMsg(*msg);
+    // The velocity limit must hold on the robot, which follows each message as it arrives: a backlog or a
+    // bag replayed fast brings stamps 0.1 s apart within milliseconds.
+    in.wall_time = ros::SteadyTime::now().toSec();
+    const RetargetOutput out = retargeter_->update(in);
     // A generated facilitator (closed loop) is always whole; only an observed one can be out of view.
     if (!out.facilitator_seen)
       ROS_WARN_THROTTLE(5.0, "retarget_node: %s facilitator not seen at %.3f: holding the last pose",
@@ -135,6 +145,9 @@ void RetargetNode::onHoldTimer(const ros::TimerEvent&) {
   if (!acted_ || (ros::WallTime::now() - last_action_).toSec() < hold_timeout_) return;
   const ros::Time now = ros::Time::now();
   if (now.isZero()) return;  // simulated time not running yet
+  // Only the wall time is recorded: the next action must not move faster than the limit from this
+  // republication either, and its stamp is still compared with the last action's.
+  retargeter_->notePublished(ros::SteadyTime::now().toSec());
   publish(now, retargeter_->positions(), false);
 }
 

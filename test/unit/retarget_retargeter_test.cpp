@@ -1,4 +1,5 @@
-// FacilitatorRetargeter: predicted pose, mapping onto the URDF, hold while lost, configuration errors.
+// FacilitatorRetargeter: predicted pose, mapping onto the URDF, hold while lost, configuration errors, the
+// velocity limit in wall-clock and stamp time.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -45,6 +46,7 @@ TEST(RetargetRetargeter, PackageConfigMatchesTheDefaults) {
   EXPECT_EQ(file.lookahead_steps, defaults.lookahead_steps);
   EXPECT_DOUBLE_EQ(file.smoothing_time_constant, defaults.smoothing_time_constant);
   EXPECT_DOUBLE_EQ(file.geometry.upper_arm_ratio, defaults.geometry.upper_arm_ratio);
+  EXPECT_DOUBLE_EQ(file.default_velocity, defaults.default_velocity);
   for (int i = 0; i < kMappedQuantityCount; ++i) EXPECT_EQ(file.mappings[i].robot_joint, defaults.mappings[i].robot_joint);
 }
 
@@ -135,6 +137,9 @@ TEST(RetargetRetargeter, InconsistentActionsAreInputErrorsAndChangeNothing) {
   in = inputFrom(test::restingSkeleton(), 0.0);
   in.joints[0] = 25;
   EXPECT_THROW(r.update(in), InputError);
+  in = inputFrom(test::restingSkeleton(), 0.0);
+  in.wall_time = INFINITY;
+  EXPECT_THROW(r.update(in), InputError);
   EXPECT_EQ(r.positions(), before);
 }
 
@@ -158,4 +163,97 @@ TEST(RetargetRetargeter, ConfigurationErrorsNameTheKey) {
   p[kNose].x += 20.0;
   for (int i = 0; i < 30; ++i) r.update(inputFrom(p, i / 30.0));
   EXPECT_DOUBLE_EQ(position(r, "head_pan"), 0.0);
+}
+
+// The measured defect: 200 actions stamped 0.1 s apart arriving within 1.4 s (7 ms apart) drove
+// right_elbow at 20.7 rad/s against its 3.0. Here the facilitator's right arm flips between hanging and
+// bent at every action, so every joint it drives is pushed to its limit.
+TEST(RetargetRetargeter, BurstOfActionsStaysWithinUrdfVelocityInWallAndStampTime) {
+  FacilitatorRetargeter r = makeRetargeter();
+  const double velocity_scale = RetargetConfig::fromConfig(ConfigNode::loadFile(kRetargetYaml)).velocity_scale;
+  Body25Pose hanging = test::restingSkeleton(), bent = hanging;
+  bent[kRWrist] = {910.0 - 70.0, 480.0 + 75.0, 0.9};  // forearm sideways: elbow flexed pi/2
+  const double stamp_step = 0.1, wall_step = 0.007;
+  RetargetInput in = inputFrom(hanging, 0.0);
+  in.wall_time = 321.0;
+  r.update(in);
+  std::vector<double> previous = r.positions();
+  double elbow_speed = 0.0;
+  const std::size_t elbow = static_cast<std::size_t>(r.limits().indexOf("right_elbow"));
+  for (int i = 1; i <= 200; ++i) {
+    in = inputFrom(i % 2 ? bent : hanging, i * stamp_step);
+    in.wall_time = 321.0 + i * wall_step;
+    const RetargetOutput out = r.update(in);
+    for (std::size_t j = 0; j < out.positions.size(); ++j) {
+      const JointLimit& lim = r.limits().joints()[j];
+      const double moved = std::abs(out.positions[j] - previous[j]);
+      ASSERT_LE(moved / wall_step, lim.velocity * velocity_scale * (1.0 + 1e-6)) << lim.name << " action " << i;
+      ASSERT_LE(moved / stamp_step, lim.velocity * velocity_scale * (1.0 + 1e-6)) << lim.name << " action " << i;
+      ASSERT_TRUE(lim.contains(out.positions[j])) << lim.name;
+    }
+    elbow_speed = std::max(elbow_speed, std::abs(out.positions[elbow] - previous[elbow]) / wall_step);
+    previous = out.positions;
+  }
+  // It did run at the limit: the wall-clock bound is what held it (stamps alone allow 14 times more).
+  EXPECT_GT(elbow_speed, 0.99 * r.limits().at("right_elbow").velocity * velocity_scale);
+}
+
+// Normal real-time input, stamps and wall time both 1/30 s apart: the same motion as without wall time.
+TEST(RetargetRetargeter, RealTimeActionsMoveAsWithStampsAlone) {
+  FacilitatorRetargeter stamps_only = makeRetargeter(), with_wall = makeRetargeter();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-60.0, 60.0);
+  for (int i = 0; i < 300; ++i) {
+    Body25Pose p = test::restingSkeleton();
+    for (Keypoint& k : p)
+      if (k.valid()) k.x += jitter(rng), k.y += jitter(rng);
+    RetargetInput in = inputFrom(p, 20.0 + i / 30.0);
+    stamps_only.update(in);
+    in.wall_time = 7000.5 + i / 30.0;
+    with_wall.update(in);
+    for (std::size_t j = 0; j < with_wall.positions().size(); ++j)
+      ASSERT_NEAR(with_wall.positions()[j], stamps_only.positions()[j], 1e-9) << j << " at " << i;
+  }
+}
+
+// A URDF joint without a velocity limit moves at default_velocity (times velocity_scale) and is reported.
+TEST(RetargetRetargeter, JointWithoutUrdfVelocityUsesDefaultVelocity) {
+  const std::string urdf =
+      "<robot name='small'><link name='base'/><link name='neck'/><link name='head'/>"
+      "<joint name='head_pan' type='continuous'><parent link='base'/><child link='neck'/></joint>"
+      "<joint name='head_tilt' type='revolute'><parent link='neck'/><child link='head'/>"
+      "<limit lower='-0.5' upper='0.7' effort='5' velocity='2.0'/></joint></robot>";
+  const RetargetConfig config = RetargetConfig::fromConfig(ConfigNode::fromString(
+      "retarget:\n"
+      "  default_velocity: 0.5\n"
+      "  velocity_scale: 0.8\n"
+      "  joints:\n"
+      "    right_shoulder_pitch: {enabled: false}\n"
+      "    right_shoulder_roll: {enabled: false}\n"
+      "    right_elbow: {enabled: false}\n"
+      "    left_shoulder_pitch: {enabled: false}\n"
+      "    left_shoulder_roll: {enabled: false}\n"
+      "    left_elbow: {enabled: false}\n"));
+  EXPECT_DOUBLE_EQ(config.default_velocity, 0.5);
+  FacilitatorRetargeter r(config, RobotJointLimits::fromUrdfString(urdf));
+  EXPECT_EQ(r.defaultVelocityJoints(), std::vector<std::string>{"head_pan"});
+  Body25Pose p = test::restingSkeleton();
+  p[kNose].x += 20.0;  // head turned well away: far from the start at 0
+  double previous = position(r, "head_pan"), fastest = 0.0;
+  for (int i = 0; i < 30; ++i) {
+    RetargetInput in = inputFrom(p, i / 30.0);
+    in.wall_time = 50.0 + i / 30.0;
+    r.update(in);
+    const double speed = std::abs(position(r, "head_pan") - previous) * 30.0;
+    ASSERT_LE(speed, 0.5 * 0.8 * (1.0 + 1e-6)) << i;
+    fastest = std::max(fastest, speed);
+    previous = position(r, "head_pan");
+  }
+  EXPECT_GT(fastest, 0.99 * 0.5 * 0.8);
+  // The package robot gives every velocity.
+  EXPECT_TRUE(makeRetargeter().defaultVelocityJoints().empty());
+  for (const char* bad : {"0", "-1", "1000", "fast"})
+    EXPECT_THROW(RetargetConfig::fromConfig(ConfigNode::fromString(std::string("retarget: {default_velocity: ") + bad + "}")),
+                 ConfigError)
+        << bad;
 }

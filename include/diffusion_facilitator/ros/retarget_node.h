@@ -1,6 +1,8 @@
 // retarget_node: FacilitatorAction (`facilitator_action`) -> sensor_msgs/JointState (`joint_states`) for
 // every movable joint of the URDF in `robot_description`, stamped with the action's (= the frame's) stamp,
-// for robot_state_publisher. It follows the action's current pose plus its first steps, whichever the source:
+// for robot_state_publisher; every step stays within the URDF's velocity limit both in the actions' stamps
+// and in the (steady) wall-clock time at which the messages are published. It follows the action's current
+// pose plus its first steps, whichever the source:
 // the observed facilitator, or (closed loop) the robot's generated one, which is never out of view. Also broadcasts tf2 frames: the camera (static, in the robot's base frame)
 // and, from `people`, one frame per seated person in the direction the camera sees them.
 #pragma once

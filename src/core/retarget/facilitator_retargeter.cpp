@@ -11,7 +11,7 @@ FacilitatorRetargeter::FacilitatorRetargeter(const RetargetConfig& config, Robot
     : config_(config),
       mapper_(config.geometry),
       filter_(std::move(limits), JointCommandFilterOptions{config.smoothing_time_constant, config.max_step_seconds,
-                                                          config.velocity_scale}) {
+                                                          config.velocity_scale, config.default_velocity}) {
   for (int i = 0; i < kMappedQuantityCount; ++i) {
     const JointMapping& m = config_.mappings[i];
     target_index_[i] = -1;
@@ -42,6 +42,7 @@ void FacilitatorRetargeter::validate(const RetargetInput& input) const {
     if (j < 0 || j >= 25) throw InputError("facilitator action: BODY_25 index " + std::to_string(j) + " out of range");
   if (!input.dx.allFinite() || !input.dy.allFinite()) throw InputError("facilitator action: non-finite delta");
   if (!std::isfinite(input.stamp)) throw InputError("facilitator action: non-finite stamp");
+  if (std::isinf(input.wall_time)) throw InputError("facilitator action: infinite wall time");
 }
 
 Body25Pose FacilitatorRetargeter::predictedPose(const RetargetInput& input) const {
@@ -77,15 +78,15 @@ RetargetOutput FacilitatorRetargeter::update(const RetargetInput& input) {
   }
   out.facilitator_seen = out.joints_updated > 0;
   out.stamp = input.stamp;
-  out.positions = filter_.update(input.stamp, targets);
+  out.positions = filter_.update(input.stamp, input.wall_time, targets);
   return out;
 }
 
-RetargetOutput FacilitatorRetargeter::hold(double stamp) {
+RetargetOutput FacilitatorRetargeter::hold(double stamp, double wall_time) {
   RetargetOutput out;
   out.stamp = stamp;
-  out.positions = filter_.update(stamp, std::vector<double>(filter_.positions().size(),
-                                                             std::numeric_limits<double>::quiet_NaN()));
+  out.positions = filter_.update(stamp, wall_time, std::vector<double>(filter_.positions().size(),
+                                                                        std::numeric_limits<double>::quiet_NaN()));
   return out;
 }
 

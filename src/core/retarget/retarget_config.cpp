@@ -23,12 +23,13 @@ RetargetConfig RetargetConfig::defaults() {
 RetargetConfig RetargetConfig::fromConfig(const ConfigNode& root) {
   const ConfigNode node = root.has("retarget") ? root.child("retarget") : root;
   node.rejectUnknownKeys({"lookahead_steps", "smoothing_time_constant", "max_step_seconds", "velocity_scale",
-                          "geometry", "joints"});
+                          "default_velocity", "geometry", "joints"});
   RetargetConfig c = defaults();
   c.lookahead_steps = static_cast<int>(node.getInt("lookahead_steps", c.lookahead_steps, 0, 1000));
   c.smoothing_time_constant = node.getDouble("smoothing_time_constant", c.smoothing_time_constant, 0.0, 10.0);
   c.max_step_seconds = node.getDouble("max_step_seconds", c.max_step_seconds, 1e-4, 10.0);
   c.velocity_scale = node.getDouble("velocity_scale", c.velocity_scale, 1e-3, 1.0);
+  c.default_velocity = node.getDouble("default_velocity", c.default_velocity, 1e-3, 100.0);
 
   const ConfigNode g = node.child("geometry");
   g.rejectUnknownKeys({"min_confidence", "upper_arm_ratio", "head_yaw_ratio", "head_neutral_height",

@@ -58,6 +58,9 @@ struct RetargetConfig {
   double max_step_seconds = 0.1;
   // Scale applied to the URDF's velocity limits (safety margin), in (0, 1].
   double velocity_scale = 1.0;
+  // Velocity limit (rad/s) of a joint whose URDF gives none (before velocity_scale): conservative, so that
+  // an incomplete robot description slows the robot down rather than letting it jump.
+  double default_velocity = 1.0;
 
   // Reads the `retarget` section of a configuration (the whole file when `node` is its root); absent keys
   // keep the defaults above; unknown keys and invalid values are ConfigErrors naming the key.
