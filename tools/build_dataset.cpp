@@ -32,6 +32,7 @@ int buildDatasetTool(int argc, char** argv) {
   const ConfigNode config = cli.config();
   const DatasetBuildOptions options = DatasetBuildOptions::fromConfig(config.child("dataset"));
   const Session session = Session::open(session_dir);
+  if (!session.keypointWarning().empty()) std::cerr << "build_dataset: warning: " << session.keypointWarning() << "\n";
   std::cerr << "session " << session.info().name << ": " << session.frameCount() << " frames, "
             << session.info().image_width << "x" << session.info().image_height << ", conditioning "
             << conditioningName(options.spec.conditioning) << ", horizon " << options.spec.horizon << ", history "

@@ -73,6 +73,7 @@ int evaluatePolicy(int argc, char** argv) {
 
   const DatasetReader dataset(dataset_path);
   const Session session = Session::open(session_dir.empty() ? dataset.metadata().session_folder : session_dir);
+  if (!session.keypointWarning().empty()) std::cerr << "evaluate_policy: warning: " << session.keypointWarning() << "\n";
   PolicyLoadOptions load;
   load.expected_spec = dataset.spec();
   load.device = ev.getString("device", "cpu");

@@ -38,6 +38,11 @@ int sessionStats(int argc, char** argv) {
   for (const std::string& folder : folders) {
     try {
       const Session s = Session::open(folder);
+      // Not an error: the statistics hold without those keypoints, but the recording deserves a look.
+      if (!s.keypointWarning().empty()) {
+        std::fflush(stdout);  // after the table's header, before its row
+        std::cerr << "session_stats: warning: " << s.keypointWarning() << "\n";
+      }
       const DisplacementStats st = facilitatorDisplacementStats(s, joint, ground_truth);
       std::printf("%-40s %-14s %8lld %8.2f %8.2f %8.2f %9lld\n", folder.c_str(),
                   s.info().style.empty() ? "-" : s.info().style.c_str(), static_cast<long long>(s.frameCount()),

@@ -6,6 +6,7 @@
 #include <sensor_msgs/image_encodings.h>
 
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/session/jpeg_check.h"
 
 namespace diffusion_facilitator {
 
@@ -41,6 +42,10 @@ cv::Mat decodeImage(const sensor_msgs::Image& msg) {
 
 cv::Mat decodeCompressedImage(const sensor_msgs::CompressedImage& msg) {
   if (msg.data.empty()) throw InputError("compressed image has no data");
+  // libjpeg decodes a cut-off JPEG without an error (grey rows, a warning on stderr), so look at its end.
+  if (isJpegData(msg.data.data(), msg.data.size()) && !jpegIsComplete(msg.data.data(), msg.data.size()))
+    throw InputError("compressed image (" + std::to_string(msg.data.size()) + " bytes, format '" + msg.format +
+                     "') is a truncated JPEG: no end-of-image marker at the end");
   cv::Mat out;
   try {
     out = cv::imdecode(cv::Mat(1, static_cast<int>(msg.data.size()), CV_8UC1, const_cast<unsigned char*>(msg.data.data())),

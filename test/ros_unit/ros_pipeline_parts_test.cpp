@@ -83,6 +83,18 @@ TEST(RosImageCodec, JpegRoundTripAndCorruptData) {
   for (std::size_t i = 0; i < corrupt.data.size(); ++i) corrupt.data[i] = static_cast<unsigned char>(i * 31);
   EXPECT_THROW(decodeCompressedImage(corrupt), InputError);
   EXPECT_THROW(decodeCompressedImage(sensor_msgs::CompressedImage()), InputError);
+  // A JPEG cut in half decodes in OpenCV (grey rows, a warning on stderr only); pose_node must skip it.
+  sensor_msgs::CompressedImage truncated = msg;
+  truncated.data.resize(truncated.data.size() / 2);
+  try {
+    decodeCompressedImage(truncated);
+    ADD_FAILURE() << "a truncated JPEG was decoded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+  sensor_msgs::CompressedImage padded = msg;  // zero padding after the end-of-image marker is harmless
+  padded.data.insert(padded.data.end(), 16, 0);
+  EXPECT_EQ(decodeCompressedImage(padded).size(), frame.size());
   EXPECT_THROW(toCompressedMsg(cv::Mat(), std_msgs::Header()), InputError);
 }
 

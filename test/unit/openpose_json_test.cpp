@@ -71,6 +71,22 @@ TEST(OpenPoseJson, MalformedInputNamesFileAndProblem) {
   expectError(R"({"people":[{"pose_keypoints_2d":[1,"a",3]}]})", "not a number");
   expectError(R"({"people":[{"face_keypoints_2d":[]}]})", "no pose_keypoints_2d");
   expectError(R"([1,2])", "not a JSON object");
+  // JSON has no NaN or infinity; what writers put there instead is no JSON either.
+  expectError(R"({"people":[{"pose_keypoints_2d":[1,2,NaN]}]})", "not valid JSON");
+  expectError(R"({"people":[{"pose_keypoints_2d":[1e400,2,0.5]}]})", "not valid JSON");  // overflows a double
+}
+
+TEST(OpenPoseJson, ImplausibleNumbersAreLeftToTheSessionReader) {
+  // The frame decides what is plausible, so the parser keeps the numbers (Session::open checks and counts).
+  std::string s = "1e300,5,0.9,10,5,-0.3,10,5,1.7";
+  for (int j = 3; j < 25; ++j) s += ",0,0,0";
+  const PeopleFrame f = parseOpenPoseJson(R"({"people":[{"pose_keypoints_2d":[)" + s + "]}]}", "p.json");
+  ASSERT_EQ(f.people.size(), 1u);
+  EXPECT_DOUBLE_EQ(f.people[0].keypoints[kNose].x, 1e300);
+  EXPECT_DOUBLE_EQ(f.people[0].keypoints[kNeck].confidence, -0.3);
+  EXPECT_FALSE(f.people[0].keypoints[kNeck].valid());
+  EXPECT_DOUBLE_EQ(f.people[0].keypoints[kRShoulder].confidence, 1.7);
+  EXPECT_EQ(f.people[0].validCount(), 2);
 }
 
 TEST(OpenPoseJson, FolderRoundTripKeepsIdsRolesAndOrder) {

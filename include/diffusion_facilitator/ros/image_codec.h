@@ -16,7 +16,8 @@ extern const char* const kJpegFormat;
 // cv_bridge). Throws InputError naming what is wrong for a size/step/data mismatch, an empty image or an
 // encoding that cannot become BGR.
 cv::Mat decodeImage(const sensor_msgs::Image& msg);
-// Decodes a CompressedImage (JPEG or PNG). Throws InputError for data OpenCV cannot decode.
+// Decodes a CompressedImage (JPEG or PNG). Throws InputError for data OpenCV cannot decode and for a
+// truncated JPEG (jpegIsComplete of core/session/jpeg_check.h), which OpenCV would decode with grey rows.
 cv::Mat decodeCompressedImage(const sensor_msgs::CompressedImage& msg);
 
 // bgr8 Image of a BGR uint8 frame. Throws InputError for another type.

@@ -11,6 +11,30 @@
 
 namespace diffusion_facilitator {
 
+KeypointCheck checkRecordedKeypoint(Keypoint& k, const EquirectGeometry& frame) {
+  if (k.confidence == 0.0) return KeypointCheck::kKept;  // missing, whatever its coordinates say
+  // Confidences are probabilities; a writer's float rounding may step just past 0 or 1.
+  constexpr double kRounding = 1e-6;
+  if (std::isfinite(k.confidence) && k.confidence < 0.0 && k.confidence >= -kRounding) {
+    k = Keypoint{};
+    return KeypointCheck::kKept;
+  }
+  const double w = frame.width(), h = frame.height();
+  // Pixel centres are at integers, so the frame covers [-0.5, H - 0.5) vertically.
+  const bool usable = std::isfinite(k.x) && std::isfinite(k.y) && std::isfinite(k.confidence) && k.confidence > 0.0 &&
+                      k.confidence <= 1.0 + kRounding && k.y >= -0.5 && k.y < h - 0.5 && k.x >= -w && k.x < 2.0 * w;
+  if (!usable) {
+    k = Keypoint{};
+    return KeypointCheck::kDropped;
+  }
+  if (k.x < 0.0 || k.x >= w) {
+    // A keypoint just past the seam, as a detector on a sub-view straddling it may report.
+    k.x = frame.wrapX(k.x);
+    return KeypointCheck::kWrapped;
+  }
+  return KeypointCheck::kKept;
+}
+
 RecordedPeopleOptions RecordedPeopleOptions::fromPoseConfig(const ConfigNode& pose_config) {
   RecordedPeopleOptions o;
   const ConfigNode tracking = pose_config.child("tracking");
@@ -41,20 +65,9 @@ PeopleFrame RecordedPeopleFilter::filter(PeopleFrame frame) {
 
   for (Person& person : frame.people) {
     for (Keypoint& k : person.keypoints) {
-      if (k.confidence == 0.0) continue;
-      // Pixel centres are at integers, so the frame covers [-0.5, H - 0.5) vertically.
-      const bool usable = std::isfinite(k.x) && std::isfinite(k.y) && std::isfinite(k.confidence) &&
-                          k.confidence > 0.0 && k.y >= -0.5 && k.y < h - 0.5 && std::abs(k.x) < 4.0 * w;
-      if (!usable) {
-        k = Keypoint{};
-        ++report_.dropped_keypoints;
-        continue;
-      }
-      if (k.x < 0.0 || k.x >= w) {
-        // A keypoint just past the seam, as a detector on a sub-view straddling it may report.
-        k.x = geometry.wrapX(k.x);
-        ++report_.wrapped_keypoints;
-      }
+      const KeypointCheck c = checkRecordedKeypoint(k, geometry);
+      if (c == KeypointCheck::kDropped) ++report_.dropped_keypoints;
+      if (c == KeypointCheck::kWrapped) ++report_.wrapped_keypoints;
     }
   }
   const auto before = frame.people.size();

@@ -1,7 +1,6 @@
 #include "diffusion_facilitator/core/session/openpose_json.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -31,8 +30,10 @@ std::vector<Keypoint> readFlatKeypoints(const json& array, const std::string& wh
       if (!array[i + k].is_number())
         throw FormatError(where + ": pose_keypoints_2d[" + std::to_string(i + k) + "] is not a number");
     Keypoint p{array[i].get<double>(), array[i + 1].get<double>(), array[i + 2].get<double>()};
-    // A NaN or infinite coordinate is treated as a missing point, not propagated into the models.
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.confidence) || p.confidence <= 0) p = {};
+    // Confidence 0 is how OpenPose writes a joint it did not see. Anything else is kept as written: whether
+    // the numbers are plausible depends on the frame, which only the reader of a session knows (Session::open
+    // checks and counts them with checkRecordedKeypoint); zeroing them here would hide them from that count.
+    if (p.confidence == 0.0) p = {};
     points.push_back(p);
   }
   return points;
@@ -54,7 +55,8 @@ PeopleFrame parseOpenPoseJson(const std::string& text, const std::string& source
   json doc;
   try {
     doc = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // Also out_of_range: a number too large for a double (1e400) is no JSON this reader can use.
     throw FormatError(source_name + ": not valid JSON (" + e.what() + ")");
   }
   if (!doc.is_object()) throw FormatError(source_name + ": the top level is not a JSON object");

@@ -4,11 +4,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/equirect_geometry.h"
+#include "diffusion_facilitator/core/pose/recorded_people_filter.h"
+#include "diffusion_facilitator/core/session/jpeg_check.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
 
 namespace diffusion_facilitator {
@@ -37,6 +41,15 @@ T readKey(const YAML::Node& root, const std::string& key, const T& fallback, con
   }
 }
 
+// A key without a sensible default: guessing the frame rate or the image size would retime or rescale every
+// keypoint without a word.
+template <typename T>
+T requireKey(const YAML::Node& root, const std::string& key, const std::string& path) {
+  const YAML::Node n = root[key];
+  if (!n.IsDefined() || n.IsNull()) throw FormatError(path + ": key '" + key + "' is missing");
+  return readKey<T>(root, key, T{}, path);
+}
+
 void assignRoles(PeopleFrame& frame, int facilitator_id) {
   for (Person& p : frame.people) {
     if (p.role != Role::kUnknown) continue;
@@ -44,17 +57,32 @@ void assignRoles(PeopleFrame& frame, int facilitator_id) {
   }
 }
 
-std::vector<PeopleFrame> readKeypointFolder(const fs::path& folder, const SessionInfo& info) {
-  std::vector<PeopleFrame> frames = readOpenPoseJsonFolder(folder.string());
-  if (static_cast<std::int64_t>(frames.size()) != info.frame_count)
-    throw FormatError(folder.string() + ": " + std::to_string(frames.size()) + " keypoint files, but session.yaml " +
+std::vector<PeopleFrame> readKeypointFolder(const fs::path& folder, const SessionInfo& info,
+                                           SessionKeypointReport& report) {
+  const std::vector<std::string> files = listOpenPoseJsonFiles(folder.string());
+  if (static_cast<std::int64_t>(files.size()) != info.frame_count)
+    throw FormatError(folder.string() + ": " + std::to_string(files.size()) + " keypoint files, but session.yaml " +
                       "announces frame_count " + std::to_string(info.frame_count));
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    frames[i].frame_index = static_cast<std::int64_t>(i);
-    frames[i].stamp = static_cast<double>(i) / info.fps;
-    frames[i].image_width = info.image_width;
-    frames[i].image_height = info.image_height;
-    assignRoles(frames[i], info.facilitator_id);
+  const EquirectGeometry geometry(info.image_width, info.image_height);
+  std::vector<PeopleFrame> frames;
+  frames.reserve(files.size());
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    PeopleFrame f = readOpenPoseJsonFile(files[i]);
+    f.frame_index = static_cast<std::int64_t>(i);
+    f.stamp = static_cast<double>(i) / info.fps;
+    f.image_width = info.image_width;
+    f.image_height = info.image_height;
+    // The files are not checked when written (an importer, another tool, a hand edit), so one absurd number
+    // would otherwise reach the statistics and the dataset; the rule is pose_node's for recorded people.
+    for (Person& p : f.people)
+      for (Keypoint& k : p.keypoints) {
+        const KeypointCheck c = checkRecordedKeypoint(k, geometry);
+        if (c == KeypointCheck::kWrapped) ++report.wrapped;
+        if (c != KeypointCheck::kDropped) continue;
+        if (report.dropped++ == 0) report.first_dropped_file = files[i];
+      }
+    assignRoles(f, info.facilitator_id);
+    frames.push_back(std::move(f));
   }
   return frames;
 }
@@ -75,9 +103,9 @@ SessionInfo readSessionInfo(const std::string& path) {
   info.name = readKey<std::string>(root, "name", "", path);
   info.source = readKey<std::string>(root, "source", info.source, path);
   info.style = readKey<std::string>(root, "style", "", path);
-  info.fps = readKey<double>(root, "fps", info.fps, path);
-  info.image_width = readKey<int>(root, "image_width", info.image_width, path);
-  info.image_height = readKey<int>(root, "image_height", info.image_height, path);
+  info.fps = requireKey<double>(root, "fps", path);
+  info.image_width = requireKey<int>(root, "image_width", path);
+  info.image_height = requireKey<int>(root, "image_height", path);
   info.seed = readKey<std::uint64_t>(root, "seed", 0, path);
   info.software_version = readKey<std::string>(root, "software_version", "", path);
   info.frame_count = readKey<std::int64_t>(root, "frame_count", 0, path);
@@ -155,8 +183,9 @@ Session Session::open(const std::string& folder) {
   Session s;
   s.folder_ = folder;
   s.info_ = readSessionInfo((root / "session.yaml").string());
-  s.keypoints_ = readKeypointFolder(root / "keypoints", s.info_);
-  if (fs::is_directory(root / "ground_truth")) s.ground_truth_ = readKeypointFolder(root / "ground_truth", s.info_);
+  s.keypoints_ = readKeypointFolder(root / "keypoints", s.info_, s.keypoint_report_);
+  if (fs::is_directory(root / "ground_truth"))
+    s.ground_truth_ = readKeypointFolder(root / "ground_truth", s.info_, s.keypoint_report_);
   if (s.info_.frames_kind == "images" && !fs::is_directory(root / "frames"))
     throw FormatError(folder + ": session.yaml announces image frames but there is no frames/ folder");
   if (s.info_.frames_kind == "video") {
@@ -166,6 +195,15 @@ Session Session::open(const std::string& folder) {
     s.video_ = std::make_shared<VideoState>();
   }
   return s;
+}
+
+std::string Session::keypointWarning() const {
+  const SessionKeypointReport& r = keypoint_report_;
+  if (r.dropped == 0) return "";
+  return "session " + folder_ + ": " + std::to_string(r.dropped) + " implausible keypoint" +
+         (r.dropped == 1 ? "" : "s") + " (not finite, confidence outside [0, 1], or outside the " +
+         std::to_string(info_.image_width) + "x" + std::to_string(info_.image_height) +
+         " frame) read as missing; the first in " + r.first_dropped_file;
 }
 
 void Session::checkIndex(std::int64_t index) const {
@@ -189,8 +227,20 @@ cv::Mat Session::image(std::int64_t index) const {
   checkIndex(index);
   if (info_.frames_kind == "images") {
     const std::string path = (fs::path(folder_) / "frames" / sessionFrameFileName(index)).string();
-    cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-    if (img.empty()) throw FormatError(path + ": frame image missing or corrupt");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw FormatError(path + ": frame image missing or unreadable");
+    const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // libjpeg decodes a cut-off file without an error (grey rows, a warning on stderr), so look at the end.
+    if (isJpegData(bytes.data(), bytes.size()) && !jpegIsComplete(bytes.data(), bytes.size()))
+      throw FormatError(path + ": truncated JPEG (" + std::to_string(bytes.size()) +
+                        " bytes, no end-of-image marker at the end)");
+    cv::Mat img;
+    try {
+      if (!bytes.empty()) img = cv::imdecode(bytes, cv::IMREAD_COLOR);
+    } catch (const cv::Exception& e) {
+      throw FormatError(path + ": frame image corrupt: " + e.what());
+    }
+    if (img.empty()) throw FormatError(path + ": frame image corrupt (cannot be decoded)");
     return img;
   }
   if (info_.frames_kind == "video") {

@@ -9,10 +9,25 @@
 #include <optional>
 
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/pose/equirect_geometry.h"
 #include "diffusion_facilitator/core/pose/keypoint.h"
 #include "diffusion_facilitator/core/pose/pose_tracker.h"
 
 namespace diffusion_facilitator {
+
+// What checkRecordedKeypoint did to one keypoint.
+enum class KeypointCheck { kKept, kWrapped, kDropped };
+
+// The one rule for keypoints that did not come from our own pose backends (People messages online, OpenPose
+// JSON files offline through Session::open), so that a single absurd number cannot reach the models. In
+// place, for a keypoint of `frame`'s pixel space:
+//  - dropped (becomes Keypoint{}, i.e. missing): a non-finite coordinate or confidence, a confidence
+//    outside [0, 1] beyond rounding, y outside the frame ([-0.5, H - 0.5)), or x more than one frame width
+//    beyond it (outside [-W, 2W));
+//  - wrapped: x outside [0, W) but within that reach, brought back across the seam (a detector on a
+//    sub-view straddling the seam reports such points);
+//  - kept: everything else, including a missing keypoint (confidence 0, or negative by rounding only).
+KeypointCheck checkRecordedKeypoint(Keypoint& k, const EquirectGeometry& frame);
 
 struct RecordedPeopleOptions {
   int default_width = 1920;   // pixel space of a frame that does not say its own (image size 0)
@@ -27,7 +42,7 @@ struct RecordedPeopleOptions {
 
 // What the last filter() call changed, for the caller's warnings.
 struct RecordedPeopleReport {
-  int dropped_keypoints = 0;     // non-finite, negative confidence, or outside the frame
+  int dropped_keypoints = 0;     // checkRecordedKeypoint: non-finite, confidence outside [0, 1], outside the frame
   int wrapped_keypoints = 0;     // x outside [0, W) brought back across the seam
   int dropped_people = 0;        // nobody left after the checks
   int demoted_facilitators = 0;  // more than one person said to be the facilitator

@@ -11,7 +11,10 @@ namespace diffusion_facilitator {
 
 // Parses one OpenPose JSON document. `format` says what pose_keypoints_2d holds (BODY_25 or COCO-18);
 // the result is BODY_25. person_id, when it is a non-negative number, becomes Person::id. Absent face/hand
-// arrays and an empty `people` list are fine. Throws FormatError naming `source_name` and what is wrong.
+// arrays and an empty `people` list are fine. Throws FormatError naming `source_name` and what is wrong
+// (not JSON, a number a double cannot hold, pose_keypoints_2d not a multiple of 3 numbers, ...). Keypoint
+// numbers are kept as written, a confidence of 0 meaning missing: their plausibility depends on the frame
+// and is checked by the reader that knows it (Session::open, with checkRecordedKeypoint).
 PeopleFrame parseOpenPoseJson(const std::string& text, const std::string& source_name,
                               KeypointFormat format = KeypointFormat::kBody25);
 std::string toOpenPoseJson(const PeopleFrame& frame);

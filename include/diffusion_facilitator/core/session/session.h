@@ -45,16 +45,28 @@ struct SessionInfo {
   YAML::Node extra;                  // anything else (the speaking timeline, the simulator's settings)
 };
 
+// Throws FormatError naming the file and the key for a missing fps, image_width or image_height (every
+// writer records them; a default would silently rescale or retime the session) or a value out of range.
 SessionInfo readSessionInfo(const std::string& yaml_path);
 // Atomic write (temporary file + rename).
 void writeSessionInfo(const std::string& yaml_path, const SessionInfo& info);
 
 std::string sessionFrameFileName(std::int64_t index);  // "frame_000000000042.jpg"
 
+// What Session::open did to keypoints whose numbers cannot be a detection (checkRecordedKeypoint of
+// core/pose/recorded_people_filter.h, the rule pose_node applies to recorded people online), in
+// keypoints/ and ground_truth/ together.
+struct SessionKeypointReport {
+  std::int64_t dropped = 0;        // read as missing: not finite, confidence outside [0, 1], outside the frame
+  std::int64_t wrapped = 0;        // x just past the seam, wrapped into [0, W)
+  std::string first_dropped_file;  // the JSON file holding the first dropped one, "" if none
+};
+
 class Session {
  public:
   // Opens and checks a session folder: session.yaml present, keypoint count equal to frame_count, frames
-  // present when announced. Throws FormatError naming what is wrong.
+  // present when announced. Throws FormatError naming what is wrong. Implausible keypoints are not an
+  // error: they become missing and are counted in keypointReport().
   static Session open(const std::string& folder);
 
   const std::string& folder() const { return folder_; }
@@ -67,9 +79,15 @@ class Session {
   bool hasGroundTruth() const { return !ground_truth_.empty(); }
   const PeopleFrame& groundTruth(std::int64_t index) const;
 
+  const SessionKeypointReport& keypointReport() const { return keypoint_report_; }
+  // The tools' warning about keypointReport(): the session folder, how many keypoints were read as missing
+  // and the first file holding one; "" when none was.
+  std::string keypointWarning() const;
+
   bool hasImages() const { return info_.frames_kind != "none"; }
   // Decoded BGR frame. Reads sequentially from a video efficiently; random access seeks.
-  // Throws FormatError for a missing or corrupt frame.
+  // Throws FormatError naming the file for a missing or corrupt frame, including a truncated JPEG in
+  // frames/ (one that does not end with its end-of-image marker; see jpeg_check.h).
   cv::Mat image(std::int64_t index) const;
 
  private:
@@ -80,6 +98,7 @@ class Session {
   SessionInfo info_;
   std::vector<PeopleFrame> keypoints_;
   std::vector<PeopleFrame> ground_truth_;
+  SessionKeypointReport keypoint_report_;
   struct VideoState;
   std::shared_ptr<VideoState> video_;
 };
