@@ -87,8 +87,8 @@ void printMotion(const std::string& who, const RobotMotion& m) {
   std::printf("%-28s right wrist px/frame: mean %5.2f std %5.2f range %6.2f |", who.c_str(), m.wrist.mean,
               m.wrist.stddev, m.wrist.range());
   for (std::size_t j = 0; j < m.travel.jointNames().size(); ++j)
-    std::printf(" %s %.2f", m.travel.jointNames()[j].c_str(), m.travel.travel(j));
-  std::printf("  (rad travelled over %zu commands)\n", m.travel.commands());
+    std::printf(" %s %.2f/%.2f", m.travel.jointNames()[j].c_str(), m.travel.travel(j), m.travel.range(j));
+  std::printf("  (rad travelled / range, over %zu commands)\n", m.travel.commands());
 }
 
 // The human facilitator of `session` through the same retargeter: what the robot would do if it copied them.
@@ -132,6 +132,7 @@ int rolloutPolicy(int argc, char** argv) {
   const ConfigNode config = cli.config();
   config.rejectUnknownKeys({"closed_loop"});
   const Session session = Session::open(cli.require("session"));
+  if (!session.keypointWarning().empty()) std::cerr << "rollout_policy: warning: " << session.keypointWarning() << "\n";
   const SessionInfo& info = session.info();
 
   ClosedLoopOptions options = ClosedLoopOptions::fromConfig(config.child("closed_loop"));

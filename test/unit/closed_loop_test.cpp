@@ -2,6 +2,7 @@
 // bounds (bones, the pull toward rest, the root, the seam), and the rollout's composition of the
 // observation (the robot's own detection dropped, the generated facilitator added) with a scripted policy.
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -51,6 +52,13 @@ RestPose restAt(double seat_azimuth) {
   std::vector<Body25Pose> poses;
   for (int i = 0; i < 20; ++i) poses.push_back(bodyAt(columnOf(seat_azimuth), (i % 5) - 2.0));
   return estimateRestPose(poses, kFrame, 0.05);
+}
+
+// The same without the reach bound, to see the other bounds alone.
+RestPose unboundedRestAt(double seat_azimuth) {
+  RestPose rest = restAt(seat_azimuth);
+  rest.reach.fill(std::numeric_limits<double>::infinity());
+  return rest;
 }
 
 // A policy that moves the right wrist right by `speed` pixels per step and remembers what it saw.
@@ -108,6 +116,9 @@ TEST(RestPose, EstimatedRelativeToTheSeatAndAcrossTheSeam) {
     EXPECT_NEAR(rest.azimuth[kLWrist], 22.0 / kPxPerRad, 1e-3) << seat;
     EXPECT_NEAR(rest.elevation[kNeck], kFrame.pixelToSpherical(0, 250).elevation, 1e-9);
     EXPECT_FALSE(rest.has(kRKnee));
+    // The wrist moved 2 px either way of its median (rows -2..2): its reach; the still neck gets the floor.
+    EXPECT_NEAR(rest.reach[kRWrist], 2.0 / kPxPerRad, 1e-3) << seat;
+    EXPECT_NEAR(rest.reach[kNeck], 1e-3, 1e-9) << seat;
     // Back to pixels at another seat: the same body, moved.
     const Body25Pose at = rest.toPixels(kFrame, 1.0);
     EXPECT_NEAR(at[kNeck].x, columnOf(1.0), 1e-6);
@@ -135,16 +146,19 @@ TEST(RestPose, YamlRoundTripAndBadRecords) {
     EXPECT_EQ(back.has(j), rest.has(j));
     EXPECT_NEAR(back.azimuth[j], rest.azimuth[j], 1e-12);
     EXPECT_NEAR(back.elevation[j], rest.elevation[j], 1e-12);
+    EXPECT_NEAR(back.reach[j], rest.reach[j], 1e-12);
   }
-  EXPECT_THROW(RestPose::fromYaml(YAML::Load("joints: {Elbow: [0, 0, 1]}"), "test"), FormatError);
-  EXPECT_THROW(RestPose::fromYaml(YAML::Load("joints: {Neck: [0, .nan, 1]}"), "test"), FormatError);
-  EXPECT_THROW(RestPose::fromYaml(YAML::Load("joints: {Neck: [0, 0]}"), "test"), FormatError);
+  EXPECT_NO_THROW(RestPose::fromYaml(YAML::Load("joints: {Neck: [0, 0, 1, 0.1]}"), "test"));
+  EXPECT_THROW(RestPose::fromYaml(YAML::Load("joints: {Elbow: [0, 0, 1, 0.1]}"), "test"), FormatError);
+  EXPECT_THROW(RestPose::fromYaml(YAML::Load("joints: {Neck: [0, .nan, 1, 0.1]}"), "test"), FormatError);
+  EXPECT_THROW(RestPose::fromYaml(YAML::Load("joints: {Neck: [0, 0, 1, 0]}"), "test"), FormatError);
+  EXPECT_THROW(RestPose::fromYaml(YAML::Load("joints: {Neck: [0, 0, 1]}"), "test"), FormatError);
   EXPECT_THROW(RestPose::fromYaml(YAML::Load("joints: {}"), "test"), FormatError);
   EXPECT_THROW(RestPose::fromYaml(YAML::Node(), "test"), FormatError);
 }
 
 TEST(GeneratedSkeleton, StartsAtRestAndMovesThePredictedJoint) {
-  GeneratedSkeleton s(restAt(0.0), kFrame, 0.0, 30.0, SkeletonBounds{0.0, 0.1, 0.5, 1.2});
+  GeneratedSkeleton s(unboundedRestAt(0.0), kFrame, 0.0, 30.0, SkeletonBounds{0.0, 0.1, 0.5, 1.2});
   const Body25Pose rest = s.pose();
   EXPECT_NEAR(rest[kNeck].x, columnOf(0.0), 1e-6);
   EXPECT_NEAR(rest[kNeck].confidence, 0.8, 1e-12);
@@ -160,7 +174,7 @@ TEST(GeneratedSkeleton, StartsAtRestAndMovesThePredictedJoint) {
 }
 
 TEST(GeneratedSkeleton, BonesKeepTheirLengthAndTheRootStaysNearRest) {
-  GeneratedSkeleton s(restAt(0.0), kFrame, 0.0, 30.0, SkeletonBounds{0.0, 0.1, 0.5, 1.2});
+  GeneratedSkeleton s(unboundedRestAt(0.0), kFrame, 0.0, 30.0, SkeletonBounds{0.0, 0.1, 0.5, 1.2});
   const Body25Pose rest = s.pose();
   const double forearm = length(rest, kRElbow, kRWrist);
   for (int i = 0; i < 50; ++i) s.step({kRWrist}, Eigen::VectorXf::Constant(1, -10.0f), Eigen::VectorXf::Zero(1));
@@ -174,8 +188,20 @@ TEST(GeneratedSkeleton, BonesKeepTheirLengthAndTheRootStaysNearRest) {
   EXPECT_NEAR(length(s.pose(), kNeck, kRShoulder), length(rest, kNeck, kRShoulder), 1e-3);
 }
 
+TEST(GeneratedSkeleton, EveryJointStaysWithinItsReach) {
+  RestPose rest = restAt(0.0);
+  for (double& r : rest.reach) r = 30.0 / kPxPerRad;  // 30 px for every joint
+  GeneratedSkeleton s(rest, kFrame, 0.0, 30.0, SkeletonBounds{0.0, 0.5, 0.5, 1.2});
+  const Body25Pose at_rest = s.pose();
+  for (int i = 0; i < 40; ++i) s.step({kRElbow}, Eigen::VectorXf::Constant(1, 0.0f), Eigen::VectorXf::Constant(1, -5.0f));
+  // Held at its reach (the bone bound, passing the shoulder on the way up, moved it sideways a little).
+  const double moved = std::hypot(s.pose()[kRElbow].x - at_rest[kRElbow].x, s.pose()[kRElbow].y - at_rest[kRElbow].y);
+  EXPECT_NEAR(moved, 30.0, 1e-3);
+  EXPECT_NEAR(at_rest[kRElbow].y - s.pose()[kRElbow].y, 30.0, 0.1);
+}
+
 TEST(GeneratedSkeleton, PullsBackTowardRest) {
-  GeneratedSkeleton s(restAt(0.0), kFrame, 0.0, 30.0, SkeletonBounds{1.0, 0.1, 0.5, 1.2});
+  GeneratedSkeleton s(unboundedRestAt(0.0), kFrame, 0.0, 30.0, SkeletonBounds{1.0, 0.1, 0.5, 1.2});
   const Body25Pose rest = s.pose();
   s.step({kRWrist}, Eigen::VectorXf::Zero(1), Eigen::VectorXf::Constant(1, -10.0f));
   const double raised = rest[kRWrist].y - s.pose()[kRWrist].y;
@@ -185,7 +211,7 @@ TEST(GeneratedSkeleton, PullsBackTowardRest) {
 }
 
 TEST(GeneratedSkeleton, WholeAcrossTheSeamAndUnchangedByBadSteps) {
-  GeneratedSkeleton s(restAt(M_PI - 0.01), kFrame, M_PI - 0.01, 30.0, SkeletonBounds{});
+  GeneratedSkeleton s(unboundedRestAt(M_PI - 0.01), kFrame, M_PI - 0.01, 30.0, SkeletonBounds{});
   const Body25Pose rest = s.pose();
   EXPECT_GT(rest[kLWrist].x, 0.0);
   EXPECT_LT(rest[kLWrist].x, 40.0);  // wrapped to the left edge
@@ -208,7 +234,8 @@ TEST(ClosedLoopRollout, ComposesTheObservationWithTheGeneratedFacilitator) {
   options.seat_azimuth = 0.0;
   options.facilitator_id = 7;
   options.bounds.rest_pull_time_s = 0.0;  // no pull: the wrist moves exactly as scripted
-  ClosedLoopRollout rollout(policy, restAt(0.0), options);
+  options.samples = 1;
+  ClosedLoopRollout rollout(policy, unboundedRestAt(0.0), options);
   EXPECT_FALSE(rollout.facilitator().has_value());
   // The robot itself is seen at its seat (tagged facilitator by a tracker), a participant 60 degrees away
   // is also tagged facilitator by mistake, another sits across the seam.
@@ -248,7 +275,9 @@ TEST(ClosedLoopRollout, ComposesTheObservationWithTheGeneratedFacilitator) {
 
 TEST(ClosedLoopRollout, FrameSizeChangesRestartAndBadInputIsRefused) {
   ScriptedPolicy policy(Conditioning::kPlotted, 2.0f);
-  ClosedLoopRollout rollout(policy, restAt(0.0), ClosedLoopOptions{});
+  ClosedLoopOptions one;
+  one.samples = 1;
+  ClosedLoopRollout rollout(policy, restAt(0.0), one);
   for (int i = 0; i < 4; ++i) rollout.step(cameraFrame(i, {}));
   PeopleFrame unsized = cameraFrame(4, {});
   unsized.image_width = 0;
@@ -261,6 +290,30 @@ TEST(ClosedLoopRollout, FrameSizeChangesRestartAndBadInputIsRefused) {
   EXPECT_TRUE(s.decided);
   EXPECT_FLOAT_EQ(s.remaining.dx(0, 4), 4.0f);  // RWrist column, 2 px per step at 960 wide
   EXPECT_NEAR(s.facilitator.keypoints[kNeck].x, EquirectGeometry(2 * kW, 2 * kH).sphericalToPixel({0.0, 0.0}).x(), 1e-6);
+}
+
+TEST(ClosedLoopRollout, ExecutesTheMeanOfTheDecisionsSamples) {
+  // Sample k of a decision moves the wrist by k + 1 px per step: three samples average to 2 px per step.
+  class CountingPolicy : public ScriptedPolicy {
+   public:
+    CountingPolicy() : ScriptedPolicy(Conditioning::kKeypoints) {}
+    std::vector<PolicyPrediction> predictSamples(const PolicyObservation& o, int count) override {
+      std::vector<PolicyPrediction> out;
+      for (int k = 0; k < count; ++k) {
+        PolicyPrediction p = predict(o);
+        p.dx *= static_cast<float>(k + 1);
+        out.push_back(p);
+      }
+      return out;
+    }
+  } policy;
+  ClosedLoopOptions three;
+  three.samples = 3;
+  ClosedLoopRollout rollout(policy, unboundedRestAt(0.0), three);
+  const ClosedLoopStep s = rollout.step(cameraFrame(0, {}));
+  EXPECT_FLOAT_EQ(s.remaining.dx(0, 4), 2.0f);  // RWrist column
+  EXPECT_FLOAT_EQ(s.remaining.dx(5, 4), 12.0f);
+  EXPECT_EQ(policy.seen.size(), 3u);  // one batch of three
 }
 
 TEST(ClosedLoopRollout, RawConditioningAndBadOptionsAreConfigErrors) {
@@ -277,11 +330,13 @@ TEST(ClosedLoopRollout, RawConditioningAndBadOptionsAreConfigErrors) {
   too_many.execute_steps = 7;  // the horizon is 6
   EXPECT_THROW(ClosedLoopRollout(keypoints, restAt(0.0), too_many), ConfigError);
   const ClosedLoopOptions read = ClosedLoopOptions::fromConfig(
-      ConfigNode::fromString("self_radius_deg: 10\nrest_pull_time_s: 2\nmax_root_offset_deg: 3\nexecute_steps: 4\n"));
+      ConfigNode::fromString("self_radius_deg: 10\nrest_pull_time_s: 2\nmax_root_offset_deg: 3\nexecute_steps: 4\nsamples: 6\n"));
+  EXPECT_EQ(read.samples, 6);
   EXPECT_NEAR(read.self_radius, 10 * M_PI / 180, 1e-12);
   EXPECT_NEAR(read.bounds.max_root_offset, 3 * M_PI / 180, 1e-12);
   EXPECT_EQ(read.execute_steps, 4);
   EXPECT_DOUBLE_EQ(read.bounds.rest_pull_time_s, 2.0);
   EXPECT_THROW(ClosedLoopOptions::fromConfig(ConfigNode::fromString("self_radius: 10\n")), ConfigError);
   EXPECT_THROW(ClosedLoopOptions::fromConfig(ConfigNode::fromString("bone_max_ratio: 0.8\n")), ConfigError);
+  EXPECT_THROW(ClosedLoopOptions::fromConfig(ConfigNode::fromString("samples: 0\n")), ConfigError);
 }

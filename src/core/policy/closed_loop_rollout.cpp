@@ -28,11 +28,12 @@ std::string closedLoopUnsupportedReason(Conditioning conditioning) {
 }
 
 ClosedLoopOptions ClosedLoopOptions::fromConfig(const ConfigNode& c) {
-  c.rejectUnknownKeys({"self_radius_deg", "execute_steps", "rest_pull_time_s", "max_root_offset_deg", "bone_min_ratio",
+  c.rejectUnknownKeys({"self_radius_deg", "execute_steps", "samples", "rest_pull_time_s", "max_root_offset_deg", "bone_min_ratio",
                        "bone_max_ratio"});
   ClosedLoopOptions o;
   o.self_radius = c.getDouble("self_radius_deg", o.self_radius / kDeg, 0.0, 90.0) * kDeg;
   o.execute_steps = static_cast<int>(c.getInt("execute_steps", o.execute_steps, 0, 600));
+  o.samples = static_cast<int>(c.getInt("samples", o.samples, 1, 256));
   o.bounds.rest_pull_time_s = c.getDouble("rest_pull_time_s", o.bounds.rest_pull_time_s, 0.0, 1e6);
   o.bounds.max_root_offset = c.getDouble("max_root_offset_deg", o.bounds.max_root_offset / kDeg, 1e-3, 90.0) * kDeg;
   o.bounds.bone_min_ratio = c.getDouble("bone_min_ratio", o.bounds.bone_min_ratio, 1e-3, 1.0);
@@ -55,6 +56,7 @@ ClosedLoopRollout::ClosedLoopRollout(FacilitatorPolicy& policy, RestPose rest, C
     throw ConfigError("closed loop: execute_steps must be in 1.." + std::to_string(policy.spec().horizon) + ", got " +
                       std::to_string(execute_steps_));
   if (!std::isfinite(options_.seat_azimuth)) throw ConfigError("closed loop: the seat azimuth is not finite");
+  if (options_.samples < 1) throw ConfigError("closed loop: samples must be >= 1");
   options_.bounds.validate();
 }
 
@@ -71,6 +73,21 @@ std::optional<Person> ClosedLoopRollout::facilitator() const {
   p.role = Role::kFacilitator;
   p.keypoints = skeleton_->pose();
   return p;
+}
+
+PolicyPrediction ClosedLoopRollout::decide(const PolicyObservation& observation) {
+  if (options_.samples <= 1) return policy_.predict(observation);
+  // The mean of K samples: one sample of a diffusion policy carries its sampling noise into every step the
+  // robot executes; their mean is the smoother conditional mean (at the price of blending distinct modes).
+  const std::vector<PolicyPrediction> samples = policy_.predictSamples(observation, options_.samples);
+  PolicyPrediction mean = samples.at(0);
+  for (std::size_t k = 1; k < samples.size(); ++k) {
+    mean.dx += samples[k].dx;
+    mean.dy += samples[k].dy;
+  }
+  mean.dx /= static_cast<float>(samples.size());
+  mean.dy /= static_cast<float>(samples.size());
+  return mean;
 }
 
 PeopleFrame ClosedLoopRollout::compose(const PeopleFrame& camera, const Person& generated, int& dropped) const {
@@ -112,7 +129,7 @@ ClosedLoopStep ClosedLoopRollout::step(const PeopleFrame& camera) {
   out.observation = compose(camera, out.facilitator, out.dropped);
   history_.push(ObservedFrame{cv::Mat(), out.observation});
   if (horizon_.needsDecision()) {
-    PolicyPrediction chunk = policy_.predict(history_.observation());
+    PolicyPrediction chunk = decide(history_.observation());
     rescale(chunk, policy_.spec(), camera.image_width, camera.image_height);
     horizon_.start(std::move(chunk));
     out.decided = true;

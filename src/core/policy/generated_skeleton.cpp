@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "diffusion_facilitator/core/errors.h"
@@ -52,6 +53,7 @@ GeneratedSkeleton::GeneratedSkeleton(const RestPose& rest, const EquirectGeometr
     confidence_[j] = rest.confidence[j];
     const double row = frame.sphericalToPixel({0.0, rest.elevation[j]}).y();
     rest_[j] = Eigen::Vector2d(rest.azimuth[j] * px_per_rad, row);
+    reach_px_[j] = rest.reach[j] > 0.0 ? rest.reach[j] * px_per_rad : std::numeric_limits<double>::infinity();
   }
   reset();
 }
@@ -84,7 +86,9 @@ void GeneratedSkeleton::step(const std::vector<int>& joints, const Eigen::Vector
       proposed[j] += proposed[p] - current_[p];
     }
   }
-  for (std::size_t j = 0; j < 25; ++j) proposed[j] = rest_[j] + (proposed[j] - rest_[j]) * decay_;
+  // The pull toward rest, then each joint within its reach of rest (the training facilitator's range).
+  for (std::size_t j = 0; j < 25; ++j)
+    proposed[j] = rest_[j] + clampNorm((proposed[j] - rest_[j]) * decay_, reach_px_[j]);
   // The bounds, root first: each bone keeps its proposed direction at a bounded length.
   std::array<Eigen::Vector2d, 25> bounded = proposed;
   for (const auto& [joint, parent] : kTree) {

@@ -12,6 +12,12 @@ namespace {
 
 double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }  // into [-pi, pi]
 
+double quantile(std::vector<double> v, double q) {
+  const auto k = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), q * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
 double median(std::vector<double> v) {
   const std::size_t mid = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
@@ -52,10 +58,11 @@ YAML::Node RestPose::toYaml() const {
     v.push_back(azimuth[j]);
     v.push_back(elevation[j]);
     v.push_back(confidence[j]);
+    v.push_back(reach[j]);
     v.SetStyle(YAML::EmitterStyle::Flow);
     joints[names[j]] = v;
   }
-  n["joints"] = joints;  // name: [azimuth rad, elevation rad, confidence]
+  n["joints"] = joints;  // name: [azimuth rad, elevation rad, confidence, reach rad]
   return n;
 }
 
@@ -70,12 +77,15 @@ RestPose RestPose::fromYaml(const YAML::Node& node, const std::string& source) {
       const int j = jointIndex(KeypointFormat::kBody25, name);
       if (j < 0) throw FormatError(source + ": rest pose joint '" + name + "' is not a BODY_25 joint");
       const auto v = entry.second.as<std::vector<double>>();
-      if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) || !(v[2] > 0.0))
+      if (v.size() != 4 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) || !(v[2] > 0.0) ||
+          !(v[3] > 0.0))
         throw FormatError(source + ": rest pose joint '" + name +
-                          "' needs [azimuth, elevation, confidence] with finite values and confidence > 0");
+                          "' needs [azimuth, elevation, confidence, reach] with finite values, confidence > 0 and "
+                          "reach > 0");
       r.azimuth[static_cast<std::size_t>(j)] = v[0];
       r.elevation[static_cast<std::size_t>(j)] = v[1];
       r.confidence[static_cast<std::size_t>(j)] = v[2];
+      r.reach[static_cast<std::size_t>(j)] = v[3];
     }
   } catch (const YAML::Exception& e) {
     throw FormatError(source + ": the rest pose is malformed (" + e.what() + ")");
@@ -122,6 +132,10 @@ RestPose estimateRestPose(const std::vector<Body25Pose>& poses, const EquirectGe
     rest.azimuth[j] = median(az);
     rest.elevation[j] = median(el);
     rest.confidence[j] = median(conf);
+    std::vector<double> distance;
+    for (std::size_t i = 0; i < az.size(); ++i) distance.push_back(std::hypot(az[i] - rest.azimuth[j], el[i] - rest.elevation[j]));
+    // Never zero: a joint that never moved in training may still move a little (1 mrad, about 0.3 px).
+    rest.reach[j] = std::max(1e-3, quantile(distance, 0.98));
   }
   return rest;
 }

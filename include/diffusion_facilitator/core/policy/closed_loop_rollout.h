@@ -30,10 +30,11 @@ struct ClosedLoopOptions {
   double seat_azimuth = 0.0;  // radians, camera convention: where the camera sees the robot's seat
   double self_radius = 0.35;  // radians (20 degrees): a detection centred this close to the seat is the robot
   int execute_steps = 0;      // steps of each chunk executed before the next decision; 0: the checkpoint's
+  int samples = 4;            // chunks drawn per decision (one batch); the robot executes their mean
   int facilitator_id = 0;     // person id of the generated facilitator
   SkeletonBounds bounds;
 
-  // The `closed_loop:` keys (config/closed_loop.yaml): self_radius_deg, execute_steps, rest_pull_time_s,
+  // The `closed_loop:` keys (config/closed_loop.yaml): self_radius_deg, execute_steps, samples, rest_pull_time_s,
   // max_root_offset_deg, bone_min_ratio, bone_max_ratio. The seat azimuth and id are the caller's (one
   // parameter shared with the pose tracker and the retargeter). Throws ConfigError for an unknown key or a
   // value out of range.
@@ -69,6 +70,7 @@ class ClosedLoopRollout {
 
  private:
   PeopleFrame compose(const PeopleFrame& camera, const Person& generated, int& dropped) const;
+  PolicyPrediction decide(const PolicyObservation& observation);
 
   FacilitatorPolicy& policy_;
   RestPose rest_;

@@ -5,7 +5,9 @@
 //   - a soft pull toward the rest pose: after each step every joint's offset from rest shrinks by
 //     exp(-dt / rest_pull_time_s), so a hand that was raised drifts home within a few time constants unless
 //     the policy keeps it up (a person at rest does the same);
-//   - the root (the neck; a joint whose parent is absent) stays within max_root_offset radians of rest;
+//   - every joint stays within its reach of its rest position (the rest pose's reach: where the training
+//     facilitator took that joint in 98% of the frames), and the root (the neck; a joint whose parent is
+//     absent) also within max_root_offset radians;
 //   - every bone of the BODY_25 tree keeps [bone_min_ratio, bone_max_ratio] times its rest length (a 2D
 //     view shortens a bone that points at the camera, it never lengthens it much): a child keeps the
 //     direction the step gave it from its parent, at a bounded length, and its subtree moves with it.
@@ -62,6 +64,7 @@ class GeneratedSkeleton {
   std::array<bool, 25> present_{};
   std::array<double, 25> confidence_{};
   std::array<Eigen::Vector2d, 25> rest_{};     // x: pixels from seat_x_ (seam-free), y: image row
+  std::array<double, 25> reach_px_{};          // bound of each joint's distance from rest, pixels
   std::array<Eigen::Vector2d, 25> current_{};
 };
 
