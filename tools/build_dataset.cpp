@@ -1,13 +1,19 @@
 // build_dataset: a session folder -> an (o, a) dataset file (HDF5).
 //   build_dataset --session DIR --output FILE.h5 [--config config/learning.yaml] [--set dataset.key=value]...
+//                 [--overwrite]
+// The dataset is written to FILE.h5.tmp and renamed to FILE.h5 once complete; an existing FILE.h5 is kept
+// unless --overwrite is given (and then until the rename), and an output inside the session folder, equal to
+// the configuration, a folder or a device is refused before any work.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 
 #include "diffusion_facilitator/core/config/command_line.h"
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/dataset/dataset_builder.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/session/session.h"
@@ -25,11 +31,16 @@ int buildDatasetTool(int argc, char** argv) {
                    {"output", "dataset file to write (.h5)", ""},
                    {"config", "learning configuration, e.g. config/learning.yaml (its dataset section is used; "
                               "default: the built-in settings)", ""},
-                   {"set", "override a setting, e.g. --set dataset.conditioning=raw (repeatable)", ""}});
+                   {"set", "override a setting, e.g. --set dataset.conditioning=raw (repeatable)", ""},
+                   {"overwrite", "replace an existing --output file (kept until the new one is complete)", "", true}});
   if (!cli.parse(argc, argv)) return 0;
   const std::string session_dir = cli.require("session");
   const std::string output = cli.require("output");
+  checkOutputPath(output, {session_dir, cli.get("config")}, cli.flag("overwrite"), "--output");
   const ConfigNode config = cli.config();
+  // The learning configuration's sections; anything else (e.g. `--set conditioning=raw` without the
+  // `dataset.` prefix) is a mistake, not a setting to ignore.
+  config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
   const DatasetBuildOptions options = DatasetBuildOptions::fromConfig(config.child("dataset"));
   const Session session = Session::open(session_dir);
   if (!session.keypointWarning().empty()) std::cerr << "build_dataset: warning: " << session.keypointWarning() << "\n";
@@ -60,4 +71,14 @@ int buildDatasetTool(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return runTool("build_dataset", buildDatasetTool, argc, argv); }
+int main(int argc, char** argv) {
+  const int status = runTool("build_dataset", buildDatasetTool, argc, argv);
+  if (status != 0) {
+    // After a failed write (a full disk), HDF5's exit handler closes the half-closed file once more and
+    // crashes (exit 139 after the message). The writer has already removed its temporary; skip the handlers.
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::_Exit(status);
+  }
+  return status;
+}

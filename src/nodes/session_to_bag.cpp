@@ -1,12 +1,19 @@
 // Converts a session folder into a rosbag (see include/diffusion_facilitator/ros/session_bag_writer.h).
 //   session_to_bag SESSION OUT.bag [--camera NS] [--frame-id camera] [--keypoints-topic people]
 //                  [--ground-truth-topic people_ground_truth] [--start-time 1.0] [--no-images] [--lz4]
+//                  [--overwrite]
+// The bag is written to OUT.bag.tmp and renamed to OUT.bag once closed; an existing OUT.bag is kept unless
+// --overwrite is given (and then until the rename).
+#include <exception>
 #include <cstdio>
 #include <string>
 
 #include <ros/time.h>
+#include <rosbag/exceptions.h>
 
 #include "diffusion_facilitator/core/config/command_line.h"
+#include "diffusion_facilitator/core/config/output_path.h"
+#include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/ros/session_bag_writer.h"
 
 using namespace diffusion_facilitator;
@@ -24,7 +31,8 @@ int sessionToBag(int argc, char** argv) {
                    {"ground-truth-topic", "also write the session's clean keypoints on this topic", ""},
                    {"start-time", "stamp of frame 0, seconds (ROS time 0 means unset)", "1.0"},
                    {"no-images", "keypoints only, even if the session has frames", "", true},
-                   {"lz4", "compress the bag's chunks", "", true}});
+                   {"lz4", "compress the bag's chunks", "", true},
+                   {"overwrite", "replace an existing OUT.bag (kept until the new one is complete)", "", true}});
   cli.withoutConfig();
   cli.acceptPositional("SESSION OUT.bag", "the session folder and the bag to write", 2, 2);
   if (!cli.parse(argc, argv)) return 0;
@@ -37,8 +45,10 @@ int sessionToBag(int argc, char** argv) {
   if (!(o.start_time > 0.0)) throw UsageError("option --start-time: must be positive (ROS time 0 means unset)");
   o.images = !cli.flag("no-images");
   o.lz4 = cli.flag("lz4");
+  o.overwrite = cli.flag("overwrite");
   const std::string& session_dir = cli.positional()[0];
   const std::string& bag = cli.positional()[1];
+  checkOutputPath(bag, {session_dir}, o.overwrite, "OUT.bag");  // before opening the session (writeSessionBag checks too)
 
   ros::Time::init();
   const Session s = Session::open(session_dir);
@@ -50,6 +60,15 @@ int sessionToBag(int argc, char** argv) {
   return 0;
 }
 
+// rosbag's exceptions (e.g. BagIOException on a full disk) as the tool's one-line errors, exit 1.
+int sessionToBagTool(int argc, char** argv) {
+  try {
+    return sessionToBag(argc, argv);
+  } catch (const rosbag::BagException& e) {
+    throw FormatError(std::string("rosbag: ") + e.what());
+  }
+}
+
 }  // namespace
 
-int main(int argc, char** argv) { return runTool("session_to_bag", sessionToBag, argc, argv); }
+int main(int argc, char** argv) { return runTool("session_to_bag", sessionToBagTool, argc, argv); }

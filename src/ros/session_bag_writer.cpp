@@ -4,12 +4,15 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
+#include <system_error>
 
 #include <rosbag/bag.h>
 #include <rosbag/exceptions.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/CompressedImage.h>
 
+#include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/session/session_writer.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
@@ -60,10 +63,24 @@ SessionBagSummary writeSessionBag(const Session& session, const std::string& bag
   summary.image_topic = image_topic;
   summary.info_topic = info_topic;
   summary.keypoints_topic = keypoints_topic;
-  rosbag::Bag bag;
+  checkOutputPath(bag_path, {session.folder()}, options.overwrite, "bag");
+  const std::string tmp_path = temporaryOutputPath(bag_path);
+  auto bag = std::make_unique<rosbag::Bag>();
+  // After a failure: close what can be closed and remove the temporary. rosbag's close() writes the index
+  // and throws again on a full disk, leaving the file open, and ~Bag() would call close() once more and
+  // terminate the process; such a Bag is abandoned (one small object and file handle) instead.
+  const auto discard = [&]() {
+    try {
+      bag->close();
+    } catch (const std::exception&) {
+      bag.release();
+    }
+    std::error_code ec;
+    fs::remove(tmp_path, ec);
+  };
   try {
-    bag.open(bag_path, rosbag::bagmode::Write);
-    if (options.lz4) bag.setCompression(rosbag::compression::LZ4);
+    bag->open(tmp_path, rosbag::bagmode::Write);
+    if (options.lz4) bag->setCompression(rosbag::compression::LZ4);
     for (std::int64_t i = 0; i < session.frameCount(); ++i) {
       std_msgs::Header header;
       header.seq = static_cast<std::uint32_t>(i);
@@ -77,27 +94,29 @@ SessionBagSummary writeSessionBag(const Session& session, const std::string& bag
           img.data = readBytes((fs::path(session.folder()) / "frames" / sessionFrameFileName(i)).string());
         else
           img.data = encodeJpeg(session.image(i), options.jpeg_quality);
-        bag.write(image_topic, header.stamp, img);
+        bag->write(image_topic, header.stamp, img);
         ++summary.images;
       }
-      bag.write(info_topic, header.stamp, cameraInfo(info, header));
+      bag->write(info_topic, header.stamp, cameraInfo(info, header));
       ++summary.camera_infos;
       PeopleFrame kp = session.keypoints(i);
       kp.image_width = info.image_width;
       kp.image_height = info.image_height;
-      bag.write(keypoints_topic, header.stamp, toPeopleMsg(kp, header));
+      bag->write(keypoints_topic, header.stamp, toPeopleMsg(kp, header));
       ++summary.keypoint_messages;
-      if (ground_truth) bag.write(ground_truth_topic, header.stamp, toPeopleMsg(session.groundTruth(i), header));
+      if (ground_truth) bag->write(ground_truth_topic, header.stamp, toPeopleMsg(session.groundTruth(i), header));
       ++summary.frames;
     }
-    bag.close();
+    bag->close();
+    fs::rename(tmp_path, bag_path);
   } catch (const rosbag::BagException& e) {
-    bag.close();
-    std::remove(bag_path.c_str());
-    throw FormatError(bag_path + ": cannot write the bag: " + e.what());
-  } catch (const Error&) {
-    bag.close();
-    std::remove(bag_path.c_str());
+    discard();
+    throw FormatError(bag_path + ": cannot write the bag (disk full?): " + e.what() + "; nothing was replaced");
+  } catch (const fs::filesystem_error& e) {
+    discard();
+    throw FormatError(bag_path + ": cannot move the finished bag into place: " + e.what());
+  } catch (...) {
+    discard();
     throw;
   }
   return summary;

@@ -1,7 +1,12 @@
 // A simulated session written to a bag and read back with rosbag::View: topics, counts, stamps, content.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
+#include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 
 #include <opencv2/imgcodecs.hpp>
@@ -48,11 +53,24 @@ fs::path makeSession(const std::string& tag, bool images) {
   return dir;
 }
 
+// Bags go next to the session folder: writeSessionBag refuses a bag inside its input.
+std::string bagNextTo(const fs::path& dir, const std::string& name) {
+  const std::string p = dir.string() + "_" + name;
+  fs::remove(p);
+  fs::remove(p + ".tmp");
+  return p;
+}
+
+std::string contents(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
 TEST(SessionBagWriter, WritesImagesCameraInfoAndPeopleAtTheFrameRate) {
   ros::Time::init();
   const fs::path dir = makeSession("full", true);
   const Session s = Session::open(dir.string());
-  const std::string bag_path = (dir / "session.bag").string();
+  const std::string bag_path = bagNextTo(dir, "session.bag");
   SessionBagOptions o;
   o.camera = "theta";
   o.ground_truth_topic = "people_ground_truth";
@@ -103,6 +121,7 @@ TEST(SessionBagWriter, WritesImagesCameraInfoAndPeopleAtTheFrameRate) {
     for (int i = 0; i < n; ++i) EXPECT_NEAR(ts[i], 100.0 + i / 29.97, 1e-6) << topic;
   }
   bag.close();
+  fs::remove(bag_path);
   fs::remove_all(dir);
 }
 
@@ -110,7 +129,7 @@ TEST(SessionBagWriter, KeypointsOnlySessionHasNoImageTopic) {
   ros::Time::init();
   const fs::path dir = makeSession("kp", false);
   const Session s = Session::open(dir.string());
-  const std::string bag_path = (dir / "kp.bag").string();
+  const std::string bag_path = bagNextTo(dir, "kp.bag");
   const SessionBagSummary sum = writeSessionBag(s, bag_path, SessionBagOptions{});
   EXPECT_EQ(sum.images, 0);
   rosbag::Bag bag(bag_path, rosbag::bagmode::Read);
@@ -119,6 +138,7 @@ TEST(SessionBagWriter, KeypointsOnlySessionHasNoImageTopic) {
   rosbag::View people(bag, rosbag::TopicQuery(std::vector<std::string>{"/people"}));
   EXPECT_EQ(static_cast<std::int64_t>(people.size()), s.frameCount());
   bag.close();
+  fs::remove(bag_path);
   fs::remove_all(dir);
 }
 
@@ -127,9 +147,94 @@ TEST(SessionBagWriter, MissingFrameIsAFormatErrorAndLeavesNoBag) {
   const fs::path dir = makeSession("missing", true);
   fs::remove(dir / "frames" / sessionFrameFileName(4));
   const Session s = Session::open(dir.string());
-  const std::string bag_path = (dir / "bad.bag").string();
+  const std::string bag_path = bagNextTo(dir, "bad.bag");
   EXPECT_THROW(writeSessionBag(s, bag_path, SessionBagOptions{}), FormatError);
   EXPECT_FALSE(fs::exists(bag_path));
+  EXPECT_FALSE(fs::exists(bag_path + ".tmp"));
+  // With --overwrite, the failure leaves the existing bag as it was.
+  { std::ofstream(bag_path) << "old bag"; }
+  SessionBagOptions o;
+  o.overwrite = true;
+  EXPECT_THROW(writeSessionBag(s, bag_path, o), FormatError);
+  EXPECT_EQ(contents(bag_path), "old bag");
+  EXPECT_FALSE(fs::exists(bag_path + ".tmp"));
+  fs::remove(bag_path);
+  fs::remove_all(dir);
+}
+
+TEST(SessionBagWriter, RefusesAnExistingBagWithoutOverwriteAndReplacesItWith) {
+  ros::Time::init();
+  const fs::path dir = makeSession("exists", false);
+  const Session s = Session::open(dir.string());
+  const std::string bag_path = bagNextTo(dir, "exists.bag");
+  { std::ofstream(bag_path) << "old bag"; }
+  try {
+    writeSessionBag(s, bag_path, SessionBagOptions{});
+    ADD_FAILURE() << "an existing bag was replaced without overwrite";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nothing was overwritten"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(contents(bag_path), "old bag");
+  EXPECT_FALSE(fs::exists(bag_path + ".tmp"));
+  SessionBagOptions o;
+  o.overwrite = true;
+  const SessionBagSummary sum = writeSessionBag(s, bag_path, o);
+  EXPECT_FALSE(fs::exists(bag_path + ".tmp"));
+  rosbag::Bag bag(bag_path, rosbag::bagmode::Read);
+  rosbag::View people(bag, rosbag::TopicQuery(std::vector<std::string>{"/people"}));
+  EXPECT_EQ(static_cast<std::int64_t>(people.size()), sum.frames);
+  bag.close();
+  fs::remove(bag_path);
+  fs::remove_all(dir);
+}
+
+TEST(SessionBagWriter, RefusesABagInsideTheSessionOrOnAFolderOrDevice) {
+  ros::Time::init();
+  const fs::path dir = makeSession("inside", false);
+  const Session s = Session::open(dir.string());
+  const std::string yaml_before = contents((dir / "session.yaml").string());
+  SessionBagOptions o;
+  o.overwrite = true;
+  EXPECT_THROW(writeSessionBag(s, (dir / "session.yaml").string(), o), InputError);
+  EXPECT_THROW(writeSessionBag(s, (dir / "new.bag").string(), o), InputError);
+  EXPECT_THROW(writeSessionBag(s, dir.string(), o), InputError);
+  if (fs::exists("/dev/full")) {
+    EXPECT_THROW(writeSessionBag(s, "/dev/full", o), InputError);
+  }
+  EXPECT_EQ(contents((dir / "session.yaml").string()), yaml_before);
+  EXPECT_FALSE(fs::exists(dir / "new.bag"));
+  EXPECT_FALSE(fs::exists(dir / "new.bag.tmp"));
+  fs::remove_all(dir);
+}
+
+// A full disk, simulated by a file-size limit (writes past it fail with EFBIG): a FormatError, not an
+// abort from rosbag, no temporary left, and the existing bag untouched.
+TEST(SessionBagWriter, AFullDiskIsAFormatErrorAndKeepsTheOldBag) {
+  ros::Time::init();
+  const fs::path dir = makeSession("full_disk", true);
+  const Session s = Session::open(dir.string());
+  const std::string bag_path = bagNextTo(dir, "full.bag");
+  { std::ofstream(bag_path) << "old bag"; }
+  SessionBagOptions o;
+  o.overwrite = true;
+  rlimit old_limit{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old_limit), 0);
+  const auto old_handler = std::signal(SIGXFSZ, SIG_IGN);
+  rlimit small = old_limit;
+  small.rlim_cur = 64 * 1024;
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  bool threw_format_error = false;
+  try {
+    writeSessionBag(s, bag_path, o);
+  } catch (const FormatError&) {
+    threw_format_error = true;
+  }
+  setrlimit(RLIMIT_FSIZE, &old_limit);
+  std::signal(SIGXFSZ, old_handler);
+  EXPECT_TRUE(threw_format_error);
+  EXPECT_EQ(contents(bag_path), "old bag");
+  EXPECT_FALSE(fs::exists(bag_path + ".tmp"));
+  fs::remove(bag_path);
   fs::remove_all(dir);
 }
 

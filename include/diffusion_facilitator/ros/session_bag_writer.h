@@ -22,6 +22,7 @@ struct SessionBagOptions {
   bool images = true;                       // write the images when the session has them
   int jpeg_quality = 90;                    // when frames come from a video and must be encoded
   bool lz4 = false;                         // compress the bag's chunks
+  bool overwrite = false;                   // replace an existing bag (kept until the new one is complete)
 };
 
 struct SessionBagSummary {
@@ -32,7 +33,11 @@ struct SessionBagSummary {
   std::string image_topic, info_topic, keypoints_topic;  // as written, global
 };
 
-// Throws FormatError when the bag cannot be written or a frame cannot be read; the partial bag is removed.
+// Refuses (InputError, before writing anything) an existing bag_path unless options.overwrite, and a bag_path
+// that is a folder, a device or lies inside the session folder (core/config/output_path.h). Writes
+// bag_path + ".tmp" in the same folder and renames it to bag_path only after the bag is closed (indexed), so
+// that a failure or a kill leaves an existing bag as it was. Throws FormatError when the bag cannot be written
+// (a full disk included) or a frame cannot be read; the temporary is removed.
 SessionBagSummary writeSessionBag(const Session& session, const std::string& bag_path, const SessionBagOptions& options);
 
 }  // namespace diffusion_facilitator
