@@ -20,6 +20,7 @@
 #include "diffusion_facilitator/core/learning/training/checkpoint.h"
 #include "diffusion_facilitator/core/learning/training/trainer.h"
 #include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
+#include "diffusion_facilitator/core/pose/sha256.h"
 #include "diffusion_facilitator/core/session/session.h"
 #include "learning_test_session.h"
 
@@ -86,9 +87,9 @@ PolicyObservation observationAt(const Session& session, std::int64_t t) {
   return obs;
 }
 
-TrainingResult train(const std::string& folder, int epochs, bool resume, PolicyKind kind = PolicyKind::kDiffusion,
-                     int epochs_this_run = 0) {
-  const DatasetReader reader(fixture().dataset);
+TrainingResult trainOn(const std::string& dataset, const std::string& folder, int epochs, bool resume,
+                       PolicyKind kind = PolicyKind::kDiffusion, int epochs_this_run = 0) {
+  const DatasetReader reader(dataset);
   PolicyNetworkConfig model = tinyModel();
   model.kind = kind;
   TrainerOptions options = quickOptions(epochs);
@@ -96,6 +97,25 @@ TrainingResult train(const std::string& folder, int epochs, bool resume, PolicyK
   Trainer trainer(reader, model, options, folder, "model:\n  kind: test\n");
   std::ostringstream log;
   return trainer.run(resume, &log);
+}
+
+TrainingResult train(const std::string& folder, int epochs, bool resume, PolicyKind kind = PolicyKind::kDiffusion,
+                     int epochs_this_run = 0) {
+  return trainOn(fixture().dataset, folder, epochs, resume, kind, epochs_this_run);
+}
+
+std::string readAll(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string> listing(const std::string& folder) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(folder)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
 }
 }  // namespace
 
@@ -212,6 +232,34 @@ TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
     f << std::string(info.weights_bytes, 'x');
   }
   EXPECT_THROW(DiffusionPolicy::load(garbage), FormatError);
+  // Four flipped bytes in the middle of the weights, size unchanged: the manifest's sha256 catches them.
+  EXPECT_EQ(info.weights_sha256, sha256FileHex((fs::path(folder) / info.weights_file).string()));
+  EXPECT_EQ(info.optimizer_sha256, sha256FileHex((fs::path(folder) / info.optimizer_file).string()));
+  const std::string flipped = copyOf("flipped");
+  {
+    const fs::path w = fs::path(flipped) / info.weights_file;
+    std::string bytes = readAll(w);
+    for (std::size_t i = bytes.size() / 2; i < bytes.size() / 2 + 4; ++i) bytes[i] = static_cast<char>(~bytes[i]);
+    std::ofstream(w, std::ios::binary | std::ios::trunc) << bytes;
+    ASSERT_EQ(fs::file_size(w), info.weights_bytes);
+  }
+  try {
+    DiffusionPolicy::load(flipped);
+    ADD_FAILURE() << "weights with flipped bytes were loaded";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find((fs::path(flipped) / info.weights_file).string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("corrupt"), std::string::npos) << e.what();
+  }
+  // A manifest written before checksums were recorded still loads (size check only).
+  const std::string unchecked = copyOf("no_sha256");
+  {
+    YAML::Node m = YAML::LoadFile(unchecked + "/checkpoint.yaml");
+    m["files"].remove("weights_sha256");
+    m["files"].remove("optimizer_sha256");
+    std::ofstream(unchecked + "/checkpoint.yaml", std::ios::trunc) << YAML::Dump(m) << "\n";
+  }
+  EXPECT_TRUE(readCheckpointInfo(unchecked).weights_sha256.empty());
+  EXPECT_NO_THROW(DiffusionPolicy::load(unchecked));
   const std::string manifest = copyOf("manifest");
   {
     std::ofstream f(fs::path(manifest) / "checkpoint.yaml", std::ios::trunc);
@@ -315,4 +363,123 @@ TEST(LearningTraining, TooSmallDatasetIsAnError) {
   Trainer trainer(reader, tinyModel(), quickOptions(1), dir + "/ckpt", "");
   EXPECT_THROW(trainer.run(false, nullptr), InputError);
   EXPECT_FALSE(hasCheckpoint(dir + "/ckpt"));
+}
+
+TEST(LearningTraining, FailedSaveLeavesThePreviousCheckpointResumable) {
+  const std::string folder = fixture().dir + "/failed_save";
+  fs::remove_all(folder);
+  train(folder, 2, false, PolicyKind::kDiffusion, 1);
+  const std::string manifest_before = readAll(fs::path(folder) / "checkpoint.yaml");
+  // Make the next save fail: an unwritable folder, or (root ignores permissions) a directory where the
+  // optimiser's temporary file would go, so the weights are saved and renamed but the optimiser state is not.
+  const bool root = ::geteuid() == 0;
+  const fs::path blocker = fs::path(folder) / "optimizer_e0002.pt.tmp";
+  if (root) {
+    fs::create_directory(blocker);
+  } else {
+    fs::permissions(folder, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                                fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+  }
+  try {
+    train(folder, 2, true);
+    ADD_FAILURE() << "a failed save went unnoticed";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find(folder), std::string::npos) << e.what();
+  }
+  if (root) {
+    fs::remove(blocker);
+  } else {
+    fs::permissions(folder, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                fs::perms::others_read | fs::perms::others_exec);
+  }
+  for (const std::string& name : listing(folder))
+    EXPECT_NE(fs::path(name).extension(), ".tmp") << name << " left behind";
+  EXPECT_FALSE(fs::exists(fs::path(folder) / "model_e0002.pt")) << "this epoch's renamed weights left behind";
+  EXPECT_EQ(readAll(fs::path(folder) / "checkpoint.yaml"), manifest_before);
+  EXPECT_EQ(readCheckpointInfo(folder).epochs_done, 1);
+  EXPECT_NO_THROW(DiffusionPolicy::load(folder));
+
+  // Leftovers of a save killed midway (not named by the manifest) neither break the resume nor survive it.
+  std::ofstream(fs::path(folder) / "model_e0002.pt") << "partial";
+  std::ofstream(fs::path(folder) / "optimizer_e0002.pt.tmp") << "partial";
+  std::ofstream(fs::path(folder) / "model_e0007.pt") << "stale";
+  const TrainingResult resumed = train(folder, 2, true);
+  EXPECT_EQ(resumed.epochs_done, 2);
+  const CheckpointInfo info = readCheckpointInfo(folder);
+  EXPECT_EQ(info.epochs_done, 2);
+  EXPECT_EQ(listing(folder), (std::vector<std::string>{"checkpoint.yaml", "model_e0002.pt", "optimizer_e0002.pt"}));
+  EXPECT_NO_THROW(DiffusionPolicy::load(folder));
+}
+
+TEST(LearningTraining, ResumeOnAnotherDatasetIsRefusedAndChangesNothing) {
+  const std::string folder = fixture().dir + "/other_dataset";
+  fs::remove_all(folder);
+  train(folder, 3, false, PolicyKind::kDiffusion, 1);
+  const CheckpointInfo info = readCheckpointInfo(folder);
+  const DatasetReader reader(fixture().dataset);
+  const DatasetMetadata& meta = reader.metadata();
+  EXPECT_EQ(info.dataset_session, meta.session_name);
+  EXPECT_EQ(info.dataset_seed, meta.seed);
+  EXPECT_EQ(info.dataset_frames, meta.frames);
+  const std::string manifest = readAll(fs::path(folder) / "checkpoint.yaml");
+  const std::vector<std::string> files = listing(folder);
+
+  // Another session, built with the same options.
+  const std::string dir = fixture().dir + "/other";
+  test_session::Options so;
+  so.frames = 100;
+  so.images = false;
+  const std::string s = test_session::writeSession(dir + "/session", so);
+  DatasetBuildOptions o;
+  o.spec.conditioning = Conditioning::kPlotted;
+  o.spec.image_size = 32;
+  o.spec.horizon = 4;
+  o.spec.execute_steps = 2;
+  o.block_frames = 20;
+  const std::string other = dir + "/plotted.h5";
+  buildDataset(Session::open(s), other, o);
+  try {
+    trainOn(other, folder, 3, true);
+    ADD_FAILURE() << "resumed on another dataset";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(other), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(info.dataset), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(readAll(fs::path(folder) / "checkpoint.yaml"), manifest);
+  EXPECT_EQ(listing(folder), files);
+
+  // Statistics and spec alike but another session (here: the manifest says so): refused by the identity check.
+  const std::string renamed = fixture().dir + "/other_session_name";
+  fs::remove_all(renamed);
+  fs::copy(folder, renamed);
+  {
+    YAML::Node m = YAML::LoadFile(renamed + "/checkpoint.yaml");
+    m["training"]["dataset_session"] = "another_session";
+    std::ofstream(renamed + "/checkpoint.yaml", std::ios::trunc) << YAML::Dump(m) << "\n";
+  }
+  const std::string renamed_manifest = readAll(fs::path(renamed) / "checkpoint.yaml");
+  try {
+    train(renamed, 3, true);
+    ADD_FAILURE() << "resumed on a dataset of another session";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("another_session"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(fixture().dataset), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(readAll(fs::path(renamed) / "checkpoint.yaml"), renamed_manifest);
+
+  // A checkpoint made before the identity was recorded resumes (the check is skipped), and records it.
+  const std::string old = fixture().dir + "/no_dataset_identity";
+  fs::remove_all(old);
+  fs::copy(folder, old);
+  {
+    YAML::Node m = YAML::LoadFile(old + "/checkpoint.yaml");
+    for (const char* key : {"dataset_session", "dataset_seed", "dataset_frames"}) m["training"].remove(key);
+    std::ofstream(old + "/checkpoint.yaml", std::ios::trunc) << YAML::Dump(m) << "\n";
+  }
+  EXPECT_EQ(readCheckpointInfo(old).dataset_frames, 0);
+  EXPECT_EQ(train(old, 2, true).epochs_done, 2);
+  EXPECT_EQ(readCheckpointInfo(old).dataset_frames, meta.frames);
+
+  // The right dataset still resumes.
+  EXPECT_EQ(train(folder, 3, true).epochs_done, 3);
 }

@@ -1,8 +1,13 @@
 #include "diffusion_facilitator/core/learning/training/checkpoint.h"
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <regex>
 
 #include <torch/torch.h>
 #include <yaml-cpp/yaml.h>
@@ -10,6 +15,7 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/config/yaml_field.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/sha256.h"
 
 namespace diffusion_facilitator {
 namespace {
@@ -22,6 +28,29 @@ std::string epochFile(const std::string& stem, int epoch) {
   char name[64];
   std::snprintf(name, sizeof(name), "%s_e%04d.pt", stem.c_str(), epoch);
   return name;
+}
+
+// The files a save may create: model_eNNNN.pt, optimizer_eNNNN.pt, their .tmp, and the manifest's .tmp.
+bool isOurFile(const std::string& name) {
+  static const std::regex pattern(R"((model|optimizer)_e[0-9]+\.pt(\.tmp)?|checkpoint\.yaml\.tmp)");
+  return std::regex_match(name, pattern);
+}
+
+// "disk full?" only when the failure says so.
+std::string describeFailure(const std::string& message, int saved_errno) {
+  const bool full = saved_errno == ENOSPC || message.find(std::strerror(ENOSPC)) != std::string::npos ||
+                    message.find("ENOSPC") != std::string::npos || message.find("errno 28") != std::string::npos;
+  return full ? message + " (disk full?)" : message;
+}
+
+// Throws FormatError naming `path` when its sha256 is not the manifest's. An empty `expected` (a manifest
+// written before checksums were recorded) skips the check: such checkpoints keep loading, with the size check only.
+void verifySha256(const fs::path& path, const std::string& expected, const std::string& what) {
+  if (expected.empty()) return;
+  const std::string got = sha256FileHex(path.string());
+  if (got != expected)
+    throw FormatError(path.string() + ": " + what + " file is corrupt: its sha256 is " + got + ", the manifest says " +
+                      expected + " (damaged on disk or in a copy; restore it or retrain)");
 }
 
 template <typename T>
@@ -76,6 +105,10 @@ CheckpointInfo readCheckpointInfo(const std::string& folder) {
   c.epoch_losses = field<std::vector<double>>(t, "epoch_losses", where);
   c.seed = field<std::uint64_t>(t, "seed", where);
   c.dataset = field<std::string>(t, "dataset", where);
+  // Absent in checkpoints made before the dataset's identity was recorded (the resume check is then skipped).
+  if (t["dataset_session"]) c.dataset_session = field<std::string>(t, "dataset_session", where);
+  if (t["dataset_seed"]) c.dataset_seed = field<std::uint64_t>(t, "dataset_seed", where);
+  if (t["dataset_frames"]) c.dataset_frames = field<std::int64_t>(t, "dataset_frames", where);
   c.resolved_config = field<std::string>(root, "config", where);
   const YAML::Node f = root["files"];
   if (!f || !f.IsMap()) throw FormatError(where + ": 'files' is missing");
@@ -83,6 +116,11 @@ CheckpointInfo readCheckpointInfo(const std::string& folder) {
   c.weights_bytes = field<std::uint64_t>(f, "weights_bytes", where);
   c.optimizer_file = f["optimizer"] ? field<std::string>(f, "optimizer", where) : "";
   c.optimizer_bytes = f["optimizer_bytes"] ? field<std::uint64_t>(f, "optimizer_bytes", where) : 0;
+  // Absent in manifests written before checksums were recorded: those still load, with the size check only
+  // (refusing them would strand every existing checkpoint of this format; the size check still catches
+  // truncation, and loadCheckpointWeights then checks what it can).
+  c.weights_sha256 = f["weights_sha256"] ? field<std::string>(f, "weights_sha256", where) : "";
+  c.optimizer_sha256 = f["optimizer_sha256"] ? field<std::string>(f, "optimizer_sha256", where) : "";
   const fs::path weights = fs::path(folder) / c.weights_file;
   if (!fs::is_regular_file(weights)) throw FormatError(weights.string() + ": weights file named by the manifest is missing");
   if (fs::file_size(weights) != c.weights_bytes)
@@ -93,9 +131,22 @@ CheckpointInfo readCheckpointInfo(const std::string& folder) {
 
 void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetwork& network,
                      torch::optim::Optimizer* optimizer) {
-  fs::create_directories(folder);
   const fs::path root(folder);
   std::vector<std::string> old_files;
+  std::vector<fs::path> made;  // temporaries and renamed files of this call, removed if it fails
+  auto fail = [&](const std::string& message, int saved_errno) {
+    for (const fs::path& p : made) {
+      std::error_code ec;
+      if (fs::is_regular_file(fs::symlink_status(p, ec))) fs::remove(p, ec);
+    }
+    return FormatError(folder + ": cannot save the checkpoint of epoch " + std::to_string(info.epochs_done) + ": " +
+                       describeFailure(message, saved_errno) + "; the previous checkpoint is unchanged");
+  };
+  {
+    std::error_code ec;
+    fs::create_directories(root, ec);
+    if (ec) throw fail(ec.message(), ec.value());
+  }
   if (hasCheckpoint(folder)) {
     try {
       const CheckpointInfo old = readCheckpointInfo(folder);
@@ -104,21 +155,49 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
       // An unreadable old manifest is simply replaced.
     }
   }
-  auto saveAtomically = [&](const std::string& name, const std::function<void(const std::string&)>& save) {
+  auto isOld = [&](const std::string& name) {
+    return std::find(old_files.begin(), old_files.end(), name) != old_files.end();
+  };
+  // Writes `name`.tmp, renames it to `name` (replacing a leftover of an earlier failed save of this epoch).
+  auto saveAtomically = [&](const std::string& name, const std::function<void(const std::string&)>& save,
+                            std::string& sha256) {
     const fs::path tmp = root / (name + ".tmp");
-    save(tmp.string());
-    const std::uint64_t bytes = fs::file_size(tmp);
-    fs::rename(tmp, root / name);
+    made.push_back(tmp);
+    std::uint64_t bytes = 0;
+    try {
+      errno = 0;
+      save(tmp.string());
+      bytes = fs::file_size(tmp);
+      sha256 = sha256FileHex(tmp.string());
+      fs::rename(tmp, root / name);
+    } catch (const fs::filesystem_error& e) {
+      throw fail(e.what(), e.code().value());
+    } catch (const c10::Error& e) {
+      const int saved_errno = errno;
+      throw fail(e.what_without_backtrace(), saved_errno);
+    } catch (const FormatError& e) {
+      throw fail(e.what(), 0);  // sha256FileHex: names the file
+    } catch (const std::exception& e) {
+      const int saved_errno = errno;
+      throw fail(e.what(), saved_errno);
+    }
+    made.pop_back();
+    // The old manifest's own files are never removed on failure (only when re-saving the same epoch would
+    // this name be one of them).
+    if (!isOld(name)) made.push_back(root / name);
     return bytes;
   };
   info.weights_file = epochFile("model", info.epochs_done);
-  info.weights_bytes = saveAtomically(info.weights_file, [&](const std::string& p) { torch::save(network, p); });
+  info.weights_bytes =
+      saveAtomically(info.weights_file, [&](const std::string& p) { torch::save(network, p); }, info.weights_sha256);
   if (optimizer) {
     info.optimizer_file = epochFile("optimizer", info.epochs_done);
-    info.optimizer_bytes = saveAtomically(info.optimizer_file, [&](const std::string& p) { torch::save(*optimizer, p); });
+    info.optimizer_bytes = saveAtomically(
+        info.optimizer_file, [&](const std::string& p) { torch::save(*optimizer, p); }, info.optimizer_sha256);
   } else {
     info.optimizer_file.clear();
     info.optimizer_bytes = 0;
+    info.optimizer_sha256.clear();
   }
 
   YAML::Emitter out;
@@ -138,35 +217,57 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
   out << YAML::Key << "epoch_losses" << YAML::Value << YAML::Flow << info.epoch_losses;
   out << YAML::Key << "seed" << YAML::Value << info.seed;
   out << YAML::Key << "dataset" << YAML::Value << info.dataset;
+  if (!info.dataset_session.empty() || info.dataset_frames > 0) {
+    out << YAML::Key << "dataset_session" << YAML::Value << info.dataset_session;
+    out << YAML::Key << "dataset_seed" << YAML::Value << info.dataset_seed;
+    out << YAML::Key << "dataset_frames" << YAML::Value << info.dataset_frames;
+  }
   out << YAML::EndMap;
   out << YAML::Key << "config" << YAML::Value << YAML::Literal << info.resolved_config;
   out << YAML::Key << "files" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "weights" << YAML::Value << info.weights_file;
   out << YAML::Key << "weights_bytes" << YAML::Value << info.weights_bytes;
+  out << YAML::Key << "weights_sha256" << YAML::Value << info.weights_sha256;
   if (!info.optimizer_file.empty()) {
     out << YAML::Key << "optimizer" << YAML::Value << info.optimizer_file;
     out << YAML::Key << "optimizer_bytes" << YAML::Value << info.optimizer_bytes;
+    out << YAML::Key << "optimizer_sha256" << YAML::Value << info.optimizer_sha256;
   }
   out << YAML::EndMap;
   out << YAML::EndMap;
   const fs::path tmp = root / (std::string(kManifest) + ".tmp");
+  made.push_back(tmp);
   {
+    errno = 0;
     std::ofstream f(tmp, std::ios::trunc);
+    if (!f) throw fail(tmp.string() + ": cannot create: " + std::strerror(errno), errno);
     f << out.c_str() << "\n";
-    if (!f.flush()) throw FormatError(tmp.string() + ": write failed (disk full?)");
-  }
-  fs::rename(tmp, root / kManifest);
-  // Only now is the previous set unreferenced.
-  for (const std::string& name : old_files)
-    if (!name.empty() && name != info.weights_file && name != info.optimizer_file) {
-      std::error_code ec;
-      fs::remove(root / name, ec);
+    f.close();
+    if (!f) {
+      const int saved_errno = errno;
+      throw fail(tmp.string() + ": write failed: " + std::strerror(saved_errno), saved_errno);
     }
+  }
+  {
+    std::error_code ec;
+    fs::rename(tmp, root / kManifest, ec);
+    if (ec) throw fail(ec.message(), ec.value());
+  }
+  // Only now is the previous set unreferenced. Also sweep leftovers of earlier failed or killed saves: files
+  // of ours that the new manifest does not name (nothing reads them).
+  std::error_code ec;
+  for (fs::directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name == info.weights_file || name == info.optimizer_file || !(isOurFile(name) || isOld(name))) continue;
+    std::error_code rm;
+    if (fs::is_regular_file(it->symlink_status(rm))) fs::remove(it->path(), rm);
+  }
 }
 
 void loadCheckpointWeights(const std::string& folder, const CheckpointInfo& info, PolicyNetwork& network,
                            torch::optim::Optimizer* optimizer) {
   const fs::path weights = fs::path(folder) / info.weights_file;
+  verifySha256(weights, info.weights_sha256, "weights");
   try {
     torch::load(network, weights.string());
   } catch (const c10::Error& e) {
@@ -178,6 +279,7 @@ void loadCheckpointWeights(const std::string& folder, const CheckpointInfo& info
   const fs::path opt = fs::path(folder) / info.optimizer_file;
   if (!fs::is_regular_file(opt) || fs::file_size(opt) != info.optimizer_bytes)
     throw FormatError(opt.string() + ": optimiser state missing or truncated");
+  verifySha256(opt, info.optimizer_sha256, "optimiser state");
   try {
     torch::load(*optimizer, opt.string());
   } catch (const c10::Error& e) {

@@ -104,11 +104,29 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     if (!resume)
       throw ConfigError(folder_ + " already holds a checkpoint; pass --resume to continue it or choose another folder "
                         "(nothing was overwritten)");
+    // Every check below runs before anything is written: a refused resume leaves the folder as it was.
     info = readCheckpointInfo(folder_);
-    info.spec.requireSame(meta.spec, "checkpoint " + folder_, "dataset " + dataset_.path());
+    const std::string trained_on = "the checkpoint was trained on " + info.dataset;
+    info.spec.requireSame(meta.spec, "checkpoint " + folder_ + " (" + info.dataset + ")", "dataset " + dataset_.path());
     if (info.normalization.mean != dataset_.normalization().mean || info.normalization.std != dataset_.normalization().std)
-      throw ConfigError(folder_ + ": the checkpoint was trained with other normalisation statistics than " +
-                        dataset_.path() + " has (another dataset?); resume on the dataset it was trained on");
+      throw ConfigError(folder_ + ": " + trained_on + ", whose normalisation statistics differ from those of " +
+                        dataset_.path() + " (another dataset?); resume on the dataset it was trained on (nothing was changed)");
+    // The statistics can agree for another dataset (another session of the same kind, a rebuilt one): compare
+    // the identity recorded from the dataset's metadata. Checkpoints made before it was recorded lack it
+    // (dataset_frames 0): the check is skipped for them.
+    if (info.dataset_frames > 0) {
+      std::string differs;
+      auto add = [&](const std::string& what, const std::string& was, const std::string& is) {
+        if (was != is) differs += "; " + what + " " + was + " vs " + is;
+      };
+      add("session", "'" + info.dataset_session + "'", "'" + meta.session_name + "'");
+      add("seed", std::to_string(info.dataset_seed), std::to_string(meta.seed));
+      add("frames", std::to_string(info.dataset_frames), std::to_string(meta.frames));
+      if (!differs.empty())
+        throw ConfigError(folder_ + ": " + trained_on + ", but --resume was given " + dataset_.path() +
+                          ", another dataset (" + differs.substr(2) + "); resume on the dataset it was trained on "
+                          "(nothing was changed)");
+    }
     if (info.model.toYaml() != model.toYaml())
       throw ConfigError(folder_ + ": the checkpoint's model section differs from the configured one; resume with the "
                         "same model settings:\n" + info.model.toYaml());
@@ -129,6 +147,9 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   info.epochs_total = options_.epochs;
   info.seed = options_.seed;
   info.dataset = std::filesystem::absolute(dataset_.path()).lexically_normal().string();
+  info.dataset_session = meta.session_name;
+  info.dataset_seed = meta.seed;
+  info.dataset_frames = meta.frames;
   info.resolved_config = resolved_config_;
 
   const BatchNormalizer normalizer(dataset_.normalization(), meta.spec);
