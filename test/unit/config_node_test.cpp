@@ -74,6 +74,24 @@ TEST(ConfigNode, OverridesCreateAndReplaceValues) {
   EXPECT_DOUBLE_EQ(c.child("train").child("optimizer").getDouble("lr", 0), 0.001);
   EXPECT_EQ(c.child("pose").getString("backend", ""), "posenet");
   EXPECT_THROW(c.applyOverrides({"no_equals_sign"}), ConfigError);
+  // "key=" would read as absent (the default) without a word: it is an error naming the override.
+  const std::string e = errorOf([&] { c.applyOverrides({"train.epochs="}); });
+  EXPECT_NE(e.find("'train.epochs=' has no value"), std::string::npos) << e;
+  EXPECT_THROW(c.applyOverrides({"train.epochs=  "}), ConfigError);
+  EXPECT_EQ(c.child("train").getInt("epochs", 0), 3);  // unchanged by the refused overrides
+  c.applyOverrides({"train.note=''"});                  // an explicit empty string is a value
+  EXPECT_EQ(c.child("train").getString("note", "x"), "");
+}
+
+TEST(ConfigNode, KeysGivenTwiceAreErrors) {
+  // yaml-cpp keeps the first of two equal keys: an edit further down the file would be ignored silently.
+  std::string e = errorOf([] { ConfigNode::fromString("a: 1\nb: 2\na: 5\n", "twice.yaml"); });
+  EXPECT_NE(e.find("twice.yaml: key 'a' is given twice"), std::string::npos) << e;
+  e = errorOf([] { ConfigNode::fromString("train:\n  epochs: 1\n  opt: {lr: 1, lr: 2}\n", "deep.yaml"); });
+  EXPECT_NE(e.find("key 'train.opt.lr' is given twice"), std::string::npos) << e;
+  e = errorOf([] { ConfigNode::fromString("seats:\n  - {id: 1, id: 2}\n", "list.yaml"); });
+  EXPECT_NE(e.find("'seats.id' is given twice"), std::string::npos) << e;
+  EXPECT_NO_THROW(ConfigNode::fromString("a: {x: 1}\nb: {x: 2}\n"));  // the same key in two mappings is fine
 }
 
 TEST(ConfigNode, FileErrors) {

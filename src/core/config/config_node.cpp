@@ -38,11 +38,35 @@ ConfigNode::ConfigNode() : node_(YAML::NodeType::Map), source_("<defaults>") {}
 ConfigNode::ConfigNode(YAML::Node node, std::string source, std::string path)
     : node_(std::move(node)), source_(std::move(source)), path_(std::move(path)) {}
 
+namespace {
+
+// yaml-cpp keeps both entries of a key written twice and returns the first: a setting edited further down a
+// file would be silently ignored. Any repeated key, at any depth, is an error naming it.
+void rejectDuplicateKeys(const YAML::Node& node, const std::string& source, const std::string& path) {
+  if (node.IsSequence()) {
+    for (const auto& item : node) rejectDuplicateKeys(item, source, path);
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::vector<std::string> seen;
+  for (const auto& item : node) {
+    const std::string key = item.first.Scalar();
+    const std::string qualified = path.empty() ? key : path + "." + key;
+    if (std::find(seen.begin(), seen.end(), key) != seen.end())
+      throw ConfigError(source + ": key '" + qualified + "' is given twice (only the first would count); keep one");
+    seen.push_back(key);
+    rejectDuplicateKeys(item.second, source, qualified);
+  }
+}
+
+}  // namespace
+
 ConfigNode ConfigNode::loadFile(const std::string& path) {
   try {
     YAML::Node node = YAML::LoadFile(path);
     if (node.IsNull()) node = YAML::Node(YAML::NodeType::Map);
     if (!node.IsMap()) throw ConfigError(path + ": the top level must be a mapping of keys to values");
+    rejectDuplicateKeys(node, path, "");
     return ConfigNode(node, path, "");
   } catch (const YAML::BadFile&) {
     throw ConfigError(path + ": configuration file not found or not readable");
@@ -56,6 +80,7 @@ ConfigNode ConfigNode::fromString(const std::string& yaml_text, const std::strin
     YAML::Node node = YAML::Load(yaml_text);
     if (node.IsNull()) node = YAML::Node(YAML::NodeType::Map);
     if (!node.IsMap()) throw ConfigError(source_name + ": the top level must be a mapping of keys to values");
+    rejectDuplicateKeys(node, source_name, "");
     return ConfigNode(node, source_name, "");
   } catch (const YAML::Exception& e) {
     throw ConfigError(source_name + ": not valid YAML: " + e.what());
@@ -171,6 +196,10 @@ void ConfigNode::applyOverrides(const std::vector<std::string>& assignments) {
     const auto eq = a.find('=');
     if (eq == std::string::npos || eq == 0)
       throw ConfigError("override '" + a + "' is not of the form key=value (e.g. train.epochs=5)");
+    // "key=" would load as null, which every reader takes as "absent": the default, silently.
+    if (a.find_first_not_of(" \t", eq + 1) == std::string::npos)
+      throw ConfigError("override '" + a + "' has no value; give one (e.g. " + a.substr(0, eq) + "=5), or leave the key out "
+                        "for its default");
     set(a.substr(0, eq), a.substr(eq + 1));
   }
 }
