@@ -4,6 +4,7 @@
 //                    [--fps 29.97] [--name NAME] [--overwrite]
 // `import_recording --help` lists every option.
 #include <climits>
+#include <cmath>
 #include <iostream>
 #include <string>
 
@@ -45,7 +46,11 @@ int importRecordingTool(int argc, char** argv) {
       throw UsageError("option --facilitator-id: " + cli.get("facilitator-id") + " is out of range");
     o.facilitator_id = static_cast<int>(id);
   }
-  if (cli.has("facilitator-azimuth")) o.facilitator_azimuth_deg = cli.getDouble("facilitator-azimuth");
+  if (cli.has("facilitator-azimuth")) {
+    o.facilitator_azimuth_deg = cli.getDouble("facilitator-azimuth");
+    if (!std::isfinite(o.facilitator_azimuth_deg) || std::abs(o.facilitator_azimuth_deg) > 360.0)
+      throw UsageError("option --facilitator-azimuth: degrees in [-360, 360], got " + cli.get("facilitator-azimuth"));
+  }
   o.style = cli.get("style");
   try {
     o.format = parseKeypointFormat(cli.get("format"));

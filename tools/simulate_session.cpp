@@ -47,6 +47,7 @@ int simulateSession(int argc, char** argv) {
   const std::string out = cli.require("out");
   const std::string sample_png = cli.get("sample-png");
   const long long sample_index = cli.getInt("sample-index");
+  if (sample_index < 0) throw UsageError("option --sample-index: a frame number >= 0, got " + std::to_string(sample_index));
   std::string name = cli.get("name");
   ConfigNode cfg = cli.config(shipped);
   if (cli.flag("keypoints-only")) cfg.set("render", "false");

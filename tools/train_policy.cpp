@@ -2,6 +2,7 @@
 //   train_policy --dataset FILE.h5 --checkpoint DIR [--config config/learning.yaml] [--set key=value]...
 //                [--resume] [--device cpu|cuda] [--epochs N]
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 
@@ -35,6 +36,12 @@ int trainPolicy(int argc, char** argv) {
   const std::string folder = cli.require("checkpoint");
   ConfigNode config = cli.config();
   config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
+  // Before any training: a folder that cannot be made would otherwise be found after the first epoch.
+  std::error_code made;
+  std::filesystem::create_directories(folder, made);
+  if (made || !std::filesystem::is_directory(folder))
+    throw FormatError(folder + ": cannot create the checkpoint folder" + (made ? " (" + made.message() + ")" : "") +
+                      "; nothing was trained");
   const DatasetReader dataset(dataset_path);
   const auto& meta = dataset.metadata();
   const PolicyNetworkConfig model = PolicyNetworkConfig::fromConfig(config.child("model"));
