@@ -1,5 +1,6 @@
 #include "diffusion_facilitator/ros/session_bag_writer.h"
 
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -29,12 +30,6 @@ std::string globalName(const std::string& name) { return !name.empty() && name[0
 std::string join(const std::string& ns, const std::string& name) {
   if (ns.empty()) return globalName(name);
   return globalName(ns.back() == '/' ? ns + name : ns + "/" + name);
-}
-
-std::vector<unsigned char> readBytes(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw FormatError(path + ": frame image missing");
-  return std::vector<unsigned char>(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
 }
 
 // An equirectangular camera has no pinhole model: the size and frame are what matter to consumers; the
@@ -91,7 +86,7 @@ SessionBagSummary writeSessionBag(const Session& session, const std::string& bag
         img.header = header;
         img.format = "bgr8; jpeg compressed bgr8";
         if (info.frames_kind == "images")  // already JPEG: copied, not re-encoded
-          img.data = readBytes((fs::path(session.folder()) / "frames" / sessionFrameFileName(i)).string());
+          img.data = session.jpegBytes(i);  // checked: a truncated or empty frame is an error, not copied
         else
           img.data = encodeJpeg(session.image(i), options.jpeg_quality);
         bag->write(image_topic, header.stamp, img);
@@ -110,8 +105,10 @@ SessionBagSummary writeSessionBag(const Session& session, const std::string& bag
     bag->close();
     fs::rename(tmp_path, bag_path);
   } catch (const rosbag::BagException& e) {
+    const int saved_errno = errno;  // before discard() touches the file system
     discard();
-    throw FormatError(bag_path + ": cannot write the bag (disk full?): " + e.what() + "; nothing was replaced");
+    throw FormatError(bag_path + ": cannot write the bag" + writeFailureHint(saved_errno, e.what(), bag_path) + ": " + e.what() +
+                      "; nothing was replaced");
   } catch (const fs::filesystem_error& e) {
     discard();
     throw FormatError(bag_path + ": cannot move the finished bag into place: " + e.what());

@@ -1,8 +1,12 @@
-// checkOutputPath: what a tool that writes may replace (core/config/output_path.h).
+// checkOutputPath: what a tool that writes may replace; writeFileAtomically and the reason a write failed
+// (core/config/output_path.h).
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
+#include <cstring>
+#include <iterator>
 #include <string>
 
 #include "diffusion_facilitator/core/config/output_path.h"
@@ -105,6 +109,53 @@ TEST(OutputPath, RefusesATemporaryThatIsNotAPlainFile) {
   touch(dir.path() / "precious");
   fs::create_symlink(dir.path() / "precious", out + ".tmp");  // would be truncated through the link
   EXPECT_THROW(checkOutputPath(out, {}, false, "OUT.bag"), InputError);
+}
+
+std::string readAll(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(WriteFileAtomically, WritesAndReplacesWholeFilesWithNoTemporaryLeft) {
+  TestTempDir dir;
+  const fs::path out = dir.path() / "results.csv";
+  writeFileAtomically(out.string(), "first\n");
+  EXPECT_EQ(readAll(out), "first\n");
+  writeFileAtomically(out.string(), std::string("second\0binary", 13));
+  EXPECT_EQ(readAll(out), std::string("second\0binary", 13));
+  EXPECT_FALSE(fs::exists(temporaryOutputPath(out.string())));
+}
+
+TEST(WriteFileAtomically, AFailureNamesThePathAndLeavesTheOldFile) {
+  TestTempDir dir;
+  const fs::path out = dir.path() / "kept.csv";
+  touch(out, "old");
+  // The temporary cannot be made: a folder stands where it would go.
+  fs::create_directories(temporaryOutputPath(out.string()));
+  try {
+    writeFileAtomically(out.string(), "new");
+    FAIL() << "no error";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find(out.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("nothing was replaced"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(readAll(out), "old");
+  EXPECT_THROW(writeFileAtomically((dir.path() / "no_such_folder" / "x.csv").string(), "x"), FormatError);
+}
+
+TEST(WriteFailureReason, NamesTheCauseOnlyWhenErrnoOrTheLibrarySaysIt) {
+  EXPECT_NE(writeFailureReason(ENOSPC).find("disk full"), std::string::npos);
+  EXPECT_NE(writeFailureReason(EROFS).find("read-only"), std::string::npos);
+  EXPECT_EQ(writeFailureReason(EROFS).find("disk full"), std::string::npos);
+  EXPECT_NE(writeFailureReason(EACCES).find("permission"), std::string::npos);
+  EXPECT_NE(writeFailureReason(EFBIG).find("too large"), std::string::npos);
+  EXPECT_EQ(writeFailureReason(0), "");
+  EXPECT_EQ(writeFailureReason(0, "some unrelated failure"), "");
+  // A library that only gives text (libtorch's "errno 28", strerror's words in rosbag's message).
+  EXPECT_NE(writeFailureReason(0, "PytorchStreamWriter failed writing file: errno 28").find("disk full"), std::string::npos);
+  EXPECT_NE(writeFailureReason(0, std::string("write: ") + std::strerror(EROFS)).find("read-only"), std::string::npos);
+  EXPECT_EQ(writeFailureHint(0), "");
+  EXPECT_EQ(writeFailureHint(EROFS), " (read-only file system)");
 }
 
 }  // namespace

@@ -79,6 +79,56 @@ TEST(SessionWriter, FramesMustComeInOrderWithWhatWasAnnounced) {
   fs::remove_all(dir);
 }
 
+// A session of `frames` keypoint-only frames (a person id per session, to tell them apart) in `dir`.
+void writeSmallSession(const fs::path& dir, int frames, int person_id, bool overwrite, bool finish = true) {
+  SessionWriterOptions o;
+  o.ground_truth = false;
+  o.overwrite = overwrite;
+  SessionWriter w(dir.string(), o);
+  for (int i = 0; i < frames; ++i) {
+    PeopleFrame f;
+    f.frame_index = i;
+    f.image_width = 1920;
+    f.image_height = 960;
+    Person p;
+    p.id = person_id;
+    p.keypoints[kNeck] = Keypoint{100.0 + i, 200.0, 0.9};
+    f.people.push_back(p);
+    w.writeFrame(f);
+  }
+  if (!finish) return;  // the writer is dropped unfinished, as after an exception
+  SessionInfo info;
+  info.name = "small";
+  info.fps = 30.0;
+  info.image_width = 1920;
+  info.image_height = 960;
+  w.finish(info);
+}
+
+TEST(SessionWriter, AReplacementKeepsTheOldSessionWholeUntilItIsFinished) {
+  const fs::path dir = tempDir("replace");
+  writeSmallSession(dir, 5, 7, false);
+  // An unfinished replacement (a full disk, an exception) leaves the old session as it was, and nothing else.
+  writeSmallSession(dir, 3, 8, true, false);
+  {
+    const Session s = Session::open(dir.string());
+    EXPECT_EQ(s.frameCount(), 5);
+    EXPECT_EQ(s.keypoints(4).people.at(0).id, 7);
+  }
+  EXPECT_FALSE(fs::exists(dir / ".session.tmp"));
+  // A finished one replaces it entirely: no frame of the old session is left behind.
+  writeSmallSession(dir, 3, 8, true);
+  const Session s = Session::open(dir.string());
+  EXPECT_EQ(s.frameCount(), 3);
+  EXPECT_EQ(s.keypoints(2).people.at(0).id, 8);
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir / "keypoints")) files += e.is_regular_file() ? 1 : 0;
+  EXPECT_EQ(files, 3u);
+  EXPECT_FALSE(fs::exists(dir / ".session.tmp"));
+  EXPECT_FALSE(fs::exists(dir / ".session.old"));
+  fs::remove_all(dir);
+}
+
 TEST(DisplacementStats, SeamAwareAndOnlyValidPairs) {
   DisplacementAccumulator acc(1920);
   auto frame = [](double x, double y, double c) {

@@ -1,6 +1,12 @@
 #include "diffusion_facilitator/core/config/output_path.h"
 
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <iterator>
 #include <system_error>
 
@@ -79,6 +85,89 @@ void checkOutputPath(const std::string& path, const std::vector<std::string>& in
     throw InputError(what + " " + path + ": " + parent.string() + " is not a folder");
   if (exists && !overwrite)
     throw InputError(what + " " + path + ": already exists; nothing was overwritten (pass --overwrite to replace it)");
+}
+
+void checkOutputFolder(const std::string& path, const std::vector<std::string>& inputs, const std::string& what) {
+  if (path.empty()) throw InputError(what + ": empty path");
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (fs::exists(st) && !fs::is_directory(st))
+    throw InputError(what + " " + path + ": is " + describe(st.type()) + ", not a folder; give the path of a folder");
+  const fs::path out = resolved(path);
+  for (const std::string& input : inputs) {
+    if (input.empty()) continue;
+    const fs::path in = resolved(input);
+    if (inside(out, in) || inside(in, out))
+      throw InputError(what + " " + path + ": " + (out == in ? "is the input " : inside(out, in) ? "lies inside the input " : "holds the input ") +
+                       input + "; write the output elsewhere (nothing was written)");
+  }
+}
+
+void writeFileAtomically(const std::string& path, const std::string& bytes) {
+  const std::string tmp = temporaryOutputPath(path);
+  auto fail = [&](const std::string& what, int saved_errno) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    return FormatError(path + ": " + what + writeFailureHint(saved_errno, "", path) + "; nothing was replaced");
+  };
+  {
+    errno = 0;
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw fail("cannot create " + tmp, errno);
+    // errno from the write itself: a large write reaches the disk (and fails) before the flush.
+    errno = 0;
+    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (!f.flush()) throw fail("write failed", errno);
+    f.close();
+    if (f.fail()) throw fail("write failed", errno);
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw fail("cannot move the written file into place: " + ec.message(), ec.value());
+}
+
+std::string writeFailureReason(int saved_errno, const std::string& library_message, const std::string& where) {
+  struct Known {
+    int code;
+    const char* reason;
+  };
+  static const Known known[] = {
+      {ENOSPC, "no space left on the device: disk full"},
+      {EDQUOT, "disk quota exceeded"},
+      {EFBIG, "file too large for the file system or the process's file-size limit"},
+      {EROFS, "read-only file system"},
+      {EACCES, "permission denied"},
+      {EPERM, "operation not permitted"},
+      {EIO, "input/output error: the device failed"},
+  };
+  for (const Known& k : known)
+    if (saved_errno == k.code) return k.reason;
+  // Libraries that wrap the failure: their text carries strerror's words or the errno's name or number.
+  for (const Known& k : known)
+    if (!library_message.empty() && (library_message.find(std::strerror(k.code)) != std::string::npos ||
+                                     library_message.find("errno " + std::to_string(k.code)) != std::string::npos ||
+                                     library_message.find("error code: " + std::to_string(k.code)) != std::string::npos))
+      return k.reason;
+  // Neither says: the file system itself does.
+  if (!where.empty()) {
+    std::error_code ec;
+    fs::path probe = fs::absolute(where);
+    while (!probe.empty() && !fs::exists(probe, ec) && probe != probe.root_path()) probe = probe.parent_path();
+    struct statvfs st {};
+    if (::statvfs(probe.c_str(), &st) == 0) {
+      if (st.f_flag & ST_RDONLY) return "read-only file system";
+      const unsigned long long free_bytes = static_cast<unsigned long long>(st.f_bavail) * st.f_frsize;
+      if (free_bytes < (1ull << 20))
+        return "no space left on the device: disk full (" + std::to_string(free_bytes / 1024) + " KiB free)";
+    }
+    if (::access(probe.c_str(), W_OK) != 0 && errno == EACCES) return "permission denied";
+  }
+  return "";
+}
+
+std::string writeFailureHint(int saved_errno, const std::string& library_message, const std::string& where) {
+  const std::string reason = writeFailureReason(saved_errno, library_message, where);
+  return reason.empty() ? "" : " (" + reason + ")";
 }
 
 }  // namespace diffusion_facilitator

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
 
 namespace diffusion_facilitator {
@@ -136,16 +137,7 @@ PeopleFrame readOpenPoseJsonFile(const std::string& path, KeypointFormat format)
 }
 
 void writeOpenPoseJsonFile(const std::string& path, const PeopleFrame& frame) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw FormatError(path + ": cannot write");
-    out << toOpenPoseJson(frame);
-    if (!out.flush()) throw FormatError(path + ": write failed (disk full?)");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw FormatError(path + ": cannot move the written file into place: " + ec.message());
+  writeFileAtomically(path, toOpenPoseJson(frame));
 }
 
 std::vector<std::string> listOpenPoseJsonFiles(const std::string& folder) {

@@ -1,5 +1,4 @@
 #include "diffusion_facilitator/core/session/recording_importer.h"
-#include "diffusion_facilitator/core/config/software_version.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +7,8 @@
 
 #include <opencv2/videoio.hpp>
 
+#include "diffusion_facilitator/core/config/output_path.h"
+#include "diffusion_facilitator/core/config/software_version.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/pose/equirect_geometry.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
@@ -88,6 +89,7 @@ SessionInfo importRecording(const std::string& video_path, const std::string& js
     throw ConfigError("import: unknown facilitator style '" + options.style +
                       "'; allowed: teacher, musician, music_teacher (or none)");
   if (!fs::is_regular_file(video_path)) throw FormatError(video_path + ": video file not found");
+  checkOutputFolder(out_folder, {video_path, json_folder}, "import: output folder");
   cv::VideoCapture cap(video_path);
   if (!cap.isOpened()) throw FormatError(video_path + ": cannot open the video (codec not supported?)");
   const int width = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH));
@@ -160,7 +162,12 @@ SessionInfo importRecording(const std::string& video_path, const std::string& js
     writer.writeFrame(frames[i]);
   }
   const std::string video_name = "video" + fs::path(video_path).extension().string();
-  fs::copy_file(video_path, fs::path(out_folder) / video_name, fs::copy_options::overwrite_existing);
+  {
+    // Into the writer's folder for its parts: a replaced session keeps its video until finish().
+    std::error_code ec;
+    fs::copy_file(video_path, writer.partPath(video_name), fs::copy_options::overwrite_existing, ec);
+    if (ec) throw FormatError(out_folder + ": cannot copy the video " + video_path + ": " + ec.message());
+  }
 
   SessionInfo info;
   info.name = options.name.empty() ? fs::path(out_folder).filename().string() : options.name;

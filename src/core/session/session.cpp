@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/pose/equirect_geometry.h"
 #include "diffusion_facilitator/core/pose/recorded_people_filter.h"
@@ -161,14 +162,7 @@ void writeSessionInfo(const std::string& path, const SessionInfo& info) {
   if (info.extra.IsMap())
     for (const auto& item : info.extra) out << YAML::Key << item.first << YAML::Value << item.second;
   out << YAML::EndMap;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    if (!f) throw FormatError(path + ": cannot write session metadata");
-    f << out.c_str() << "\n";
-    if (!f.flush()) throw FormatError(path + ": write failed (disk full?)");
-  }
-  fs::rename(tmp, path);
+  writeFileAtomically(path, std::string(out.c_str()) + "\n");
 }
 
 std::string sessionFrameFileName(std::int64_t index) {
@@ -223,17 +217,27 @@ const PeopleFrame& Session::groundTruth(std::int64_t index) const {
   return ground_truth_[static_cast<std::size_t>(index)];
 }
 
+std::vector<unsigned char> Session::jpegBytes(std::int64_t index) const {
+  checkIndex(index);
+  const std::string path = (fs::path(folder_) / "frames" / sessionFrameFileName(index)).string();
+  if (info_.frames_kind != "images") throw InputError(folder_ + ": the session's frames are not stored as JPEG files");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path + ": frame image missing or unreadable");
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.empty()) throw FormatError(path + ": frame image is empty (0 bytes)");
+  if (!isJpegData(bytes.data(), bytes.size())) throw FormatError(path + ": frame image is not JPEG data");
+  // libjpeg decodes a cut-off file without an error (grey rows, a warning on stderr), so look at the end.
+  if (!jpegIsComplete(bytes.data(), bytes.size()))
+    throw FormatError(path + ": truncated JPEG (" + std::to_string(bytes.size()) +
+                      " bytes, no end-of-image marker at the end)");
+  return bytes;
+}
+
 cv::Mat Session::image(std::int64_t index) const {
   checkIndex(index);
   if (info_.frames_kind == "images") {
     const std::string path = (fs::path(folder_) / "frames" / sessionFrameFileName(index)).string();
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw FormatError(path + ": frame image missing or unreadable");
-    const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    // libjpeg decodes a cut-off file without an error (grey rows, a warning on stderr), so look at the end.
-    if (isJpegData(bytes.data(), bytes.size()) && !jpegIsComplete(bytes.data(), bytes.size()))
-      throw FormatError(path + ": truncated JPEG (" + std::to_string(bytes.size()) +
-                        " bytes, no end-of-image marker at the end)");
+    const std::vector<unsigned char> bytes = jpegBytes(index);
     cv::Mat img;
     try {
       if (!bytes.empty()) img = cv::imdecode(bytes, cv::IMREAD_COLOR);

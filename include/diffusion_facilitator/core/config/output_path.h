@@ -23,4 +23,23 @@ std::string temporaryOutputPath(const std::string& path);
 void checkOutputPath(const std::string& path, const std::vector<std::string>& inputs, bool overwrite,
                      const std::string& what);
 
+// The same rule for an output folder (a session): throws InputError, naming `what`, when path is empty,
+// exists and is not a folder, equals one of `inputs`, lies inside one, or holds one (replacing the folder
+// would delete the input). Whether an existing session may be replaced is the session writer's check.
+void checkOutputFolder(const std::string& path, const std::vector<std::string>& inputs, const std::string& what);
+
+// Writes `bytes` to temporaryOutputPath(path), flushes it and renames it over path, so that a reader sees
+// the old file or the whole new one. Throws FormatError naming path and the reason (writeFailureHint); the
+// temporary is removed after a failure. (The output rule, checkOutputPath, is the caller's.)
+void writeFileAtomically(const std::string& path, const std::string& bytes);
+
+// Why a write failed, for the message a tool prints: from errno read right after the failure, else from
+// a library's text (libtorch, rosbag, HDF5 may lose errno), else by looking at the file system holding
+// `where` (a file or folder; statvfs: mounted read-only, or less than 1 MiB free). "disk full" only for a
+// full disk, "read-only file system", "permission denied", "file too large ..."; "" when nothing says (no
+// guess).
+std::string writeFailureReason(int saved_errno, const std::string& library_message = "", const std::string& where = "");
+// " (reason)" or "", to append to a message.
+std::string writeFailureHint(int saved_errno, const std::string& library_message = "", const std::string& where = "");
+
 }  // namespace diffusion_facilitator

@@ -89,6 +89,9 @@ class Session {
   // Throws FormatError naming the file for a missing or corrupt frame, including a truncated JPEG in
   // frames/ (one that does not end with its end-of-image marker; see jpeg_check.h).
   cv::Mat image(std::int64_t index) const;
+  // The stored JPEG of frame `index` of an `images` session, as it is on disk, after the checks image()
+  // makes before decoding: FormatError naming the file when it is missing, empty, not JPEG or truncated.
+  std::vector<unsigned char> jpegBytes(std::int64_t index) const;
 
  private:
   Session() = default;
