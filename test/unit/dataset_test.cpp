@@ -272,6 +272,21 @@ TEST(DatasetBuild, KeypointsDatasetStoresNoImagesAndGivesTheNodesFeatures) {
   EXPECT_TRUE(test.samples(DatasetSplit::kTrain).empty());
   EXPECT_EQ(test.samples(DatasetSplit::kEval).size(), test.samples(DatasetSplit::kAll).size());
   EXPECT_GT(test.samples(DatasetSplit::kAll).size(), 30u);
+  // One block (40 frames in blocks of 50) holds nothing out: refused before anything is written, unless
+  // the dataset is declared training-only (eval_fraction 0).
+  o.eval_fraction = 0.2;
+  o.block_frames = 50;
+  try {
+    buildDataset(session, dir + "/no_eval.h5", o);
+    ADD_FAILURE() << "a dataset with no held-out sample was built";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no sample fell into the evaluation split"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/no_eval.h5"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/no_eval.h5.tmp"));
+  o.eval_fraction = 0.0;
+  buildDataset(session, dir + "/train_only.h5", o);
+  EXPECT_TRUE(DatasetReader(dir + "/train_only.h5").samples(DatasetSplit::kEval).empty());
 }
 
 TEST(KeypointFeatures, RelativeToTheFacilitatorAndSeamAware) {
@@ -368,6 +383,8 @@ TEST(DatasetBuild, ErrorsLeaveExistingFilesAlone) {
   EXPECT_THROW(DatasetReader{dir + "/missing.h5"}, FormatError);
   DatasetBuildOptions small;
   small.block_frames = 10;
+  small.spec.horizon = 5;  // a chunk fits in a 10-frame held-out block
+  small.spec.execute_steps = 3;
   buildDataset(Session::open(dir + "/noimg"), dir + "/good.h5", small);
   const auto size = fs::file_size(dir + "/good.h5");
   fs::copy_file(dir + "/good.h5", dir + "/truncated.h5");

@@ -145,6 +145,23 @@ DatasetBuildSummary buildDataset(const Session& session, const std::string& outp
   fr.block.resize(static_cast<std::size_t>(frames));
   for (std::int64_t t = 0; t < frames; ++t) fr.block[static_cast<std::size_t>(t)] = static_cast<std::int32_t>(t / options.block_frames);
 
+  // The samples of each split, known before any image is written: a dataset that cannot be trained on or
+  // evaluated is refused now, not after minutes of work (or later, in evaluate_policy).
+  const std::vector<std::int64_t> train = sampleFrames(fr, spec, 0);
+  const std::vector<std::int64_t> eval = sampleFrames(fr, spec, 1);
+  if (train.empty() && eval.empty())
+    throw InputError(session.folder() + ": no frame has a visible facilitator with a next frame (facilitator_id " +
+                     std::to_string(session.info().facilitator_id) + "); the dataset would be empty");
+  if (train.empty() && options.eval_fraction < 1.0)
+    throw InputError(session.folder() + ": every sample fell into the evaluation split (use a longer session or "
+                     "smaller block_frames)");
+  if (eval.empty() && options.eval_fraction > 0.0)
+    throw InputError(session.folder() + ": no sample fell into the evaluation split (" + std::to_string(frames) +
+                     " frames in blocks of block_frames " + std::to_string(options.block_frames) +
+                     "; a held-out block needs two or more blocks with a visible facilitator): evaluate_policy would "
+                     "have nothing to score. Use a longer session, smaller block_frames, or eval_fraction 0 for a "
+                     "training-only dataset");
+
   DatasetMetadata meta;
   meta.software_version = softwareVersion();
   meta.spec = spec;
@@ -175,16 +192,8 @@ DatasetBuildSummary buildDataset(const Session& session, const std::string& outp
   DatasetBuildSummary summary;
   summary.frames = frames;
   summary.failures = fr.track.failures;
-  const std::vector<std::int64_t> train = sampleFrames(fr, spec, 0);
-  const std::vector<std::int64_t> eval = sampleFrames(fr, spec, 1);
   summary.train_samples = static_cast<std::int64_t>(train.size());
   summary.eval_samples = static_cast<std::int64_t>(eval.size());
-  if (train.empty() && eval.empty())
-    throw InputError(session.folder() + ": no frame has a visible facilitator with a next frame (facilitator_id " +
-                     std::to_string(session.info().facilitator_id) + "); the dataset would be empty");
-  if (train.empty() && options.eval_fraction < 1.0)
-    throw InputError(session.folder() + ": every sample fell into the evaluation split (use a longer session or "
-                     "smaller block_frames)");
   std::int64_t valid = 0;
   for (std::uint8_t v : fr.track.valid) valid += v;
   summary.valid_target_fraction = static_cast<double>(valid) / static_cast<double>(fr.track.valid.size());

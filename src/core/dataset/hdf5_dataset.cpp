@@ -1,6 +1,7 @@
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <hdf5.h>
 #include <yaml-cpp/yaml.h>
 
+#include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/policy/keypoint_features.h"
 
@@ -51,6 +53,18 @@ void quietHdf5() {
 
 void check(herr_t status, const std::string& what) {
   if (status < 0) throw FormatError(what);
+}
+
+// A failed write says why when errno does (a full disk, a read-only file system, a file-size limit).
+void checkWrite(herr_t status, const std::string& what) {
+  if (status < 0) throw FormatError(what + writeFailureHint(errno));
+}
+
+// Every dataset carries a Fletcher-32 checksum per chunk, which HDF5 verifies on each read: a flipped byte
+// in the stored data is a read error (FormatError), never a silently wrong number. (The file's metadata,
+// attributes included, has checksums of its own in the 1.10 object-header format, see createFile.)
+void addChecksum(hid_t dcpl, const std::string& name) {
+  check(H5Pset_fletcher32(dcpl), "cannot enable the checksum of " + name);
 }
 
 Handle must(hid_t id, herr_t (*closer)(hid_t), const std::string& what) {
@@ -134,6 +148,7 @@ Column createColumn(hid_t parent, const std::string& name, hid_t file_type, hid_
   Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   check(H5Pset_chunk(dcpl.get(), rank, chunk.data()), "cannot set chunking of " + name);
   if (deflate > 0) check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate)), "cannot enable deflate on " + name);
+  addChecksum(dcpl.get(), name);
   Column c;
   c.dataset = must(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                    H5Dclose, "cannot create dataset " + name);
@@ -154,8 +169,9 @@ void appendRows(Column& c, hsize_t start, hsize_t count, const void* data, const
   check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr, extent.data(), nullptr),
         "cannot select rows of " + name);
   Handle mem_space(H5Screate_simple(static_cast<int>(extent.size()), extent.data(), nullptr), H5Sclose);
-  check(H5Dwrite(c.dataset.get(), c.mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, data),
-        "cannot write " + name + " (disk full?)");
+  errno = 0;
+  checkWrite(H5Dwrite(c.dataset.get(), c.mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, data),
+             "cannot write " + name);
 }
 
 // A fixed-shape dataset written in one go from memory.
@@ -167,9 +183,16 @@ void writeArray(hid_t parent, const std::string& name, hid_t file_type, hid_t me
   if (values.size() != n) throw InputError("dataset column " + name + " has " + std::to_string(values.size()) +
                                            " values, expected " + std::to_string(n));
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  Handle d = must(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  // One chunk of the whole array, for its checksum (an empty array cannot be chunked, and has no data).
+  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (n > 0) {
+    check(H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()), "cannot set chunking of " + name);
+    addChecksum(dcpl.get(), name);
+  }
+  Handle d = must(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                   H5Dclose, "cannot create " + name);
-  if (n > 0) check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "cannot write " + name + " (disk full?)");
+  errno = 0;
+  if (n > 0) checkWrite(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "cannot write " + name);
 }
 
 constexpr const char* kObservations = "observations";
@@ -255,8 +278,12 @@ DatasetWriter::DatasetWriter(const std::string& path, const DatasetMetadata& met
   m.with_images = isImageConditioning(metadata.spec.conditioning);
   const fs::path parent = fs::path(path).parent_path();
   if (!parent.empty()) fs::create_directories(parent);
-  m.file = must(H5Fcreate(m.tmp_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
-                m.tmp_path + ": cannot create the dataset file");
+  // The 1.10 file format: object headers and the superblock carry checksums (attributes included).
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST), m.tmp_path + ": cannot select the file format");
+  errno = 0;
+  m.file = Handle(H5Fcreate(m.tmp_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+  if (!m.file.ok()) throw FormatError(m.tmp_path + ": cannot create the dataset file" + writeFailureHint(errno));
   if (m.with_images) {
     const hsize_t s = static_cast<hsize_t>(metadata.spec.image_size);
     m.observations = createColumn(m.file.get(), kObservations, H5T_STD_U8LE, H5T_NATIVE_UINT8, {s, s, 3}, 1,
@@ -340,7 +367,8 @@ void DatasetWriter::finish(const DatasetFrames& fr, const ActionNormalization& n
   writeNumericAttribute<std::int64_t>(f, "eval_count", H5T_NATIVE_INT64, {eval_count}, true);
   writeNumericAttribute<std::int64_t>(f, "failures", H5T_NATIVE_INT64, {fr.track.failures}, true);
   m.observations.dataset.reset();
-  check(H5Fflush(f, H5F_SCOPE_GLOBAL), m.tmp_path + ": flush failed (disk full?)");
+  errno = 0;
+  checkWrite(H5Fflush(f, H5F_SCOPE_GLOBAL), m.tmp_path + ": flush failed");
   m.file.reset();
   fs::rename(m.tmp_path, m.path);
   m.finished = true;
@@ -377,7 +405,7 @@ struct DatasetReader::Impl {
     for (hsize_t s : dims) n *= s;
     std::vector<T> v(n);
     if (n > 0) check(H5Dread(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
-                     path + ": cannot read " + name + " (truncated or corrupt file?)");
+                     path + ": cannot read " + name + " (a checksum failed or the file is truncated: corrupt file)");
     return v;
   }
 };
