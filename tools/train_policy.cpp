@@ -8,6 +8,7 @@
 
 #include "diffusion_facilitator/core/config/command_line.h"
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/learning/model/policy_network.h"
@@ -36,16 +37,27 @@ int trainPolicy(int argc, char** argv) {
   const std::string folder = cli.require("checkpoint");
   ConfigNode config = cli.config();
   config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
-  // Before any training: a folder that cannot be made would otherwise be found after the first epoch.
-  std::error_code made;
-  std::filesystem::create_directories(folder, made);
-  if (made || !std::filesystem::is_directory(folder))
-    throw FormatError(folder + ": cannot create the checkpoint folder" + (made ? " (" + made.message() + ")" : "") +
-                      "; nothing was trained");
   const DatasetReader dataset(dataset_path);
   const auto& meta = dataset.metadata();
   const PolicyNetworkConfig model = PolicyNetworkConfig::fromConfig(config.child("model"));
   const TrainerOptions options = TrainerOptions::fromConfig(config.child("training"));
+  // Settings and dataset checked, the folder is made before any training: one that cannot be made would
+  // otherwise be found after the first epoch. A run that fails before its first save removes the folder
+  // it made (a refused run leaves nothing behind).
+  const bool folder_existed = std::filesystem::exists(folder);
+  std::error_code made;
+  std::filesystem::create_directories(folder, made);
+  if (made || !std::filesystem::is_directory(folder))
+    throw FormatError(folder + ": cannot create the checkpoint folder" + (made ? " (" + made.message() + ")" : "") +
+                      writeFailureHint(made.value(), "", folder) + "; nothing was trained");
+  struct RemoveIfLeftEmpty {
+    std::string path;
+    bool keep = false;
+    ~RemoveIfLeftEmpty() {
+      std::error_code ec;
+      if (!keep && std::filesystem::is_empty(path, ec) && !ec) std::filesystem::remove(path, ec);
+    }
+  } made_folder{folder, folder_existed};
   std::cerr << "dataset " << dataset_path << ": " << meta.train_count << " training samples, "
             << conditioningName(meta.spec.conditioning) << ", " << meta.spec.joints.size() << " joints, horizon "
             << meta.spec.horizon << ", history " << meta.spec.history << "; "

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include <unistd.h>
@@ -282,6 +283,24 @@ TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
   } catch (const FormatError& e) {
     EXPECT_NE(std::string(e.what()).find("version 1, but this software reads version 2"), std::string::npos) << e.what();
   }
+  // An edited model section (attention_dim doubled, still divisible by heads) makes other shapes than the
+  // stored weights: a FormatError naming the parameter, not a libtorch assertion at the first prediction.
+  const std::string edited = copyOf("edited_attention_dim");
+  {
+    std::string yaml = readAll(fs::path(edited) / "checkpoint.yaml");
+    const std::regex attention("attention_dim: ([0-9]+)");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(yaml, m, attention));
+    yaml = std::regex_replace(yaml, attention, "attention_dim: " + std::to_string(2 * std::stoi(m[1].str())));
+    std::ofstream(fs::path(edited) / "checkpoint.yaml", std::ios::trunc) << yaml;
+  }
+  try {
+    DiffusionPolicy::load(edited);
+    ADD_FAILURE() << "weights of other sizes were loaded";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("do not fit the model settings"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("checkpoint.yaml"), std::string::npos) << e.what();
+  }
   // The original is untouched by all of this.
   EXPECT_NO_THROW(DiffusionPolicy::load(folder));
 }
@@ -358,6 +377,7 @@ TEST(LearningTraining, TooSmallDatasetIsAnError) {
   DatasetBuildOptions o;
   o.spec.conditioning = Conditioning::kPlotted;
   o.spec.image_size = 32;
+  o.eval_fraction = 0.0;  // training-only: one block holds nothing out
   buildDataset(Session::open(s), dir + "/one.h5", o);
   const DatasetReader reader(dir + "/one.h5");
   Trainer trainer(reader, tinyModel(), quickOptions(1), dir + "/ckpt", "");

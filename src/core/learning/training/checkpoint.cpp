@@ -8,11 +8,15 @@
 #include <fstream>
 #include <functional>
 #include <regex>
+#include <sstream>
+#include <utility>
+#include <vector>
 
 #include <torch/torch.h>
 #include <yaml-cpp/yaml.h>
 
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/config/yaml_field.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/pose/sha256.h"
@@ -36,11 +40,11 @@ bool isOurFile(const std::string& name) {
   return std::regex_match(name, pattern);
 }
 
-// "disk full?" only when the failure says so.
-std::string describeFailure(const std::string& message, int saved_errno) {
-  const bool full = saved_errno == ENOSPC || message.find(std::strerror(ENOSPC)) != std::string::npos ||
-                    message.find("ENOSPC") != std::string::npos || message.find("errno 28") != std::string::npos;
-  return full ? message + " (disk full?)" : message;
+// The cause named only when errno, libtorch's text or the folder's file system says it (a read-only folder
+// is not a full disk). libtorch often loses errno, hence the look at the file system.
+std::string describeFailure(const std::string& message, int saved_errno, const std::string& folder) {
+  if (saved_errno != 0 && message.find(std::strerror(saved_errno)) != std::string::npos) return message;  // said
+  return message + writeFailureHint(saved_errno, message, folder);
 }
 
 // Throws FormatError naming `path` when its sha256 is not the manifest's. An empty `expected` (a manifest
@@ -140,7 +144,7 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
       if (fs::is_regular_file(fs::symlink_status(p, ec))) fs::remove(p, ec);
     }
     return FormatError(folder + ": cannot save the checkpoint of epoch " + std::to_string(info.epochs_done) + ": " +
-                       describeFailure(message, saved_errno) + "; the previous checkpoint is unchanged");
+                       describeFailure(message, saved_errno, folder) + "; the previous checkpoint is unchanged");
   };
   {
     std::error_code ec;
@@ -158,42 +162,50 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
   auto isOld = [&](const std::string& name) {
     return std::find(old_files.begin(), old_files.end(), name) != old_files.end();
   };
-  // Writes `name`.tmp, renames it to `name` (replacing a leftover of an earlier failed save of this epoch).
-  auto saveAtomically = [&](const std::string& name, const std::function<void(const std::string&)>& save,
+  // Serialises in memory, writes `name`.tmp, renames it to `name` (replacing a leftover of an earlier failed
+  // save of this epoch). Not torch::save to a file: libtorch 1.13's zip writer throws from its destructor
+  // when a write fails (a full disk), which terminates the process; in memory it cannot fail that way, and
+  // the file is written here with every error checked.
+  auto saveAtomically = [&](const std::string& name, const std::function<void(std::ostream&)>& save,
                             std::string& sha256) {
     const fs::path tmp = root / (name + ".tmp");
-    made.push_back(tmp);
-    std::uint64_t bytes = 0;
+    std::string bytes;
     try {
-      errno = 0;
-      save(tmp.string());
-      bytes = fs::file_size(tmp);
-      sha256 = sha256FileHex(tmp.string());
-      fs::rename(tmp, root / name);
-    } catch (const fs::filesystem_error& e) {
-      throw fail(e.what(), e.code().value());
+      std::ostringstream buffer;
+      save(buffer);
+      bytes = buffer.str();
     } catch (const c10::Error& e) {
-      const int saved_errno = errno;
-      throw fail(e.what_without_backtrace(), saved_errno);
-    } catch (const FormatError& e) {
-      throw fail(e.what(), 0);  // sha256FileHex: names the file
-    } catch (const std::exception& e) {
-      const int saved_errno = errno;
-      throw fail(e.what(), saved_errno);
+      throw fail(e.what_without_backtrace(), 0);
     }
+    made.push_back(tmp);
+    {
+      errno = 0;
+      std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+      if (!f) throw fail(tmp.string() + ": cannot create: " + std::strerror(errno), errno);
+      errno = 0;
+      f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+      f.flush();
+      const int write_errno = errno;
+      f.close();
+      if (!f) throw fail(tmp.string() + ": write failed", write_errno ? write_errno : errno);
+    }
+    sha256 = sha256Hex(bytes);
+    std::error_code ec;
+    fs::rename(tmp, root / name, ec);
+    if (ec) throw fail(tmp.string() + ": cannot rename: " + ec.message(), ec.value());
     made.pop_back();
     // The old manifest's own files are never removed on failure (only when re-saving the same epoch would
     // this name be one of them).
     if (!isOld(name)) made.push_back(root / name);
-    return bytes;
+    return static_cast<std::uint64_t>(bytes.size());
   };
   info.weights_file = epochFile("model", info.epochs_done);
   info.weights_bytes =
-      saveAtomically(info.weights_file, [&](const std::string& p) { torch::save(network, p); }, info.weights_sha256);
+      saveAtomically(info.weights_file, [&](std::ostream& out) { torch::save(network, out); }, info.weights_sha256);
   if (optimizer) {
     info.optimizer_file = epochFile("optimizer", info.epochs_done);
     info.optimizer_bytes = saveAtomically(
-        info.optimizer_file, [&](const std::string& p) { torch::save(*optimizer, p); }, info.optimizer_sha256);
+        info.optimizer_file, [&](std::ostream& out) { torch::save(*optimizer, out); }, info.optimizer_sha256);
   } else {
     info.optimizer_file.clear();
     info.optimizer_bytes = 0;
@@ -268,11 +280,33 @@ void loadCheckpointWeights(const std::string& folder, const CheckpointInfo& info
                            torch::optim::Optimizer* optimizer) {
   const fs::path weights = fs::path(folder) / info.weights_file;
   verifySha256(weights, info.weights_sha256, "weights");
+  // torch::load replaces each tensor with the stored one whatever its shape, so weights made with other
+  // sizes (an edited model section in checkpoint.yaml) would load and fail later inside libtorch with an
+  // internal assertion. The shapes the manifest's settings make are compared after loading.
+  std::vector<std::pair<std::string, std::vector<int64_t>>> expected;
+  for (const auto& item : network->named_parameters()) expected.emplace_back(item.key(), item.value().sizes().vec());
+  for (const auto& item : network->named_buffers()) expected.emplace_back(item.key(), item.value().sizes().vec());
   try {
     torch::load(network, weights.string());
   } catch (const c10::Error& e) {
     throw FormatError(weights.string() + ": cannot load the weights (corrupt file, or sizes that do not match the "
                       "manifest's model section): " + std::string(e.what_without_backtrace()));
+  }
+  auto shapeText = [](const std::vector<int64_t>& shape) {
+    std::string t = "[";
+    for (std::size_t i = 0; i < shape.size(); ++i) t += (i ? ", " : "") + std::to_string(shape[i]);
+    return t + "]";
+  };
+  const auto parameters = network->named_parameters();
+  const auto buffers = network->named_buffers();
+  for (const auto& [name, shape] : expected) {
+    const torch::Tensor* loaded = parameters.find(name);
+    if (!loaded) loaded = buffers.find(name);
+    if (loaded && loaded->sizes().vec() == shape) continue;
+    throw FormatError(weights.string() + ": the weights do not fit the model settings of " +
+                      (fs::path(folder) / kManifest).string() + ": " + name + " is stored as " +
+                      (loaded ? shapeText(loaded->sizes().vec()) : std::string("missing")) + ", the settings make " +
+                      shapeText(shape) + " (was the model section edited? restore it or retrain)");
   }
   if (!optimizer) return;
   if (info.optimizer_file.empty()) throw FormatError(folder + ": the checkpoint holds no optimiser state to resume from");
