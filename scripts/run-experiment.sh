@@ -22,7 +22,7 @@ threads="$(setting train threads)"
 session="$run_dir/session"
 if [ ! -f "$session/session.yaml" ]; then
   echo "[main] 1/6 simulating a ${seconds} s $style session (seed $seed) -> $session"
-  rm -rf "$session"
+  rm -rf "$session" "$run_dir/sample_frame.png"
   "$bin/simulate_session" --out "$session" --set "style=$style" --set "duration_s=$seconds" --set "seed=$seed" \
     --sample-png "$run_dir/sample_frame.png"
 else
@@ -47,7 +47,7 @@ for conditioning in keypoints plotted raw; do
   fi
   echo "[main] 5/6 evaluating the $conditioning policy on the held-out blocks"
   "$bin/evaluate_policy" --dataset "$dataset" --checkpoint "$checkpoint" --session "$session" \
-    --output "$run_dir/eval_${conditioning}" --config "$DF_SOURCE_DIR/config/learning.yaml" \
+    --output "$run_dir/eval_${conditioning}" --overwrite --config "$DF_SOURCE_DIR/config/learning.yaml" \
     --set "evaluation.max_samples=$(setting evaluate max_samples)" \
     --set "evaluation.samples=$(setting evaluate samples)" --set "evaluation.threads=$threads"
 done

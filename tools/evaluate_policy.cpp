@@ -1,7 +1,7 @@
 // evaluate_policy: trained policies on a dataset's held-out samples, beside predict-no-motion, with 95%
 // block-bootstrap confidence intervals.
 //   evaluate_policy --dataset FILE.h5 --checkpoint DIR [--baseline DIR] [--session DIR] --output PREFIX
-//                   [--config config/learning.yaml] [--set evaluation.key=value]...
+//                   [--config config/learning.yaml] [--set evaluation.key=value]... [--overwrite]
 // Every policy gets the observation history as a node would (the session's frames, or its keypoints), so
 // the time per decision covers pre-processing (resize or plotting) through the chunk; all policies are
 // scored on the same samples (core/evaluation/policy_evaluation.h lists the metrics).
@@ -19,6 +19,7 @@
 
 #include "diffusion_facilitator/core/config/command_line.h"
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/evaluation/block_bootstrap.h"
@@ -52,13 +53,22 @@ int evaluatePolicy(int argc, char** argv) {
                    {"output", "PREFIX of the result files", ""},
                    {"config", "learning configuration, e.g. config/learning.yaml (its evaluation section is used; "
                               "default: the built-in settings)", ""},
-                   {"set", "override a setting, e.g. --set evaluation.max_samples=150 (repeatable)", ""}});
+                   {"set", "override a setting, e.g. --set evaluation.max_samples=150 (repeatable)", ""},
+                   {"overwrite", "replace existing result files of this PREFIX (each kept until its new one is complete)",
+                    "", true}});
   if (!cli.parse(argc, argv)) return 0;
   const std::string dataset_path = cli.require("dataset");
   const std::string checkpoint = cli.require("checkpoint");
   const std::string output = cli.require("output");
   const std::string baseline = cli.get("baseline");
   const std::string session_dir = cli.get("session");
+  // The result files, checked before minutes of evaluation: none replaced without --overwrite, none an input.
+  const std::vector<std::string> outputs = {output + ".csv", output + ".md", output + "_samples.csv"};
+  for (const std::string& file : outputs)
+    checkOutputPath(file,
+                    {dataset_path, checkpoint + "/checkpoint.yaml", baseline.empty() ? "" : baseline + "/checkpoint.yaml",
+                     session_dir, cli.get("config")},
+                    cli.flag("overwrite"), "--output");
   const ConfigNode config = cli.config();
   config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
   const ConfigNode ev = config.child("evaluation");
@@ -102,7 +112,7 @@ int evaluatePolicy(int argc, char** argv) {
   const std::filesystem::path prefix(output);
   if (!prefix.parent_path().empty()) std::filesystem::create_directories(prefix.parent_path());
   const ObservationSpec& spec = dataset.spec();
-  std::ofstream csv(output + ".csv");
+  std::ostringstream csv;
   csv << "policy,conditioning,metric,mean,low,high,count,network_calls,ms_median\n";
   // The Markdown table shows the headline metrics; the CSV has all of them.
   std::vector<std::string> shown;
@@ -138,10 +148,8 @@ int evaluatePolicy(int argc, char** argv) {
     }
     md << "\n";
   }
-  std::ofstream md_file(output + ".md");
-  md_file << md.str();
   std::cout << md.str();
-  std::ofstream per(output + "_samples.csv");
+  std::ostringstream per;
   per << "frame,block,policy,ms";
   for (const std::string& m : r.metric_names) per << "," << m;
   per << "\n";
@@ -151,7 +159,9 @@ int evaluatePolicy(int argc, char** argv) {
       for (std::size_t m = 0; m < r.metric_names.size(); ++m) per << "," << s.metrics[m][i];
       per << "\n";
     }
-  if (!csv || !md_file || !per) throw FormatError(output + ": cannot write the results (disk full?)");
+  writeFileAtomically(outputs[0], csv.str());
+  writeFileAtomically(outputs[1], md.str());
+  writeFileAtomically(outputs[2], per.str());
   std::cerr << "wrote " << output << ".csv, " << output << ".md, " << output << "_samples.csv\n";
   return 0;
 }

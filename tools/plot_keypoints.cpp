@@ -2,10 +2,13 @@
 // policy sees, one PNG per frame: a quick look at what a plotted-conditioned model is given.
 #include <filesystem>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "diffusion_facilitator/core/config/command_line.h"
+#include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/pose/pose_plot.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
@@ -16,6 +19,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// The output rule for a folder of images: not the input (or inside it), not a file, and no plotted_*.png of
+// an earlier run replaced without --overwrite. Checked before any work.
+void checkOutputFolder(const fs::path& out, const std::string& input, bool overwrite) {
+  df::checkOutputFolder(out.string(), {input}, "--out");
+  std::error_code ec;
+  if (overwrite || !fs::is_directory(out, ec)) return;
+  for (const auto& entry : fs::directory_iterator(out, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("plotted_", 0) == 0 && entry.path().extension() == ".png")
+      throw df::InputError("--out " + out.string() + ": already holds plotted images (" + name +
+                           "); nothing was overwritten (choose another folder or pass --overwrite)");
+  }
+}
+
 int plotKeypoints(int argc, char** argv) {
   df::CommandLine cli("plot_keypoints", "Draws keypoints as plotted observations (PNG per frame).",
                       {{"input", "session folder or folder of OpenPose *_keypoints.json files", ""},
@@ -23,7 +40,8 @@ int plotKeypoints(int argc, char** argv) {
                        {"size", "output image size in pixels", "128"},
                        {"width", "source frame width (OpenPose folders carry no size)", "1920"},
                        {"height", "source frame height", "960"},
-                       {"max-frames", "stop after this many frames (0 = all)", "0"}});
+                       {"max-frames", "stop after this many frames (0 = all)", "0"},
+                       {"overwrite", "replace plotted_*.png files already in --out", "", true}});
   cli.withoutConfig();
   if (!cli.parse(argc, argv)) return 0;
   const std::string input = cli.require("input");
@@ -31,6 +49,7 @@ int plotKeypoints(int argc, char** argv) {
   df::PosePlotOptions options;
   options.size = static_cast<int>(cli.getInt("size"));
   const long max_frames = cli.getInt("max-frames");
+  checkOutputFolder(out, input, cli.flag("overwrite"));
 
   std::vector<df::PeopleFrame> frames;
   if (fs::exists(fs::path(input) / "session.yaml")) {
@@ -48,8 +67,10 @@ int plotKeypoints(int argc, char** argv) {
   fs::create_directories(out);
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const fs::path path = out / ("plotted_" + std::to_string(1000000 + i).substr(1) + ".png");
-    if (!cv::imwrite(path.string(), df::plotPeople(frames[i], options)))
-      throw df::FormatError(path.string() + ": cannot write PNG");
+    std::vector<unsigned char> png;
+    if (!cv::imencode(".png", df::plotPeople(frames[i], options), png))
+      throw df::FormatError(path.string() + ": OpenCV could not encode the PNG");
+    df::writeFileAtomically(path.string(), std::string(png.begin(), png.end()));
   }
   std::cout << "plot_keypoints: wrote " << frames.size() << " plotted images (" << options.size << "x"
             << options.size << ") to " << out.string() << "\n";

@@ -21,6 +21,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "diffusion_facilitator/core/config/command_line.h"
+#include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/learning/policy/diffusion_policy.h"
 #include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
@@ -129,6 +130,26 @@ int rolloutPolicy(int argc, char** argv) {
   if (!cli.parse(argc, argv)) return 0;
   const std::string checkpoint = cli.require("checkpoint");
   const std::string output = cli.require("output");
+  const std::string video_path = cli.get("video");
+  // Outputs checked before any work: the session folder holds none of the inputs (nor lies in one), and an
+  // existing video is replaced only with --overwrite. The video is written beside it and renamed at the end.
+  const std::vector<std::string> inputs = {cli.get("session"), cli.get("reference"), checkpoint, cli.get("config"),
+                                           cli.get("urdf"), cli.get("retarget-config")};
+  checkOutputFolder(output, inputs, "--output");
+  std::string video_tmp;
+  if (!video_path.empty()) {
+    checkOutputPath(video_path, inputs, cli.flag("overwrite"), "--video");
+    const fs::path v(video_path);
+    video_tmp = (v.parent_path() / (v.stem().string() + ".tmp" + v.extension().string())).string();
+  }
+  // A failure on the way (an exception) removes the partial video.
+  struct RemoveUnlessKept {
+    std::string path;
+    ~RemoveUnlessKept() {
+      std::error_code ec;
+      if (!path.empty()) fs::remove(path, ec);
+    }
+  } partial_video{video_tmp};
   const ConfigNode config = cli.config();
   config.rejectUnknownKeys({"closed_loop"});
   const Session session = Session::open(cli.require("session"));
@@ -159,10 +180,10 @@ int rolloutPolicy(int argc, char** argv) {
   SessionWriter writer(output, wo);
   cv::VideoWriter video;
   const int video_w = info.image_width / 2, video_h = info.image_height / 2;
-  if (!cli.get("video").empty()) {
-    fs::create_directories(fs::absolute(cli.get("video")).parent_path());
-    if (!video.open(cli.get("video"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), info.fps, cv::Size(video_w, video_h)))
-      throw FormatError(cli.get("video") + ": OpenCV cannot write this video (use an .avi name)");
+  if (!video_path.empty()) {
+    fs::create_directories(fs::absolute(video_path).parent_path());
+    if (!video.open(video_tmp, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), info.fps, cv::Size(video_w, video_h)))
+      throw FormatError(video_path + ": OpenCV cannot write this video (use an .avi name)");
   }
 
   int decisions = 0, dropped_frames = 0;
@@ -205,6 +226,13 @@ int rolloutPolicy(int argc, char** argv) {
   out.extra["rollout"] = r;
   out.extra["facilitator"] = "generated";
   const std::string folder = writer.finish(out);
+  if (video.isOpened()) {
+    video.release();
+    std::error_code ec;
+    fs::rename(video_tmp, video_path, ec);
+    if (ec) throw FormatError(video_path + ": cannot move the written video into place: " + ec.message());
+    partial_video.path.clear();
+  }
 
   const Session written = Session::open(folder);
   std::printf("%s: %lld frames, %d decisions (%.1f ms each, mean), detections at the robot's seat dropped in %d frames\n",
@@ -213,7 +241,7 @@ int rolloutPolicy(int argc, char** argv) {
   printMotion("robot (generated, closed loop)",
               RobotMotion{robot_travel, facilitatorDisplacementStats(written, kRWrist, false)});
   if (!cli.get("reference").empty()) printMotion("human facilitator (reference)", humanMotion(Session::open(cli.get("reference")), retargeter));
-  if (video.isOpened()) std::printf("video: %s\n", cli.get("video").c_str());
+  if (!video_path.empty()) std::printf("video: %s\n", video_path.c_str());
   return 0;
 }
 

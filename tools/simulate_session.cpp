@@ -15,6 +15,7 @@
 
 #include "diffusion_facilitator/core/config/command_line.h"
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/session/displacement_stats.h"
 #include "diffusion_facilitator/core/session/session_writer.h"
@@ -39,7 +40,7 @@ int simulateSession(int argc, char** argv) {
                    {"set", "override a setting, key=value (repeatable), e.g. --set style=musician --set duration_s=300 "
                            "--set seed=4", ""},
                    {"keypoints-only", "skip rendering (same keypoints, no frames/), i.e. --set render=false", "", true},
-                   {"overwrite", "replace a session already in the --out folder", "", true},
+                   {"overwrite", "replace a session already in the --out folder (and an existing --sample-png)", "", true},
                    {"name", "session name (default: the --out folder's name)", ""},
                    {"sample-png", "also write frame --sample-index as a lossless PNG to this path", ""},
                    {"sample-index", "the frame --sample-png writes", "30"}});
@@ -48,6 +49,8 @@ int simulateSession(int argc, char** argv) {
   const std::string sample_png = cli.get("sample-png");
   const long long sample_index = cli.getInt("sample-index");
   if (sample_index < 0) throw UsageError("option --sample-index: a frame number >= 0, got " + std::to_string(sample_index));
+  checkOutputFolder(out, {cli.get("config")}, "--out");
+  if (!sample_png.empty()) checkOutputPath(sample_png, {cli.get("config")}, cli.flag("overwrite"), "--sample-png");
   std::string name = cli.get("name");
   ConfigNode cfg = cli.config(shipped);
   if (cli.flag("keypoints-only")) cfg.set("render", "false");
@@ -83,8 +86,11 @@ int simulateSession(int argc, char** argv) {
     } else {
       cv::Mat& img = images[i % 2];
       renderer->render(f, img);
-      if (!sample_png.empty() && i == sample_index && !cv::imwrite(sample_png, img))
-        throw FormatError(sample_png + ": cannot write the sample frame");
+      if (!sample_png.empty() && i == sample_index) {
+        std::vector<unsigned char> png;
+        if (!cv::imencode(".png", img, png)) throw FormatError(sample_png + ": OpenCV could not encode the sample frame");
+        writeFileAtomically(sample_png, std::string(png.begin(), png.end()));
+      }
       if (pending.valid()) pending.get();
       pending = std::async(std::launch::async, [&writer, &img, kp = f.keypoints, gt = f.truth, q = config.jpeg_quality] {
         writer.writeFrameEncoded(kp, &gt, encodeJpeg(img, q));

@@ -90,6 +90,12 @@ TEST(CommandLine, MistakesAreUsageErrors) {
   ASSERT_TRUE(cli.parse(a.argc(), a.argv()));
   EXPECT_THROW(cli.getInt("epochs"), UsageError);
   EXPECT_DOUBLE_EQ(cli.getDouble("epochs"), 2.5);
+  for (const char* not_finite : {"nan", "inf", "-inf", "1e999"}) {
+    CommandLine c = makeCli();
+    Argv n({"tool", "--epochs", not_finite});
+    ASSERT_TRUE(c.parse(n.argc(), n.argv()));
+    EXPECT_THROW(c.getDouble("epochs"), UsageError) << not_finite;
+  }
   EXPECT_THROW(cli.require("input"), UsageError);
   try {
     cli.require("input");

@@ -1,6 +1,7 @@
 #include "diffusion_facilitator/core/config/command_line.h"
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <sstream>
 
@@ -116,10 +117,11 @@ double CommandLine::getDouble(const std::string& name) const {
   try {
     std::size_t used = 0;
     const double value = std::stod(text, &used);
-    if (used == text.size()) return value;
+    if (used == text.size() && std::isfinite(value)) return value;
   } catch (const std::exception&) {
   }
-  throw UsageError("option --" + name + " needs a number, got '" + text + "'");
+  // nan and inf parse as numbers, but no option means them.
+  throw UsageError("option --" + name + " needs a finite number, got '" + text + "'");
 }
 
 std::string CommandLine::require(const std::string& name) const {
