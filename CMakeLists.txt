@@ -149,5 +149,12 @@ foreach(launch ${DF_ROSTESTS})
   set_tests_properties(rostest_${name} PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
 endforeach()
 
+# The fault-injection suite: the built tools and retarget_node against bad input, full disks, kills and a
+# burst of actions (test/fault/; it starts its own rostest, hence serial). Prints one summary line.
+add_test(NAME fault_injection
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/with-devel-env.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/test/fault/fault_injection.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(fault_injection PROPERTIES RUN_SERIAL TRUE TIMEOUT 1200)
+
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(DIRECTORY launch config urdf msg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
