@@ -36,6 +36,8 @@ expect_error sim_nan_value "duration_s" "$bin/simulate_session" --out "$cfg/s6" 
 expect_error dataset_bad_choice "conditioning" "$bin/build_dataset" --session "$session" --output "$cfg/d5.h5" --set dataset.conditioning=depth
 expect_error train_zero_batch "batch_size" "$bin/train_policy" --dataset "$dataset" --checkpoint "$cfg/c4" --set training.batch_size=0
 expect_error train_bad_lr "learning_rate" "$bin/train_policy" --dataset "$dataset" --checkpoint "$cfg/c5" --set training.learning_rate=-1
+expect_error dataset_no_held_out_block "evaluation split" \
+  "$bin/build_dataset" --session "$session" --output "$cfg/d9.h5" --set dataset.block_frames=1000
 expect_error config_missing_file "no_such.yaml" "$bin/build_dataset" --session "$session" --output "$cfg/d6.h5" --config "$cfg/no_such.yaml"
 
 # Options.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <sstream>
 
@@ -303,6 +304,31 @@ TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
   }
   // The original is untouched by all of this.
   EXPECT_NO_THROW(DiffusionPolicy::load(folder));
+}
+
+TEST(LearningTraining, NonFiniteWeightsGiveAnErrorNotANonFiniteAction) {
+  // Weights that are NaN but intact on disk (the manifest's sha256 matches: a training run that diverged
+  // and was saved, or a bad conversion) pass every file check; the prediction itself must refuse to hand
+  // a NaN to a robot.
+  const std::string folder = fixture().dir + "/nan_weights";
+  fs::remove_all(folder);
+  train(folder, 1, false);
+  CheckpointInfo info = readCheckpointInfo(folder);
+  PolicyNetwork network(info.model);
+  loadCheckpointWeights(folder, info, network);
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& p : network->parameters()) p.fill_(std::numeric_limits<float>::quiet_NaN());
+  }
+  writeCheckpoint(folder, info, network, nullptr);
+  auto policy = DiffusionPolicy::load(folder);  // the files are intact
+  const Session session = Session::open(fixture().session);
+  try {
+    policy->predict(observationAt(session, 10));
+    ADD_FAILURE() << "a NaN action was returned";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("non-finite action"), std::string::npos) << e.what();
+  }
 }
 
 TEST(LearningTraining, CheckpointCarriesTheRestPoseThatClosesTheLoop) {
