@@ -19,6 +19,7 @@
 
 #include "diffusion_facilitator/core/retarget/joint_limits.h"
 #include "diffusion_facilitator/core/retarget/retarget_config.h"
+#include "checker_support.h"
 
 using namespace diffusion_facilitator;
 
@@ -122,9 +123,7 @@ int main(int argc, char** argv) {
   static Observed observed;
   g = &observed;
   try {
-    std::string urdf;
-    if (!nh.getParam("robot_description", urdf)) throw std::runtime_error("robot_description is not set");
-    g->limits = RobotJointLimits::fromUrdfString(urdf);
+    g->limits = test::robotLimitsFromParameter(nh);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "closed_loop_checker: %s\n", e.what());
     return 1;
@@ -137,12 +136,7 @@ int main(int argc, char** argv) {
   bool got = false;
   ros::Subscriber joints = nh.subscribe<sensor_msgs::JointState>("joint_states", 100, [&](const sensor_msgs::JointStateConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex);
-    Sample s{m->header.stamp, ros::WallTime::now(), {}};
-    for (const JointLimit& j : g->limits.joints()) {
-      const auto it = std::find(m->name.begin(), m->name.end(), j.name);
-      const auto i = static_cast<std::size_t>(it - m->name.begin());
-      s.positions.push_back(it == m->name.end() || i >= m->position.size() ? NAN : m->position[i]);
-    }
+    Sample s{m->header.stamp, ros::WallTime::now(), test::positionsInLimitsOrder(*m, g->limits)};
     g->samples.push_back(std::move(s));
   });
   ros::Subscriber actions = nh.subscribe<diffusion_facilitator::FacilitatorAction>(

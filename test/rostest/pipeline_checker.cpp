@@ -28,6 +28,7 @@
 #include "diffusion_facilitator/core/retarget/joint_limits.h"
 #include "diffusion_facilitator/core/retarget/retarget_config.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
+#include "checker_support.h"
 
 using namespace diffusion_facilitator;
 
@@ -244,10 +245,7 @@ int main(int argc, char** argv) {
     g->fixture_dir = pnh.param<std::string>("fixture", "");
     g->fixture = ConfigNode::loadFile(g->fixture_dir + "/fixture.yaml");
     g->recorded_people = pnh.param("recorded_people", false);
-    std::string urdf;
-    // robot_description is set by the launch file before any node starts.
-    if (!nh.getParam("robot_description", urdf)) throw std::runtime_error("robot_description is not set");
-    g->limits = RobotJointLimits::fromUrdfString(urdf);
+    g->limits = test::robotLimitsFromParameter(nh);
     const std::string rc = pnh.param<std::string>("retarget_config", "");
     g->retarget = rc.empty() ? RetargetConfig::defaults() : RetargetConfig::fromConfig(ConfigNode::loadFile(rc));
   } catch (const std::exception& e) {

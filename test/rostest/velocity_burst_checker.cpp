@@ -22,6 +22,7 @@
 
 #include "diffusion_facilitator/core/retarget/joint_limits.h"
 #include "diffusion_facilitator/core/retarget/retarget_config.h"
+#include "checker_support.h"
 
 using namespace diffusion_facilitator;
 
@@ -147,9 +148,7 @@ int main(int argc, char** argv) {
   static Observed observed;
   g = &observed;
   try {
-    std::string urdf;
-    if (!nh.getParam("robot_description", urdf)) throw std::runtime_error("robot_description is not set");
-    g->limits = RobotJointLimits::fromUrdfString(urdf);
+    g->limits = test::robotLimitsFromParameter(nh);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "velocity_burst_checker: %s\n", e.what());
     return 1;
@@ -163,12 +162,7 @@ int main(int argc, char** argv) {
   std::vector<Sample> received;
   ros::Subscriber joints = nh.subscribe<sensor_msgs::JointState>(
       "joint_states", 1000, [&](const sensor_msgs::JointStateConstPtr& m) {
-        Sample s{m->header.stamp, ros::WallTime::now(), {}};
-        for (const JointLimit& j : g->limits.joints()) {
-          const auto it = std::find(m->name.begin(), m->name.end(), j.name);
-          const auto i = static_cast<std::size_t>(it - m->name.begin());
-          s.positions.push_back(it == m->name.end() || i >= m->position.size() ? NAN : m->position[i]);
-        }
+        Sample s{m->header.stamp, ros::WallTime::now(), test::positionsInLimitsOrder(*m, g->limits)};
         std::lock_guard<std::mutex> lock(mutex);
         received.push_back(std::move(s));
       });
