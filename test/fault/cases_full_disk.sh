@@ -41,6 +41,11 @@ cp "$raw_dataset" "$root/raw.h5"
 full_disk_case disk_full_build_dataset "$root/raw.h5" \
   "$bin/build_dataset" --session "$session" --output "$root/raw.h5" "${small_sets[@]}" --set dataset.conditioning=raw --overwrite
 
+# A keypoints dataset fails in its final flush (HDF5's metadata), a path the raw one does not reach.
+cp "$dataset" "$root/keypoints.h5"
+full_disk_case disk_full_build_keypoints_dataset "$root/keypoints.h5" \
+  "$bin/build_dataset" --session "$session" --output "$root/keypoints.h5" "${small_sets[@]}" --overwrite
+
 rm -rf "$root/ck" && cp -r "$checkpoint" "$root/ck"
 full_disk_case disk_full_train_save "$root/ck" "$bin/train_policy" --dataset "$dataset" --checkpoint "$root/ck" --resume --epochs 3 "${tiny_model[@]}"
 expect_true disk_full_train_checkpoint_consistent "the checkpoint's files do not match its manifest" checkpoint_consistent "$root/ck"
