@@ -75,3 +75,4 @@ evaluation:
   seed: 0                      # sampling noise
   device: cpu
   threads: 0
+  inference: auto              # auto (the Eigen denoiser on the CPU where it applies) | eigen | libtorch

@@ -17,6 +17,7 @@
   <arg name="hold_rate" default="10.0" doc="Hz of the held pose while no action arrives (0: never)"/>
   <arg name="queue_size" default="2" doc="subscriber queues of pose_node and policy_node: small for a live camera (stale frames are dropped), larger for replays (every frame processed)"/>
   <arg name="policy_threads" default="1" doc="libtorch threads of a trained policy; 1 is fastest on a 2-core machine that also runs pose extraction (0: libtorch's default)"/>
+  <arg name="policy_inference" default="auto" doc="auto: a trained denoiser runs on the Eigen path where the checkpoint allows it (about twice as fast as libtorch at the compact size); eigen; libtorch"/>
   <arg name="rviz" default="false"/>
 
   <param name="robot_description" textfile="$(arg urdf)"/>
@@ -34,6 +35,7 @@
   <node pkg="diffusion_facilitator" type="policy_node" name="policy_node" output="screen" required="true">
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="threads" value="$(arg policy_threads)"/>
+    <param name="inference" value="$(arg policy_inference)"/>
     <param name="conditioning" value="$(arg conditioning)"/>
     <param name="image_transport" value="$(arg input_transport)"/>
     <param name="queue_size" value="$(arg queue_size)"/>

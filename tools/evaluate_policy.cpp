@@ -73,7 +73,7 @@ int evaluatePolicy(int argc, char** argv) {
   config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
   const ConfigNode ev = config.child("evaluation");
   ev.rejectUnknownKeys({"split", "max_samples", "samples", "horizons_s", "bootstrap_resamples", "seed", "device",
-                        "threads", "sampler", "extra_steps", "ddim_steps"});
+                        "threads", "sampler", "extra_steps", "ddim_steps", "inference"});
   EvaluationOptions options;
   options.split = ev.getChoice("split", {"eval", "all"}, "eval") == "all" ? DatasetSplit::kAll : DatasetSplit::kEval;
   options.max_samples = ev.getInt("max_samples", 0, 0);
@@ -89,6 +89,7 @@ int evaluatePolicy(int argc, char** argv) {
   load.device = ev.getString("device", "cpu");
   load.seed = static_cast<std::uint64_t>(ev.getInt("seed", 0, 0));
   load.threads = static_cast<int>(ev.getInt("threads", 0, 0, 256));
+  load.inference = ev.getChoice("inference", {"auto", "eigen", "libtorch"}, "auto");
   load.sampler = ev.has("sampler") ? ev.getChoice("sampler", {"diffusion_x", "ddpm", "ddim"}, "diffusion_x") : "";
   load.extra_steps = static_cast<int>(ev.getInt("extra_steps", -1, -1, 1000));
   load.ddim_steps = static_cast<int>(ev.getInt("ddim_steps", -1, -1, 10000));

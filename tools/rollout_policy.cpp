@@ -124,6 +124,7 @@ int rolloutPolicy(int argc, char** argv) {
                    {"retarget-config", "retargeting settings", std::string(DF_SOURCE_DIR) + "/config/retarget.yaml"},
                    {"seed", "seed of the sampling noise", "0"},
                    {"threads", "libtorch threads (1 is fastest at batch 1)", "1"},
+                   {"inference", "auto (the Eigen denoiser where the checkpoint allows it), eigen or libtorch", "auto"},
                    {"overwrite", "replace a session already in --output", "", true},
                    {"config", "closed-loop settings, e.g. config/closed_loop.yaml (default: built-in)", ""},
                    {"set", "override a setting, e.g. --set closed_loop.rest_pull_time_s=3 (repeatable)", ""}});
@@ -165,6 +166,7 @@ int rolloutPolicy(int argc, char** argv) {
   PolicyLoadOptions load;
   load.seed = static_cast<std::uint64_t>(cli.getInt("seed"));
   load.threads = static_cast<int>(cli.getInt("threads"));
+  load.inference = checkInferenceName(cli.get("inference"), "option --inference");
   const auto policy = DiffusionPolicy::load(checkpoint, load);
   ClosedLoopRollout rollout(*policy, checkpointRestPose(checkpoint), options);
   std::cerr << "loaded " << policy->description() << "\n";

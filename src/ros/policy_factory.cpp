@@ -10,7 +10,8 @@ namespace diffusion_facilitator {
 const char* const kNoMotionCheckpoint = "no_motion";
 
 std::unique_ptr<FacilitatorPolicy> makeFacilitatorPolicy(const std::string& checkpoint,
-                                                         Conditioning no_motion_conditioning, int threads) {
+                                                         Conditioning no_motion_conditioning, int threads,
+                                                         const std::string& inference) {
   if (checkpoint == kNoMotionCheckpoint)
   {
     ObservationSpec spec;
@@ -23,6 +24,7 @@ std::unique_ptr<FacilitatorPolicy> makeFacilitatorPolicy(const std::string& chec
   // A trained checkpoint knows its own conditioning and joints; the node follows them.
   PolicyLoadOptions options;
   options.threads = threads;
+  options.inference = inference;
   return loadFacilitatorPolicy(checkpoint, options);
 }
 

@@ -8,6 +8,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/learning/policy/diffusion_policy.h"
 #include "diffusion_facilitator/ros/action_conversions.h"
 #include "diffusion_facilitator/ros/image_codec.h"
 #include "diffusion_facilitator/ros/latency_stats.h"
@@ -21,9 +22,11 @@ PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   if (!private_nh.getParam("checkpoint", checkpoint) || checkpoint.empty())
     throw ConfigError("parameter ~checkpoint is required: a checkpoint folder or 'no_motion'");
   const Conditioning conditioning = parseConditioning(private_nh.param<std::string>("conditioning", "plotted"));
-  policy_ = makeFacilitatorPolicy(checkpoint, conditioning, private_nh.param("threads", 0));
-  ROS_INFO("policy_node: checkpoint %s, %s conditioning, %zu joints", checkpoint.c_str(),
-           conditioningName(policy_->conditioning()).c_str(), policy_->joints().size());
+  // ~inference: auto (the Eigen denoiser when the checkpoint allows it), eigen or libtorch.
+  const std::string inference = checkInferenceName(private_nh.param<std::string>("inference", "auto"), "parameter ~inference");
+  policy_ = makeFacilitatorPolicy(checkpoint, conditioning, private_nh.param("threads", 0), inference);
+  ROS_INFO("policy_node: checkpoint %s, %s conditioning, %zu joints, %s", checkpoint.c_str(),
+           conditioningName(policy_->conditioning()).c_str(), policy_->joints().size(), policy_->name().c_str());
   setUp(nh, private_nh, [&] { return restPoseOf(checkpoint); });
 }
 

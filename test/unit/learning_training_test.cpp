@@ -306,6 +306,35 @@ TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
   EXPECT_NO_THROW(DiffusionPolicy::load(folder));
 }
 
+TEST(LearningTraining, EigenAndLibtorchInferenceGiveTheSameActions) {
+  // The same checkpoint and seed on both paths: the same noise, the same chunk up to float rounding, and
+  // "auto" picks the Eigen path on the CPU.
+  const std::string folder = fixture().dir + "/inference";
+  fs::remove_all(folder);
+  train(folder, 1, false);
+  const Session session = Session::open(fixture().session);
+  PolicyLoadOptions options;
+  options.seed = 3;
+  options.inference = "libtorch";
+  auto torch_policy = DiffusionPolicy::load(folder, options);
+  options.inference = "eigen";
+  auto eigen_policy = DiffusionPolicy::load(folder, options);
+  options.inference = "auto";
+  EXPECT_EQ(DiffusionPolicy::load(folder, options)->inferenceName(), "eigen");
+  EXPECT_EQ(torch_policy->inferenceName(), "libtorch");
+  for (int t : {10, 20}) {
+    const std::vector<PolicyPrediction> a = torch_policy->predictSamples(observationAt(session, t), 3);
+    const std::vector<PolicyPrediction> b = eigen_policy->predictSamples(observationAt(session, t), 3);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_LT((a[k].dx - b[k].dx).cwiseAbs().maxCoeff(), 1e-3) << "frame " << t << " sample " << k;
+      EXPECT_LT((a[k].dy - b[k].dy).cwiseAbs().maxCoeff(), 1e-3) << "frame " << t << " sample " << k;
+    }
+  }
+  options.inference = "fast";
+  EXPECT_THROW(DiffusionPolicy::load(folder, options), ConfigError);
+}
+
 TEST(LearningTraining, NonFiniteWeightsGiveAnErrorNotANonFiniteAction) {
   // Weights that are NaN but intact on disk (the manifest's sha256 matches: a training run that diverged
   // and was saved, or a bad conversion) pass every file check; the prediction itself must refuse to hand

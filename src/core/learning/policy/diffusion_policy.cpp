@@ -8,6 +8,7 @@
 
 #include "diffusion_facilitator/core/dataset/observation.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/learning/model/eigen_denoiser.h"
 #include "diffusion_facilitator/core/learning/model/policy_network.h"
 #include "diffusion_facilitator/core/learning/training/batch_tensors.h"
 #include "diffusion_facilitator/core/learning/training/checkpoint.h"
@@ -23,6 +24,28 @@ struct DiffusionPolicy::Impl {
   ObservationOptions observation;
   torch::Device device{torch::kCPU};
   at::Generator generator;
+  std::unique_ptr<EigenDenoiser> fast;  // the Eigen path, when used
+
+  // The normalised actions [count, D] from `input` (the network input of input()), with the noise drawn
+  // from the policy's generator in the same order on either path.
+  torch::Tensor sample(const torch::Tensor& input, int64_t count) {
+    const int64_t d = info.model.action_dim;
+    // Noise is drawn on the CPU from the policy's own seeded generator, so runs repeat on any device.
+    auto noise = [&] { return torch::randn({count, d}, generator); };
+    if (!fast) {
+      torch::Tensor initial = noise().to(device);
+      return network->predict(input, initial, [&](int) { return noise().to(device); });
+    }
+    using Rows = EigenDenoiser::RowMatrix;
+    auto rows = [](const torch::Tensor& t) {
+      const torch::Tensor c = t.to(torch::kFloat).contiguous();
+      return Rows(Eigen::Map<const Rows>(c.data_ptr<float>(), c.size(0), c.numel() / c.size(0)));
+    };
+    // Image conditionings: the CNN stays in libtorch, once per decision.
+    const torch::Tensor features = isImageConditioning(info.spec.conditioning) ? network->encode(input) : input;
+    const Rows out = fast->predict(rows(features), rows(noise()), [&](int) { return rows(noise()); });
+    return torch::from_blob(const_cast<float*>(out.data()), {out.rows(), out.cols()}, torch::kFloat).clone();
+  }
 
   // The network input of one observation, repeated `count` times along the batch.
   torch::Tensor input(const PolicyObservation& o, int64_t count) {
@@ -79,6 +102,14 @@ std::unique_ptr<DiffusionPolicy> DiffusionPolicy::load(const std::string& folder
   loadCheckpointWeights(folder, m.info, m.network);
   m.network->to(m.device);
   m.network->eval();
+  const std::string inference = checkInferenceName(options.inference, "inference");
+  std::string reason;
+  const bool eigen_possible = m.device.is_cpu() && EigenDenoiser::supports(config, &reason);
+  if (inference == "eigen" && !eigen_possible)
+    throw ConfigError(folder + ": inference eigen is not possible here (" +
+                      (m.device.is_cpu() ? reason : std::string("it runs on the CPU only")) +
+                      "); use inference auto or libtorch");
+  if (inference != "libtorch" && eigen_possible) m.fast = std::make_unique<EigenDenoiser>(*m.network);
   m.normalizer = std::make_unique<BatchNormalizer>(m.info.normalization, m.info.spec);
   m.observation.conditioning = m.info.spec.conditioning;
   m.observation.size = m.info.spec.image_size;
@@ -89,6 +120,13 @@ std::unique_ptr<DiffusionPolicy> DiffusionPolicy::load(const std::string& folder
 
 const ObservationSpec& DiffusionPolicy::spec() const { return impl_->info.spec; }
 std::string DiffusionPolicy::kindName() const { return policyKindName(impl_->info.model.kind); }
+std::string DiffusionPolicy::inferenceName() const { return impl_->fast ? "eigen" : "libtorch"; }
+
+std::string checkInferenceName(const std::string& name, const std::string& where) {
+  if (name != "auto" && name != "eigen" && name != "libtorch")
+    throw ConfigError(where + ": allowed values are auto, eigen, libtorch; given '" + name + "'");
+  return name;
+}
 std::string DiffusionPolicy::name() const {
   return kindName() + ":" + std::filesystem::path(impl_->folder).lexically_normal().filename().string();
 }
@@ -101,7 +139,8 @@ std::string DiffusionPolicy::description() const {
     << " joints, history " << i.spec.history << " x " << i.spec.history_stride << " frames, horizon " << i.spec.horizon
     << ", attention " << i.model.attention_dim << "x" << i.model.heads << " heads, ";
   if (i.model.kind == PolicyKind::kDiffusion) s << samplerKindName(impl_->network->config().sampler.kind) << " with ";
-  s << networkCallsPerDecision() << " network call(s) a decision, " << i.epochs_done << " epochs) from " << impl_->folder;
+  s << networkCallsPerDecision() << " network call(s) a decision on " << inferenceName() << ", " << i.epochs_done
+    << " epochs) from " << impl_->folder;
   return s.str();
 }
 
@@ -113,13 +152,8 @@ std::vector<PolicyPrediction> DiffusionPolicy::predictSamples(const PolicyObserv
   if (count < 1) throw InputError("predictSamples needs at least one sample, got " + std::to_string(count));
   Impl& m = *impl_;
   torch::InferenceMode inference;
-  const torch::Tensor input = m.input(observation, count);
   const int64_t d = m.info.model.action_dim;
-  // Noise is drawn on the CPU from the policy's own seeded generator, so runs repeat on any device.
-  torch::Tensor initial = torch::randn({count, d}, m.generator).to(m.device);
-  torch::Tensor normalized = m.network->predict(input, initial, [&](int) {
-    return torch::randn({count, d}, m.generator).to(m.device);
-  });
+  const torch::Tensor normalized = m.sample(m.input(observation, count), count);
   torch::Tensor pixels = m.normalizer->denormalize(normalized).contiguous();
   if (!torch::isfinite(pixels).all().item<bool>())
     throw Error(m.folder + ": the policy produced a non-finite action (corrupt weights?); nothing is published");

@@ -26,7 +26,14 @@ struct PolicyLoadOptions {
   int extra_steps = -1;  // Diffusion-X / DDIM M; -1 keeps the checkpoint's
   int ddim_steps = -1;   // DDIM S; -1 keeps the checkpoint's
   int threads = 0;       // 0 keeps libtorch's default
+  // Which implementation runs the denoiser at decision time: "auto" (the Eigen path of eigen_denoiser.h on
+  // the CPU when the checkpoint allows it, about twice as fast at the compact size; libtorch otherwise),
+  // "eigen" (an error if it cannot) or "libtorch". Both give the same actions up to float rounding.
+  std::string inference = "auto";
 };
+
+// "auto", "eigen" or "libtorch"; anything else is a ConfigError naming `where`.
+std::string checkInferenceName(const std::string& name, const std::string& where);
 
 class DiffusionPolicy : public FacilitatorPolicy {
  public:
@@ -45,6 +52,7 @@ class DiffusionPolicy : public FacilitatorPolicy {
   std::string name() const override;
 
   std::string kindName() const;  // "diffusion" or "mse"
+  std::string inferenceName() const;  // "eigen" or "libtorch": what predict() runs
   std::string description() const;
 
  private:
