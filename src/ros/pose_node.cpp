@@ -1,5 +1,7 @@
 #include "diffusion_facilitator/ros/pose_node.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -10,11 +12,16 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/ros/image_codec.h"
+#include "diffusion_facilitator/ros/latency_stats.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
 #include "diffusion_facilitator/core/pose/pose_estimator_factory.h"
 
 namespace diffusion_facilitator {
 namespace {
+
+double msSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
 
 ConfigNode poseConfigFromParams(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   const std::string file = private_nh.param<std::string>("config", "");
@@ -83,6 +90,7 @@ void PoseNode::readParams(ros::NodeHandle& private_nh) {
   require_equirect_ = private_nh.param("require_equirect", true);
   default_width_ = private_nh.param("default_width", 1920);
   default_height_ = private_nh.param("default_height", 960);
+  report_period_ = private_nh.param("report_period", 10.0);
 }
 
 void PoseNode::advertise(ros::NodeHandle& nh) {
@@ -95,27 +103,32 @@ void PoseNode::advertise(ros::NodeHandle& nh) {
   else
     subscriber_ = nh.subscribe("image_raw/compressed", queue_size_, &PoseNode::onCompressed, this);
   ROS_INFO("pose_node: reading %s", subscriber_.getTopic().c_str());
+  if (report_period_ > 0.0) report_timer_ = nh.createWallTimer(ros::WallDuration(report_period_), &PoseNode::report, this);
 }
 
 void PoseNode::onImage(const sensor_msgs::ImageConstPtr& msg) {
   cv::Mat frame;
+  const auto start = std::chrono::steady_clock::now();
   try {
     frame = decodeImage(*msg);
   } catch (const Error& e) {
     ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: %s", msg->header.seq, e.what());
     return;
   }
+  decode_ms_.push_back(msSince(start));
   process(frame, msg->header);
 }
 
 void PoseNode::onCompressed(const sensor_msgs::CompressedImageConstPtr& msg) {
   cv::Mat frame;
+  const auto start = std::chrono::steady_clock::now();
   try {
     frame = decodeCompressedImage(*msg);
   } catch (const Error& e) {
     ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: %s", msg->header.seq, e.what());
     return;
   }
+  decode_ms_.push_back(msSince(start));
   process(frame, msg->header);
 }
 
@@ -131,7 +144,9 @@ void PoseNode::process(const cv::Mat& frame, const std_msgs::Header& header) {
     return;
   }
   try {
+    const auto start = std::chrono::steady_clock::now();
     PeopleFrame people = estimator_->estimate(frame, header.stamp.toSec());
+    pose_ms_.push_back(msSince(start));
     people.image_width = frame.cols;
     people.image_height = frame.rows;
     publish(people, header);
@@ -171,10 +186,24 @@ void PoseNode::onPeople(const PeopleConstPtr& msg) {
 
 void PoseNode::publish(const PeopleFrame& people, const std_msgs::Header& header) {
   people_pub_.publish(toPeopleMsg(people, header));
-  if (publish_plotted_ && plotted_pub_.getNumSubscribers() > 0)
+  if (publish_plotted_ && plotted_pub_.getNumSubscribers() > 0) {
+    const auto start = std::chrono::steady_clock::now();
     plotted_pub_.publish(toImageMsg(plotPeople(people, plot_options_), header));
+    plot_ms_.push_back(msSince(start));
+  }
   if (!people.facilitator())
     ROS_WARN_THROTTLE(10.0, "pose_node: no facilitator in frame %u (%zu people)", header.seq, people.people.size());
+}
+
+void PoseNode::report(const ros::WallTimerEvent&) {
+  if (decode_ms_.empty() && pose_ms_.empty()) return;
+  const LatencySummary d = summarizeLatencies(decode_ms_), p = summarizeLatencies(pose_ms_),
+                       q = summarizeLatencies(plot_ms_);
+  ROS_INFO("pose_node: %zu frames, decode median %.2f ms (p95 %.2f), pose median %.2f ms (p95 %.2f), plot median "
+           "%.2f ms over %zu", std::max(d.count, p.count), d.median, d.p95, p.median, p.p95, q.median, q.count);
+  decode_ms_.clear();
+  pose_ms_.clear();
+  plot_ms_.clear();
 }
 
 }  // namespace diffusion_facilitator

@@ -8,6 +8,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <ros/ros.h>
 #include <sensor_msgs/CompressedImage.h>
@@ -31,6 +32,7 @@ class PoseNode {
   //   ~keypoints        shortcut for `recorded.source` (a session or OpenPose JSON folder).
   //   ~overrides        list of "key=value" strings applied to the configuration (like tools' --set).
   //   ~plot_size (128), ~publish_plotted (true), ~queue_size (2).
+  //   ~report_period    s between log summaries of the stages' times (decode, pose, plot; 10; 0: none).
   //   ~expected_width, ~expected_height   frames of another size are skipped (0 = any size).
   //   ~require_equirect  skip frames whose width is not twice their height (true).
   //   ~default_width, ~default_height  input people: the pixel space of messages that carry none (1920x960).
@@ -51,6 +53,7 @@ class PoseNode {
   void onPeople(const PeopleConstPtr& msg);
   void process(const cv::Mat& frame, const std_msgs::Header& header);
   void publish(const PeopleFrame& people, const std_msgs::Header& header);
+  void report(const ros::WallTimerEvent& event);
 
   std::unique_ptr<PoseEstimator> estimator_;         // input image
   std::unique_ptr<RecordedPeopleFilter> recorded_;  // input people
@@ -67,6 +70,10 @@ class PoseNode {
   ros::Subscriber subscriber_;
   ros::Publisher people_pub_;
   ros::Publisher plotted_pub_;
+  // Milliseconds per frame of each stage since the last report, for the end-to-end benchmark's breakdown.
+  std::vector<double> decode_ms_, pose_ms_, plot_ms_;
+  double report_period_ = 10.0;
+  ros::WallTimer report_timer_;
 };
 
 }  // namespace diffusion_facilitator
