@@ -156,5 +156,14 @@ add_test(NAME fault_injection
                  ${CMAKE_CURRENT_SOURCE_DIR}/test/fault/fault_injection.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(fault_injection PROPERTIES RUN_SERIAL TRUE TIMEOUT 1200)
 
+# An install space has the libraries, the nodes and the tools (rosrun finds them there as in devel).
+install(TARGETS df_core df_learning df_ros
+        ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+        LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+        RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+foreach(src ${DF_NODE_SOURCES} ${DF_TOOL_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(DIRECTORY launch config urdf msg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
