@@ -11,6 +11,7 @@
 
 #include "diffusion_facilitator/core/learning/model/policy_network.h"
 #include "diffusion_facilitator/core/policy/keypoint_features.h"
+#include "benchmark_models.h"
 
 using namespace diffusion_facilitator;
 
@@ -22,19 +23,6 @@ ObservationSpec specFor(Conditioning conditioning) {
   return s;
 }
 
-PolicyNetworkConfig configFor(const ObservationSpec& spec, bool compact, PolicyKind kind = PolicyKind::kDiffusion) {
-  PolicyNetworkConfig c;  // the defaults are the reference sizes
-  c.kind = kind;
-  c.encoder.stem_channels(16).channels({16, 32, 64}).pooling(ImagePooling::kFlatten);
-  if (compact) {
-    c.attention_dim = 128;
-    c.heads = 4;
-    c.feedforward_dim = 128;
-  }
-  c.configureFor(spec);
-  return c;
-}
-
 torch::Tensor observationBatch(const ObservationSpec& spec, int64_t batch) {
   if (spec.conditioning == Conditioning::kKeypoints) return torch::randn({batch, keypointFeatureDim(spec)});
   return PolicyNetworkImpl::prepareImages(
@@ -44,7 +32,7 @@ torch::Tensor observationBatch(const ObservationSpec& spec, int64_t batch) {
 void decision(benchmark::State& state, Conditioning conditioning, bool compact, PolicyKind kind = PolicyKind::kDiffusion) {
   torch::manual_seed(0);
   const ObservationSpec spec = specFor(conditioning);
-  const PolicyNetworkConfig c = configFor(spec, compact, kind);
+  const PolicyNetworkConfig c = bench::benchmarkModel(spec, compact, kind);
   PolicyNetwork net(c);
   net->eval();
   int64_t params = 0;
@@ -68,7 +56,7 @@ void decision(benchmark::State& state, Conditioning conditioning, bool compact, 
 void trainingStep(benchmark::State& state, Conditioning conditioning, bool compact) {
   torch::manual_seed(0);
   const ObservationSpec spec = specFor(conditioning);
-  PolicyNetwork net(configFor(spec, compact));
+  PolicyNetwork net(bench::benchmarkModel(spec, compact));
   net->train();
   torch::optim::Adam optimizer(net->parameters(), torch::optim::AdamOptions(1e-3));
   const int64_t batch = 32;

@@ -13,23 +13,12 @@
 #include "diffusion_facilitator/core/learning/model/eigen_denoiser.h"
 #include "diffusion_facilitator/core/learning/model/policy_network.h"
 #include "diffusion_facilitator/core/policy/keypoint_features.h"
+#include "benchmark_models.h"
 
 using namespace diffusion_facilitator;
 using RowMatrix = EigenDenoiser::RowMatrix;
 
 namespace {
-
-PolicyNetworkConfig configFor(const ObservationSpec& spec, bool compact, PolicyKind kind) {
-  PolicyNetworkConfig c;  // the defaults are the reference sizes
-  c.kind = kind;
-  if (compact) {
-    c.attention_dim = 128;
-    c.heads = 4;
-    c.feedforward_dim = 128;
-  }
-  c.configureFor(spec);
-  return c;
-}
 
 RowMatrix normal(int64_t rows, int64_t cols, std::mt19937& rng) {
   std::normal_distribution<float> n;
@@ -42,7 +31,7 @@ void decision(benchmark::State& state, bool compact, int64_t batch, PolicyKind k
   torch::manual_seed(0);
   torch::set_num_threads(1);  // libtorch only builds the network here
   const ObservationSpec spec;  // keypoints conditioning, the defaults of config/learning.yaml
-  PolicyNetwork net(configFor(spec, compact, kind));
+  PolicyNetwork net(bench::benchmarkModel(spec, compact, kind));
   net->eval();
   int64_t params = 0;
   for (const auto& p : net->parameters()) params += p.numel();
