@@ -115,7 +115,7 @@ void PoseNode::onImage(const sensor_msgs::ImageConstPtr& msg) {
     ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: %s", msg->header.seq, e.what());
     return;
   }
-  decode_ms_.push_back(msSince(start));
+  if (report_period_ > 0.0) decode_ms_.push_back(msSince(start));
   process(frame, msg->header);
 }
 
@@ -128,7 +128,7 @@ void PoseNode::onCompressed(const sensor_msgs::CompressedImageConstPtr& msg) {
     ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: %s", msg->header.seq, e.what());
     return;
   }
-  decode_ms_.push_back(msSince(start));
+  if (report_period_ > 0.0) decode_ms_.push_back(msSince(start));
   process(frame, msg->header);
 }
 
@@ -146,7 +146,7 @@ void PoseNode::process(const cv::Mat& frame, const std_msgs::Header& header) {
   try {
     const auto start = std::chrono::steady_clock::now();
     PeopleFrame people = estimator_->estimate(frame, header.stamp.toSec());
-    pose_ms_.push_back(msSince(start));
+    if (report_period_ > 0.0) pose_ms_.push_back(msSince(start));
     people.image_width = frame.cols;
     people.image_height = frame.rows;
     publish(people, header);
@@ -189,7 +189,7 @@ void PoseNode::publish(const PeopleFrame& people, const std_msgs::Header& header
   if (publish_plotted_ && plotted_pub_.getNumSubscribers() > 0) {
     const auto start = std::chrono::steady_clock::now();
     plotted_pub_.publish(toImageMsg(plotPeople(people, plot_options_), header));
-    plot_ms_.push_back(msSince(start));
+    if (report_period_ > 0.0) plot_ms_.push_back(msSince(start));
   }
   if (!people.facilitator())
     ROS_WARN_THROTTLE(10.0, "pose_node: no facilitator in frame %u (%zu people)", header.seq, people.people.size());

@@ -107,7 +107,7 @@ void writeFileAtomically(const std::string& path, const std::string& bytes) {
   const std::string tmp = temporaryOutputPath(path);
   auto fail = [&](const std::string& what, int saved_errno) {
     std::error_code ec;
-    fs::remove(tmp, ec);
+    if (fs::is_regular_file(fs::symlink_status(tmp, ec))) fs::remove(tmp, ec);  // ours; never a folder
     return FormatError(path + ": " + what + writeFailureHint(saved_errno, "", path) + "; nothing was replaced");
   };
   {

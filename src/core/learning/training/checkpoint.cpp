@@ -42,7 +42,9 @@ bool isOurFile(const std::string& name) {
 
 // The cause named only when errno, libtorch's text or the folder's file system says it (a read-only folder
 // is not a full disk). libtorch often loses errno, hence the look at the file system.
+// saved_errno < 0: the message already says why (writeFileAtomically's).
 std::string describeFailure(const std::string& message, int saved_errno, const std::string& folder) {
+  if (saved_errno < 0) return message;
   if (saved_errno != 0 && message.find(std::strerror(saved_errno)) != std::string::npos) return message;  // said
   return message + writeFailureHint(saved_errno, message, folder);
 }
@@ -162,13 +164,12 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
   auto isOld = [&](const std::string& name) {
     return std::find(old_files.begin(), old_files.end(), name) != old_files.end();
   };
-  // Serialises in memory, writes `name`.tmp, renames it to `name` (replacing a leftover of an earlier failed
-  // save of this epoch). Not torch::save to a file: libtorch 1.13's zip writer throws from its destructor
-  // when a write fails (a full disk), which terminates the process; in memory it cannot fail that way, and
-  // the file is written here with every error checked.
+  // Serialises in memory, then writes `name` atomically (through `name`.tmp, replacing a leftover of an
+  // earlier failed save of this epoch). Not torch::save to a file: libtorch 1.13's zip writer throws from
+  // its destructor when a write fails (a full disk), which terminates the process; in memory it cannot
+  // fail that way, and writeFileAtomically checks every write.
   auto saveAtomically = [&](const std::string& name, const std::function<void(std::ostream&)>& save,
                             std::string& sha256) {
-    const fs::path tmp = root / (name + ".tmp");
     std::string bytes;
     try {
       std::ostringstream buffer;
@@ -177,23 +178,12 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
     } catch (const c10::Error& e) {
       throw fail(e.what_without_backtrace(), 0);
     }
-    made.push_back(tmp);
-    {
-      errno = 0;
-      std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-      if (!f) throw fail(tmp.string() + ": cannot create: " + std::strerror(errno), errno);
-      errno = 0;
-      f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-      f.flush();
-      const int write_errno = errno;
-      f.close();
-      if (!f) throw fail(tmp.string() + ": write failed", write_errno ? write_errno : errno);
+    try {
+      writeFileAtomically((root / name).string(), bytes);  // checked writes; its temporary removed on failure
+    } catch (const FormatError& e) {
+      throw fail(e.what(), -1);
     }
     sha256 = sha256Hex(bytes);
-    std::error_code ec;
-    fs::rename(tmp, root / name, ec);
-    if (ec) throw fail(tmp.string() + ": cannot rename: " + ec.message(), ec.value());
-    made.pop_back();
     // The old manifest's own files are never removed on failure (only when re-saving the same epoch would
     // this name be one of them).
     if (!isOld(name)) made.push_back(root / name);
