@@ -1,13 +1,19 @@
 cmake_minimum_required(VERSION 3.16)
 project(diffusion_facilitator VERSION 0.1.0 LANGUAGES C CXX)
 
-# The package builds as a plain CMake project that catkin's macros drive: scripts/build.sh runs
-# `cmake -S . -B build`, and catkin lays out the devel space in build/devel. Tests run with ctest
-# (GoogleTest for the core, rostest for the nodes), so catkin's own test machinery is not needed.
-set(CATKIN_ENABLE_TESTING OFF CACHE BOOL "tests are registered with ctest directly" FORCE)
+# A package of a catkin workspace (scripts/build.sh makes one in build/ and runs catkin_make there; any
+# catkin_make or catkin build workspace does the same). Everything set here stays in this package's scope:
+# no cache variable is forced, so other packages of a shared workspace keep their own settings.
 
+# scripts/ holds the repository's own workflow (install, build, test, the main job); they act on a checkout, so
+# an install space has no use for them.
+#catkin_lint: ignore uninstalled_script
+
+# Without a build type (catkin_make's default) the package is still built optimised: libtorch and Eigen at -O0
+# are about ten times slower, which no node here can afford.
 if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "build type" FORCE)
+  add_compile_options(-O2 -g)
+  add_compile_definitions(NDEBUG)
 endif()
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -15,28 +21,36 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs sensor_msgs geometry_msgs tf2 tf2_ros urdf cv_bridge image_transport rosbag
-  message_generation)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio dnn highgui)
+  cv_bridge diagnostic_updater geometry_msgs image_transport message_generation rosbag roscpp sensor_msgs std_msgs
+  tf2 tf2_ros trajectory_msgs urdf visualization_msgs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core dnn highgui imgcodecs imgproc videoio)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(Torch REQUIRED)
 find_package(Threads REQUIRED)
-find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
-find_package(urdfdom REQUIRED)
+# urdfdom through its pkg-config file: Debian also ships it as a ROS package (/usr/share/urdfdom), so a
+# find_package() of it asks for a build_depend on `urdfdom`, which is not a rosdep key (liburdfdom-dev is).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 
 file(GLOB MSG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/msg CONFIGURE_DEPENDS msg/*.msg)
 add_message_files(FILES ${MSG_FILES})
-generate_messages(DEPENDENCIES std_msgs sensor_msgs geometry_msgs)
+generate_messages(DEPENDENCIES geometry_msgs sensor_msgs std_msgs)
+
+# The three libraries: target names are the installed names (catkin_package's LIBRARIES needs that) and carry
+# the package name, so that they cannot clash with another package's targets in a shared workspace.
+set(DF_CORE_LIB ${PROJECT_NAME}_core)
+set(DF_LEARNING_LIB ${PROJECT_NAME}_learning)
+set(DF_ROS_LIB ${PROJECT_NAME}_ros)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES df_core df_learning df_ros
-  CATKIN_DEPENDS roscpp std_msgs sensor_msgs geometry_msgs tf2 tf2_ros urdf cv_bridge image_transport rosbag
-                 message_runtime)
+  LIBRARIES ${DF_CORE_LIB} ${DF_LEARNING_LIB} ${DF_ROS_LIB}
+  CATKIN_DEPENDS cv_bridge diagnostic_updater geometry_msgs image_transport message_runtime rosbag roscpp
+                 sensor_msgs std_msgs tf2 tf2_ros trajectory_msgs urdf visualization_msgs
+  DEPENDS OpenCV)
 
 # Software version recorded in sessions, datasets and checkpoints.
 execute_process(COMMAND git describe --always --dirty --tags WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
@@ -45,125 +59,169 @@ if(NOT DF_GIT_VERSION)
   set(DF_GIT_VERSION "unknown")
 endif()
 
+include_directories(SYSTEM ${catkin_INCLUDE_DIRS})
+
+# df_executable(NAME SOURCE LIBRARIES...): executable target ${PROJECT_NAME}_NAME whose file is still called
+# NAME (what rosrun, launch files and the scripts use).
+function(df_executable name source)
+  add_executable(${PROJECT_NAME}_${name} ${source})
+  set_target_properties(${PROJECT_NAME}_${name} PROPERTIES OUTPUT_NAME ${name})
+  target_link_libraries(${PROJECT_NAME}_${name} ${ARGN})
+endfunction()
+
 # --- computing core: no ROS, no torch ------------------------------------------------------------
 # Each folder of src/core is one module; a new file is picked up without editing this list.
 file(GLOB DF_CORE_SOURCES CONFIGURE_DEPENDS src/core/*/*.cpp)
-add_library(df_core ${DF_CORE_SOURCES})
-target_include_directories(df_core PUBLIC include ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(df_core PUBLIC DF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+add_library(${DF_CORE_LIB} ${DF_CORE_SOURCES})
+target_include_directories(${DF_CORE_LIB} PUBLIC include)
+target_include_directories(${DF_CORE_LIB} SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(${DF_CORE_LIB} PUBLIC DF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # Only this file sees the version, so a commit does not rebuild the whole core (see software_version.h).
 set_source_files_properties(src/core/config/software_version.cpp PROPERTIES
   COMPILE_DEFINITIONS DF_SOFTWARE_VERSION="${PROJECT_VERSION}-${DF_GIT_VERSION}")
-target_link_libraries(df_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
-                                     ${HDF5_C_LIBRARIES} Threads::Threads urdfdom::urdfdom_model)
+target_link_libraries(${DF_CORE_LIB} PUBLIC ${OpenCV_LIBS} Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
+                                            ${HDF5_C_LIBRARIES} Threads::Threads PkgConfig::URDFDOM)
 
 # --- learning core: torch modules, samplers, trainer, policy (still no ROS) -------------------------
 file(GLOB DF_LEARNING_SOURCES CONFIGURE_DEPENDS src/core/learning/*/*.cpp)
-if(DF_LEARNING_SOURCES)
-  add_library(df_learning ${DF_LEARNING_SOURCES})
-else()
-  add_library(df_learning INTERFACE)
-endif()
-if(DF_LEARNING_SOURCES)
-  target_link_libraries(df_learning PUBLIC df_core ${TORCH_LIBRARIES})
-else()
-  target_link_libraries(df_learning INTERFACE df_core ${TORCH_LIBRARIES})
-endif()
+add_library(${DF_LEARNING_LIB} ${DF_LEARNING_SOURCES})
+target_link_libraries(${DF_LEARNING_LIB} PUBLIC ${DF_CORE_LIB} ${TORCH_LIBRARIES})
 
 # --- ROS layer: one class per node, converting messages and calling the core -------------------------
 file(GLOB DF_ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)
-add_library(df_ros ${DF_ROS_SOURCES})
-target_include_directories(df_ros PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(df_ros PUBLIC df_core df_learning ${catkin_LIBRARIES} urdfdom::urdfdom_model)
-add_dependencies(df_ros ${PROJECT_NAME}_generate_messages_cpp)
+add_library(${DF_ROS_LIB} ${DF_ROS_SOURCES})
+target_link_libraries(${DF_ROS_LIB} PUBLIC ${DF_CORE_LIB} ${DF_LEARNING_LIB} ${catkin_LIBRARIES})
+add_dependencies(${DF_ROS_LIB} ${${PROJECT_NAME}_EXPORTED_TARGETS})
 
 # Nodes: src/nodes/<name>.cpp -> executable <name>.
 file(GLOB DF_NODE_SOURCES CONFIGURE_DEPENDS src/nodes/*.cpp)
 foreach(src ${DF_NODE_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} df_ros)
+  df_executable(${name} ${src} ${DF_ROS_LIB})
 endforeach()
 
 # Offline tools: tools/<name>.cpp -> executable <name>; they link only the core.
 file(GLOB DF_TOOL_SOURCES CONFIGURE_DEPENDS tools/*.cpp)
 foreach(src ${DF_TOOL_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} df_core df_learning)
+  df_executable(${name} ${src} ${DF_CORE_LIB} ${DF_LEARNING_LIB})
 endforeach()
 
-# Benchmarks: benchmark/<name>.cpp -> executable <name> (Google Benchmark).
-file(GLOB DF_BENCH_SOURCES CONFIGURE_DEPENDS benchmark/*.cpp)
-foreach(src ${DF_BENCH_SOURCES})
+# An install space has the libraries, the nodes, the tools, the headers and what the launch files read.
+set(DF_INSTALLED_EXECUTABLES)
+foreach(src ${DF_NODE_SOURCES} ${DF_TOOL_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} df_core df_learning benchmark::benchmark benchmark::benchmark_main)
+  list(APPEND DF_INSTALLED_EXECUTABLES ${PROJECT_NAME}_${name})
 endforeach()
-
-# --- tests ------------------------------------------------------------------------------------------
-enable_testing()
-# Unit tests: test/unit/<name>.cpp -> executable <name>, one ctest test per executable (each process
-# loads libtorch, so a process per GoogleTest case would spend most of the run starting up).
-file(GLOB DF_UNIT_TESTS CONFIGURE_DEPENDS test/unit/*.cpp)
-foreach(src ${DF_UNIT_TESTS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} df_core df_learning GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE DF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
-  add_test(NAME ${name} COMMAND ${name} --gtest_color=no)
-  set_tests_properties(${name} PROPERTIES TIMEOUT 900)
-endforeach()
-
-# Tests of the ROS layer's plain classes (conversions, bag writing) that need no roscore:
-# test/ros_unit/<name>.cpp -> executable <name>.
-file(GLOB DF_ROS_UNIT_TESTS CONFIGURE_DEPENDS test/ros_unit/*.cpp)
-foreach(src ${DF_ROS_UNIT_TESTS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} df_ros GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE DF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
-  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
-  add_test(NAME ${name} COMMAND ${name} --gtest_color=no)
-  set_tests_properties(${name} PROPERTIES TIMEOUT 900)
-endforeach()
-
-# rostest checkers: test/rostest/<name>.cpp -> executable <name>, a gtest run as a test node.
-file(GLOB DF_ROSTEST_NODES CONFIGURE_DEPENDS test/rostest/*.cpp)
-foreach(src ${DF_ROSTEST_NODES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} df_ros GTest::gtest)
-  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
-endforeach()
-
-# rostests: test/rostest/<name>.test, run through the devel space's environment, one master at a time.
-# Not `rostest --text`: in text mode rostest does not read the test nodes' results and exits 0 even when
-# a gtest checker fails; without it, it prints a summary and exits non-zero on any failure.
-file(GLOB DF_ROSTESTS CONFIGURE_DEPENDS test/rostest/*.test)
-foreach(launch ${DF_ROSTESTS})
-  get_filename_component(name ${launch} NAME_WE)
-  add_test(NAME rostest_${name}
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/with-devel-env.sh ${CMAKE_BINARY_DIR}
-                   ${CMAKE_CURRENT_SOURCE_DIR}/scripts/run-rostest.sh ${name}.test)
-  set_tests_properties(rostest_${name} PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
-endforeach()
-
-# The fault-injection suite: the built tools and retarget_node against bad input, full disks, kills and a
-# burst of actions (test/fault/; it starts its own rostest, hence serial). Prints one summary line.
-add_test(NAME fault_injection
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/with-devel-env.sh ${CMAKE_BINARY_DIR}
-                 ${CMAKE_CURRENT_SOURCE_DIR}/test/fault/fault_injection.sh ${CMAKE_BINARY_DIR})
-set_tests_properties(fault_injection PROPERTIES RUN_SERIAL TRUE TIMEOUT 1200)
-
-# An install space has the libraries, the nodes and the tools (rosrun finds them there as in devel).
-install(TARGETS df_core df_learning df_ros
+install(TARGETS ${DF_CORE_LIB} ${DF_LEARNING_LIB} ${DF_ROS_LIB}
         ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
         LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
         RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-foreach(src ${DF_NODE_SOURCES} ${DF_TOOL_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-endforeach()
-install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
-install(DIRECTORY launch config urdf msg DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(TARGETS ${DF_INSTALLED_EXECUTABLES} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# --- tests and benchmarks (catkin's switch: -DCATKIN_ENABLE_TESTING=OFF builds neither) ----------------
+# They are built by the `tests` target (`catkin_make tests`, `catkin_make run_tests`; scripts/test.sh) and
+# run by `catkin_make run_tests` or by ctest in the build space. Each is registered through
+# catkin_run_tests_target, so both runners see the same tests and write junit results.
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+
+  # df_test(TYPE NAME TIMEOUT COMMAND): a test run by run_tests and ctest, with its junit file in the
+  # package's test results.
+  function(df_test type name timeout command)
+    set(results ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${type}-${name}.xml)
+    string(REPLACE "@RESULTS@" "${results}" command "${command}")
+    catkin_run_tests_target(${type} ${name} ${type}-${name}.xml COMMAND "${command}" ${ARGN})
+    set_tests_properties(_ctest_${PROJECT_NAME}_${type}_${name} PROPERTIES TIMEOUT ${timeout})
+  endfunction()
+
+  # df_gtest(NAME SOURCE LIBRARIES...): a GoogleTest executable NAME (target ${PROJECT_NAME}_NAME), one test
+  # per executable (each process loads libtorch, so a process per case would spend the run starting up).
+  function(df_gtest name source)
+    set(target ${PROJECT_NAME}_${name})
+    df_executable(${name} ${source} ${ARGN} GTest::gtest GTest::gtest_main)
+    set_target_properties(${target} PROPERTIES EXCLUDE_FROM_ALL ON)
+    target_compile_definitions(${target} PRIVATE DF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+    # Some tests read or corrupt HDF5 files directly.
+    target_include_directories(${target} SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+    add_dependencies(tests ${target})
+    df_test(gtest ${name} 900 "$<TARGET_FILE:${target}> --gtest_color=no --gtest_output=xml:@RESULTS@"
+            DEPENDENCIES ${target})
+  endfunction()
+
+  # Unit tests of the core: test/unit/<name>.cpp.
+  file(GLOB DF_UNIT_TESTS CONFIGURE_DEPENDS test/unit/*.cpp)
+  foreach(src ${DF_UNIT_TESTS})
+    get_filename_component(name ${src} NAME_WE)
+    df_gtest(${name} ${src} ${DF_CORE_LIB} ${DF_LEARNING_LIB})
+  endforeach()
+
+  # Tests of the ROS layer's plain classes (conversions, bag writing) that need no roscore: test/ros_unit/.
+  file(GLOB DF_ROS_UNIT_TESTS CONFIGURE_DEPENDS test/ros_unit/*.cpp)
+  foreach(src ${DF_ROS_UNIT_TESTS})
+    get_filename_component(name ${src} NAME_WE)
+    df_gtest(${name} ${src} ${DF_ROS_LIB})
+  endforeach()
+
+  # rostest checkers and fixture makers: test/rostest/<name>.cpp -> executable <name>, a gtest run as a test
+  # node (or the fixture writer the .test files call).
+  file(GLOB DF_ROSTEST_NODES CONFIGURE_DEPENDS test/rostest/*.cpp)
+  set(DF_ROSTEST_TARGETS)
+  foreach(src ${DF_ROSTEST_NODES})
+    get_filename_component(name ${src} NAME_WE)
+    df_executable(${name} ${src} ${DF_ROS_LIB} GTest::gtest)
+    set_target_properties(${PROJECT_NAME}_${name} PROPERTIES EXCLUDE_FROM_ALL ON)
+    add_dependencies(tests ${PROJECT_NAME}_${name})
+    list(APPEND DF_ROSTEST_TARGETS ${PROJECT_NAME}_${name})
+  endforeach()
+
+  # rostests: test/rostest/<name>.test, one master at a time (they share rostest's port). Under ctest their
+  # logs and fixtures go to the build space (run_tests leaves ROS_HOME as the user has it).
+  # and PATH is Debian's (its python3 for the ROS python nodes such as hztest), however ctest is started.
+  set(DF_TEST_ROS_HOME ${CMAKE_BINARY_DIR}/ros_home)
+  set(DF_TEST_ENVIRONMENT "ROS_HOME=${DF_TEST_ROS_HOME}" "PATH=/usr/bin:/bin:/usr/sbin:/sbin")
+  file(GLOB DF_ROSTESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS test/rostest/*.test)
+  foreach(launch ${DF_ROSTESTS})
+    add_rostest(${launch} DEPENDENCIES ${DF_ROSTEST_TARGETS} ${DF_INSTALLED_EXECUTABLES})
+    string(REPLACE "/" "_" test_name ${launch})
+    set_tests_properties(_ctest_${PROJECT_NAME}_rostest_${test_name} PROPERTIES RUN_SERIAL TRUE TIMEOUT 600
+                         ENVIRONMENT "${DF_TEST_ENVIRONMENT}")
+  endforeach()
+
+  # The fault-injection suite: the built tools and retarget_node against bad input, full disks, kills and a
+  # burst of actions (test/fault/; it starts its own rostest, hence serial). Prints one summary line.
+  df_test(fault injection 1200
+          "${CMAKE_CURRENT_SOURCE_DIR}/test/fault/fault_injection.sh ${CATKIN_DEVEL_PREFIX} @RESULTS@"
+          DEPENDENCIES ${DF_ROSTEST_TARGETS} ${DF_INSTALLED_EXECUTABLES})
+  set_tests_properties(_ctest_${PROJECT_NAME}_fault_injection PROPERTIES RUN_SERIAL TRUE
+                       ENVIRONMENT "${DF_TEST_ENVIRONMENT}")
+
+  # The devel and the install space as a ROS user meets them: rospack, rosrun, roslaunch (test/ros_spaces/).
+  df_test(spaces ros_spaces 300
+          "${CMAKE_CURRENT_SOURCE_DIR}/test/ros_spaces/check_ros_spaces.sh ${CATKIN_DEVEL_PREFIX} ${CMAKE_BINARY_DIR} ${CMAKE_INSTALL_PREFIX} @RESULTS@"
+          DEPENDENCIES ${DF_INSTALLED_EXECUTABLES})
+  set_tests_properties(_ctest_${PROJECT_NAME}_spaces_ros_spaces PROPERTIES RUN_SERIAL TRUE
+                       ENVIRONMENT "${DF_TEST_ENVIRONMENT}")
+
+  # The package as catkin_lint sees it (-W2: errors, warnings and notices; none may be reported).
+  find_program(CATKIN_LINT catkin_lint)
+  if(CATKIN_LINT)
+    df_test(lint catkin_lint 120
+            "${CMAKE_CURRENT_SOURCE_DIR}/scripts/catkin-lint.sh ${CMAKE_CURRENT_SOURCE_DIR} @RESULTS@")
+  else()
+    message(WARNING "catkin_lint not found (Debian package catkin-lint): the lint test is not registered")
+  endif()
+
+  # Benchmarks: benchmark/<name>.cpp -> executable <name> (Google Benchmark), built with the tests.
+  file(GLOB DF_BENCH_SOURCES CONFIGURE_DEPENDS benchmark/*.cpp)
+  foreach(src ${DF_BENCH_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    df_executable(${name} ${src} ${DF_CORE_LIB} ${DF_LEARNING_LIB} benchmark::benchmark benchmark::benchmark_main)
+    set_target_properties(${PROJECT_NAME}_${name} PROPERTIES EXCLUDE_FROM_ALL ON)
+    add_dependencies(tests ${PROJECT_NAME}_${name})
+  endforeach()
+endif()

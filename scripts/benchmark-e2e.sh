@@ -19,7 +19,7 @@ if [ -z "$checkpoint" ]; then
 fi
 case "$pose" in posenet | recorded) ;; *) echo "benchmark-e2e: POSE must be posenet or recorded, got '$pose'" >&2; exit 2 ;; esac
 seconds="${DF_E2E_SECONDS:-30}"
-work="${DF_E2E_DIR:-$DF_BUILD_DIR/e2e}"
+work="${DF_E2E_DIR:-$DF_WS_DIR/e2e}"
 mkdir -p "$work"
 session="$work/session_${seconds}s"
 bag="$work/session_${seconds}s.bag"
@@ -32,7 +32,7 @@ pose_args=()
 if [ "$pose" = recorded ]; then pose_args=(pose_backend:=recorded "keypoints:=$session"); fi
 
 echo "[e2e] $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg); checkpoint $checkpoint, pose $pose, ${seconds} s bag"
-"$DF_SOURCE_DIR/scripts/with-devel-env.sh" "$DF_BUILD_DIR" roslaunch diffusion_facilitator replay.launch \
+"$DF_SOURCE_DIR/scripts/with-devel-env.sh" "$DF_WS_DIR" roslaunch diffusion_facilitator replay.launch \
   "bag:=$bag" "checkpoint:=$checkpoint" measure_latency:=true "${pose_args[@]}" >"$log" 2>&1 &
 launch_pid=$!
 # The latency monitor prints its line once the bag has ended (and shuts itself down); then stop the rest.

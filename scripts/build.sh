@@ -1,10 +1,39 @@
 #!/usr/bin/env bash
-# Configures and builds the package in build/ (catkin devel space in build/devel).
+# Builds the package as a ROS user would: in a catkin workspace (DF_WS_DIR, default build/) whose src/ holds
+# the package (links to this checkout), with catkin_make. build.sh [MAKE_TARGETS...], e.g. `build.sh all tests` (what
+# scripts/test.sh builds) or `build.sh install`.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 jobs="${DF_JOBS:-$(nproc)}"
-echo "[build] configuring in $DF_BUILD_DIR"
-cmake -S "$DF_SOURCE_DIR" -B "$DF_BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo >"$DF_BUILD_DIR.configure.log" 2>&1 \
-  || { cat "$DF_BUILD_DIR.configure.log"; exit 1; }
-echo "[build] compiling with $jobs jobs"
-cmake --build "$DF_BUILD_DIR" -j "$jobs"
+if [ -f "$DF_WS_DIR/CMakeCache.txt" ]; then
+  # A build/ from before the workspace layout (a plain CMake build of the package): it cannot be reused.
+  echo "[build] $DF_WS_DIR holds a build from before the catkin workspace layout; moving it to $DF_WS_DIR-old-layout"
+  rm -rf "$DF_WS_DIR-old-layout"; mv "$DF_WS_DIR" "$DF_WS_DIR-old-layout"
+  exec "$0" "$@"
+fi
+# The workspace lives inside the checkout, so src/diffusion_facilitator cannot be a link to the checkout:
+# roslaunch, rosrun and rospack search a package's folder following links, and would go round build/src/...
+# without end. It is a folder of links to the checkout's entries instead, all but the workspace itself
+# (build*) and .git; they are made afresh each time, so an entry added to or removed from the checkout follows.
+# Files are hard links and so are the files of the folders an install space gets (include, config, launch,
+# urdf: copied with cp -al), so that installing copies files, not links back into the checkout; the other
+# folders are symbolic links.
+package_dir="$DF_WS_DIR/src/diffusion_facilitator"
+[ -L "$package_dir" ] && rm "$package_dir"
+mkdir -p "$package_dir"
+find "$package_dir" -mindepth 1 -maxdepth 1 \( -type l -o -type f \) -delete
+for installed in include config launch urdf; do rm -rf "${package_dir:?}/$installed"; done
+for entry in "$DF_SOURCE_DIR"/* "$DF_SOURCE_DIR"/.[!.]*; do
+  [ -e "$entry" ] || continue
+  name="$(basename "$entry")"
+  case "$name" in build* | .git) continue ;; esac
+  [ "$(cd "$entry" 2>/dev/null && pwd)" = "$(cd "$DF_WS_DIR" && pwd)" ] && continue
+  case "$name" in
+    include | config | launch | urdf) cp -al "$entry" "$package_dir/$name" ;;
+    *) if [ -d "$entry" ]; then ln -s "$entry" "$package_dir/$name"; else ln "$entry" "$package_dir/$name"; fi ;;
+  esac
+done
+# Nor may catkin find the package a second time below build/ when the checkout sits in another workspace.
+touch "$DF_WS_DIR/CATKIN_IGNORE"
+echo "[build] catkin_make in the workspace $DF_WS_DIR (${*:-all}) with $jobs jobs"
+catkin_make -C "$DF_WS_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -j"$jobs" "$@"

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Runs one rostest of the package (inside with-devel-env.sh) and, when it fails, prints what its test nodes
+# Runs one rostest of the package (in the devel space's environment; the fault suite's own rostest) and, when it fails, prints what its test nodes
 # reported, so that a CI log says why. (rostest --text would show it live, but then its exit status does not
 # reflect the result.)
 set -uo pipefail
 test_file="$1"
+ROS_HOME="${ROS_HOME:-$HOME/.ros}"
 results="$ROS_HOME/test_results/diffusion_facilitator"
 rm -rf "$results"
 rostest diffusion_facilitator "$test_file"

@@ -44,19 +44,19 @@ pids+=($!)
 export DISPLAY=":$display_num" LIBGL_ALWAYS_SOFTWARE=1
 export ROS_MASTER_URI="http://localhost:$port"
 sleep 1
-"$here/with-devel-env.sh" "$DF_BUILD_DIR" roslaunch -p "$port" diffusion_facilitator replay.launch \
+"$here/with-devel-env.sh" "$DF_WS_DIR" roslaunch -p "$port" diffusion_facilitator replay.launch \
   bag:="$bag" pose_config:="$pose_config" start_delay:="$warmup" rviz:=true ${DF_SCREENSHOT_ARGS:-} >"$work/launch.log" 2>&1 &
 pids+=($!)
 
 echo "rviz-screenshot: waiting for the master at $(date +%T)" >&2
 for _ in $(seq 60); do
-  "$here/with-devel-env.sh" "$DF_BUILD_DIR" rostopic list >/dev/null 2>&1 && break
+  "$here/with-devel-env.sh" "$DF_WS_DIR" rostopic list >/dev/null 2>&1 && break
   sleep 0.5
 done
 # Wait for the raised arm: the position of DF_SCREENSHOT_JOINT (right_shoulder_roll) above DF_SCREENSHOT_MIN_ROLL
 # on joint_states. `rostopic echo -p` gives %time, seq, stamp, frame_id, then the 8 names, then the 8 positions.
 joint="${DF_SCREENSHOT_JOINT:-right_shoulder_roll}"
-if ! ( "$here/with-devel-env.sh" "$DF_BUILD_DIR" timeout "$((warmup + ${DF_SCREENSHOT_WAIT:-30}))" rostopic echo -p /joint_states 2>/dev/null || true ) |
+if ! ( "$here/with-devel-env.sh" "$DF_WS_DIR" timeout "$((warmup + ${DF_SCREENSHOT_WAIT:-30}))" rostopic echo -p /joint_states 2>/dev/null || true ) |
     awk -F, -v min="${DF_SCREENSHOT_MIN_ROLL:-0.45}" -v joint="$joint" \
       'NR > 1 { for (i = 5; i <= 12; ++i) if ($i == joint && $(i + 8) + 0 > min + 0) { found = 1; exit } } END { exit !found }'; then
   echo "rviz-screenshot: $joint never rose above ${DF_SCREENSHOT_MIN_ROLL:-0.45} rad; see $work/launch.log" >&2

@@ -21,6 +21,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "diffusion_facilitator/core/config/command_line.h"
+#include "diffusion_facilitator/core/config/shipped_files.h"
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/learning/policy/diffusion_policy.h"
@@ -120,8 +121,8 @@ int rolloutPolicy(int argc, char** argv) {
                    {"seat-azimuth-deg", "azimuth of the robot's seat (default: the session's facilitator seat, else 0)", ""},
                    {"reference", "the same session with its human facilitator: their statistics and joint travel "
                                  "are printed beside the robot's", ""},
-                   {"urdf", "robot model for the joint travel", std::string(DF_SOURCE_DIR) + "/urdf/facilitator_robot.urdf"},
-                   {"retarget-config", "retargeting settings", std::string(DF_SOURCE_DIR) + "/config/retarget.yaml"},
+                   {"urdf", "robot model for the joint travel", shippedFile("urdf/facilitator_robot.urdf")},
+                   {"retarget-config", "retargeting settings", shippedFile("config/retarget.yaml")},
                    {"seed", "seed of the sampling noise", "0"},
                    {"threads", "libtorch threads (1 is fastest at batch 1)", "1"},
                    {"inference", "auto (the Eigen denoiser where the checkpoint allows it), eigen or libtorch", "auto"},

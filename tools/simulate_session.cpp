@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "diffusion_facilitator/core/config/command_line.h"
+#include "diffusion_facilitator/core/config/shipped_files.h"
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
@@ -28,7 +29,7 @@ namespace fs = std::filesystem;
 namespace {
 
 int simulateSession(int argc, char** argv) {
-  std::string shipped = std::string(DF_SOURCE_DIR) + "/config/simulator.yaml";
+  std::string shipped = shippedFile("config/simulator.yaml");
   if (!fs::exists(shipped)) shipped.clear();
   CommandLine cli("simulate_session",
                   "Makes a simulated session folder: frames (unless --keypoints-only), estimator-like keypoints,\n"

@@ -53,4 +53,4 @@ expect_true settings_errors_write_nothing "a refused run left output behind" \
   bash -c "[ -z \"\$(ls '$cfg' | grep -Ev '\\.yaml\$')\" ]"
 
 # The wrapper that runs any tool inside the devel space passes its arguments through.
-expect_success devel_env_passes_arguments "$source_dir/scripts/with-devel-env.sh" "$build_dir" train_policy --help
+expect_success devel_env_passes_arguments "$source_dir/scripts/with-devel-env.sh" "$devel_dir" train_policy --help

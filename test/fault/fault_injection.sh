@@ -5,14 +5,16 @@
 # success) and what must survive it (files verified by hash). Prints one summary line:
 #   fault injection: N cases tried, P passed, nothing lost (F outputs verified intact by hash)
 # and exits non-zero if any case failed.
-#   fault_injection.sh BUILD_DIR        (inside scripts/with-devel-env.sh; ctest runs it so)
+#   fault_injection.sh DEVEL_DIR [JUNIT_RESULTS]   (with the devel space's environment: run_tests and ctest
+#   run it so, through catkin's env.sh; by hand: scripts/with-devel-env.sh build test/fault/fault_injection.sh build/devel)
 # DF_FAULT_SEED picks the random kill points (default: a fixed seed, so CI runs are reproducible);
 # DF_FAULT_GROUPS="outputs settings" runs some groups only; DF_FAULT_KEEP=1 keeps the work folder and logs.
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 source_dir="$(cd "$here/../.." && pwd)"
-build_dir="$(cd "${1:?usage: fault_injection.sh BUILD_DIR}" && pwd)"
-bin="$build_dir/devel/lib/diffusion_facilitator"
+devel_dir="$(cd "${1:?usage: fault_injection.sh DEVEL_DIR [JUNIT_RESULTS]}" && pwd)"
+junit_results="${2:-}"
+bin="$devel_dir/lib/diffusion_facilitator"
 fault_seed="${DF_FAULT_SEED:-15}"
 work="$(mktemp -d "${TMPDIR:-/tmp}/df_fault.XXXXXX")"
 export OMP_NUM_THREADS=1
@@ -66,8 +68,15 @@ done
 
 echo
 if [ "${#failed_cases[@]}" -eq 0 ]; then
-  echo "fault injection: $tried cases tried, $passed passed, nothing lost ($verified_files outputs verified intact by hash)"
-  exit 0
+  summary="fault injection: $tried cases tried, $passed passed, nothing lost ($verified_files outputs verified intact by hash)"
+  status=0
+else
+  summary="fault injection: $tried cases tried, $passed passed, ${#failed_cases[@]} FAILED: ${failed_cases[*]}"
+  status=1
 fi
-echo "fault injection: $tried cases tried, $passed passed, ${#failed_cases[@]} FAILED: ${failed_cases[*]}"
-exit 1
+echo "$summary"
+if [ -n "$junit_results" ]; then
+  echo "$summary" >"$log_dir/summary.txt"
+  "$source_dir/scripts/write-junit.sh" "$junit_results" fault_injection "$status" "$log_dir/summary.txt"
+fi
+exit $status

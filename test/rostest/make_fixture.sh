@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Runs make_pipeline_fixture from the devel space (rosrun skips executables under the package's own
-# build/ folder, where scripts/build.sh puts them). Used by the .test files: make_fixture.sh FOLDER bag|folder
+# Runs make_pipeline_fixture from the devel or install space (catkin_find, as rosrun finds it; the .test
+# files cannot rosrun inside a param command). make_fixture.sh FOLDER bag|folder|people|robot
 set -euo pipefail
 for dir in $(catkin_find --libexec diffusion_facilitator); do
   if [ -x "$dir/make_pipeline_fixture" ]; then exec "$dir/make_pipeline_fixture" "$@"; fi
