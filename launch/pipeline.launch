@@ -1,6 +1,8 @@
 <!-- The pipeline from frames to the robot model, shared by robot.launch and replay.launch:
-     pose_node -> policy_node -> retarget_node -> robot_state_publisher (-> rviz). Frames come in on
-     image_raw (or image_raw/compressed) in the namespace this is included in. -->
+     pose_node -> policy_node -> retarget_node -> robot_state_publisher, and people_view_node (-> rviz).
+     Frames come in on the base topic `image` (raw, or its /compressed stream: image_transport) as a camera
+     driver publishes them; the robot's targets go out on joint_command (trajectory_msgs/JointTrajectory), and,
+     with simulated_robot, on joint_states too. -->
 <launch>
   <arg name="checkpoint" default="no_motion" doc="checkpoint folder, or no_motion (the no-motion baseline)"/>
   <arg name="conditioning" default="plotted" doc="raw | plotted: what the no_motion baseline takes (a real checkpoint says so itself)"/>
@@ -8,7 +10,10 @@
   <arg name="pose_config" default="" doc="YAML of the pose configuration (config/pose_recorded.yaml shows the keys)"/>
   <arg name="keypoints" default="" doc="recorded backend: a session folder or a folder of OpenPose JSON"/>
   <arg name="pose_input" default="image" doc="image: keypoints from the frames; people: recorded People messages on recorded_people, checked and passed on"/>
-  <arg name="input_transport" default="raw" doc="raw | compressed: the frames pose_node (and a raw-conditioned policy) read"/>
+  <arg name="image" default="image_raw" doc="base topic of the frames (a camera driver's image topic; its /compressed stream is used with image_transport compressed)"/>
+  <arg name="image_transport" default="raw" doc="raw | compressed: the stream of `image` that pose_node (and a raw-conditioned policy) read"/>
+  <arg name="simulated_robot" default="true" doc="true: retarget_node also publishes joint_states (replays, rviz); false: a real robot whose driver publishes joint_states follows joint_command"/>
+  <arg name="joint_command" default="joint_command" doc="topic of the robot's targets (e.g. a JointTrajectoryController's command topic)"/>
   <arg name="retarget_config" default="$(find diffusion_facilitator)/config/retarget.yaml"/>
   <arg name="urdf" default="$(find diffusion_facilitator)/urdf/facilitator_robot.urdf"/>
   <arg name="facilitator_azimuth" default="0.0" doc="azimuth (rad) at which the camera sees the robot's (= the facilitator's) seat; one parameter, facilitator_seat_azimuth, for pose_node, policy_node and retarget_node"/>
@@ -25,7 +30,8 @@
 
   <node pkg="diffusion_facilitator" type="pose_node" name="pose_node" output="screen" required="true">
     <param name="input" value="$(arg pose_input)"/>
-    <param name="input_transport" value="$(arg input_transport)"/>
+    <param name="image_transport" value="$(arg image_transport)"/>
+    <remap from="image_raw" to="$(arg image)"/>
     <param name="config" value="$(arg pose_config)"/>
     <param name="backend" value="$(arg pose_backend)"/>
     <param name="keypoints" value="$(arg keypoints)"/>
@@ -37,7 +43,8 @@
     <param name="threads" value="$(arg policy_threads)"/>
     <param name="inference" value="$(arg policy_inference)"/>
     <param name="conditioning" value="$(arg conditioning)"/>
-    <param name="image_transport" value="$(arg input_transport)"/>
+    <param name="image_transport" value="$(arg image_transport)"/>
+    <remap from="image_raw" to="$(arg image)"/>
     <param name="queue_size" value="$(arg queue_size)"/>
     <param name="facilitator_source" value="$(arg facilitator_source)"/>
     <param name="closed_loop_config" value="$(arg closed_loop_config)"/>
@@ -46,7 +53,11 @@
   <node pkg="diffusion_facilitator" type="retarget_node" name="retarget_node" output="screen" required="true">
     <param name="config" value="$(arg retarget_config)"/>
     <param name="hold_rate" value="$(arg hold_rate)"/>
+    <param name="simulate_robot" value="$(arg simulated_robot)"/>
+    <remap from="joint_command" to="$(arg joint_command)"/>
   </node>
+
+  <node pkg="diffusion_facilitator" type="people_view_node" name="people_view_node" output="screen"/>
 
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher" required="true"/>
 

@@ -13,7 +13,7 @@
   <arg name="people_topic" default="/people" doc="pose_input people: the bag's keypoints topic (People), played on recorded_people"/>
   <arg     if="$(eval pose_input == 'people')" name="played" value="$(arg topics) $(arg people_topic)"/>
   <arg unless="$(eval pose_input == 'people')" name="played" value="$(arg topics)"/>
-  <arg name="input_transport" default="compressed"/>
+  <arg name="image_transport" default="compressed" doc="raw | compressed: the frames' stream read"/>
   <arg name="checkpoint" default="no_motion"/>
   <arg name="conditioning" default="plotted"/>
   <arg name="pose_backend" default=""/>
@@ -28,7 +28,7 @@
   <arg name="latency_output" default="" doc="CSV of the per-frame latencies (with measure_latency)"/>
 
   <node if="$(arg measure_latency)" pkg="diffusion_facilitator" type="latency_monitor" name="latency_monitor" output="screen">
-    <param name="input_transport" value="$(arg input_transport)"/>
+    <param name="image_transport" value="$(arg image_transport)"/>
     <param name="output" value="$(arg latency_output)"/>
   </node>
 
@@ -50,7 +50,7 @@
     <arg name="pose_config" value="$(arg pose_config)"/>
     <arg name="keypoints" value="$(arg keypoints)"/>
     <arg name="pose_input" value="$(arg pose_input)"/>
-    <arg name="input_transport" value="$(arg input_transport)"/>
+    <arg name="image_transport" value="$(arg image_transport)"/>
     <arg name="retarget_config" value="$(arg retarget_config)"/>
     <arg name="facilitator_azimuth" value="$(arg facilitator_azimuth)"/>
     <arg name="facilitator_source" value="$(arg facilitator_source)"/>

@@ -1,9 +1,18 @@
 <!-- Camera to robot: a 360-degree camera (Ricoh Theta Z1 over USB, as a V4L2 device), a video file or an
-     image folder through the whole pipeline to robot_state_publisher.
-     roslaunch diffusion_facilitator robot.launch device:=/dev/video0 keypoints:=... (see docs/ros.md)
+     image folder through the whole pipeline to the robot's joint_command.
+     roslaunch diffusion_facilitator robot.launch device:=/dev/video0 joint_command:=/arm_controller/command
+     Another camera driver instead of capture_node (its image topic; raw or, with image_transport compressed,
+     its /compressed stream):
+     roslaunch diffusion_facilitator robot.launch camera:=false image:=/theta/image_raw
+     Without a robot (a video, the robot model in rviz): simulated_robot:=true rviz:=true (see docs/ros.md)
      The robot sits in the facilitator's seat (facilitator_azimuth) and drives its own generated pose
      (closed loop) from the trained checkpoint. -->
 <launch>
+  <arg name="camera" default="true" doc="true: capture_node reads `device`; false: frames come from another driver on `image`"/>
+  <arg name="image" default="image_raw" doc="base topic of the frames (capture_node publishes image_raw, image_raw/compressed and camera_info)"/>
+  <arg name="image_transport" default="raw" doc="raw | compressed: the stream of `image` read"/>
+  <arg name="simulated_robot" default="false" doc="false: the robot's driver owns joint_states and follows joint_command; true: retarget_node publishes joint_states (no robot, rviz)"/>
+  <arg name="joint_command" default="joint_command" doc="topic of the robot's targets (trajectory_msgs/JointTrajectory), e.g. a JointTrajectoryController's command"/>
   <arg name="device" default="/dev/video0" doc="V4L2 device (or number), video file or image folder"/>
   <arg name="rate" default="29.97" doc="frames per second for files and folders (a camera runs at its own)"/>
   <arg name="loop" default="false"/>
@@ -21,7 +30,7 @@
   <arg name="queue_size" default="2" doc="frames pose_node queues (small: a live camera's stale frames are dropped)"/>
   <arg name="rviz" default="false"/>
 
-  <node pkg="diffusion_facilitator" type="capture_node" name="capture_node" output="screen" required="true">
+  <node if="$(arg camera)" pkg="diffusion_facilitator" type="capture_node" name="capture_node" output="screen" required="true">
     <param name="source" value="$(arg device)"/>
     <param name="rate" value="$(arg rate)"/>
     <param name="loop" value="$(arg loop)"/>
@@ -35,7 +44,10 @@
     <arg name="pose_backend" value="$(arg pose_backend)"/>
     <arg name="pose_config" value="$(arg pose_config)"/>
     <arg name="keypoints" value="$(arg keypoints)"/>
-    <arg name="input_transport" value="raw"/>
+    <arg name="image" value="$(arg image)"/>
+    <arg name="image_transport" value="$(arg image_transport)"/>
+    <arg name="simulated_robot" value="$(arg simulated_robot)"/>
+    <arg name="joint_command" value="$(arg joint_command)"/>
     <arg name="retarget_config" value="$(arg retarget_config)"/>
     <arg name="facilitator_azimuth" value="$(arg facilitator_azimuth)"/>
     <arg name="facilitator_source" value="$(arg facilitator_source)"/>

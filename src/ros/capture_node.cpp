@@ -10,6 +10,7 @@
 #include <sensor_msgs/Image.h>
 
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/ros/camera_info.h"
 #include "diffusion_facilitator/ros/image_codec.h"
 
 namespace diffusion_facilitator {
@@ -73,6 +74,17 @@ CaptureNode::CaptureNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
 
   if (publish_raw_) raw_pub_ = nh.advertise<sensor_msgs::Image>("image_raw", 2);
   if (publish_compressed_) compressed_pub_ = nh.advertise<sensor_msgs::CompressedImage>("image_raw/compressed", 2);
+  info_pub_ = nh.advertise<sensor_msgs::CameraInfo>("camera_info", 2);
+  diagnostics_ = std::make_unique<NodeDiagnostics>(nh, private_nh, source_);
+  frame_rate_ = &diagnostics_->addRate("frames published", 0.8 * rate_, 1.2 * rate_);
+  diagnostics_->add("source", [this](diagnostic_updater::DiagnosticStatusWrapper& status) {
+    const std::size_t failed = failed_.load();
+    if (failed > 0) status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "the source failed to give some frames");
+    else status.summary(diagnostic_msgs::DiagnosticStatus::OK, "every frame grabbed");
+    status.add("source", source_);
+    status.add("frames published", published_.load());
+    status.add("frames dropped (unreadable or not given)", failed);
+  });
   ROS_INFO("capture_node: %s %s at %.2f Hz%s", kind_ == Kind::kDevice ? "camera" : kind_ == Kind::kVideo ? "video" : "folder",
            source_.c_str(), rate_, loop_ ? ", looping" : "");
   worker_ = std::thread(&CaptureNode::run, this);
@@ -92,7 +104,10 @@ bool CaptureNode::grab(cv::Mat& frame) {
     }
     const std::string& path = files_[next_file_++];
     frame = cv::imread(path, cv::IMREAD_COLOR);
-    if (frame.empty()) ROS_WARN_THROTTLE(5.0, "capture_node: %s is not a readable image; skipped", path.c_str());
+    if (frame.empty()) {
+      ++failed_;
+      ROS_WARN_THROTTLE(5.0, "capture_node: %s is not a readable image; skipped", path.c_str());
+    }
     return true;
   }
   if (!capture_.read(frame) || frame.empty()) {
@@ -101,7 +116,10 @@ bool CaptureNode::grab(cv::Mat& frame) {
       capture_.set(cv::CAP_PROP_POS_FRAMES, 0);
       if (!capture_.read(frame)) frame.release();
     }
-    if (frame.empty()) ROS_WARN_THROTTLE(5.0, "capture_node: %s gave no frame; retrying", source_.c_str());
+    if (frame.empty()) {
+      ++failed_;
+      ROS_WARN_THROTTLE(5.0, "capture_node: %s gave no frame; retrying", source_.c_str());
+    }
   }
   return true;
 }
@@ -112,6 +130,7 @@ void CaptureNode::publish(const cv::Mat& frame, const ros::Time& stamp) {
   else if (frame.type() == CV_8UC4) cv::cvtColor(frame, bgr, cv::COLOR_BGRA2BGR);
   if (bgr.type() != CV_8UC3) {
     ROS_WARN_THROTTLE(5.0, "capture_node: frame of OpenCV type %d is not 8-bit colour; skipped", frame.type());
+    ++failed_;
     return;
   }
   std_msgs::Header header;
@@ -121,7 +140,9 @@ void CaptureNode::publish(const cv::Mat& frame, const ros::Time& stamp) {
   if (publish_raw_ && raw_pub_.getNumSubscribers() > 0) raw_pub_.publish(toImageMsg(bgr, header));
   if (publish_compressed_ && compressed_pub_.getNumSubscribers() > 0)
     compressed_pub_.publish(toCompressedMsg(bgr, header, jpeg_quality_));
+  info_pub_.publish(equirectCameraInfo(bgr.cols, bgr.rows, header));
   ++published_;
+  frame_rate_->tick();
 }
 
 void CaptureNode::run() {

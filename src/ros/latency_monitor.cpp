@@ -4,23 +4,21 @@
 #include <fstream>
 
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/ros/image_topics.h"
 
 namespace diffusion_facilitator {
 
 LatencyMonitor::LatencyMonitor(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
-  input_transport_ = private_nh.param<std::string>("input_transport", "compressed");
-  if (input_transport_ != "raw" && input_transport_ != "compressed")
-    throw ConfigError("parameter ~input_transport must be raw or compressed, got '" + input_transport_ + "'");
+  const ImageTransport transport = imageTransportParam(private_nh, ImageTransport::kCompressed);
   warmup_ = std::max(0, private_nh.param("warmup", 10));
   count_ = static_cast<std::size_t>(std::max(0, private_nh.param("count", 0)));
   idle_timeout_ = private_nh.param("idle_timeout", 3.0);
   duration_ = private_nh.param("duration", 0.0);
   output_ = private_nh.param<std::string>("output", "");
-  if (input_transport_ == "raw")
-    image_sub_ = nh.subscribe<sensor_msgs::Image>("image_raw", 50, [this](const sensor_msgs::ImageConstPtr& m) { onFrame(m->header.stamp); });
-  else
-    image_sub_ = nh.subscribe<sensor_msgs::CompressedImage>(
-        "image_raw/compressed", 50, [this](const sensor_msgs::CompressedImageConstPtr& m) { onFrame(m->header.stamp); });
+  ImageCallbacks callbacks;
+  callbacks.raw = [this](const sensor_msgs::ImageConstPtr& m) { onFrame(m->header.stamp); };
+  callbacks.compressed = [this](const sensor_msgs::CompressedImageConstPtr& m) { onFrame(m->header.stamp); };
+  image_sub_ = subscribeImage(nh, "image_raw", transport, 50, callbacks);
   joint_sub_ = nh.subscribe("joint_states", 50, &LatencyMonitor::onJointStates, this);
   start_ = ros::WallTime::now();
   timer_ = nh.createWallTimer(ros::WallDuration(0.2), &LatencyMonitor::onTimer, this);

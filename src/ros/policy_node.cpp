@@ -41,9 +41,9 @@ PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, std::un
 }
 
 void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const std::function<RestPose()>& rest_pose) {
-  image_transport_ = private_nh.param<std::string>("image_transport", "raw");
-  if (image_transport_ != "raw" && image_transport_ != "compressed")
-    throw ConfigError("parameter ~image_transport must be raw or compressed, got '" + image_transport_ + "'");
+  transport_ = imageTransportParam(private_nh, ImageTransport::kRaw);
+  const double expected_rate = private_nh.param("expected_rate", 29.97);
+  if (!(expected_rate > 0.0)) throw ConfigError("parameter ~expected_rate must be positive");
   step_period_ = private_nh.param("step_period", 1.0 / 29.97);
   if (!(step_period_ > 0.0)) throw ConfigError("parameter ~step_period must be positive");
   image_cache_ = static_cast<std::size_t>(std::max(1, private_nh.param("image_cache", 15)));
@@ -75,11 +75,14 @@ void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const s
   latency_pub_ = private_nh.advertise<std_msgs::Float32>("latency_ms", 10);
   people_sub_ = nh.subscribe("people", queue_size, &PolicyNode::onPeople, this);
   if (policy_->conditioning() == Conditioning::kRaw) {
-    if (image_transport_ == "raw")
-      image_sub_ = nh.subscribe("image_raw", queue_size, &PolicyNode::onImage, this);
-    else
-      image_sub_ = nh.subscribe("image_raw/compressed", queue_size, &PolicyNode::onCompressed, this);
+    ImageCallbacks callbacks;
+    callbacks.raw = [this](const sensor_msgs::ImageConstPtr& m) { onImage(m); };
+    callbacks.compressed = [this](const sensor_msgs::CompressedImageConstPtr& m) { onCompressed(m); };
+    image_sub_ = subscribeImage(nh, "image_raw", transport_, queue_size, callbacks);
   }
+  diagnostics_ = std::make_unique<NodeDiagnostics>(nh, private_nh, policy_->name());
+  actions_out_ = &diagnostics_->addRate("actions out", 0.95 * expected_rate, 1.05 * expected_rate);
+  diagnostics_->add("policy", [this](diagnostic_updater::DiagnosticStatusWrapper& st) { status(st); });
   if (report_period > 0.0) report_timer_ = nh.createWallTimer(ros::WallDuration(report_period), &PolicyNode::report, this);
 }
 
@@ -97,6 +100,7 @@ void PolicyNode::onCompressed(const sensor_msgs::CompressedImageConstPtr& msg) {
 
 void PolicyNode::onPeople(const PeopleConstPtr& msg) {
   const ros::WallTime arrival = ros::WallTime::now();
+  people_gaps_.observe(msg->header.seq);
   if (policy_->conditioning() != Conditioning::kRaw) {  // plotted and keypoints need the people alone
     predictAndPublish(*msg, cv::Mat(), arrival);
     return;
@@ -105,6 +109,7 @@ void PolicyNode::onPeople(const PeopleConstPtr& msg) {
   while (pending_people_.size() > image_cache_) {
     ROS_WARN_THROTTLE(5.0, "policy_node: no frame with the stamp of people message %u; dropped",
                       pending_people_.front().first->header.seq);
+    ++dropped_;
     pending_people_.pop_front();
   }
   tryPending();
@@ -119,6 +124,7 @@ void PolicyNode::tryPending() {
       // Frames arrive before the people computed from them; an older frame that is gone never will.
       if (!images_.empty() && images_.front().stamp > people->header.stamp) {
         ROS_WARN_THROTTLE(5.0, "policy_node: frame of people message %u no longer cached; dropped", people->header.seq);
+        ++dropped_;
         pending_people_.pop_front();
         continue;
       }
@@ -129,6 +135,7 @@ void PolicyNode::tryPending() {
       image = it->raw ? decodeImage(*it->raw) : decodeCompressedImage(*it->compressed);
     } catch (const Error& e) {
       ROS_WARN_THROTTLE(2.0, "policy_node: frame skipped: %s", e.what());
+      ++dropped_;
     }
     images_.erase(images_.begin(), it + 1);
     pending_people_.pop_front();
@@ -146,11 +153,13 @@ void PolicyNode::predictAndPublish(const People& people_msg, const cv::Mat& imag
     FacilitatorAction action;
     if (rollout_) {
       // Closed loop: the generated facilitator takes the seat in the observation and executes the chunk.
+      if (frame.people.facilitator()) ++seat_detections_;
       const ClosedLoopStep step = rollout_->step(frame.people);
       action = toActionMsg(step.remaining, step.observation, people_msg.header, step_period_);
       action.source = "generated";
     } else {
       const PeopleFrame people = frame.people;
+      if (people.facilitator()) ++facilitator_seen_;
       history_->push(std::move(frame));
       // Receding horizon: a decision every execute_steps frames; in between the rest of the chunk is sent.
       if (horizon_->needsDecision()) horizon_->start(policy_->predict(history_->observation()));
@@ -160,16 +169,43 @@ void PolicyNode::predictAndPublish(const People& people_msg, const cv::Mat& imag
       action.source = "observed";
     }
     action_pub_.publish(action);
+    actions_out_->tick();
+    ++decided_;
     const double ms = (ros::WallTime::now() - arrival).toSec() * 1e3;
     latencies_ms_.push_back(ms);
+    recent_ms_.add(ms);
     std_msgs::Float32 latency;
     latency.data = static_cast<float>(ms);
     latency_pub_.publish(latency);
   } catch (const Error& e) {
+    ++dropped_;
     ROS_WARN_THROTTLE(2.0, "policy_node: frame %u skipped: %s", people_msg.header.seq, e.what());
   } catch (const std::exception& e) {
+    ++dropped_;
     ROS_WARN_THROTTLE(2.0, "policy_node: frame %u skipped: policy failed: %s", people_msg.header.seq, e.what());
   }
+}
+
+void PolicyNode::status(diagnostic_updater::DiagnosticStatusWrapper& st) {
+  using diagnostic_msgs::DiagnosticStatus;
+  const std::uint64_t dropped = dropped_ + people_gaps_.missing();
+  if (decided_ == 0) st.summary(DiagnosticStatus::WARN, "no action published yet");
+  else if (dropped > 0) st.summary(DiagnosticStatus::WARN, "frames dropped");
+  else st.summary(DiagnosticStatus::OK, rollout_ ? "closed loop: driving the robot's generated facilitator"
+                                                 : "moving the observed facilitator");
+  st.add("policy", policy_->name());
+  st.add("facilitator source", rollout_ ? "generated" : "observed");
+  st.add("actions published", decided_);
+  if (rollout_) {
+    // The robot sits in the seat: a detection there is the robot itself or someone standing in front of it.
+    st.add("frames with someone detected at the robot's seat", seat_detections_);
+  } else {
+    st.addf("share with the facilitator in view", "%.3f",
+            decided_ > 0 ? static_cast<double>(facilitator_seen_) / static_cast<double>(decided_) : 0.0);
+  }
+  st.add("people messages dropped before policy_node (header.seq gaps)", people_gaps_.missing());
+  st.add("frames dropped here (no frame, bad frame, failed prediction)", dropped_);
+  recent_ms_.report(st, "latency");
 }
 
 void PolicyNode::report(const ros::WallTimerEvent&) {

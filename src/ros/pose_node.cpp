@@ -14,6 +14,7 @@
 #include "diffusion_facilitator/ros/image_codec.h"
 #include "diffusion_facilitator/ros/latency_stats.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
+#include "diffusion_facilitator/core/pose/people_view.h"
 #include "diffusion_facilitator/core/pose/pose_estimator_factory.h"
 
 namespace diffusion_facilitator {
@@ -77,9 +78,12 @@ void PoseNode::readParams(ros::NodeHandle& private_nh) {
   input_ = private_nh.param<std::string>("input", "image");
   if (input_ != "image" && input_ != "people")
     throw ConfigError("parameter ~input must be image or people, got '" + input_ + "'");
-  input_transport_ = private_nh.param<std::string>("input_transport", "raw");
-  if (input_transport_ != "raw" && input_transport_ != "compressed")
-    throw ConfigError("parameter ~input_transport must be raw or compressed, got '" + input_transport_ + "'");
+  transport_ = imageTransportParam(private_nh, ImageTransport::kRaw);
+  annotated_width_ = private_nh.param("annotated_width", 480);
+  if (annotated_width_ < 16 || annotated_width_ > 7680)
+    throw ConfigError("parameter ~annotated_width must be in 16..7680, got " + std::to_string(annotated_width_));
+  expected_rate_ = private_nh.param("expected_rate", 29.97);
+  if (!(expected_rate_ > 0.0)) throw ConfigError("parameter ~expected_rate must be positive");
   plot_options_.size = private_nh.param("plot_size", 128);
   if (plot_options_.size < 8 || plot_options_.size > 4096)
     throw ConfigError("parameter ~plot_size must be in 8..4096, got " + std::to_string(plot_options_.size));
@@ -96,23 +100,34 @@ void PoseNode::readParams(ros::NodeHandle& private_nh) {
 void PoseNode::advertise(ros::NodeHandle& nh) {
   people_pub_ = nh.advertise<People>("people", 10);
   if (publish_plotted_) plotted_pub_ = nh.advertise<sensor_msgs::Image>("plotted", 2);
-  if (input_ == "people")
+  if (input_ == "people") {
     subscriber_ = nh.subscribe("recorded_people", queue_size_, &PoseNode::onPeople, this);
-  else if (input_transport_ == "raw")
-    subscriber_ = nh.subscribe("image_raw", queue_size_, &PoseNode::onImage, this);
-  else
-    subscriber_ = nh.subscribe("image_raw/compressed", queue_size_, &PoseNode::onCompressed, this);
+  } else {
+    annotated_pub_ = nh.advertise<sensor_msgs::Image>("annotated_image", 1);
+    ImageCallbacks callbacks;
+    callbacks.raw = [this](const sensor_msgs::ImageConstPtr& m) { onImage(m); };
+    callbacks.compressed = [this](const sensor_msgs::CompressedImageConstPtr& m) { onCompressed(m); };
+    subscriber_ = subscribeImage(nh, "image_raw", transport_, queue_size_, callbacks);
+  }
   ROS_INFO("pose_node: reading %s", subscriber_.getTopic().c_str());
+  ros::NodeHandle private_nh("~");
+  diagnostics_ = std::make_unique<NodeDiagnostics>(nh, private_nh, subscriber_.getTopic());
+  frames_in_ = &diagnostics_->addRate(input_ == "people" ? "recorded people in" : "frames in", 0.95 * expected_rate_,
+                                      1.05 * expected_rate_);
+  people_out_ = &diagnostics_->addRate("people out", 0.95 * expected_rate_, 1.05 * expected_rate_);
+  diagnostics_->add("facilitator in view", [this](diagnostic_updater::DiagnosticStatusWrapper& st) { inViewStatus(st); });
   if (report_period_ > 0.0) report_timer_ = nh.createWallTimer(ros::WallDuration(report_period_), &PoseNode::report, this);
 }
 
 void PoseNode::onImage(const sensor_msgs::ImageConstPtr& msg) {
+  frames_in_->tick();
+  input_gaps_.observe(msg->header.seq);
   cv::Mat frame;
   const auto start = std::chrono::steady_clock::now();
   try {
     frame = decodeImage(*msg);
   } catch (const Error& e) {
-    ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: %s", msg->header.seq, e.what());
+    skipped(msg->header, e.what());
     return;
   }
   if (report_period_ > 0.0) decode_ms_.push_back(msSince(start));
@@ -120,12 +135,14 @@ void PoseNode::onImage(const sensor_msgs::ImageConstPtr& msg) {
 }
 
 void PoseNode::onCompressed(const sensor_msgs::CompressedImageConstPtr& msg) {
+  frames_in_->tick();
+  input_gaps_.observe(msg->header.seq);
   cv::Mat frame;
   const auto start = std::chrono::steady_clock::now();
   try {
     frame = decodeCompressedImage(*msg);
   } catch (const Error& e) {
-    ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: %s", msg->header.seq, e.what());
+    skipped(msg->header, e.what());
     return;
   }
   if (report_period_ > 0.0) decode_ms_.push_back(msSince(start));
@@ -134,13 +151,13 @@ void PoseNode::onCompressed(const sensor_msgs::CompressedImageConstPtr& msg) {
 
 void PoseNode::process(const cv::Mat& frame, const std_msgs::Header& header) {
   if ((expected_width_ > 0 && frame.cols != expected_width_) || (expected_height_ > 0 && frame.rows != expected_height_)) {
-    ROS_WARN_THROTTLE(2.0, "pose_node: frame of %dx%d skipped, expected %dx%d", frame.cols, frame.rows, expected_width_,
-                      expected_height_);
+    skipped(header, "a frame of " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + ", expected " +
+                        std::to_string(expected_width_) + "x" + std::to_string(expected_height_));
     return;
   }
   if (require_equirect_ && std::abs(frame.cols - 2 * frame.rows) > 2) {
-    ROS_WARN_THROTTLE(2.0, "pose_node: frame of %dx%d skipped: an equirectangular frame is twice as wide as high",
-                      frame.cols, frame.rows);
+    skipped(header, "a frame of " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
+                        ": an equirectangular frame is twice as wide as high");
     return;
   }
   try {
@@ -150,14 +167,18 @@ void PoseNode::process(const cv::Mat& frame, const std_msgs::Header& header) {
     people.image_width = frame.cols;
     people.image_height = frame.rows;
     publish(people, header);
+    if (annotated_pub_.getNumSubscribers() > 0)
+      annotated_pub_.publish(toImageMsg(annotatePeople(frame, people, annotated_width_), header));
   } catch (const Error& e) {
-    ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: %s", header.seq, e.what());
+    skipped(header, e.what());
   } catch (const cv::Exception& e) {
-    ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: OpenCV: %s", header.seq, e.what());
+    skipped(header, std::string("OpenCV: ") + e.what());
   }
 }
 
 void PoseNode::onPeople(const PeopleConstPtr& msg) {
+  frames_in_->tick();
+  input_gaps_.observe(msg->header.seq);
   try {
     const PeopleFrame people = recorded_->filter(fromPeopleMsg(*msg));
     const RecordedPeopleReport& r = recorded_->lastReport();
@@ -186,13 +207,38 @@ void PoseNode::onPeople(const PeopleConstPtr& msg) {
 
 void PoseNode::publish(const PeopleFrame& people, const std_msgs::Header& header) {
   people_pub_.publish(toPeopleMsg(people, header));
+  people_out_->tick();
+  ++published_;
+  if (people.facilitator()) ++with_facilitator_;
   if (publish_plotted_ && plotted_pub_.getNumSubscribers() > 0) {
     const auto start = std::chrono::steady_clock::now();
     plotted_pub_.publish(toImageMsg(plotPeople(people, plot_options_), header));
     if (report_period_ > 0.0) plot_ms_.push_back(msSince(start));
   }
-  if (!people.facilitator())
-    ROS_WARN_THROTTLE(10.0, "pose_node: no facilitator in frame %u (%zu people)", header.seq, people.people.size());
+  // Receipt to publication: decode, pose and plot (the frame's stamp may be a bag's, so not "now - stamp").
+  if (!decode_ms_.empty() || !pose_ms_.empty())
+    frame_ms_.add((decode_ms_.empty() ? 0.0 : decode_ms_.back()) + (pose_ms_.empty() ? 0.0 : pose_ms_.back()) +
+                  (plot_ms_.empty() ? 0.0 : plot_ms_.back()));
+}
+
+void PoseNode::skipped(const std_msgs::Header& header, const std::string& why) {
+  ++skipped_;
+  ROS_WARN_THROTTLE(2.0, "pose_node: frame %u skipped: %s", header.seq, why.c_str());
+}
+
+void PoseNode::inViewStatus(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  // Without a facilitator in view the observed policy holds its pose; in closed loop (the robot in the
+  // facilitator's seat) nobody is expected there, and policy_node says so in its own status.
+  const double share = published_ > 0 ? static_cast<double>(with_facilitator_) / published_ : 0.0;
+  const std::uint64_t dropped = input_gaps_.missing() + skipped_;
+  if (published_ == 0) status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no frame processed yet");
+  else if (dropped > 0) status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "frames dropped");
+  else status.summary(diagnostic_msgs::DiagnosticStatus::OK, "every frame processed");
+  status.add("frames processed", published_);
+  status.addf("share with a facilitator in view", "%.3f", share);
+  status.add("frames dropped before pose_node (header.seq gaps)", input_gaps_.missing());
+  status.add("frames skipped (unreadable, wrong size, estimator error)", skipped_);
+  frame_ms_.report(status, "frame");
 }
 
 void PoseNode::report(const ros::WallTimerEvent&) {
@@ -204,6 +250,7 @@ void PoseNode::report(const ros::WallTimerEvent&) {
   decode_ms_.clear();
   pose_ms_.clear();
   plot_ms_.clear();
+  // The report's per-stage lists are kept only when it is on; frame_ms_ keeps the diagnostics' own.
 }
 
 }  // namespace diffusion_facilitator

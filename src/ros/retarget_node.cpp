@@ -2,63 +2,15 @@
 
 #include <cmath>
 
-#include <geometry_msgs/TransformStamped.h>
 #include <sensor_msgs/JointState.h>
-#include <tf2/LinearMath/Quaternion.h>
+#include <trajectory_msgs/JointTrajectory.h>
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/pose/equirect_geometry.h"
-#include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/ros/action_conversions.h"
-#include "diffusion_facilitator/ros/people_conversions.h"
+#include "diffusion_facilitator/ros/transform_stamped.h"
 
 namespace diffusion_facilitator {
-namespace {
-
-geometry_msgs::TransformStamped makeTransform(const ros::Time& stamp, const std::string& parent, const std::string& child,
-                                              double x, double y, double z, double roll, double pitch, double yaw) {
-  geometry_msgs::TransformStamped t;
-  t.header.stamp = stamp;
-  t.header.frame_id = parent;
-  t.child_frame_id = child;
-  t.transform.translation.x = x;
-  t.transform.translation.y = y;
-  t.transform.translation.z = z;
-  tf2::Quaternion q;
-  q.setRPY(roll, pitch, yaw);
-  t.transform.rotation.x = q.x();
-  t.transform.rotation.y = q.y();
-  t.transform.rotation.z = q.z();
-  t.transform.rotation.w = q.w();
-  return t;
-}
-
-// Where a person is seen: the neck, else the mean of their valid head and shoulder points.
-bool personPixel(const Person& p, double& x, double& y, const EquirectGeometry& frame) {
-  if (p.keypoints[kNeck].valid()) {
-    x = p.keypoints[kNeck].x;
-    y = p.keypoints[kNeck].y;
-    return true;
-  }
-  const int candidates[] = {kNose, kRShoulder, kLShoulder, kREye, kLEye, kREar, kLEar};
-  int n = 0;
-  double sx = 0.0, sy = 0.0, ref = 0.0;
-  for (int k : candidates) {
-    const Keypoint& kp = p.keypoints[k];
-    if (!kp.valid()) continue;
-    if (n == 0) ref = kp.x;
-    sx += ref + frame.wrappedDx(ref, kp.x);  // average across the seam
-    sy += kp.y;
-    ++n;
-  }
-  if (n == 0) return false;
-  x = frame.wrapX(sx / n);
-  y = sy / n;
-  return true;
-}
-
-}  // namespace
 
 RetargetNode::RetargetNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   const std::string description_param = private_nh.param<std::string>("robot_description_param", "robot_description");
@@ -89,8 +41,13 @@ RetargetNode::RetargetNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
     throw ConfigError("parameter ~facilitator_azimuth is gone: set facilitator_seat_azimuth (shared by pose_node, "
                       "policy_node and retarget_node) instead");
   const double facilitator_azimuth = nh.param("facilitator_seat_azimuth", 0.0);
-  person_distance_ = private_nh.param("person_distance", 1.2);
-  if (!(person_distance_ > 0.0)) throw ConfigError("parameter ~person_distance must be positive");
+  if (private_nh.hasParam("person_distance"))
+    throw ConfigError("parameter ~person_distance moved to people_view_node (~radius)");
+  simulate_robot_ = private_nh.param("simulate_robot", true);
+  command_time_ = private_nh.param("command_time", 0.1);
+  if (!(command_time_ > 0.0)) throw ConfigError("parameter ~command_time must be positive");
+  const double expected_rate = private_nh.param("expected_rate", 29.97);
+  if (!(expected_rate > 0.0)) throw ConfigError("parameter ~expected_rate must be positive");
   const double hold_rate = private_nh.param("hold_rate", 10.0);
   if (hold_rate < 0.0) throw ConfigError("parameter ~hold_rate must be >= 0");
   hold_timeout_ = private_nh.param("hold_timeout", 0.5);
@@ -101,25 +58,65 @@ RetargetNode::RetargetNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   static_broadcaster_.sendTransform(makeTransform(ros::Time::now(), robot_frame_, camera_frame_, camera_xyz[0],
                                                   camera_xyz[1], camera_xyz[2], 0.0, 0.0, M_PI + facilitator_azimuth));
 
-  joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
+  command_pub_ = nh.advertise<trajectory_msgs::JointTrajectory>("joint_command", 10);
+  if (simulate_robot_) joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
   action_sub_ = nh.subscribe("facilitator_action", 10, &RetargetNode::onAction, this);
-  people_sub_ = nh.subscribe("people", 10, &RetargetNode::onPeople, this);
-  if (hold_rate > 0.0) hold_timer_ = nh.createTimer(ros::Duration(1.0 / hold_rate), &RetargetNode::onHoldTimer, this);
-  ROS_INFO("retarget_node: robot '%s', %zu movable joints, config %s", retargeter_->limits().robotName().c_str(),
-           joint_names_.size(), config_file.empty() ? "(defaults)" : config_file.c_str());
+  // The held pose keeps a simulated robot's tf alive; a real robot's controller holds its own last command.
+  if (hold_rate > 0.0 && simulate_robot_)
+    hold_timer_ = nh.createTimer(ros::Duration(1.0 / hold_rate), &RetargetNode::onHoldTimer, this);
+  diagnostics_ = std::make_unique<NodeDiagnostics>(nh, private_nh, retargeter_->limits().robotName());
+  commands_out_ = &diagnostics_->addRate("commands out", 0.95 * expected_rate, 1.05 * expected_rate);
+  diagnostics_->add("robot", [this](diagnostic_updater::DiagnosticStatusWrapper& st) { status(st); });
+  ROS_INFO("retarget_node: robot '%s', %zu movable joints, config %s, %s", retargeter_->limits().robotName().c_str(),
+           joint_names_.size(), config_file.empty() ? "(defaults)" : config_file.c_str(),
+           simulate_robot_ ? "simulated robot (joint_states published)" : "commands only (joint_command)");
 }
 
 void RetargetNode::publish(const ros::Time& stamp, const std::vector<double>& positions, bool from_action) {
-  sensor_msgs::JointState js;
-  js.header.stamp = stamp;
-  js.name = joint_names_;
-  js.position = positions;
-  joint_pub_.publish(js);
+  if (from_action) {
+    // Stamp zero: a controller starts the trajectory on receipt (a replay's stamps are a bag's clock).
+    trajectory_msgs::JointTrajectory command;
+    command.joint_names = joint_names_;
+    trajectory_msgs::JointTrajectoryPoint point;
+    point.positions = positions;
+    point.time_from_start = ros::Duration(command_time_);
+    command.points.push_back(point);
+    command_pub_.publish(command);
+    commands_out_->tick();
+  }
+  if (simulate_robot_) {
+    sensor_msgs::JointState js;
+    js.header.stamp = stamp;
+    js.name = joint_names_;
+    js.position = positions;
+    joint_pub_.publish(js);
+  }
   if (from_action) last_action_ = ros::WallTime::now();
   acted_ = acted_ || from_action;
 }
 
+void RetargetNode::status(diagnostic_updater::DiagnosticStatusWrapper& st) {
+  using diagnostic_msgs::DiagnosticStatus;
+  const std::uint64_t dropped = skipped_ + action_gaps_.missing();
+  if (actions_ == 0) st.summary(DiagnosticStatus::WARN, "no action received yet");
+  else if (dropped > 0) st.summary(DiagnosticStatus::WARN, "actions dropped");
+  else if (facilitator_seen_ < actions_) st.summary(DiagnosticStatus::WARN, "the facilitator was out of view: pose held");
+  else st.summary(DiagnosticStatus::OK, "following the facilitator");
+  st.add("robot", retargeter_->limits().robotName());
+  st.add("mode", simulate_robot_ ? "simulated robot" : "commands only");
+  st.add("actions", actions_);
+  st.addf("share with the facilitator in view", "%.3f",
+          actions_ > 0 ? static_cast<double>(facilitator_seen_) / static_cast<double>(actions_) : 0.0);
+  st.add("actions dropped before retarget_node (header.seq gaps)", action_gaps_.missing());
+  st.add("actions skipped here (not retargetable)", skipped_);
+  lag_ms_.report(st, "lag behind the clock");
+}
+
 void RetargetNode::onAction(const FacilitatorActionConstPtr& msg) {
+  action_gaps_.observe(msg->header.seq);
+  ++actions_;
+  const ros::Time now = ros::Time::now();
+  if (!now.isZero()) lag_ms_.add((now - msg->header.stamp).toSec() * 1e3);
   try {
     RetargetInput in = fromActionMsg(*msg);
     // The velocity limit must hold on the robot, which follows each message as it arrives: a backlog or a
@@ -127,11 +124,13 @@ void RetargetNode::onAction(const FacilitatorActionConstPtr& msg) {
     in.wall_time = ros::SteadyTime::now().toSec();
     const RetargetOutput out = retargeter_->update(in);
     // A generated facilitator (closed loop) is always whole; only an observed one can be out of view.
+    if (out.facilitator_seen) ++facilitator_seen_;
     if (!out.facilitator_seen)
       ROS_WARN_THROTTLE(5.0, "retarget_node: %s facilitator not seen at %.3f: holding the last pose",
                         msg->source == "generated" ? "generated" : "observed", msg->header.stamp.toSec());
     publish(msg->header.stamp, out.positions, true);
   } catch (const Error& e) {
+    ++skipped_;
     ROS_WARN_THROTTLE(2.0, "retarget_node: action %u skipped: %s", msg->header.seq, e.what());
   }
 }
@@ -149,32 +148,6 @@ void RetargetNode::onHoldTimer(const ros::TimerEvent&) {
   // republication either, and its stamp is still compared with the last action's.
   retargeter_->notePublished(ros::SteadyTime::now().toSec());
   publish(now, retargeter_->positions(), false);
-}
-
-void RetargetNode::onPeople(const PeopleConstPtr& msg) {
-  try {
-    const PeopleFrame frame = fromPeopleMsg(*msg);
-    if (frame.image_width <= 0 || frame.image_height <= 0) throw InputError("people message has no image size");
-    const EquirectGeometry geometry(frame.image_width, frame.image_height);
-    std::vector<geometry_msgs::TransformStamped> transforms;
-    int untracked = 0;
-    for (const Person& p : frame.people) {
-      double x = 0.0, y = 0.0;
-      if (!personPixel(p, x, y, geometry)) continue;
-      const SphericalDirection d = geometry.pixelToSpherical(x, y);
-      const Eigen::Vector3d v = geometry.pixelToDirection(x, y) * person_distance_;
-      std::string name;
-      if (p.role == Role::kFacilitator) name = "facilitator_seen";
-      else if (p.id >= 0) name = "participant_" + std::to_string(p.id);
-      else name = "untracked_" + std::to_string(untracked++);
-      // x of the person frame points from the camera towards the person.
-      transforms.push_back(makeTransform(msg->header.stamp, camera_frame_, name, v.x(), v.y(), v.z(), 0.0, -d.elevation,
-                                         -d.azimuth));
-    }
-    if (!transforms.empty()) broadcaster_.sendTransform(transforms);
-  } catch (const Error& e) {
-    ROS_WARN_THROTTLE(2.0, "retarget_node: people message %u skipped: %s", msg->header.seq, e.what());
-  }
 }
 
 }  // namespace diffusion_facilitator

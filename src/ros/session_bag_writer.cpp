@@ -10,12 +10,12 @@
 
 #include <rosbag/bag.h>
 #include <rosbag/exceptions.h>
-#include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/CompressedImage.h>
 
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/session/session_writer.h"
+#include "diffusion_facilitator/ros/camera_info.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
 
 namespace diffusion_facilitator {
@@ -30,17 +30,6 @@ std::string globalName(const std::string& name) { return !name.empty() && name[0
 std::string join(const std::string& ns, const std::string& name) {
   if (ns.empty()) return globalName(name);
   return globalName(ns.back() == '/' ? ns + name : ns + "/" + name);
-}
-
-// An equirectangular camera has no pinhole model: the size and frame are what matter to consumers; the
-// distortion model names the projection so that nobody mistakes the zero matrices for a calibration.
-sensor_msgs::CameraInfo cameraInfo(const SessionInfo& info, const std_msgs::Header& header) {
-  sensor_msgs::CameraInfo ci;
-  ci.header = header;
-  ci.width = static_cast<std::uint32_t>(info.image_width);
-  ci.height = static_cast<std::uint32_t>(info.image_height);
-  ci.distortion_model = "equirectangular";
-  return ci;
 }
 
 }  // namespace
@@ -92,7 +81,7 @@ SessionBagSummary writeSessionBag(const Session& session, const std::string& bag
         bag->write(image_topic, header.stamp, img);
         ++summary.images;
       }
-      bag->write(info_topic, header.stamp, cameraInfo(info, header));
+      bag->write(info_topic, header.stamp, equirectCameraInfo(info.image_width, info.image_height, header));
       ++summary.camera_infos;
       PeopleFrame kp = session.keypoints(i);
       kp.image_width = info.image_width;

@@ -1,6 +1,8 @@
 // capture_node: frames from a camera (a V4L2 device such as a Ricoh Theta Z1 streaming over USB), a video
-// file or a folder of images, published as sensor_msgs/Image on `image_raw` and as a JPEG
-// sensor_msgs/CompressedImage on `image_raw/compressed`, stamped with the capture time.
+// file or a folder of images, published as sensor_msgs/Image on `image_raw`, as a JPEG
+// sensor_msgs/CompressedImage on `image_raw/compressed` and their sensor_msgs/CameraInfo (equirectangular;
+// camera_info.h) on `camera_info`, all in the node's namespace (one camera namespace: push the node into
+// one with ns=), stamped with the capture time. Diagnostics: the frame rate, frames the source failed to give.
 #pragma once
 
 #include <atomic>
@@ -11,6 +13,8 @@
 
 #include <opencv2/videoio.hpp>
 #include <ros/ros.h>
+
+#include "diffusion_facilitator/ros/node_diagnostics.h"
 
 namespace diffusion_facilitator {
 
@@ -51,6 +55,10 @@ class CaptureNode {
   bool publish_compressed_ = true;
   ros::Publisher raw_pub_;
   ros::Publisher compressed_pub_;
+  ros::Publisher info_pub_;
+  std::unique_ptr<NodeDiagnostics> diagnostics_;
+  diagnostic_updater::HeaderlessTopicDiagnostic* frame_rate_ = nullptr;
+  std::atomic<std::size_t> failed_{0};  // grabs that gave no usable frame
   std::atomic<bool> stop_{false};
   std::atomic<std::size_t> published_{0};
   std::uint32_t seq_ = 0;

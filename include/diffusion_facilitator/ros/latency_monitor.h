@@ -19,7 +19,7 @@ namespace diffusion_facilitator {
 
 class LatencyMonitor {
  public:
-  // Parameters (private): ~input_transport raw | compressed (compressed: cheap to receive), ~warmup frames
+  // Parameters (private): ~image_transport raw | compressed (compressed: cheap to receive; image_topics.h), ~warmup frames
   // left out at the start (10), ~count samples after which it stops (0 = no limit), ~idle_timeout seconds
   // without images after the first one that end the measurement (3), ~duration (0 = no limit), ~output CSV
   // path for the per-frame latencies ("" = none).
@@ -38,7 +38,6 @@ class LatencyMonitor {
   void onJointStates(const sensor_msgs::JointStateConstPtr& msg);
   void onTimer(const ros::WallTimerEvent& event);
 
-  std::string input_transport_;
   int warmup_ = 10;
   std::size_t count_ = 0;
   double idle_timeout_ = 3.0;

@@ -6,7 +6,9 @@
 //   generated  closed loop (closed_loop_rollout.h): the robot in the facilitator's seat; the policy drives a
 //              generated facilitator, starting at the checkpoint's rest pose, and sees it in its next
 //              observation in place of whoever the camera sees at the seat. Its own latency (people arrival to publish, ms) goes to `~latency_ms` and a
-// median / 95th percentile summary to the log.
+// median / 95th percentile summary to the log. Diagnostics: actions per second, the latency, whether the
+// facilitator whose pose is moved is in view (observed) or the robot's seat is clear of detections
+// (generated), and people messages dropped (header.seq gaps, frames no longer cached, failed predictions).
 #pragma once
 
 #include <deque>
@@ -25,6 +27,8 @@
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
 #include "diffusion_facilitator/core/policy/observation_history.h"
 #include "diffusion_facilitator/core/policy/receding_horizon.h"
+#include "diffusion_facilitator/ros/image_topics.h"
+#include "diffusion_facilitator/ros/node_diagnostics.h"
 
 namespace diffusion_facilitator {
 
@@ -38,7 +42,8 @@ class PolicyNode {
   //   ~closed_loop_config  YAML with a closed_loop section (config/closed_loop.yaml); "" = built-in defaults.
   //   facilitator_seat_azimuth  (shared with pose_node and retarget_node, not private) radians at which the
   //                     camera sees the robot's (= the facilitator's) seat (0).
-  //   ~image_transport  raw | compressed: where raw-conditioned policies get the frame (raw).
+  //   ~image_transport  raw | compressed: how raw-conditioned policies read `image_raw` (raw; image_topics.h).
+//   ~expected_rate    Hz of the frames (29.97): the action rate the diagnostics hold the node to.
   //   ~step_period      seconds between predicted steps (1 / 29.97).
   //   ~image_cache      frames kept to match people by stamp (15).   ~report_period  s between log summaries (10).
   //   ~queue_size       subscriber queues (2: a slow policy predicts from the newest observation).
@@ -57,6 +62,7 @@ class PolicyNode {
   void tryPending();
   void predictAndPublish(const People& people, const cv::Mat& image, const ros::WallTime& arrival);
   void report(const ros::WallTimerEvent& event);
+  void status(diagnostic_updater::DiagnosticStatusWrapper& status);
 
   struct CachedImage {
     ros::Time stamp;
@@ -68,7 +74,15 @@ class PolicyNode {
   std::unique_ptr<ObservationHistory> history_;
   std::unique_ptr<RecedingHorizon> horizon_;
   std::unique_ptr<ClosedLoopRollout> rollout_;  // generated mode only
-  std::string image_transport_;
+  ImageTransport transport_ = ImageTransport::kRaw;
+  std::unique_ptr<NodeDiagnostics> diagnostics_;
+  diagnostic_updater::HeaderlessTopicDiagnostic* actions_out_ = nullptr;
+  SequenceGaps people_gaps_;
+  RecentLatencies recent_ms_;
+  std::uint64_t dropped_ = 0;
+  std::uint64_t decided_ = 0;
+  std::uint64_t facilitator_seen_ = 0;
+  std::uint64_t seat_detections_ = 0;  // generated mode: frames with someone detected at the robot's seat
   double step_period_ = 1.0 / 29.97;
   std::size_t image_cache_ = 15;
   std::deque<CachedImage> images_;

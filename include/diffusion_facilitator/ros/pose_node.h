@@ -1,6 +1,10 @@
 // pose_node: runs the configured PoseEstimator on every frame of `image_raw` (or its JPEG
 // `image_raw/compressed`) and publishes everyone's keypoints on `people` and the 128x128 plotted
-// observation (core/pose/pose_plot.h) on `plotted`, both with the frame's header.
+// observation (core/pose/pose_plot.h) on `plotted`, both with the frame's header, and, while someone
+// watches it, the frame downscaled with everyone's skeleton and label drawn (core/pose/people_view.h) on
+// `annotated_image`. Frames are read as image_transport names them (image_topics.h): remap `image_raw`.
+// Diagnostics: frames in and people out per second, the stage times, the share of frames with a
+// facilitator in view, and frames dropped (gaps in the frames' header.seq, and frames skipped as bad).
 // With ~input people it runs no estimator: keypoints extracted earlier arrive as People messages on
 // `recorded_people` (a bag's keypoints topic, remapped there) and are checked (core/pose/
 // recorded_people_filter.h) and republished the same way, so the rest of the pipeline cannot tell.
@@ -19,6 +23,8 @@
 #include "diffusion_facilitator/core/pose/pose_estimator.h"
 #include "diffusion_facilitator/core/pose/pose_plot.h"
 #include "diffusion_facilitator/core/pose/recorded_people_filter.h"
+#include "diffusion_facilitator/ros/image_topics.h"
+#include "diffusion_facilitator/ros/node_diagnostics.h"
 
 namespace diffusion_facilitator {
 
@@ -26,7 +32,9 @@ class PoseNode {
  public:
   // Parameters (private, read once):
   //   ~input            "image" (frames through the estimator; default) or "people" (recorded People).
-  //   ~input_transport  "raw" (image_raw) or "compressed" (image_raw/compressed); default raw.
+  //   ~image_transport  "raw" (image_raw) or "compressed" (image_raw/compressed); default raw.
+//   ~annotated_width  width of `annotated_image` (480; its height is half of it).
+//   ~expected_rate    Hz of the frames (29.97): the rate the diagnostics hold the node to.
   //   ~config           YAML file of the pose configuration (optional; see config/pose_recorded.yaml).
   //   ~backend          overrides the configuration's `backend`.
   //   ~keypoints        shortcut for `recorded.source` (a session or OpenPose JSON folder).
@@ -54,11 +62,15 @@ class PoseNode {
   void process(const cv::Mat& frame, const std_msgs::Header& header);
   void publish(const PeopleFrame& people, const std_msgs::Header& header);
   void report(const ros::WallTimerEvent& event);
+  void skipped(const std_msgs::Header& header, const std::string& why);
+  void inViewStatus(diagnostic_updater::DiagnosticStatusWrapper& status);
 
   std::unique_ptr<PoseEstimator> estimator_;         // input image
   std::unique_ptr<RecordedPeopleFilter> recorded_;  // input people
   std::string input_;
-  std::string input_transport_;
+  ImageTransport transport_ = ImageTransport::kRaw;
+  int annotated_width_ = 480;
+  double expected_rate_ = 29.97;
   PosePlotOptions plot_options_;
   bool publish_plotted_ = true;
   int queue_size_ = 2;
@@ -70,6 +82,15 @@ class PoseNode {
   ros::Subscriber subscriber_;
   ros::Publisher people_pub_;
   ros::Publisher plotted_pub_;
+  ros::Publisher annotated_pub_;
+  std::unique_ptr<NodeDiagnostics> diagnostics_;
+  diagnostic_updater::HeaderlessTopicDiagnostic* frames_in_ = nullptr;
+  diagnostic_updater::HeaderlessTopicDiagnostic* people_out_ = nullptr;
+  SequenceGaps input_gaps_;
+  std::uint64_t skipped_ = 0;
+  std::uint64_t published_ = 0;
+  std::uint64_t with_facilitator_ = 0;
+  RecentLatencies frame_ms_;  // decode + pose + plot of each published frame
   // Milliseconds per frame of each stage since the last report, for the end-to-end benchmark's breakdown.
   std::vector<double> decode_ms_, pose_ms_, plot_ms_;
   double report_period_ = 10.0;

@@ -1,20 +1,26 @@
-// retarget_node: FacilitatorAction (`facilitator_action`) -> sensor_msgs/JointState (`joint_states`) for
-// every movable joint of the URDF in `robot_description`, stamped with the action's (= the frame's) stamp,
-// for robot_state_publisher; every step stays within the URDF's velocity limit both in the actions' stamps
-// and in the (steady) wall-clock time at which the messages are published. It follows the action's current
-// pose plus its first steps, whichever the source:
-// the observed facilitator, or (closed loop) the robot's generated one, which is never out of view. Also broadcasts tf2 frames: the camera (static, in the robot's base frame)
-// and, from `people`, one frame per seated person in the direction the camera sees them.
+// retarget_node: FacilitatorAction (`facilitator_action`) -> the robot's joint targets for every movable joint
+// of the URDF in `robot_description`; every step stays within the URDF's velocity limit both in the actions'
+// stamps and in the (steady) wall-clock time at which they are sent. It follows the action's current pose
+// plus its first steps, whichever the source: the observed facilitator, or (closed loop) the robot's
+// generated one, which is never out of view.
+// The targets go out as a command, trajectory_msgs/JointTrajectory on `joint_command` (one point, reached in
+// ~command_time; remap it to a ros_control JointTrajectoryController's `command`). Only in the simulated-robot
+// mode (~simulate_robot, the default for replays and rviz) are they also published as the robot's state,
+// sensor_msgs/JointState on `joint_states`, stamped with the action's (= the frame's) stamp, for
+// robot_state_publisher: on a real robot its driver owns `joint_states`.
+// Also broadcasts the camera's static tf frame in the robot's base frame (people_view_node places people).
+// Diagnostics: commands per second, the lag of each action behind the clock, whether the facilitator is in
+// view, and actions dropped (header.seq gaps, actions that could not be retargeted).
 #pragma once
 
 #include <memory>
 #include <string>
 
 #include <diffusion_facilitator/FacilitatorAction.h>
-#include <diffusion_facilitator/People.h>
 #include <ros/ros.h>
 #include <tf2_ros/static_transform_broadcaster.h>
-#include <tf2_ros/transform_broadcaster.h>
+
+#include "diffusion_facilitator/ros/node_diagnostics.h"
 
 #include "diffusion_facilitator/core/retarget/facilitator_retargeter.h"
 
@@ -30,7 +36,9 @@ class RetargetNode {
   //   facilitator_seat_azimuth  (shared with pose_node and policy_node, not private) azimuth (rad, camera
   //                    convention) at which the camera sees the robot's seat (0); sets the camera's yaw so
   //                    that tf directions agree with the image.
-  //   ~person_distance distance (m) from the camera at which person frames are placed (1.2).
+  //   ~simulate_robot  publish `joint_states` too (true; false on a robot whose driver publishes them).
+//   ~command_time    seconds in which the robot is to reach each command (0.1).
+//   ~expected_rate   Hz of the actions (29.97): the rate the diagnostics hold the node to.
   //   ~hold_rate       Hz at which the last pose is republished, stamped now, once actions have stopped
   //                    for ~hold_timeout seconds (10 Hz, 0.5 s; hold_rate 0 = never). Nothing is published
   //                    before the first action.
@@ -39,7 +47,7 @@ class RetargetNode {
 
  private:
   void onAction(const FacilitatorActionConstPtr& msg);
-  void onPeople(const PeopleConstPtr& msg);
+  void status(diagnostic_updater::DiagnosticStatusWrapper& status);
   void onHoldTimer(const ros::TimerEvent& event);
   void publish(const ros::Time& stamp, const std::vector<double>& positions, bool from_action);
 
@@ -47,16 +55,23 @@ class RetargetNode {
   std::vector<std::string> joint_names_;
   std::string robot_frame_;
   std::string camera_frame_;
-  double person_distance_ = 1.2;
+  bool simulate_robot_ = true;
+  double command_time_ = 0.1;
   double hold_timeout_ = 0.5;
   ros::WallTime last_action_;
   bool acted_ = false;
   ros::Subscriber action_sub_;
-  ros::Subscriber people_sub_;
   ros::Publisher joint_pub_;
+  ros::Publisher command_pub_;
   ros::Timer hold_timer_;
   tf2_ros::StaticTransformBroadcaster static_broadcaster_;
-  tf2_ros::TransformBroadcaster broadcaster_;
+  std::unique_ptr<NodeDiagnostics> diagnostics_;
+  diagnostic_updater::HeaderlessTopicDiagnostic* commands_out_ = nullptr;
+  SequenceGaps action_gaps_;
+  RecentLatencies lag_ms_;
+  std::uint64_t actions_ = 0;
+  std::uint64_t facilitator_seen_ = 0;
+  std::uint64_t skipped_ = 0;
 };
 
 }  // namespace diffusion_facilitator

@@ -20,14 +20,20 @@ cv::Scalar bgr(int joint) {
 }  // namespace
 
 cv::Mat plotPeople(const PeopleFrame& frame, const PosePlotOptions& options) {
+  if (options.size <= 0) throw InputError("plot size must be positive");
+  cv::Mat image(options.size, options.size, CV_8UC3, cv::Scalar(255, 255, 255));
+  drawPeople(image, frame, options);
+  return image;
+}
+
+void drawPeople(cv::Mat& image, const PeopleFrame& frame, const PosePlotOptions& options) {
   if (frame.image_width <= 0 || frame.image_height <= 0)
     throw InputError("cannot plot people of a frame with no size (" + std::to_string(frame.image_width) + "x" +
                      std::to_string(frame.image_height) + ")");
-  if (options.size <= 0) throw InputError("plot size must be positive");
+  if (image.empty() || image.type() != CV_8UC3) throw InputError("people are drawn onto a BGR image");
   const EquirectGeometry geometry(frame.image_width, frame.image_height);
-  const double sx = static_cast<double>(options.size) / frame.image_width;
-  const double sy = static_cast<double>(options.size) / frame.image_height;
-  cv::Mat image(options.size, options.size, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double sx = static_cast<double>(image.cols) / frame.image_width;
+  const double sy = static_cast<double>(image.rows) / frame.image_height;
   // Sub-pixel drawing: 4 fractional bits keep thin limbs in place at 128x128.
   constexpr int kShift = 4;
   const double scale = 1 << kShift;
@@ -61,7 +67,6 @@ cv::Mat plotPeople(const PeopleFrame& frame, const PosePlotOptions& options) {
       }
     }
   }
-  return image;
 }
 
 }  // namespace diffusion_facilitator

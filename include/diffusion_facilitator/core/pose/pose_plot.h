@@ -20,4 +20,8 @@ struct PosePlotOptions {
 // re-enter at the image edges. Throws InputError if the frame size is not positive.
 cv::Mat plotPeople(const PeopleFrame& frame, const PosePlotOptions& options = {});
 
+// The same drawing onto an existing BGR image of any size (the frame's pixels scaled to it; options.size is
+// not used): plotPeople is a white canvas and this. Throws InputError if either size is not positive.
+void drawPeople(cv::Mat& canvas, const PeopleFrame& frame, const PosePlotOptions& options = {});
+
 }  // namespace diffusion_facilitator
