@@ -22,6 +22,15 @@ LatencyMonitor::LatencyMonitor(ros::NodeHandle& nh, ros::NodeHandle& private_nh)
   joint_sub_ = nh.subscribe("joint_states", 50, &LatencyMonitor::onJointStates, this);
   start_ = ros::WallTime::now();
   timer_ = nh.createWallTimer(ros::WallDuration(0.2), &LatencyMonitor::onTimer, this);
+  diagnostics_ = std::make_unique<NodeDiagnostics>(nh, private_nh, image_sub_.getTopic());
+  diagnostics_->add("latency", [this](diagnostic_updater::DiagnosticStatusWrapper& st) {
+    const LatencySummary s = summary();
+    st.summary(diagnostic_msgs::DiagnosticStatus::OK, std::to_string(s.count) + " frames timed");
+    st.add("frames seen", frames_seen_);
+    st.add("frames without joint_states", framesWithoutJointStates());
+    st.addf("latency median ms", "%.2f", s.median);
+    st.addf("latency p95 ms", "%.2f", s.p95);
+  });
   ROS_INFO("latency_monitor: timing %s -> %s", image_sub_.getTopic().c_str(), joint_sub_.getTopic().c_str());
 }
 

@@ -33,6 +33,13 @@ PeopleReplay::PeopleReplay(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   loop_ = private_nh.param("loop", false);
   frame_id_ = private_nh.param<std::string>("frame_id", "camera");
   publisher_ = nh.advertise<People>("people", 10);
+  diagnostics_ = std::make_unique<NodeDiagnostics>(nh, private_nh, source);
+  people_out_ = &diagnostics_->addRate("people out", 0.95 * rate, 1.05 * rate);
+  diagnostics_->add("replay", [this](diagnostic_updater::DiagnosticStatusWrapper& st) {
+    st.summary(diagnostic_msgs::DiagnosticStatus::OK, next_ >= frames_.size() && !loop_ ? "all frames published" : "replaying");
+    st.add("frames published", next_);
+    st.add("frames", frames_.size());
+  });
   ROS_INFO("people_replay: %zu frames from %s at %.2f Hz", frames_.size(), source.c_str(), rate);
   timer_ = nh.createTimer(ros::Duration(1.0 / rate), &PeopleReplay::publishNext, this);
 }
@@ -51,6 +58,7 @@ void PeopleReplay::publishNext(const ros::TimerEvent&) {
   header.seq = static_cast<std::uint32_t>(next_);
   header.frame_id = frame_id_;
   publisher_.publish(toPeopleMsg(frames_[next_], header));
+  people_out_->tick();
   ++next_;
 }
 

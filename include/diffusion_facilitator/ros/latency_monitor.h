@@ -5,6 +5,7 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include <sensor_msgs/JointState.h>
 
 #include "diffusion_facilitator/ros/latency_stats.h"
+#include "diffusion_facilitator/ros/node_diagnostics.h"
 
 namespace diffusion_facilitator {
 
@@ -54,6 +56,7 @@ class LatencyMonitor {
   ros::Subscriber image_sub_;
   ros::Subscriber joint_sub_;
   ros::WallTimer timer_;
+  std::unique_ptr<NodeDiagnostics> diagnostics_;  // frames seen and timed, the latency so far
 };
 
 }  // namespace diffusion_facilitator

@@ -1,13 +1,16 @@
 // Publishes recorded keypoints (a folder of OpenPose JSON, or a session folder) as People messages at
-// the recording's frame rate: replays of sessions whose keypoints were extracted offline.
+// the recording's frame rate: replays of sessions whose keypoints were extracted offline. Diagnostics: the
+// replay rate and how many frames have gone out.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <ros/ros.h>
 
 #include "diffusion_facilitator/core/pose/keypoint.h"
+#include "diffusion_facilitator/ros/node_diagnostics.h"
 
 namespace diffusion_facilitator {
 
@@ -22,6 +25,8 @@ class PeopleReplay {
   void publishNext(const ros::TimerEvent& event);
 
   ros::Publisher publisher_;
+  std::unique_ptr<NodeDiagnostics> diagnostics_;  // the replay rate; frames published of how many
+  diagnostic_updater::HeaderlessTopicDiagnostic* people_out_ = nullptr;
   ros::Timer timer_;
   std::vector<PeopleFrame> frames_;
   std::size_t next_ = 0;
