@@ -131,7 +131,7 @@ void PoseNode::onImage(const sensor_msgs::ImageConstPtr& msg) {
     return;
   }
   if (report_period_ > 0.0) decode_ms_.push_back(msSince(start));
-  process(frame, msg->header);
+  process(frame, msg->header, start);
 }
 
 void PoseNode::onCompressed(const sensor_msgs::CompressedImageConstPtr& msg) {
@@ -146,10 +146,11 @@ void PoseNode::onCompressed(const sensor_msgs::CompressedImageConstPtr& msg) {
     return;
   }
   if (report_period_ > 0.0) decode_ms_.push_back(msSince(start));
-  process(frame, msg->header);
+  process(frame, msg->header, start);
 }
 
-void PoseNode::process(const cv::Mat& frame, const std_msgs::Header& header) {
+void PoseNode::process(const cv::Mat& frame, const std_msgs::Header& header,
+                       std::chrono::steady_clock::time_point received) {
   if ((expected_width_ > 0 && frame.cols != expected_width_) || (expected_height_ > 0 && frame.rows != expected_height_)) {
     skipped(header, "a frame of " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + ", expected " +
                         std::to_string(expected_width_) + "x" + std::to_string(expected_height_));
@@ -167,6 +168,7 @@ void PoseNode::process(const cv::Mat& frame, const std_msgs::Header& header) {
     people.image_width = frame.cols;
     people.image_height = frame.rows;
     publish(people, header);
+    frame_ms_.add(msSince(received));  // receipt to publication: decode, pose, plot
     if (annotated_pub_.getNumSubscribers() > 0)
       annotated_pub_.publish(toImageMsg(annotatePeople(frame, people, annotated_width_), header));
   } catch (const Error& e) {
@@ -215,10 +217,6 @@ void PoseNode::publish(const PeopleFrame& people, const std_msgs::Header& header
     plotted_pub_.publish(toImageMsg(plotPeople(people, plot_options_), header));
     if (report_period_ > 0.0) plot_ms_.push_back(msSince(start));
   }
-  // Receipt to publication: decode, pose and plot (the frame's stamp may be a bag's, so not "now - stamp").
-  if (!decode_ms_.empty() || !pose_ms_.empty())
-    frame_ms_.add((decode_ms_.empty() ? 0.0 : decode_ms_.back()) + (pose_ms_.empty() ? 0.0 : pose_ms_.back()) +
-                  (plot_ms_.empty() ? 0.0 : plot_ms_.back()));
 }
 
 void PoseNode::skipped(const std_msgs::Header& header, const std::string& why) {
@@ -250,7 +248,6 @@ void PoseNode::report(const ros::WallTimerEvent&) {
   decode_ms_.clear();
   pose_ms_.clear();
   plot_ms_.clear();
-  // The report's per-stage lists are kept only when it is on; frame_ms_ keeps the diagnostics' own.
 }
 
 }  // namespace diffusion_facilitator

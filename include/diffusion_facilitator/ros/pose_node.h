@@ -10,6 +10,7 @@
 // recorded_people_filter.h) and republished the same way, so the rest of the pipeline cannot tell.
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -59,7 +60,7 @@ class PoseNode {
   void onImage(const sensor_msgs::ImageConstPtr& msg);
   void onCompressed(const sensor_msgs::CompressedImageConstPtr& msg);
   void onPeople(const PeopleConstPtr& msg);
-  void process(const cv::Mat& frame, const std_msgs::Header& header);
+  void process(const cv::Mat& frame, const std_msgs::Header& header, std::chrono::steady_clock::time_point received);
   void publish(const PeopleFrame& people, const std_msgs::Header& header);
   void report(const ros::WallTimerEvent& event);
   void skipped(const std_msgs::Header& header, const std::string& why);
@@ -90,7 +91,9 @@ class PoseNode {
   std::uint64_t skipped_ = 0;
   std::uint64_t published_ = 0;
   std::uint64_t with_facilitator_ = 0;
-  RecentLatencies frame_ms_;  // decode + pose + plot of each published frame
+  // Receipt to publication of each frame from the camera (decode, pose, plot); not "now - stamp": a bag's
+  // stamps are the recording's.
+  RecentLatencies frame_ms_;
   // Milliseconds per frame of each stage since the last report, for the end-to-end benchmark's breakdown.
   std::vector<double> decode_ms_, pose_ms_, plot_ms_;
   double report_period_ = 10.0;
