@@ -118,8 +118,12 @@ install(TARGETS ${DF_CORE_LIB} ${DF_LEARNING_LIB} ${DF_ROS_LIB}
         LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
         RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(TARGETS ${DF_INSTALLED_EXECUTABLES} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# "folder/.": the folder's files, also where the folder is a link (scripts/build.sh's workspace), which
+# install(DIRECTORY folder) would copy as a link back into the checkout.
+install(DIRECTORY include/${PROJECT_NAME}/. DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+foreach(dir config launch urdf)
+  install(DIRECTORY ${dir}/. DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/${dir})
+endforeach()
 
 # --- tests and benchmarks (catkin's switch: -DCATKIN_ENABLE_TESTING=OFF builds neither) ----------------
 # They are built by the `tests` target (`catkin_make tests`, `catkin_make run_tests`; scripts/test.sh) and

@@ -15,23 +15,19 @@ fi
 # roslaunch, rosrun and rospack search a package's folder following links, and would go round build/src/...
 # without end. It is a folder of links to the checkout's entries instead, all but the workspace itself
 # (build*) and .git; they are made afresh each time, so an entry added to or removed from the checkout follows.
-# Files are hard links and so are the files of the folders an install space gets (include, config, launch,
-# urdf: copied with cp -al), so that installing copies files, not links back into the checkout; the other
-# folders are symbolic links.
+# Every entry is a symbolic link but package.xml, a hard link: catkin installs that file as it finds it, and
+# the install space must not point back into the checkout (CMakeLists.txt installs the folders' contents).
 package_dir="$DF_WS_DIR/src/diffusion_facilitator"
 [ -L "$package_dir" ] && rm "$package_dir"
 mkdir -p "$package_dir"
 find "$package_dir" -mindepth 1 -maxdepth 1 \( -type l -o -type f \) -delete
-for installed in include config launch urdf; do rm -rf "${package_dir:?}/$installed"; done
+find "$package_dir" -mindepth 1 -maxdepth 1 -type d -exec rm -rf {} +  # copies left by an earlier layout
 for entry in "$DF_SOURCE_DIR"/* "$DF_SOURCE_DIR"/.[!.]*; do
   [ -e "$entry" ] || continue
   name="$(basename "$entry")"
   case "$name" in build* | .git) continue ;; esac
   [ "$(cd "$entry" 2>/dev/null && pwd)" = "$(cd "$DF_WS_DIR" && pwd)" ] && continue
-  case "$name" in
-    include | config | launch | urdf) cp -al "$entry" "$package_dir/$name" ;;
-    *) if [ -d "$entry" ]; then ln -s "$entry" "$package_dir/$name"; else ln "$entry" "$package_dir/$name"; fi ;;
-  esac
+  if [ "$name" = package.xml ]; then ln "$entry" "$package_dir/$name"; else ln -s "$entry" "$package_dir/$name"; fi
 done
 # Nor may catkin find the package a second time below build/ when the checkout sits in another workspace.
 touch "$DF_WS_DIR/CATKIN_IGNORE"
