@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -21,6 +22,17 @@ inline RobotJointLimits robotLimitsFromParameter(ros::NodeHandle& nh) {
   std::string urdf;
   if (!nh.getParam("robot_description", urdf)) throw std::runtime_error("robot_description is not set");
   return RobotJointLimits::fromUrdfString(urdf);
+}
+
+// The same for a checker's main(): false, with the reason on stderr, when the limits cannot be read.
+inline bool readRobotLimits(ros::NodeHandle& nh, RobotJointLimits& limits, const char* checker) {
+  try {
+    limits = robotLimitsFromParameter(nh);
+    return true;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", checker, e.what());
+    return false;
+  }
 }
 
 // The message's positions in the order of limits.joints(), NaN where the message lacks a joint.

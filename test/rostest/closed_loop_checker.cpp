@@ -122,12 +122,7 @@ int main(int argc, char** argv) {
   ros::NodeHandle pnh("~");
   static Observed observed;
   g = &observed;
-  try {
-    g->limits = test::robotLimitsFromParameter(nh);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "closed_loop_checker: %s\n", e.what());
-    return 1;
-  }
+  if (!test::readRobotLimits(nh, g->limits, "closed_loop_checker")) return 1;
   g->min_head_travel = pnh.param("min_head_travel", g->min_head_travel);
   g->min_arm_travel = pnh.param("min_arm_travel", g->min_arm_travel);
 

@@ -184,12 +184,7 @@ int main(int argc, char** argv) {
   ros::NodeHandle nh;
   static Observed observed;
   g = &observed;
-  try {
-    g->limits = test::robotLimitsFromParameter(nh);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "ros_interface_checker: %s\n", e.what());
-    return 1;
-  }
+  if (!test::readRobotLimits(nh, g->limits, "ros_interface_checker")) return 1;
   std::mutex mutex;
   std::vector<ros::Subscriber> subs;
   subs.push_back(nh.subscribe<sensor_msgs::CompressedImage>("/theta/image_raw/compressed", 100,

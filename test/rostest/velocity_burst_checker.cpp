@@ -147,12 +147,7 @@ int main(int argc, char** argv) {
   ros::NodeHandle pnh("~");
   static Observed observed;
   g = &observed;
-  try {
-    g->limits = test::robotLimitsFromParameter(nh);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "velocity_burst_checker: %s\n", e.what());
-    return 1;
-  }
+  if (!test::readRobotLimits(nh, g->limits, "velocity_burst_checker")) return 1;
   const int count = pnh.param("actions", 200);
   g->stamp_step = pnh.param("stamp_step", 0.1);
   const double publish_gap = pnh.param("publish_gap", 0.005);
