@@ -102,7 +102,9 @@ TEST(ClosedLoop, ActionsCarryTheGeneratedPose) {
       const auto& k = a.current[c];
       ASSERT_TRUE(std::isfinite(k.x) && std::isfinite(k.y));
       for (const char* needed : {"Nose", "Neck", "RShoulder", "RElbow", "RWrist", "LShoulder", "LElbow", "LWrist"})
-        if (a.joint_names[c] == needed) ASSERT_GT(k.confidence, 0.0f) << "the generated facilitator lacks " << needed;
+        if (a.joint_names[c] == needed) {
+          ASSERT_GT(k.confidence, 0.0f) << "the generated facilitator lacks " << needed;
+        }
     }
     for (float v : a.dx) ASSERT_TRUE(std::isfinite(v));
     for (float v : a.dy) ASSERT_TRUE(std::isfinite(v));

@@ -124,7 +124,9 @@ TEST(RosInterface, MarkersPerPersonAndDeletedWhenTheyLeave) {
       EXPECT_EQ(m.header.frame_id, "camera");
       if (m.action == visualization_msgs::Marker::ADD) {
         EXPECT_TRUE(added[m.ns].insert(m.id).second) << "marker " << m.ns << "/" << m.id << " twice in one array";
-        if (m.ns == "labels") EXPECT_FALSE(m.text.empty());
+        if (m.ns == "labels") {
+          EXPECT_FALSE(m.text.empty());
+        }
       } else if (m.action == visualization_msgs::Marker::DELETE) {
         deleted[m.ns].insert(m.id);
       }

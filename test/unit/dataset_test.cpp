@@ -108,7 +108,9 @@ TEST(DatasetChunk, EstimatorFailuresAreMaskedAndSmoothingHasNoLag) {
   o.smoothing_sigma_frames = 2.0;
   const FacilitatorTrack smooth = facilitatorTrack(40, frame, {kNose}, 480, o);
   for (int t = 8; t < 30; ++t)
-    if (t != 10) EXPECT_NEAR(smooth.x[t], 100.0 + t, 1e-3) << "frame " << t;
+    if (t != 10) {
+      EXPECT_NEAR(smooth.x[t], 100.0 + t, 1e-3) << "frame " << t;
+    }
   // A jittery track gets smoother.
   for (int t = 0; t < 40; ++t) frames[t].people[0].keypoints[kNose].x = 100.0 + t + (t % 2 ? 1.0 : -1.0);
   const FacilitatorTrack jitter = facilitatorTrack(40, frame, {kNose}, 480, o);

@@ -125,9 +125,9 @@ TEST(Session, KeypointFilesThatAreNoOpenPoseJsonStayFormatErrors) {
   TestTempDir dir;
   writeSmallSession(dir.path(), 3, false);
   const fs::path victim = dir.path() / "keypoints" / openPoseJsonFileName("frame", 1);
-  for (const std::string text : {std::string(R"({"people":[{"pose_keypoints_2d":[1,2,0.5,3]}]})"),
-                                 std::string(R"({"people":[{"pose_keypoints_2d":[1,2,NaN]}]})"),
-                                 std::string(R"({"people":[{"pose_keypoints_2d":[1,2,)")}) {
+  for (const std::string& text : {std::string(R"({"people":[{"pose_keypoints_2d":[1,2,0.5,3]}]})"),
+                                  std::string(R"({"people":[{"pose_keypoints_2d":[1,2,NaN]}]})"),
+                                  std::string(R"({"people":[{"pose_keypoints_2d":[1,2,)")}) {
     std::ofstream(victim, std::ios::trunc) << text;
     try {
       Session::open(dir.str());
