@@ -157,11 +157,17 @@ if(CATKIN_ENABLE_TESTING)
             DEPENDENCIES ${target})
   endfunction()
 
-  # Unit tests of the core: test/unit/<name>.cpp.
+  # Unit tests of the core: test/unit/<name>.cpp. Only a test that includes the learning core (or libtorch)
+  # links it: the others neither load libtorch at start-up nor could use it unnoticed.
   file(GLOB DF_UNIT_TESTS CONFIGURE_DEPENDS test/unit/*.cpp)
   foreach(src ${DF_UNIT_TESTS})
     get_filename_component(name ${src} NAME_WE)
-    df_gtest(${name} ${src} ${DF_CORE_LIB} ${DF_LEARNING_LIB})
+    file(STRINGS ${src} uses_learning REGEX "#include [<\"](diffusion_facilitator/core/learning/|torch/|learnable_session|learning_test_session)")
+    if(uses_learning)
+      df_gtest(${name} ${src} ${DF_CORE_LIB} ${DF_LEARNING_LIB})
+    else()
+      df_gtest(${name} ${src} ${DF_CORE_LIB})
+    endif()
   endforeach()
 
   # Tests of the ROS layer's plain classes (conversions, bag writing) that need no roscore: test/ros_unit/.
