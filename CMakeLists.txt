@@ -20,6 +20,26 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# Build options of this package (as ggml's GGML_* options): off by default, set with -D on the catkin_make or
+# cmake line, or through the environment variable of the same name for scripts/build.sh. CI builds with
+# DIFFUSION_FACILITATOR_WARNINGS_AS_ERRORS=ON; scripts/sanitize.sh builds a workspace of its own with
+# DIFFUSION_FACILITATOR_SANITIZE=ON and runs the unit tests there.
+# (The names carry the package name in capitals, as CMake options are written; catkin_lint looks for it in
+# lower case only.)
+#catkin_lint: ignore_once global_var_collision
+option(DIFFUSION_FACILITATOR_WARNINGS_AS_ERRORS "Fail the build on any compiler warning of this package's code" OFF)
+#catkin_lint: ignore_once global_var_collision
+option(DIFFUSION_FACILITATOR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (a build of its own)" OFF)
+if(DIFFUSION_FACILITATOR_WARNINGS_AS_ERRORS)
+  add_compile_options(-Werror)
+endif()
+if(DIFFUSION_FACILITATOR_SANITIZE)
+  # Every UB finding is an error (no recovery), so a test that trips one fails; frame pointers for readable
+  # stacks. libtorch, OpenCV and ROS are not instrumented: findings inside them are not reported.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(catkin REQUIRED COMPONENTS
   cv_bridge diagnostic_updater geometry_msgs image_transport message_generation rosbag roscpp sensor_msgs std_msgs
   tf2 tf2_ros trajectory_msgs urdf visualization_msgs)
@@ -39,15 +59,18 @@ file(GLOB MSG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/msg CONFIGURE_DEPENDS m
 add_message_files(FILES ${MSG_FILES})
 generate_messages(DEPENDENCIES geometry_msgs sensor_msgs std_msgs)
 
-# The three libraries: target names are the installed names (catkin_package's LIBRARIES needs that) and carry
-# the package name, so that they cannot clash with another package's targets in a shared workspace.
-set(DF_CORE_LIB ${PROJECT_NAME}_core)
-set(DF_LEARNING_LIB ${PROJECT_NAME}_learning)
-set(DF_ROS_LIB ${PROJECT_NAME}_ros)
+# The modules, bottom layer first; each is one library (see "Modules" below). Target names are the installed
+# names (catkin_package's LIBRARIES needs that) and carry the package name, so that they cannot clash with
+# another package's targets in a shared workspace.
+set(DF_MODULES config pose session sim observation estimation policy retarget dataset evaluation learning ros)
+set(DF_MODULE_LIBRARIES)
+foreach(module ${DF_MODULES})
+  list(APPEND DF_MODULE_LIBRARIES ${PROJECT_NAME}_${module})
+endforeach()
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${DF_CORE_LIB} ${DF_LEARNING_LIB} ${DF_ROS_LIB}
+  LIBRARIES ${DF_MODULE_LIBRARIES}
   CATKIN_DEPENDS cv_bridge diagnostic_updater geometry_msgs image_transport message_runtime rosbag roscpp
                  sensor_msgs std_msgs tf2 tf2_ros trajectory_msgs urdf visualization_msgs
   DEPENDS OpenCV)
@@ -69,42 +92,77 @@ function(df_executable name source)
   target_link_libraries(${PROJECT_NAME}_${name} ${ARGN})
 endfunction()
 
-# --- computing core: no ROS, no torch ------------------------------------------------------------
-# Each folder of src/core is one module; a new file is picked up without editing this list.
-file(GLOB DF_CORE_SOURCES CONFIGURE_DEPENDS src/core/*/*.cpp)
-add_library(${DF_CORE_LIB} ${DF_CORE_SOURCES})
-target_include_directories(${DF_CORE_LIB} PUBLIC include)
-target_include_directories(${DF_CORE_LIB} SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(${DF_CORE_LIB} PUBLIC DF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# --- modules ---------------------------------------------------------------------------------------
+# df_module(NAME FOLDER DEPENDS <modules> LIBRARIES <external libraries>): the library ${PROJECT_NAME}_NAME
+# built from FOLDER's sources (FOLDER/*.cpp and one level below; a new file joins without editing this
+# list), its public headers under include/diffusion_facilitator/<FOLDER without src/>, its private headers
+# beside its sources. The build enforces the layering in two ways:
+# - each library links only the modules it names, with --no-undefined: using another module's code fails
+#   to link;
+# - before it compiles, cmake/check_module_includes.cmake reads every #include of the module's files: a
+#   header of a module it does not depend on (directly or through one it names), or another module's
+#   private header, fails the build with the file and the line.
+#
+# A module NAME has sources FOLDER/*.cpp and FOLDER/*/*.cpp; public headers under
+# include/diffusion_facilitator/<FOLDER without "src/">/ (for config also core/errors.h, for ros also the
+# generated messages, diffusion_facilitator/<Message>.h); private headers FOLDER/**.h, included as
+# "<FOLDER without src/>/<name>.h" (src/ is on its private include path, and on that of the unit tests).
+# Each library is installed by df_module itself (catkin_lint, which does not run CMake functions, would not
+# know the targets a function makes).
+include(cmake/module_boundaries.cmake)
+
+# The computing core (src/core): no ROS, no torch.
+df_module(config src/core/config LIBRARIES ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json)
+df_module(pose src/core/pose DEPENDS config LIBRARIES Eigen3::Eigen Threads::Threads)
+df_module(session src/core/session DEPENDS pose)
+df_module(sim src/core/sim DEPENDS session)
+df_module(observation src/core/observation DEPENDS pose)
+df_module(estimation src/core/estimation DEPENDS session)
+df_module(policy src/core/policy DEPENDS observation)
+df_module(retarget src/core/retarget DEPENDS pose LIBRARIES PkgConfig::URDFDOM)
+df_module(dataset src/core/dataset DEPENDS observation session LIBRARIES ${HDF5_C_LIBRARIES})
+target_include_directories(${PROJECT_NAME}_dataset SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+df_module(evaluation src/core/evaluation DEPENDS dataset policy)
+# The learning core (src/learning): torch modules, samplers, trainer, the trained policy; still no ROS.
+df_module(learning src/learning DEPENDS dataset policy LIBRARIES ${TORCH_LIBRARIES})
+# The ROS layer: one class per node, converting messages and calling the core.
+df_module(ros src/ros DEPENDS estimation learning retarget LIBRARIES ${catkin_LIBRARIES})
+add_dependencies(${PROJECT_NAME}_ros ${${PROJECT_NAME}_EXPORTED_TARGETS})
+df_check_module_list()
+
+target_compile_definitions(${PROJECT_NAME}_config PUBLIC DF_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # Only this file sees the version, so a commit does not rebuild the whole core (see software_version.h).
 set_source_files_properties(src/core/config/software_version.cpp PROPERTIES
   COMPILE_DEFINITIONS DF_SOFTWARE_VERSION="${PROJECT_VERSION}-${DF_GIT_VERSION}")
-target_link_libraries(${DF_CORE_LIB} PUBLIC ${OpenCV_LIBS} Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
-                                            ${HDF5_C_LIBRARIES} Threads::Threads PkgConfig::URDFDOM)
 
-# --- learning core: torch modules, samplers, trainer, policy (still no ROS) -------------------------
-file(GLOB DF_LEARNING_SOURCES CONFIGURE_DEPENDS src/core/learning/*/*.cpp)
-add_library(${DF_LEARNING_LIB} ${DF_LEARNING_SOURCES})
-target_link_libraries(${DF_LEARNING_LIB} PUBLIC ${DF_CORE_LIB} ${TORCH_LIBRARIES})
-
-# --- ROS layer: one class per node, converting messages and calling the core -------------------------
-file(GLOB DF_ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)
-add_library(${DF_ROS_LIB} ${DF_ROS_SOURCES})
-target_link_libraries(${DF_ROS_LIB} PUBLIC ${DF_CORE_LIB} ${DF_LEARNING_LIB} ${catkin_LIBRARIES})
-add_dependencies(${DF_ROS_LIB} ${${PROJECT_NAME}_EXPORTED_TARGETS})
+# The core and learning modules, for the offline tools, benchmarks and unit tests.
+set(DF_CORE_LIBS)
+foreach(module ${DF_MODULES})
+  if(NOT module STREQUAL "ros" AND NOT module STREQUAL "learning")
+    list(APPEND DF_CORE_LIBS ${PROJECT_NAME}_${module})
+  endif()
+endforeach()
+set(DF_LEARNING_LIB ${PROJECT_NAME}_learning)
+set(DF_ROS_LIB ${PROJECT_NAME}_ros)
 
 # Nodes: src/nodes/<name>.cpp -> executable <name>.
 file(GLOB DF_NODE_SOURCES CONFIGURE_DEPENDS src/nodes/*.cpp)
+# A node's main is the ROS layer's: it may use the layer's private headers (src/ros/*.h).
+df_check_includes(nodes FILES ${DF_NODE_SOURCES} MODULES ros PRIVATE ros)
 foreach(src ${DF_NODE_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   df_executable(${name} ${src} ${DF_ROS_LIB})
+  target_include_directories(${PROJECT_NAME}_${name} PRIVATE src)
+  add_dependencies(${PROJECT_NAME}_${name} ${DF_LAST_INCLUDE_CHECK})
 endforeach()
 
 # Offline tools: tools/<name>.cpp -> executable <name>; they link only the core.
 file(GLOB DF_TOOL_SOURCES CONFIGURE_DEPENDS tools/*.cpp)
+df_check_includes(tools FILES ${DF_TOOL_SOURCES} MODULES estimation evaluation learning retarget sim)
 foreach(src ${DF_TOOL_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  df_executable(${name} ${src} ${DF_CORE_LIB} ${DF_LEARNING_LIB})
+  df_executable(${name} ${src} ${DF_CORE_LIBS} ${DF_LEARNING_LIB})
+  add_dependencies(${PROJECT_NAME}_${name} ${DF_LAST_INCLUDE_CHECK})
 endforeach()
 
 # An install space has the libraries, the nodes, the tools, the headers and what the launch files read.
@@ -113,10 +171,6 @@ foreach(src ${DF_NODE_SOURCES} ${DF_TOOL_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   list(APPEND DF_INSTALLED_EXECUTABLES ${PROJECT_NAME}_${name})
 endforeach()
-install(TARGETS ${DF_CORE_LIB} ${DF_LEARNING_LIB} ${DF_ROS_LIB}
-        ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-        LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-        RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(TARGETS ${DF_INSTALLED_EXECUTABLES} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # "folder/.": the folder's files, also where the folder is a link (scripts/build.sh's workspace), which
 # install(DIRECTORY folder) would copy as a link back into the checkout.
@@ -152,6 +206,8 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(${target} PRIVATE DF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
     # Some tests read or corrupt HDF5 files directly.
     target_include_directories(${target} SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+    # Unit tests may test a module's private parts (src/<module>/*.h).
+    target_include_directories(${target} PRIVATE src)
     add_dependencies(tests ${target})
     df_test(gtest ${name} 900 "$<TARGET_FILE:${target}> --gtest_color=no --gtest_output=xml:@RESULTS@"
             DEPENDENCIES ${target})
@@ -162,11 +218,11 @@ if(CATKIN_ENABLE_TESTING)
   file(GLOB DF_UNIT_TESTS CONFIGURE_DEPENDS test/unit/*.cpp)
   foreach(src ${DF_UNIT_TESTS})
     get_filename_component(name ${src} NAME_WE)
-    file(STRINGS ${src} uses_learning REGEX "#include [<\"](diffusion_facilitator/core/learning/|torch/|learnable_session|learning_test_session)")
+    file(STRINGS ${src} uses_learning REGEX "#include [<\"](diffusion_facilitator/learning/|torch/|learnable_session|learning_test_session)")
     if(uses_learning)
-      df_gtest(${name} ${src} ${DF_CORE_LIB} ${DF_LEARNING_LIB})
+      df_gtest(${name} ${src} ${DF_CORE_LIBS} ${DF_LEARNING_LIB})
     else()
-      df_gtest(${name} ${src} ${DF_CORE_LIB})
+      df_gtest(${name} ${src} ${DF_CORE_LIBS})
     endif()
   endforeach()
 
@@ -174,7 +230,7 @@ if(CATKIN_ENABLE_TESTING)
   file(GLOB DF_ROS_UNIT_TESTS CONFIGURE_DEPENDS test/ros_unit/*.cpp)
   foreach(src ${DF_ROS_UNIT_TESTS})
     get_filename_component(name ${src} NAME_WE)
-    df_gtest(${name} ${src} ${DF_ROS_LIB})
+    df_gtest(${name} ${src} ${DF_ROS_LIB} ${DF_CORE_LIBS})
   endforeach()
 
   # rostest checkers and fixture makers: test/rostest/<name>.cpp -> executable <name>, a gtest run as a test
@@ -183,7 +239,7 @@ if(CATKIN_ENABLE_TESTING)
   set(DF_ROSTEST_TARGETS)
   foreach(src ${DF_ROSTEST_NODES})
     get_filename_component(name ${src} NAME_WE)
-    df_executable(${name} ${src} ${DF_ROS_LIB} GTest::gtest)
+    df_executable(${name} ${src} ${DF_ROS_LIB} ${DF_CORE_LIBS} GTest::gtest)
     set_target_properties(${PROJECT_NAME}_${name} PROPERTIES EXCLUDE_FROM_ALL ON)
     add_dependencies(tests ${PROJECT_NAME}_${name})
     list(APPEND DF_ROSTEST_TARGETS ${PROJECT_NAME}_${name})
@@ -217,6 +273,10 @@ if(CATKIN_ENABLE_TESTING)
   set_tests_properties(_ctest_${PROJECT_NAME}_spaces_ros_spaces PROPERTIES RUN_SERIAL TRUE
                        ENVIRONMENT "${DF_TEST_ENVIRONMENT}")
 
+  # The include check that keeps the modules' layering, on made-up files (test/module_boundaries/).
+  df_test(lint module_boundaries 60
+          "${CMAKE_CURRENT_SOURCE_DIR}/test/module_boundaries/check_module_boundaries.sh ${CMAKE_CURRENT_SOURCE_DIR} @RESULTS@")
+
   # The package as catkin_lint sees it (-W2: errors, warnings and notices; none may be reported).
   find_program(CATKIN_LINT catkin_lint)
   if(CATKIN_LINT)
@@ -230,8 +290,10 @@ if(CATKIN_ENABLE_TESTING)
   file(GLOB DF_BENCH_SOURCES CONFIGURE_DEPENDS benchmark/*.cpp)
   foreach(src ${DF_BENCH_SOURCES})
     get_filename_component(name ${src} NAME_WE)
-    df_executable(${name} ${src} ${DF_CORE_LIB} ${DF_LEARNING_LIB} benchmark::benchmark benchmark::benchmark_main)
+    df_executable(${name} ${src} ${DF_CORE_LIBS} ${DF_LEARNING_LIB} benchmark::benchmark benchmark::benchmark_main)
     set_target_properties(${PROJECT_NAME}_${name} PROPERTIES EXCLUDE_FROM_ALL ON)
+    # A benchmark may time a module's private parts (src/<module>/*.h), as unit tests may test them.
+    target_include_directories(${PROJECT_NAME}_${name} PRIVATE src)
     add_dependencies(tests ${PROJECT_NAME}_${name})
   endforeach()
 endif()

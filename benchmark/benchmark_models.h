@@ -3,7 +3,7 @@
 // 2-core CPU (attention 128 x 4 heads, feed-forward 128, the main job's), with the default image encoder.
 #pragma once
 
-#include "diffusion_facilitator/core/learning/model/policy_network.h"
+#include "diffusion_facilitator/learning/model/policy_network.h"
 
 namespace diffusion_facilitator {
 namespace bench {

@@ -9,8 +9,8 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
-#include "diffusion_facilitator/core/learning/model/policy_network.h"
-#include "diffusion_facilitator/core/policy/keypoint_features.h"
+#include "diffusion_facilitator/learning/model/policy_network.h"
+#include "diffusion_facilitator/core/observation/keypoint_features.h"
 #include "benchmark_models.h"
 
 using namespace diffusion_facilitator;

@@ -10,9 +10,9 @@
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
-#include "diffusion_facilitator/core/learning/model/eigen_denoiser.h"
-#include "diffusion_facilitator/core/learning/model/policy_network.h"
-#include "diffusion_facilitator/core/policy/keypoint_features.h"
+#include "diffusion_facilitator/learning/model/eigen_denoiser.h"
+#include "diffusion_facilitator/learning/model/policy_network.h"
+#include "diffusion_facilitator/core/observation/keypoint_features.h"
 #include "benchmark_models.h"
 
 using namespace diffusion_facilitator;

@@ -13,7 +13,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/pose/perspective_view.h"
-#include "diffusion_facilitator/core/pose/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
 #include "diffusion_facilitator/core/pose/posenet_detector.h"
 
 namespace diffusion_facilitator {

@@ -24,8 +24,8 @@
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/evaluation/block_bootstrap.h"
 #include "diffusion_facilitator/core/evaluation/policy_evaluation.h"
-#include "diffusion_facilitator/core/learning/policy/diffusion_policy.h"
-#include "diffusion_facilitator/core/learning/tool/libtorch_errors.h"
+#include "diffusion_facilitator/learning/policy/policy_factory.h"
+#include "diffusion_facilitator/learning/tool/libtorch_errors.h"
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
 #include "diffusion_facilitator/core/session/session.h"
 
@@ -97,8 +97,8 @@ int evaluatePolicy(int argc, char** argv) {
   std::vector<std::unique_ptr<FacilitatorPolicy>> owned;
   for (const std::string& folder : {checkpoint, baseline}) {
     if (folder.empty()) continue;
-    auto p = DiffusionPolicy::load(folder, load);
-    std::cerr << "loaded " << p->description() << "\n";
+    auto p = makeFacilitatorPolicy(folder, load);
+    std::cerr << "loaded " << describePolicy(*p) << "\n";
     owned.push_back(std::move(p));
   }
   owned.push_back(std::make_unique<NoMotionPolicy>(dataset.spec()));
@@ -117,7 +117,7 @@ int evaluatePolicy(int argc, char** argv) {
   csv << "policy,conditioning,metric,mean,low,high,count,network_calls,ms_median\n";
   // The Markdown table shows the headline metrics; the CSV has all of them.
   std::vector<std::string> shown;
-  for (const std::string& m : {"next_frame", "ade@0.5s", "fde@0.5s", "fde@1.0s", "mean_fde@1.0s", "best_fde@1.0s", "apd@1.0s"})
+  for (const char* m : {"next_frame", "ade@0.5s", "fde@0.5s", "fde@1.0s", "mean_fde@1.0s", "best_fde@1.0s", "apd@1.0s"})
     if (std::find(r.metric_names.begin(), r.metric_names.end(), m) != r.metric_names.end()) shown.push_back(m);
   std::ostringstream md;
   md << "Held-out samples: " << r.frames.size() << " of " << dataset.path() << " (" << conditioningName(spec.conditioning)

@@ -10,6 +10,7 @@
 #include "diffusion_facilitator/core/config/command_line.h"
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/frame_size.h"
 #include "diffusion_facilitator/core/pose/pose_plot.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
 #include "diffusion_facilitator/core/session/session.h"
@@ -38,8 +39,8 @@ int plotKeypoints(int argc, char** argv) {
                       {{"input", "session folder or folder of OpenPose *_keypoints.json files", ""},
                        {"out", "output folder for the PNG files", ""},
                        {"size", "output image size in pixels", "128"},
-                       {"width", "source frame width (OpenPose folders carry no size)", "1920"},
-                       {"height", "source frame height", "960"},
+                       {"width", "source frame width (OpenPose folders carry no size)", std::to_string(df::kDefaultFrameWidth)},
+                       {"height", "source frame height", std::to_string(df::kDefaultFrameHeight)},
                        {"max-frames", "stop after this many frames (0 = all)", "0"},
                        {"overwrite", "replace plotted_*.png files already in --out", "", true}});
   cli.withoutConfig();

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,7 @@
 #include "diffusion_facilitator/core/config/shipped_files.h"
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/learning/policy/diffusion_policy.h"
+#include "diffusion_facilitator/learning/policy/policy_factory.h"
 #include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/retarget/facilitator_retargeter.h"
@@ -138,20 +139,14 @@ int rolloutPolicy(int argc, char** argv) {
   const std::vector<std::string> inputs = {cli.get("session"), cli.get("reference"), checkpoint, cli.get("config"),
                                            cli.get("urdf"), cli.get("retarget-config")};
   checkOutputFolder(output, inputs, "--output");
-  std::string video_tmp;
+  // The video is made under a temporary name (keeping its extension, which selects the container) and
+  // moved into place at the end; a failure on the way (an exception) removes the partial video.
+  std::optional<AtomicOutputFile> video_output;
   if (!video_path.empty()) {
     checkOutputPath(video_path, inputs, cli.flag("overwrite"), "--video");
     const fs::path v(video_path);
-    video_tmp = (v.parent_path() / (v.stem().string() + ".tmp" + v.extension().string())).string();
+    video_output.emplace(video_path, (v.parent_path() / (v.stem().string() + ".tmp" + v.extension().string())).string());
   }
-  // A failure on the way (an exception) removes the partial video.
-  struct RemoveUnlessKept {
-    std::string path;
-    ~RemoveUnlessKept() {
-      std::error_code ec;
-      if (!path.empty()) fs::remove(path, ec);
-    }
-  } partial_video{video_tmp};
   const ConfigNode config = cli.config();
   config.rejectUnknownKeys({"closed_loop"});
   const Session session = Session::open(cli.require("session"));
@@ -168,9 +163,9 @@ int rolloutPolicy(int argc, char** argv) {
   load.seed = static_cast<std::uint64_t>(cli.getInt("seed"));
   load.threads = static_cast<int>(cli.getInt("threads"));
   load.inference = checkInferenceName(cli.get("inference"), "option --inference");
-  const auto policy = DiffusionPolicy::load(checkpoint, load);
-  ClosedLoopRollout rollout(*policy, checkpointRestPose(checkpoint), options);
-  std::cerr << "loaded " << policy->description() << "\n";
+  const auto policy = makeFacilitatorPolicy(checkpoint, load);
+  ClosedLoopRollout rollout(*policy, restPoseOf(checkpoint), options);
+  std::cerr << "loaded " << describePolicy(*policy) << "\n";
 
   const FacilitatorRetargeter retargeter(RetargetConfig::fromConfig(ConfigNode::loadFile(cli.get("retarget-config"))),
                                          RobotJointLimits::fromUrdfFile(cli.get("urdf")));
@@ -185,7 +180,7 @@ int rolloutPolicy(int argc, char** argv) {
   const int video_w = info.image_width / 2, video_h = info.image_height / 2;
   if (!video_path.empty()) {
     fs::create_directories(fs::absolute(video_path).parent_path());
-    if (!video.open(video_tmp, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), info.fps, cv::Size(video_w, video_h)))
+    if (!video.open(video_output->temporaryPath(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), info.fps, cv::Size(video_w, video_h)))
       throw FormatError(video_path + ": OpenCV cannot write this video (use an .avi name)");
   }
 
@@ -219,7 +214,7 @@ int rolloutPolicy(int argc, char** argv) {
   out.extra = info.extra ? YAML::Clone(info.extra) : YAML::Node(YAML::NodeType::Map);
   YAML::Node r(YAML::NodeType::Map);
   r["checkpoint"] = fs::absolute(checkpoint).lexically_normal().string();
-  r["policy"] = policy->description();
+  r["policy"] = describePolicy(*policy);
   r["input_session"] = fs::absolute(session.folder()).lexically_normal().string();
   r["seat_azimuth_deg"] = options.seat_azimuth * 180.0 / M_PI;
   r["execute_steps"] = rollout.executeSteps();
@@ -231,10 +226,7 @@ int rolloutPolicy(int argc, char** argv) {
   const std::string folder = writer.finish(out);
   if (video.isOpened()) {
     video.release();
-    std::error_code ec;
-    fs::rename(video_tmp, video_path, ec);
-    if (ec) throw FormatError(video_path + ": cannot move the written video into place: " + ec.message());
-    partial_video.path.clear();
+    video_output->commit();
   }
 
   const Session written = Session::open(folder);

@@ -11,9 +11,9 @@
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/learning/model/policy_network.h"
-#include "diffusion_facilitator/core/learning/tool/libtorch_errors.h"
-#include "diffusion_facilitator/core/learning/training/trainer.h"
+#include "diffusion_facilitator/learning/model/policy_network.h"
+#include "diffusion_facilitator/learning/tool/libtorch_errors.h"
+#include "diffusion_facilitator/learning/training/trainer.h"
 
 using namespace diffusion_facilitator;
 

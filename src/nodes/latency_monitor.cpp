@@ -1,7 +1,7 @@
 // Image-to-joint_states latency of the running pipeline: median and 95th percentile.
 // See include/diffusion_facilitator/ros/latency_monitor.h.
-#include "diffusion_facilitator/ros/latency_monitor.h"
-#include "diffusion_facilitator/ros/node_main.h"
+#include "ros/latency_monitor.h"
+#include "ros/node_main.h"
 
 int main(int argc, char** argv) {
   using diffusion_facilitator::LatencyMonitor;

@@ -1,4 +1,4 @@
-#include "diffusion_facilitator/ros/camera_info.h"
+#include "ros/camera_info.h"
 
 #include <cstdint>
 

@@ -1,4 +1,4 @@
-#include "diffusion_facilitator/ros/capture_node.h"
+#include "ros/capture_node.h"
 
 #include <algorithm>
 #include <cctype>
@@ -10,7 +10,8 @@
 #include <sensor_msgs/Image.h>
 
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/ros/camera_info.h"
+#include "diffusion_facilitator/core/pose/frame_size.h"
+#include "ros/camera_info.h"
 #include "diffusion_facilitator/ros/image_codec.h"
 
 namespace diffusion_facilitator {
@@ -52,8 +53,8 @@ CaptureNode::CaptureNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
     const std::string fourcc = private_nh.param<std::string>("fourcc", "");
     if (fourcc.size() == 4)
       capture_.set(cv::CAP_PROP_FOURCC, cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]));
-    capture_.set(cv::CAP_PROP_FRAME_WIDTH, private_nh.param("width", 1920));
-    capture_.set(cv::CAP_PROP_FRAME_HEIGHT, private_nh.param("height", 960));
+    capture_.set(cv::CAP_PROP_FRAME_WIDTH, private_nh.param("width", kDefaultFrameWidth));
+    capture_.set(cv::CAP_PROP_FRAME_HEIGHT, private_nh.param("height", kDefaultFrameHeight));
     if (has_rate) capture_.set(cv::CAP_PROP_FPS, private_nh.param("rate", 29.97));
     rate_ = capture_.get(cv::CAP_PROP_FPS) > 0 ? capture_.get(cv::CAP_PROP_FPS) : 29.97;
   } else if (fs::is_directory(source_, ec)) {

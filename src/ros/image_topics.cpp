@@ -1,4 +1,4 @@
-#include "diffusion_facilitator/ros/image_topics.h"
+#include "ros/image_topics.h"
 
 #include "diffusion_facilitator/core/errors.h"
 

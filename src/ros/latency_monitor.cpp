@@ -1,10 +1,10 @@
-#include "diffusion_facilitator/ros/latency_monitor.h"
+#include "ros/latency_monitor.h"
 
 #include <cstdio>
 #include <fstream>
 
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/ros/image_topics.h"
+#include "ros/image_topics.h"
 
 namespace diffusion_facilitator {
 

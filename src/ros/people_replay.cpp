@@ -1,8 +1,9 @@
-#include "diffusion_facilitator/ros/people_replay.h"
+#include "ros/people_replay.h"
 
 #include <filesystem>
 
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/frame_size.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
 #include "diffusion_facilitator/core/session/session.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
@@ -19,8 +20,8 @@ PeopleReplay::PeopleReplay(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
     rate = session.info().fps;
     for (std::int64_t i = 0; i < session.frameCount(); ++i) frames_.push_back(session.keypoints(i));
   } else {
-    const int width = private_nh.param("image_width", 1920);
-    const int height = private_nh.param("image_height", 960);
+    const int width = private_nh.param("image_width", kDefaultFrameWidth);
+    const int height = private_nh.param("image_height", kDefaultFrameHeight);
     frames_ = readOpenPoseJsonFolder(source);
     for (PeopleFrame& f : frames_) {
       if (f.image_width <= 0) f.image_width = width;

@@ -1,4 +1,4 @@
-#include "diffusion_facilitator/ros/people_view_node.h"
+#include "ros/people_view_node.h"
 
 #include <cmath>
 #include <set>
@@ -11,7 +11,7 @@
 #include "diffusion_facilitator/core/pose/pose_tracker.h"
 #include "diffusion_facilitator/ros/action_conversions.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
-#include "diffusion_facilitator/ros/transform_stamped.h"
+#include "ros/transform_stamped.h"
 
 namespace diffusion_facilitator {
 namespace {

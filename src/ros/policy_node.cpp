@@ -1,4 +1,4 @@
-#include "diffusion_facilitator/ros/policy_node.h"
+#include "ros/policy_node.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,12 +8,12 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/learning/policy/diffusion_policy.h"
+#include "diffusion_facilitator/learning/policy/diffusion_policy.h"
 #include "diffusion_facilitator/ros/action_conversions.h"
 #include "diffusion_facilitator/ros/image_codec.h"
 #include "diffusion_facilitator/ros/latency_stats.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
-#include "diffusion_facilitator/ros/policy_factory.h"
+#include "diffusion_facilitator/learning/policy/policy_factory.h"
 
 namespace diffusion_facilitator {
 
@@ -24,7 +24,10 @@ PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   const Conditioning conditioning = parseConditioning(private_nh.param<std::string>("conditioning", "plotted"));
   // ~inference: auto (the Eigen denoiser when the checkpoint allows it), eigen or libtorch.
   const std::string inference = checkInferenceName(private_nh.param<std::string>("inference", "auto"), "parameter ~inference");
-  policy_ = makeFacilitatorPolicy(checkpoint, conditioning, private_nh.param("threads", 0), inference);
+  PolicyLoadOptions load;
+  load.threads = private_nh.param("threads", 0);
+  load.inference = inference;
+  policy_ = makeFacilitatorPolicy(checkpoint, load, conditioning);
   ROS_INFO("policy_node: checkpoint %s, %s conditioning, %zu joints, %s", checkpoint.c_str(),
            conditioningName(policy_->conditioning()).c_str(), policy_->joints().size(), policy_->name().c_str());
   setUp(nh, private_nh, [&] { return restPoseOf(checkpoint); });

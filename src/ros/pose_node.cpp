@@ -1,4 +1,4 @@
-#include "diffusion_facilitator/ros/pose_node.h"
+#include "ros/pose_node.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,11 +11,12 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/frame_size.h"
 #include "diffusion_facilitator/ros/image_codec.h"
 #include "diffusion_facilitator/ros/latency_stats.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
 #include "diffusion_facilitator/core/pose/people_view.h"
-#include "diffusion_facilitator/core/pose/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
 
 namespace diffusion_facilitator {
 namespace {
@@ -92,8 +93,8 @@ void PoseNode::readParams(ros::NodeHandle& private_nh) {
   expected_width_ = private_nh.param("expected_width", 0);
   expected_height_ = private_nh.param("expected_height", 0);
   require_equirect_ = private_nh.param("require_equirect", true);
-  default_width_ = private_nh.param("default_width", 1920);
-  default_height_ = private_nh.param("default_height", 960);
+  default_width_ = private_nh.param("default_width", kDefaultFrameWidth);
+  default_height_ = private_nh.param("default_height", kDefaultFrameHeight);
   report_period_ = private_nh.param("report_period", 10.0);
 }
 

@@ -1,4 +1,4 @@
-#include "diffusion_facilitator/ros/retarget_node.h"
+#include "ros/retarget_node.h"
 
 #include <cmath>
 
@@ -8,7 +8,7 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/ros/action_conversions.h"
-#include "diffusion_facilitator/ros/transform_stamped.h"
+#include "ros/transform_stamped.h"
 
 namespace diffusion_facilitator {
 

@@ -15,7 +15,7 @@
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/session/session_writer.h"
-#include "diffusion_facilitator/ros/camera_info.h"
+#include "ros/camera_info.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
 
 namespace diffusion_facilitator {
@@ -48,7 +48,7 @@ SessionBagSummary writeSessionBag(const Session& session, const std::string& bag
   summary.info_topic = info_topic;
   summary.keypoints_topic = keypoints_topic;
   checkOutputPath(bag_path, {session.folder()}, options.overwrite, "bag");
-  const std::string tmp_path = temporaryOutputPath(bag_path);
+  AtomicOutputFile output(bag_path);
   auto bag = std::make_unique<rosbag::Bag>();
   // After a failure: close what can be closed and remove the temporary. rosbag's close() writes the index
   // and throws again on a full disk, leaving the file open, and ~Bag() would call close() once more and
@@ -59,11 +59,10 @@ SessionBagSummary writeSessionBag(const Session& session, const std::string& bag
     } catch (const std::exception&) {
       bag.release();
     }
-    std::error_code ec;
-    fs::remove(tmp_path, ec);
+    output.discard();
   };
   try {
-    bag->open(tmp_path, rosbag::bagmode::Write);
+    bag->open(output.temporaryPath(), rosbag::bagmode::Write);
     if (options.lz4) bag->setCompression(rosbag::compression::LZ4);
     for (std::int64_t i = 0; i < session.frameCount(); ++i) {
       std_msgs::Header header;
@@ -92,15 +91,12 @@ SessionBagSummary writeSessionBag(const Session& session, const std::string& bag
       ++summary.frames;
     }
     bag->close();
-    fs::rename(tmp_path, bag_path);
+    output.commit();
   } catch (const rosbag::BagException& e) {
     const int saved_errno = errno;  // before discard() touches the file system
     discard();
     throw FormatError(bag_path + ": cannot write the bag" + writeFailureHint(saved_errno, e.what(), bag_path) + ": " + e.what() +
                       "; nothing was replaced");
-  } catch (const fs::filesystem_error& e) {
-    discard();
-    throw FormatError(bag_path + ": cannot move the finished bag into place: " + e.what());
   } catch (...) {
     discard();
     throw;

@@ -1,4 +1,4 @@
-#include "diffusion_facilitator/ros/transform_stamped.h"
+#include "ros/transform_stamped.h"
 
 #include <tf2/LinearMath/Quaternion.h>
 

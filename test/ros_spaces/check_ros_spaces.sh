@@ -54,7 +54,8 @@ check "install: rosrun a tool" in_space "$install/setup.bash" "rosrun diffusion_
 # An installed tool's shipped defaults come from the install space, not from the checkout it was built in.
 check "install: a tool's defaults from share/" in_space "$install/setup.bash" \
   "rosrun diffusion_facilitator simulate_session --help | grep -q '(default: $install/share/diffusion_facilitator/config/simulator.yaml)'"
-check "install: libraries and headers" test -f "$install/lib/libdiffusion_facilitator_core.so" -a \
+check "install: libraries and headers" test -f "$install/lib/libdiffusion_facilitator_config.so" -a -f "$install/lib/libdiffusion_facilitator_learning.so" -a \
+  -f "$install/lib/libdiffusion_facilitator_ros.so" -a \
   -f "$install/include/diffusion_facilitator/core/pose/keypoint.h" -a -f "$install/include/diffusion_facilitator/People.h"
 check "install: roslaunch pipeline.launch" launch_pipeline "$install/setup.bash"
 rm -f "$log.launch"

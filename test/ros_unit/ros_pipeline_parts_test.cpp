@@ -13,9 +13,8 @@
 #include "diffusion_facilitator/ros/action_conversions.h"
 #include "diffusion_facilitator/ros/image_codec.h"
 #include "diffusion_facilitator/ros/latency_stats.h"
-#include "diffusion_facilitator/ros/policy_factory.h"
-#include "diffusion_facilitator/core/pose/pose_estimator_factory.h"
-#include "diffusion_facilitator/core/pose/recorded_pose_estimator.h"
+#include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/estimation/recorded_pose_estimator.h"
 
 using namespace diffusion_facilitator;
 namespace fs = std::filesystem;
@@ -202,15 +201,6 @@ TEST(RosFactories, PoseBackendsAndErrors) {
                    "pose: {backend: recorded, recorded: {source: " + dir.string() + ", match: nearest}}")),
                ConfigError);
   fs::remove_all(dir);
-}
-
-TEST(RosFactories, PolicyCheckpoints) {
-  auto policy = makeFacilitatorPolicy("no_motion", Conditioning::kRaw);
-  ASSERT_NE(policy, nullptr);
-  EXPECT_EQ(policy->conditioning(), Conditioning::kRaw);
-  EXPECT_EQ(policy->joints(), defaultFacilitatorJoints());
-  EXPECT_THROW(makeFacilitatorPolicy(""), ConfigError);
-  EXPECT_THROW(makeFacilitatorPolicy("/nonexistent/checkpoint"), FormatError);
 }
 
 TEST(RosLatencyStats, MedianAndPercentile) {

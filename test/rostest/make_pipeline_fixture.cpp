@@ -30,7 +30,7 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/dataset/dataset_builder.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
-#include "diffusion_facilitator/core/learning/training/trainer.h"
+#include "diffusion_facilitator/learning/training/trainer.h"
 #include "diffusion_facilitator/core/session/session_writer.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/sim/scene_renderer.h"

@@ -13,8 +13,8 @@
 #include <torch/torch.h>
 
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/learning/diffusion/noise_schedule.h"
-#include "diffusion_facilitator/core/learning/diffusion/sampler.h"
+#include "diffusion_facilitator/learning/diffusion/noise_schedule.h"
+#include "diffusion_facilitator/learning/diffusion/sampler.h"
 
 using namespace diffusion_facilitator;
 

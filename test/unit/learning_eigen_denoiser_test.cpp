@@ -13,9 +13,9 @@
 #include <torch/torch.h>
 
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/learning/model/eigen_denoiser.h"
-#include "diffusion_facilitator/core/learning/model/policy_network.h"
-#include "diffusion_facilitator/core/policy/keypoint_features.h"
+#include "diffusion_facilitator/learning/model/eigen_denoiser.h"
+#include "diffusion_facilitator/learning/model/policy_network.h"
+#include "diffusion_facilitator/core/observation/keypoint_features.h"
 
 using namespace diffusion_facilitator;
 using RowMatrix = EigenDenoiser::RowMatrix;

@@ -7,7 +7,7 @@
 #include <torch/torch.h>
 
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/learning/model/image_encoder.h"
+#include "diffusion_facilitator/learning/model/image_encoder.h"
 
 using namespace diffusion_facilitator;
 

@@ -3,7 +3,7 @@
 #include <c10/util/Exception.h>
 
 #include "diffusion_facilitator/core/config/command_line.h"
-#include "diffusion_facilitator/core/learning/tool/libtorch_errors.h"
+#include "diffusion_facilitator/learning/tool/libtorch_errors.h"
 
 namespace diffusion_facilitator {
 namespace {

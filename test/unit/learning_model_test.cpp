@@ -9,9 +9,9 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/learning/model/image_encoder.h"
-#include "diffusion_facilitator/core/learning/model/policy_network.h"
-#include "diffusion_facilitator/core/learning/model/transformer_denoiser.h"
+#include "diffusion_facilitator/learning/model/image_encoder.h"
+#include "diffusion_facilitator/learning/model/policy_network.h"
+#include "diffusion_facilitator/learning/model/transformer_denoiser.h"
 
 using namespace diffusion_facilitator;
 

@@ -15,8 +15,8 @@
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/evaluation/block_bootstrap.h"
 #include "diffusion_facilitator/core/evaluation/policy_evaluation.h"
-#include "diffusion_facilitator/core/learning/policy/diffusion_policy.h"
-#include "diffusion_facilitator/core/learning/training/trainer.h"
+#include "diffusion_facilitator/learning/policy/diffusion_policy.h"
+#include "diffusion_facilitator/learning/training/trainer.h"
 #include "diffusion_facilitator/core/session/session.h"
 #include "learnable_session.h"
 

@@ -11,7 +11,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/pose/equirect_geometry.h"
-#include "diffusion_facilitator/core/pose/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
 #include "pose_test_support.h"
 
 namespace diffusion_facilitator {

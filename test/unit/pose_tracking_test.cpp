@@ -6,10 +6,10 @@
 #include <gtest/gtest.h>
 
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/pose/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
 #include "diffusion_facilitator/core/pose/pose_tracker.h"
 #include "diffusion_facilitator/core/pose/recorded_people_filter.h"
-#include "diffusion_facilitator/core/pose/recorded_pose_estimator.h"
+#include "diffusion_facilitator/core/estimation/recorded_pose_estimator.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
 #include "pose_test_support.h"
 

@@ -169,6 +169,36 @@ std::vector<double> ConfigNode::getDoubleList(const std::string& key, const std:
   return out;
 }
 
+std::vector<std::string> ConfigNode::getStringList(const std::string& key,
+                                                  const std::vector<std::string>& default_value) const {
+  const YAML::Node n = lookup(key);
+  if (!n.IsDefined() || n.IsNull()) return default_value;
+  if (!n.IsSequence()) fail(key, "a list of strings", n);
+  std::vector<std::string> out;
+  for (const auto& item : n) {
+    if (!item.IsScalar()) fail(key, "a list of strings", item);
+    out.push_back(item.Scalar());
+  }
+  return out;
+}
+
+std::vector<std::int64_t> ConfigNode::getIntList(const std::string& key, const std::vector<std::int64_t>& default_value,
+                                                 std::int64_t min_value, std::int64_t max_value) const {
+  const YAML::Node n = lookup(key);
+  const std::string range =
+      "a list of integers in [" + std::to_string(min_value) + ", " + std::to_string(max_value) + "]";
+  if (!n.IsDefined() || n.IsNull()) return default_value;
+  if (!n.IsSequence()) fail(key, range, n);
+  std::vector<std::int64_t> out;
+  for (const auto& item : n) {
+    long long value = 0;
+    if (!item.IsScalar() || !YAML::convert<long long>::decode(item, value)) fail(key, range, item);
+    if (value < min_value || value > max_value) fail(key, range, item);
+    out.push_back(value);
+  }
+  return out;
+}
+
 std::string ConfigNode::getChoice(const std::string& key, const std::vector<std::string>& allowed,
                                   const std::string& default_value) const {
   const std::string value = getString(key, default_value);

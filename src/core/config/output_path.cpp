@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <system_error>
+#include <utility>
 
 #include "diffusion_facilitator/core/errors.h"
 
@@ -103,17 +104,39 @@ void checkOutputFolder(const std::string& path, const std::vector<std::string>& 
   }
 }
 
+AtomicOutputFile::AtomicOutputFile(std::string path, std::string temporary)
+    : path_(std::move(path)), temporary_(temporary.empty() ? temporaryOutputPath(path_) : std::move(temporary)) {}
+
+AtomicOutputFile::~AtomicOutputFile() {
+  if (!committed_) discard();
+}
+
+void AtomicOutputFile::discard() noexcept {
+  std::error_code ec;
+  if (fs::is_regular_file(fs::symlink_status(temporary_, ec))) fs::remove(temporary_, ec);  // ours; never a folder
+}
+
+void AtomicOutputFile::commit() {
+  std::error_code ec;
+  fs::rename(temporary_, path_, ec);
+  if (ec) {
+    discard();
+    throw FormatError(path_ + ": cannot move the written file into place: " + ec.message() +
+                      writeFailureHint(ec.value(), "", path_) + "; nothing was replaced");
+  }
+  committed_ = true;
+}
+
 void writeFileAtomically(const std::string& path, const std::string& bytes) {
-  const std::string tmp = temporaryOutputPath(path);
+  AtomicOutputFile out(path);
   auto fail = [&](const std::string& what, int saved_errno) {
-    std::error_code ec;
-    if (fs::is_regular_file(fs::symlink_status(tmp, ec))) fs::remove(tmp, ec);  // ours; never a folder
+    out.discard();
     return FormatError(path + ": " + what + writeFailureHint(saved_errno, "", path) + "; nothing was replaced");
   };
   {
     errno = 0;
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw fail("cannot create " + tmp, errno);
+    std::ofstream f(out.temporaryPath(), std::ios::binary | std::ios::trunc);
+    if (!f) throw fail("cannot create " + out.temporaryPath(), errno);
     // errno from the write itself: a large write reaches the disk (and fails) before the flush.
     errno = 0;
     f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
@@ -121,9 +144,7 @@ void writeFileAtomically(const std::string& path, const std::string& bytes) {
     f.close();
     if (f.fail()) throw fail("write failed", errno);
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw fail("cannot move the written file into place: " + ec.message(), ec.value());
+  out.commit();
 }
 
 std::string writeFailureReason(int saved_errno, const std::string& library_message, const std::string& where) {

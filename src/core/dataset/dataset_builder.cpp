@@ -10,60 +10,54 @@
 #include "diffusion_facilitator/core/config/software_version.h"
 #include "diffusion_facilitator/core/dataset/action_normalization.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
-#include "diffusion_facilitator/core/dataset/observation.h"
+#include "diffusion_facilitator/core/observation/image_observation.h"
 #include "diffusion_facilitator/core/dataset/time_block_split.h"
+#include "diffusion_facilitator/core/config/field_table.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/session/session.h"
 
 namespace diffusion_facilitator {
 
-std::string actionSourceName(ActionSource source) {
-  switch (source) {
-    case ActionSource::kKeypoints: return "keypoints";
-    case ActionSource::kGroundTruth: return "ground_truth";
-    case ActionSource::kSmoothed: return "smoothed";
-  }
-  return "?";
+namespace {
+
+const EnumNames<ActionSource>& actionSourceNames() {
+  static const EnumNames<ActionSource> names = {{"keypoints", ActionSource::kKeypoints},
+                                                {"ground_truth", ActionSource::kGroundTruth},
+                                                {"smoothed", ActionSource::kSmoothed}};
+  return names;
 }
 
+// The `dataset:` section, declared once: the observation spec's keys, then the builder's own.
+const FieldTable<DatasetBuildOptions>& datasetFields() {
+  using O = DatasetBuildOptions;
+  static const auto table = FieldTable<O>()
+      .inlined(&O::spec, ObservationSpec::configFields())
+      .choice("action_source", &O::action_source, actionSourceNames())
+      .number("smoothing_sigma_frames", [](O& o) -> double& { return o.track.smoothing_sigma_frames; }, 0.1, 100.0)
+      .number("max_step_px", [](O& o) -> double& { return o.track.max_step_px; }, 0.0, 1e6)
+      .integer<int>("max_gap_frames", [](O& o) -> int& { return o.track.max_gap_frames; }, 1, 1000)
+      .integer<std::int64_t>("block_frames", &O::block_frames, 1, INT64_MAX)
+      .number("eval_fraction", &O::eval_fraction, 0.0, 1.0)
+      .integer<std::uint64_t>("seed", &O::seed, 0, INT64_MAX)
+      .integer<int>("compression", &O::compression, 0, 9)
+      .integer<std::int64_t>("max_frames", &O::max_frames, 0, INT64_MAX);
+  return table;
+}
+
+}  // namespace
+
+std::string actionSourceName(ActionSource source) { return enumName(actionSourceNames(), source); }
+
 DatasetBuildOptions DatasetBuildOptions::fromConfig(const ConfigNode& c) {
-  std::vector<std::string> known = ObservationSpec::configKeys();
-  for (const char* k : {"action_source", "smoothing_sigma_frames", "max_step_px", "max_gap_frames", "block_frames",
-                        "eval_fraction", "seed", "compression", "max_frames"})
-    known.push_back(k);
-  c.rejectUnknownKeys(known);
-  DatasetBuildOptions o;
-  o.spec = ObservationSpec::fromConfig(c);
-  const std::string source = c.getChoice("action_source", {"keypoints", "ground_truth", "smoothed"}, "keypoints");
-  o.action_source = source == "ground_truth" ? ActionSource::kGroundTruth
-                    : source == "smoothed"   ? ActionSource::kSmoothed
-                                             : ActionSource::kKeypoints;
+  DatasetBuildOptions o = datasetFields().read(c);
+  o.spec.validate();
   o.track.min_confidence = o.spec.min_confidence;
-  o.track.smoothing_sigma_frames = c.getDouble("smoothing_sigma_frames", 2.0, 0.1, 100.0);
-  o.track.max_step_px = c.getDouble("max_step_px", 60.0, 0.0, 1e6);
-  o.track.max_gap_frames = static_cast<int>(c.getInt("max_gap_frames", 5, 1, 1000));
-  o.block_frames = c.getInt("block_frames", 300, 1);
-  o.eval_fraction = c.getDouble("eval_fraction", 0.2, 0.0, 1.0);
-  o.seed = static_cast<std::uint64_t>(c.getInt("seed", 0, 0));
-  o.compression = static_cast<int>(c.getInt("compression", 1, 0, 9));
-  o.max_frames = c.getInt("max_frames", 0, 0);
   return o;
 }
 
 std::string DatasetBuildOptions::toYaml() const {
-  YAML::Node n = spec.toYaml();
-  n.remove("frame_width");
-  n.remove("frame_height");
-  n.remove("fps");
-  n["action_source"] = actionSourceName(action_source);
-  n["smoothing_sigma_frames"] = track.smoothing_sigma_frames;
-  n["max_step_px"] = track.max_step_px;
-  n["max_gap_frames"] = track.max_gap_frames;
-  n["block_frames"] = block_frames;
-  n["eval_fraction"] = eval_fraction;
-  n["seed"] = seed;
-  n["compression"] = compression;
-  n["max_frames"] = max_frames;
+  // The resolved section (frame size and fps are the session's, recorded with the dataset's spec).
+  YAML::Node n = datasetFields().dump(*this);
   YAML::Emitter out;
   out << n;
   return out.c_str();

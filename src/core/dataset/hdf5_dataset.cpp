@@ -6,196 +6,39 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
+#include <type_traits>
 
 #include <hdf5.h>
 #include <yaml-cpp/yaml.h>
 
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/policy/keypoint_features.h"
+#include "diffusion_facilitator/core/observation/keypoint_features.h"
+#include "core/dataset/hdf5_file.h"
 
 namespace diffusion_facilitator {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Owns one HDF5 identifier and closes it with the matching H5?close.
-class Handle {
- public:
-  Handle() = default;
-  Handle(hid_t id, herr_t (*closer)(hid_t)) : id_(id), closer_(closer) {}
-  Handle(Handle&& o) noexcept : id_(o.id_), closer_(o.closer_) { o.id_ = -1; }
-  Handle& operator=(Handle&& o) noexcept {
-    reset();
-    id_ = o.id_;
-    closer_ = o.closer_;
-    o.id_ = -1;
-    return *this;
-  }
-  ~Handle() { reset(); }
-  void reset() {
-    if (id_ >= 0 && closer_) closer_(id_);
-    id_ = -1;
-  }
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_ = -1;
-  herr_t (*closer_)(hid_t) = nullptr;
-};
-
-void quietHdf5() {
-  // HDF5 prints an error stack to stderr by default; the core reports through exceptions instead.
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-}
-
-void check(herr_t status, const std::string& what) {
-  if (status < 0) throw FormatError(what);
-}
-
-// A failed write says why when errno does (a full disk, a read-only file system, a file-size limit).
-void checkWrite(herr_t status, const std::string& what) {
-  if (status < 0) throw FormatError(what + writeFailureHint(errno));
-}
-
-// Every dataset carries a Fletcher-32 checksum per chunk, which HDF5 verifies on each read: a flipped byte
-// in the stored data is a read error (FormatError), never a silently wrong number. (The file's metadata,
-// attributes included, has checksums of its own in the 1.10 object-header format, see createFile.)
-void addChecksum(hid_t dcpl, const std::string& name) {
-  check(H5Pset_fletcher32(dcpl), "cannot enable the checksum of " + name);
-}
-
-Handle must(hid_t id, herr_t (*closer)(hid_t), const std::string& what) {
-  if (id < 0) throw FormatError(what);
-  return Handle(id, closer);
-}
-
-Handle stringType() {
-  Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(t.get(), H5T_VARIABLE);
-  H5Tset_cset(t.get(), H5T_CSET_UTF8);
-  return t;
-}
-
-void writeStringAttribute(hid_t obj, const std::string& name, const std::string& value) {
-  Handle type = stringType();
-  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle attr = must(H5Acreate2(obj, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
-                     "cannot create attribute " + name);
-  const char* data = value.c_str();
-  check(H5Awrite(attr.get(), type.get(), &data), "cannot write attribute " + name);
-}
-
-template <typename T>
-void writeNumericAttribute(hid_t obj, const std::string& name, hid_t type, const std::vector<T>& values, bool scalar) {
-  const hsize_t n = values.size();
-  Handle space(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), H5Sclose);
-  Handle attr = must(H5Acreate2(obj, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
-                     "cannot create attribute " + name);
-  check(H5Awrite(attr.get(), type, values.data()), "cannot write attribute " + name);
-}
-
-Handle openAttribute(hid_t obj, const std::string& file, const std::string& name) {
-  if (H5Aexists(obj, name.c_str()) <= 0) throw FormatError(file + ": attribute '" + name + "' is missing");
-  return must(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, file + ": cannot open attribute " + name);
-}
-
-std::string readStringAttribute(hid_t obj, const std::string& file, const std::string& name) {
-  Handle attr = openAttribute(obj, file, name);
-  Handle type = stringType();
-  char* data = nullptr;
-  check(H5Aread(attr.get(), type.get(), &data), file + ": cannot read attribute " + name);
-  std::string value = data ? data : "";
-  H5free_memory(data);
-  return value;
-}
-
-template <typename T>
-std::vector<T> readNumericAttribute(hid_t obj, const std::string& file, const std::string& name, hid_t type) {
-  Handle attr = openAttribute(obj, file, name);
-  Handle space(H5Aget_space(attr.get()), H5Sclose);
-  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
-  if (n < 0) throw FormatError(file + ": attribute " + name + " is unreadable");
-  std::vector<T> values(static_cast<std::size_t>(n));
-  check(H5Aread(attr.get(), type, values.data()), file + ": cannot read attribute " + name);
-  return values;
-}
-
-// An extendible, chunked dataset appended to along its first axis.
-struct Column {
-  Handle dataset;
-  hid_t mem_type = -1;
-  std::vector<hsize_t> row_shape;  // dims after the first
-  std::size_t rowElements() const {
-    std::size_t n = 1;
-    for (hsize_t d : row_shape) n *= d;
-    return n;
-  }
-};
-
-Column createColumn(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type,
-                    const std::vector<hsize_t>& row_shape, hsize_t chunk_rows, int deflate) {
-  std::vector<hsize_t> dims{0}, max_dims{H5S_UNLIMITED}, chunk{chunk_rows};
-  for (hsize_t d : row_shape) {
-    dims.push_back(d);
-    max_dims.push_back(d);
-    chunk.push_back(d);
-  }
-  const int rank = static_cast<int>(dims.size());
-  Handle space(H5Screate_simple(rank, dims.data(), max_dims.data()), H5Sclose);
-  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-  check(H5Pset_chunk(dcpl.get(), rank, chunk.data()), "cannot set chunking of " + name);
-  if (deflate > 0) check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate)), "cannot enable deflate on " + name);
-  addChecksum(dcpl.get(), name);
-  Column c;
-  c.dataset = must(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
-                   H5Dclose, "cannot create dataset " + name);
-  c.mem_type = mem_type;
-  c.row_shape = row_shape;
-  return c;
-}
-
-void appendRows(Column& c, hsize_t start, hsize_t count, const void* data, const std::string& name) {
-  std::vector<hsize_t> new_dims{start + count}, offset{start}, extent{count};
-  for (hsize_t d : c.row_shape) {
-    new_dims.push_back(d);
-    offset.push_back(0);
-    extent.push_back(d);
-  }
-  check(H5Dset_extent(c.dataset.get(), new_dims.data()), "cannot extend " + name);
-  Handle file_space(H5Dget_space(c.dataset.get()), H5Sclose);
-  check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr, extent.data(), nullptr),
-        "cannot select rows of " + name);
-  Handle mem_space(H5Screate_simple(static_cast<int>(extent.size()), extent.data(), nullptr), H5Sclose);
-  errno = 0;
-  checkWrite(H5Dwrite(c.dataset.get(), c.mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, data),
-             "cannot write " + name);
-}
-
-// A fixed-shape dataset written in one go from memory.
-template <typename T>
-void writeArray(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type, const std::vector<T>& values,
-                const std::vector<hsize_t>& dims) {
-  std::size_t n = 1;
-  for (hsize_t d : dims) n *= d;
-  if (values.size() != n) throw InputError("dataset column " + name + " has " + std::to_string(values.size()) +
-                                           " values, expected " + std::to_string(n));
-  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  // One chunk of the whole array, for its checksum (an empty array cannot be chunked, and has no data).
-  Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-  if (n > 0) {
-    check(H5Pset_chunk(dcpl.get(), static_cast<int>(dims.size()), dims.data()), "cannot set chunking of " + name);
-    addChecksum(dcpl.get(), name);
-  }
-  Handle d = must(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
-                  H5Dclose, "cannot create " + name);
-  errno = 0;
-  if (n > 0) checkWrite(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "cannot write " + name);
-}
+using namespace hdf5;  // this file is the dataset schema on top of the HDF5 helpers
 
 constexpr const char* kObservations = "observations";
+
+// The dataset's per-frame columns, listed once: name, stored type, type in memory, the values, the shape
+// (frames first). finish() writes and the reader reads by walking this list. `Frames` is DatasetFrames,
+// const for the writer; `xy` is the facilitator's track interleaved (x, y) per joint, as stored.
+template <typename Frames, typename XY, typename Visit>
+void forEachFrameColumn(Frames& fr, XY& xy, hsize_t F, hsize_t P, hsize_t J, Visit&& visit) {
+  visit("keypoints", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, fr.keypoints, std::vector<hsize_t>{F, P, 25, 3});
+  visit("person_id", H5T_STD_I32LE, H5T_NATIVE_INT32, fr.person_id, std::vector<hsize_t>{F, P});
+  visit("person_role", H5T_STD_U8LE, H5T_NATIVE_UINT8, fr.person_role, std::vector<hsize_t>{F, P});
+  visit("facilitator_xy", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, xy, std::vector<hsize_t>{F, J, 2});
+  visit("facilitator_valid", H5T_STD_U8LE, H5T_NATIVE_UINT8, fr.track.valid, std::vector<hsize_t>{F, J});
+  visit("split", H5T_STD_U8LE, H5T_NATIVE_UINT8, fr.split, std::vector<hsize_t>{F});
+  visit("block", H5T_STD_I32LE, H5T_NATIVE_INT32, fr.block, std::vector<hsize_t>{F});
+}
 
 }  // namespace
 
@@ -258,7 +101,9 @@ std::vector<std::int64_t> sampleFrames(const DatasetFrames& frames, const Observ
 // ---------------------------------------------------------------------------------------------- writer
 
 struct DatasetWriter::Impl {
-  std::string path, tmp_path;
+  std::string path;
+  // Declared before the file handle, so that the file is closed before an unfinished temporary is removed.
+  std::optional<AtomicOutputFile> output;
   DatasetMetadata meta;
   Handle file;
   Column observations;
@@ -273,17 +118,17 @@ DatasetWriter::DatasetWriter(const std::string& path, const DatasetMetadata& met
   metadata.spec.validate();
   Impl& m = *impl_;
   m.path = path;
-  m.tmp_path = path + ".tmp";
+  m.output.emplace(path);
   m.meta = metadata;
   m.with_images = isImageConditioning(metadata.spec.conditioning);
   const fs::path parent = fs::path(path).parent_path();
   if (!parent.empty()) fs::create_directories(parent);
   // The 1.10 file format: object headers and the superblock carry checksums (attributes included).
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST), m.tmp_path + ": cannot select the file format");
+  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST), m.output->temporaryPath() + ": cannot select the file format");
   errno = 0;
-  m.file = Handle(H5Fcreate(m.tmp_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
-  if (!m.file.ok()) throw FormatError(m.tmp_path + ": cannot create the dataset file" + writeFailureHint(errno));
+  m.file = Handle(H5Fcreate(m.output->temporaryPath().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+  if (!m.file.ok()) throw FormatError(m.output->temporaryPath() + ": cannot create the dataset file" + writeFailureHint(errno));
   if (m.with_images) {
     const hsize_t s = static_cast<hsize_t>(metadata.spec.image_size);
     m.observations = createColumn(m.file.get(), kObservations, H5T_STD_U8LE, H5T_NATIVE_UINT8, {s, s, 3}, 1,
@@ -295,8 +140,7 @@ DatasetWriter::~DatasetWriter() {
   if (!impl_ || impl_->finished) return;
   impl_->observations.dataset.reset();
   impl_->file.reset();
-  std::error_code ec;
-  fs::remove(impl_->tmp_path, ec);
+  impl_->output->discard();
 }
 
 std::int64_t DatasetWriter::images() const { return static_cast<std::int64_t>(impl_->images); }
@@ -329,18 +173,15 @@ void DatasetWriter::finish(const DatasetFrames& fr, const ActionNormalization& n
     throw InputError(m.path + ": the facilitator track does not match the frames or the joint set");
   if (normalization.dims() != 2 * J * H) throw InputError("normalisation statistics have the wrong size");
   const hid_t f = m.file.get();
-  writeArray(f, "keypoints", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, fr.keypoints, {F, P, 25, 3});
-  writeArray(f, "person_id", H5T_STD_I32LE, H5T_NATIVE_INT32, fr.person_id, {F, P});
-  writeArray(f, "person_role", H5T_STD_U8LE, H5T_NATIVE_UINT8, fr.person_role, {F, P});
   std::vector<float> xy(static_cast<std::size_t>(F * J * 2));
   for (std::size_t i = 0; i < static_cast<std::size_t>(F * J); ++i) {
     xy[2 * i] = fr.track.x[i];
     xy[2 * i + 1] = fr.track.y[i];
   }
-  writeArray(f, "facilitator_xy", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, xy, {F, J, 2});
-  writeArray(f, "facilitator_valid", H5T_STD_U8LE, H5T_NATIVE_UINT8, fr.track.valid, {F, J});
-  writeArray(f, "split", H5T_STD_U8LE, H5T_NATIVE_UINT8, fr.split, {F});
-  writeArray(f, "block", H5T_STD_I32LE, H5T_NATIVE_INT32, fr.block, {F});
+  forEachFrameColumn(fr, xy, F, P, J, [&](const char* name, hid_t file_type, hid_t mem_type, const auto& values,
+                                          const std::vector<hsize_t>& dims) {
+    writeArray(f, name, file_type, mem_type, values, dims);
+  });
   Handle group = must(H5Gcreate2(f, "normalization", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
                       "cannot create the normalization group");
   writeArray(group.get(), "action_mean", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, normalization.mean, {H, J, 2});
@@ -368,9 +209,9 @@ void DatasetWriter::finish(const DatasetFrames& fr, const ActionNormalization& n
   writeNumericAttribute<std::int64_t>(f, "failures", H5T_NATIVE_INT64, {fr.track.failures}, true);
   m.observations.dataset.reset();
   errno = 0;
-  checkWrite(H5Fflush(f, H5F_SCOPE_GLOBAL), m.tmp_path + ": flush failed");
+  checkWrite(H5Fflush(f, H5F_SCOPE_GLOBAL), m.output->temporaryPath() + ": flush failed");
   m.file.reset();
-  fs::rename(m.tmp_path, m.path);
+  m.output->commit();
   m.finished = true;
 }
 
@@ -466,13 +307,13 @@ DatasetReader::DatasetReader(const std::string& path) : impl_(std::make_unique<I
     fr.slots = static_cast<int>(dims[1]);
   }
   const hsize_t P = static_cast<hsize_t>(fr.slots);
-  fr.keypoints = m.readAll<float>("keypoints", H5T_NATIVE_FLOAT, {F, P, 25, 3});
-  fr.person_id = m.readAll<std::int32_t>("person_id", H5T_NATIVE_INT32, {F, P});
-  fr.person_role = m.readAll<std::uint8_t>("person_role", H5T_NATIVE_UINT8, {F, P});
-  const std::vector<float> xy = m.readAll<float>("facilitator_xy", H5T_NATIVE_FLOAT, {F, J, 2});
+  std::vector<float> xy;
+  forEachFrameColumn(fr, xy, F, P, J, [&](const char* name, hid_t, hid_t mem_type, auto& values,
+                                          const std::vector<hsize_t>& dims) {
+    values = m.readAll<typename std::decay_t<decltype(values)>::value_type>(name, mem_type, dims);
+  });
   fr.track.joints = static_cast<int>(J);
   fr.track.frames = d.frames;
-  fr.track.valid = m.readAll<std::uint8_t>("facilitator_valid", H5T_NATIVE_UINT8, {F, J});
   fr.track.failures = d.failures;
   fr.track.x.resize(static_cast<std::size_t>(F * J));
   fr.track.y.resize(static_cast<std::size_t>(F * J));
@@ -480,8 +321,6 @@ DatasetReader::DatasetReader(const std::string& path) : impl_(std::make_unique<I
     fr.track.x[i] = xy[2 * i];
     fr.track.y[i] = xy[2 * i + 1];
   }
-  fr.split = m.readAll<std::uint8_t>("split", H5T_NATIVE_UINT8, {F});
-  fr.block = m.readAll<std::int32_t>("block", H5T_NATIVE_INT32, {F});
   for (float v : fr.keypoints)
     if (!std::isfinite(v)) throw FormatError(path + ": a stored keypoint is not finite (corrupt file?)");
   m.norm.mean = m.readAll<float>("normalization/action_mean", H5T_NATIVE_FLOAT, {H, J, 2});

@@ -5,6 +5,7 @@
 #include <limits>
 #include <tuple>
 
+#include "diffusion_facilitator/core/config/field_table.h"
 #include "diffusion_facilitator/core/errors.h"
 
 namespace diffusion_facilitator {
@@ -134,5 +135,53 @@ PeopleFrame PoseTracker::update(PeopleFrame frame) {
   }
   return frame;
 }
+
+namespace {
+
+// The facilitator's identification: by seat or by id (optional each, not both); angles in degrees.
+const FieldTable<PoseTrackerOptions>& facilitatorFields() {
+  using O = PoseTrackerOptions;
+  constexpr double kDeg = M_PI / 180.0;
+  static const auto table = FieldTable<O>()
+      .custom("seat_azimuth_deg",
+              [](const ConfigNode& f, O& o) {
+                if (f.has("seat_azimuth_deg")) o.facilitator_azimuth = f.getDouble("seat_azimuth_deg", 0.0, -360.0, 360.0) * kDeg;
+              },
+              [](const O& o, YAML::Node& out) {
+                if (o.facilitator_azimuth) out["seat_azimuth_deg"] = *o.facilitator_azimuth / kDeg;
+              })
+      .custom("id",
+              [](const ConfigNode& f, O& o) {
+                if (f.has("id")) o.facilitator_id = static_cast<int>(f.getInt("id", 0, 0, 1 << 30));
+              },
+              [](const O& o, YAML::Node& out) {
+                if (o.facilitator_id) out["id"] = *o.facilitator_id;
+              })
+      .angleDegrees("seat_tolerance_deg", &O::facilitator_azimuth_tolerance, 0.1, 180.0);
+  return table;
+}
+
+// The `tracking` section; `enabled` is its caller's (the default depends on the backend).
+const FieldTable<PoseTrackerOptions>& trackingFields() {
+  using O = PoseTrackerOptions;
+  static const auto table = FieldTable<O>()
+      .known("enabled")
+      .angleDegrees("max_match_angle_deg", &O::max_match_angle, 0.1, 180.0)
+      .number("skeleton_weight", &O::skeleton_weight, 0.0, 100.0)
+      .number("max_gap_s", &O::max_gap, 0.0, 3600.0)
+      .custom("facilitator", [](const ConfigNode& t, O& o) { facilitatorFields().readInto(t.child("facilitator"), o); },
+              [](const O& o, YAML::Node& out) { out["facilitator"] = facilitatorFields().dump(o); });
+  return table;
+}
+
+}  // namespace
+
+PoseTrackerOptions trackerOptionsFromConfig(const ConfigNode& t) {
+  const PoseTrackerOptions o = trackingFields().read(t);
+  if (o.facilitator_azimuth && o.facilitator_id)
+    throw ConfigError(t.child("facilitator").path() + ": set either seat_azimuth_deg or id for the facilitator, not both");
+  return o;
+}
+
 
 }  // namespace diffusion_facilitator

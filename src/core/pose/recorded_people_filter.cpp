@@ -7,7 +7,7 @@
 
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/pose/equirect_geometry.h"
-#include "diffusion_facilitator/core/pose/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/pose/pose_tracker.h"
 
 namespace diffusion_facilitator {
 

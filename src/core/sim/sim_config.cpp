@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "diffusion_facilitator/core/config/field_table.h"
 #include "diffusion_facilitator/core/errors.h"
 
 namespace diffusion_facilitator {
@@ -18,81 +19,177 @@ double wrapAngle(double a) {
   return a - kPi;
 }
 
-std::vector<std::string> readStringList(const ConfigNode& node, const std::string& key,
-                                        const std::vector<std::string>& fallback) {
-  const YAML::Node n = node.yaml()[key];
-  if (!n.IsDefined() || n.IsNull()) return fallback;
-  const std::string where = (node.path().empty() ? "" : node.path() + ".") + key;
-  if (!n.IsSequence()) throw ConfigError(where + ": expected a list of strings");
-  std::vector<std::string> out;
-  for (const auto& item : n) {
-    if (!item.IsScalar()) throw ConfigError(where + ": expected a list of strings");
-    out.push_back(item.Scalar());
+const EnumNames<FacilitatorStyle>& styleEnumNames() {
+  static const EnumNames<FacilitatorStyle> names = {{"teacher", FacilitatorStyle::kTeacher},
+                                                    {"musician", FacilitatorStyle::kMusician},
+                                                    {"music_teacher", FacilitatorStyle::kMusicTeacher}};
+  return names;
+}
+
+const EnumNames<FacilitatorSeat>& seatEnumNames() {
+  static const EnumNames<FacilitatorSeat> names = {{"human", FacilitatorSeat::kHuman}, {"robot", FacilitatorSeat::kRobot}};
+  return names;
+}
+
+// The settings of each record, declared once (field_table.h): reading, unknown keys and the resolved dump
+// in session.yaml all follow from these tables.
+const FieldTable<StyleParams>& styleFields() {
+  using S = StyleParams;
+  static const auto table = FieldTable<S>()
+      .number("speak_share", &S::speak_share, 0.0, 0.9)
+      .number("speak_gesture_rate", &S::speak_gesture_rate, 0.0, 600.0)
+      .number("listen_gesture_rate", &S::listen_gesture_rate, 0.0, 600.0)
+      .number("gesture_min_m", &S::gesture_min_m, 0.0, 1.0)
+      .number("gesture_max_m", &S::gesture_max_m, &S::gesture_min_m, 1.0)
+      .number("stroke_min_s", &S::stroke_min_s, 0.05, 10.0)
+      .number("stroke_max_s", &S::stroke_max_s, &S::stroke_min_s, 10.0)
+      .integer<int>("strokes_min", &S::strokes_min, 1, 50)
+      .integer<int>("strokes_max", &S::strokes_max, [](const S& s) { return std::int64_t{s.strokes_min}; }, 50)
+      .number("invite_reach_m", &S::invite_reach_m, 0.0, 0.8)
+      .number("idle_drift_m", &S::idle_drift_m, 0.0, 0.2)
+      .number("sway_m", &S::sway_m, 0.0, 0.2)
+      .number("nod_amplitude_rad", &S::nod_amplitude_rad, 0.0, 0.6)
+      .number("rhythm_rate", &S::rhythm_rate, 0.0, 60.0)
+      .number("rhythm_amplitude_m", &S::rhythm_amplitude_m, 0.0, 0.5)
+      .number("rhythm_hz", &S::rhythm_hz, 0.2, 5.0)
+      .number("outlier_max_px", &S::outlier_max_px, 0.0, 2000.0);
+  return table;
+}
+
+// The seat layout: two lists of one entry per seat, read and written together.
+void readSeats(const ConfigNode& sc, SceneParams& s) {
+  const std::vector<SeatSpec> defaults = s.seats.empty() ? defaultSeats() : s.seats;
+  std::vector<double> az_default;
+  std::vector<std::string> role_default;
+  for (const SeatSpec& d : defaults) {
+    az_default.push_back(d.azimuth * 180.0 / kPi);
+    role_default.push_back(roleName(d.role));
   }
+  const std::vector<double> az = sc.getDoubleList("seat_azimuths_deg", az_default);
+  const std::vector<std::string> roles = sc.getStringList("seat_roles", role_default);
+  if (az.size() != roles.size())
+    throw ConfigError("scene: seat_azimuths_deg has " + std::to_string(az.size()) + " entries but seat_roles has " +
+                      std::to_string(roles.size()) + "; give one role per seat");
+  s.seats.clear();
+  for (std::size_t i = 0; i < az.size(); ++i) {
+    SeatSpec seat;
+    seat.id = static_cast<int>(i);
+    seat.azimuth = wrapAngle(az[i] * kPi / 180.0);
+    if (roles[i] != "facilitator" && roles[i] != "participant")
+      throw ConfigError("scene.seat_roles[" + std::to_string(i) + "]: allowed values are facilitator, participant; "
+                        "got '" + roles[i] + "'");
+    seat.role = parseRole(roles[i]);
+    s.seats.push_back(seat);
+  }
+  validateSeats(s.seats);
+}
+
+void dumpSeats(const SceneParams& s, YAML::Node& out) {
+  for (const SeatSpec& seat : s.seats) {
+    out["seat_azimuths_deg"].push_back(seat.azimuth * 180.0 / kPi);
+    out["seat_roles"].push_back(roleName(seat.role));
+  }
+}
+
+const FieldTable<SceneParams>& sceneFields() {
+  using S = SceneParams;
+  static const auto table = FieldTable<S>()
+      .number("camera_height", &S::camera_height, 0.3, 2.5)
+      .number("table_height", &S::table_height, 0.2, [](const S& s) { return s.camera_height - 0.05; })
+      .number("table_radius", &S::table_radius, 0.1, 3.0)
+      .number("seat_distance", &S::seat_distance, [](const S& s) { return s.table_radius + 0.2; }, 5.0)
+      .custom("seat_azimuths_deg", readSeats, dumpSeats)
+      .known("seat_roles");  // read and dumped with seat_azimuths_deg
+  return table;
+}
+
+const FieldTable<DiscussionParams>& discussionFields() {
+  using D = DiscussionParams;
+  static const auto table = FieldTable<D>()
+      .number("turn_median_s", &D::turn_median_s, 0.5, 600.0)
+      .number("turn_sigma", &D::turn_sigma, 0.0, 2.0)
+      .number("pause_mean_s", &D::pause_mean_s, 0.05, 60.0)
+      .number("long_pause_s", &D::long_pause_s, 0.5, 120.0)
+      .number("invite_pause_prob", &D::invite_pause_prob, 0.0, 1.0)
+      .number("long_turn_s", &D::long_turn_s, 0.5, 600.0);
+  return table;
+}
+
+const FieldTable<EstimatorNoiseParams>& estimatorFields() {
+  using E = EstimatorNoiseParams;
+  static const auto table = FieldTable<E>()
+      .number("jitter_px", &E::jitter_px, 0.0, 100.0)
+      .number("jitter_motion_gain", &E::jitter_motion_gain, 0.0, 10.0)
+      .number("drift_px", &E::drift_px, 0.0, 100.0)
+      .number("dropout_rate", &E::dropout_rate, 0.0, 0.5)
+      .number("small_outlier_rate", &E::small_outlier_rate, 0.0, 0.5)
+      .number("outlier_motion_gain", &E::outlier_motion_gain, 0.0, 1.0)
+      .number("small_outlier_min_px", &E::small_outlier_min_px, 0.0, 2000.0)
+      .number("small_outlier_max_px", &E::small_outlier_max_px, &E::small_outlier_min_px, 2000.0)
+      .number("large_interval_min_s", &E::large_interval_min_s, 1.0, 1e6)
+      .number("large_interval_max_s", &E::large_interval_max_s, &E::large_interval_min_s, 1e6)
+      .number("min_confidence", &E::min_confidence, 0.01, 1.0)
+      .number("max_confidence", &E::max_confidence, &E::min_confidence, 1.0);
+  return table;
+}
+
+const FieldTable<SimulatorConfig>& simulatorFields() {
+  using C = SimulatorConfig;
+  static const auto table = FieldTable<C>()
+      .choice("style", &C::style, styleEnumNames())
+      .number("duration_s", &C::duration_s, 0.1, 24 * 3600.0)
+      .number("fps", &C::fps, 1.0, 240.0)
+      .integer<int>("image_width", &C::image_width, 64, 16384)
+      .integer<int>("image_height", &C::image_height, 32, 8192)
+      .integer<std::uint64_t>("seed", &C::seed, 0, INT64_MAX)
+      .flag("render", &C::render)
+      .choice("facilitator", &C::facilitator, seatEnumNames())
+      .integer<int>("jpeg_quality", &C::jpeg_quality, 10, 100)
+      .section("scene", &C::scene, sceneFields())
+      .section("discussion", &C::discussion, discussionFields())
+      .section("estimator", &C::estimator, estimatorFields())
+      .known("styles");  // per-style blocks, read by loadSimulatorConfig (styleFields)
+  return table;
+}
+
+template <typename E>
+std::vector<std::string> namesOf(const EnumNames<E>& names) {
+  std::vector<std::string> out;
+  for (const auto& entry : names) out.push_back(entry.first);
   return out;
 }
 
-StyleParams readStyle(const ConfigNode& n, StyleParams s) {
-  n.rejectUnknownKeys({"speak_share", "speak_gesture_rate", "listen_gesture_rate", "gesture_min_m", "gesture_max_m",
-                       "stroke_min_s", "stroke_max_s", "strokes_min", "strokes_max", "invite_reach_m",
-                       "idle_drift_m", "sway_m", "nod_amplitude_rad", "rhythm_rate", "rhythm_amplitude_m",
-                       "rhythm_hz", "outlier_max_px"});
-  s.speak_share = n.getDouble("speak_share", s.speak_share, 0.0, 0.9);
-  s.speak_gesture_rate = n.getDouble("speak_gesture_rate", s.speak_gesture_rate, 0.0, 600.0);
-  s.listen_gesture_rate = n.getDouble("listen_gesture_rate", s.listen_gesture_rate, 0.0, 600.0);
-  s.gesture_min_m = n.getDouble("gesture_min_m", s.gesture_min_m, 0.0, 1.0);
-  s.gesture_max_m = n.getDouble("gesture_max_m", s.gesture_max_m, s.gesture_min_m, 1.0);
-  s.stroke_min_s = n.getDouble("stroke_min_s", s.stroke_min_s, 0.05, 10.0);
-  s.stroke_max_s = n.getDouble("stroke_max_s", s.stroke_max_s, s.stroke_min_s, 10.0);
-  s.strokes_min = static_cast<int>(n.getInt("strokes_min", s.strokes_min, 1, 50));
-  s.strokes_max = static_cast<int>(n.getInt("strokes_max", s.strokes_max, s.strokes_min, 50));
-  s.invite_reach_m = n.getDouble("invite_reach_m", s.invite_reach_m, 0.0, 0.8);
-  s.idle_drift_m = n.getDouble("idle_drift_m", s.idle_drift_m, 0.0, 0.2);
-  s.sway_m = n.getDouble("sway_m", s.sway_m, 0.0, 0.2);
-  s.nod_amplitude_rad = n.getDouble("nod_amplitude_rad", s.nod_amplitude_rad, 0.0, 0.6);
-  s.rhythm_rate = n.getDouble("rhythm_rate", s.rhythm_rate, 0.0, 60.0);
-  s.rhythm_amplitude_m = n.getDouble("rhythm_amplitude_m", s.rhythm_amplitude_m, 0.0, 0.5);
-  s.rhythm_hz = n.getDouble("rhythm_hz", s.rhythm_hz, 0.2, 5.0);
-  s.outlier_max_px = n.getDouble("outlier_max_px", s.outlier_max_px, 0.0, 2000.0);
-  return s;
+template <typename E>
+E parseName(const EnumNames<E>& names, const std::string& name, const std::string& what) {
+  for (const auto& [n, v] : names)
+    if (n == name) return v;
+  std::string allowed;
+  for (const auto& entry : names) allowed += (allowed.empty() ? "" : ", ") + entry.first;
+  throw ConfigError("unknown " + what + " '" + name + "'; allowed: " + allowed);
 }
 
 }  // namespace
 
 const std::vector<std::string>& styleNames() {
-  static const std::vector<std::string> names = {"teacher", "musician", "music_teacher"};
+  static const std::vector<std::string> names = namesOf(styleEnumNames());
   return names;
 }
 
-std::string styleName(FacilitatorStyle style) {
-  switch (style) {
-    case FacilitatorStyle::kTeacher: return "teacher";
-    case FacilitatorStyle::kMusician: return "musician";
-    case FacilitatorStyle::kMusicTeacher: return "music_teacher";
-  }
-  return "teacher";
-}
+std::string styleName(FacilitatorStyle style) { return enumName(styleEnumNames(), style); }
 
 FacilitatorStyle parseFacilitatorStyle(const std::string& name) {
-  if (name == "teacher") return FacilitatorStyle::kTeacher;
-  if (name == "musician") return FacilitatorStyle::kMusician;
-  if (name == "music_teacher" || name == "music-teacher") return FacilitatorStyle::kMusicTeacher;
-  throw ConfigError("unknown facilitator style '" + name + "'; allowed: teacher, musician, music_teacher");
+  return parseName(styleEnumNames(), name == "music-teacher" ? "music_teacher" : name, "facilitator style");
 }
 
 const std::vector<std::string>& facilitatorSeatNames() {
-  static const std::vector<std::string> names = {"human", "robot"};
+  static const std::vector<std::string> names = namesOf(seatEnumNames());
   return names;
 }
 
-std::string facilitatorSeatName(FacilitatorSeat seat) {
-  return seat == FacilitatorSeat::kRobot ? "robot" : "human";
-}
+std::string facilitatorSeatName(FacilitatorSeat seat) { return enumName(seatEnumNames(), seat); }
 
 FacilitatorSeat parseFacilitatorSeat(const std::string& name) {
-  if (name == "human") return FacilitatorSeat::kHuman;
-  if (name == "robot") return FacilitatorSeat::kRobot;
-  throw ConfigError("unknown facilitator '" + name + "'; allowed: human, robot");
+  return parseName(seatEnumNames(), name, "facilitator");
 }
 
 std::int64_t SimulatorConfig::frameCount() const {
@@ -198,153 +295,21 @@ void validateSeats(const std::vector<SeatSpec>& seats, double min_separation) {
 }
 
 SimulatorConfig loadSimulatorConfig(const ConfigNode& node) {
-  node.rejectUnknownKeys({"style", "duration_s", "fps", "image_width", "image_height", "seed", "render",
-                          "facilitator", "jpeg_quality", "scene", "discussion", "estimator", "styles"});
-  SimulatorConfig c;
-  c.style = parseFacilitatorStyle(node.getChoice("style", styleNames(), "teacher"));
-  c.duration_s = node.getDouble("duration_s", c.duration_s, 0.1, 24 * 3600.0);
-  c.fps = node.getDouble("fps", c.fps, 1.0, 240.0);
-  c.image_width = static_cast<int>(node.getInt("image_width", c.image_width, 64, 16384));
-  c.image_height = static_cast<int>(node.getInt("image_height", c.image_height, 32, 8192));
+  SimulatorConfig c = simulatorFields().read(node);
   if (c.image_width != 2 * c.image_height)
     throw ConfigError("image_width must be twice image_height for an equirectangular frame, got " +
                       std::to_string(c.image_width) + "x" + std::to_string(c.image_height));
-  c.seed = static_cast<std::uint64_t>(node.getInt("seed", 1, 0));
-  c.render = node.getBool("render", c.render);
-  c.facilitator = parseFacilitatorSeat(node.getChoice("facilitator", facilitatorSeatNames(), "human"));
-  c.jpeg_quality = static_cast<int>(node.getInt("jpeg_quality", c.jpeg_quality, 10, 100));
-
-  const ConfigNode sc = node.child("scene");
-  sc.rejectUnknownKeys({"camera_height", "table_height", "table_radius", "seat_distance", "seat_azimuths_deg",
-                        "seat_roles"});
-  SceneParams& s = c.scene;
-  s.camera_height = sc.getDouble("camera_height", s.camera_height, 0.3, 2.5);
-  s.table_height = sc.getDouble("table_height", s.table_height, 0.2, s.camera_height - 0.05);
-  s.table_radius = sc.getDouble("table_radius", s.table_radius, 0.1, 3.0);
-  s.seat_distance = sc.getDouble("seat_distance", s.seat_distance, s.table_radius + 0.2, 5.0);
-  const std::vector<SeatSpec> defaults = defaultSeats();
-  std::vector<double> az_default;
-  std::vector<std::string> role_default;
-  for (const SeatSpec& d : defaults) {
-    az_default.push_back(d.azimuth * 180.0 / kPi);
-    role_default.push_back(roleName(d.role));
-  }
-  const std::vector<double> az = sc.getDoubleList("seat_azimuths_deg", az_default);
-  const std::vector<std::string> roles = readStringList(sc, "seat_roles", role_default);
-  if (az.size() != roles.size())
-    throw ConfigError("scene: seat_azimuths_deg has " + std::to_string(az.size()) + " entries but seat_roles has " +
-                      std::to_string(roles.size()) + "; give one role per seat");
-  for (std::size_t i = 0; i < az.size(); ++i) {
-    SeatSpec seat;
-    seat.id = static_cast<int>(i);
-    seat.azimuth = wrapAngle(az[i] * kPi / 180.0);
-    if (roles[i] != "facilitator" && roles[i] != "participant")
-      throw ConfigError("scene.seat_roles[" + std::to_string(i) + "]: allowed values are facilitator, participant; "
-                        "got '" + roles[i] + "'");
-    seat.role = parseRole(roles[i]);
-    s.seats.push_back(seat);
-  }
-  validateSeats(s.seats);
-
-  const ConfigNode dc = node.child("discussion");
-  dc.rejectUnknownKeys({"turn_median_s", "turn_sigma", "pause_mean_s", "long_pause_s", "invite_pause_prob",
-                        "long_turn_s"});
-  DiscussionParams& d = c.discussion;
-  d.turn_median_s = dc.getDouble("turn_median_s", d.turn_median_s, 0.5, 600.0);
-  d.turn_sigma = dc.getDouble("turn_sigma", d.turn_sigma, 0.0, 2.0);
-  d.pause_mean_s = dc.getDouble("pause_mean_s", d.pause_mean_s, 0.05, 60.0);
-  d.long_pause_s = dc.getDouble("long_pause_s", d.long_pause_s, 0.5, 120.0);
-  d.invite_pause_prob = dc.getDouble("invite_pause_prob", d.invite_pause_prob, 0.0, 1.0);
-  d.long_turn_s = dc.getDouble("long_turn_s", d.long_turn_s, 0.5, 600.0);
-
-  const ConfigNode ec = node.child("estimator");
-  ec.rejectUnknownKeys({"jitter_px", "jitter_motion_gain", "drift_px", "dropout_rate", "small_outlier_rate",
-                        "outlier_motion_gain", "small_outlier_min_px", "small_outlier_max_px", "large_interval_min_s",
-                        "large_interval_max_s", "min_confidence", "max_confidence"});
-  EstimatorNoiseParams& e = c.estimator;
-  e.jitter_px = ec.getDouble("jitter_px", e.jitter_px, 0.0, 100.0);
-  e.jitter_motion_gain = ec.getDouble("jitter_motion_gain", e.jitter_motion_gain, 0.0, 10.0);
-  e.drift_px = ec.getDouble("drift_px", e.drift_px, 0.0, 100.0);
-  e.dropout_rate = ec.getDouble("dropout_rate", e.dropout_rate, 0.0, 0.5);
-  e.small_outlier_rate = ec.getDouble("small_outlier_rate", e.small_outlier_rate, 0.0, 0.5);
-  e.outlier_motion_gain = ec.getDouble("outlier_motion_gain", e.outlier_motion_gain, 0.0, 1.0);
-  e.small_outlier_min_px = ec.getDouble("small_outlier_min_px", e.small_outlier_min_px, 0.0, 2000.0);
-  e.small_outlier_max_px = ec.getDouble("small_outlier_max_px", e.small_outlier_max_px, e.small_outlier_min_px, 2000.0);
-  e.large_interval_min_s = ec.getDouble("large_interval_min_s", e.large_interval_min_s, 1.0, 1e6);
-  e.large_interval_max_s = ec.getDouble("large_interval_max_s", e.large_interval_max_s, e.large_interval_min_s, 1e6);
-  e.min_confidence = ec.getDouble("min_confidence", e.min_confidence, 0.01, 1.0);
-  e.max_confidence = ec.getDouble("max_confidence", e.max_confidence, e.min_confidence, 1.0);
 
   const ConfigNode styles = node.child("styles");
   styles.rejectUnknownKeys(styleNames());
-  c.style_params = readStyle(styles.child(styleName(c.style)), defaultStyleParams(c.style));
+  c.style_params = styleFields().read(styles.child(styleName(c.style)), defaultStyleParams(c.style));
   // Check the other styles' blocks too, so a typo there is not found only when that style is used.
   for (const std::string& name : styleNames())
-    readStyle(styles.child(name), defaultStyleParams(parseFacilitatorStyle(name)));
+    styleFields().read(styles.child(name), defaultStyleParams(parseFacilitatorStyle(name)));
 
   // The resolved settings, recorded in session.yaml so the session can be made again.
-  YAML::Node r(YAML::NodeType::Map);
-  r["style"] = styleName(c.style);
-  r["duration_s"] = c.duration_s;
-  r["fps"] = c.fps;
-  r["image_width"] = c.image_width;
-  r["image_height"] = c.image_height;
-  r["seed"] = c.seed;
-  r["render"] = c.render;
-  r["facilitator"] = facilitatorSeatName(c.facilitator);
-  r["jpeg_quality"] = c.jpeg_quality;
-  YAML::Node rs;
-  rs["camera_height"] = s.camera_height;
-  rs["table_height"] = s.table_height;
-  rs["table_radius"] = s.table_radius;
-  rs["seat_distance"] = s.seat_distance;
-  for (const SeatSpec& seat : s.seats) {
-    rs["seat_azimuths_deg"].push_back(seat.azimuth * 180.0 / kPi);
-    rs["seat_roles"].push_back(roleName(seat.role));
-  }
-  r["scene"] = rs;
-  YAML::Node rd;
-  rd["turn_median_s"] = d.turn_median_s;
-  rd["turn_sigma"] = d.turn_sigma;
-  rd["pause_mean_s"] = d.pause_mean_s;
-  rd["long_pause_s"] = d.long_pause_s;
-  rd["invite_pause_prob"] = d.invite_pause_prob;
-  rd["long_turn_s"] = d.long_turn_s;
-  r["discussion"] = rd;
-  YAML::Node re;
-  re["jitter_px"] = e.jitter_px;
-  re["jitter_motion_gain"] = e.jitter_motion_gain;
-  re["drift_px"] = e.drift_px;
-  re["dropout_rate"] = e.dropout_rate;
-  re["small_outlier_rate"] = e.small_outlier_rate;
-  re["outlier_motion_gain"] = e.outlier_motion_gain;
-  re["small_outlier_min_px"] = e.small_outlier_min_px;
-  re["small_outlier_max_px"] = e.small_outlier_max_px;
-  re["large_interval_min_s"] = e.large_interval_min_s;
-  re["large_interval_max_s"] = e.large_interval_max_s;
-  re["min_confidence"] = e.min_confidence;
-  re["max_confidence"] = e.max_confidence;
-  r["estimator"] = re;
-  const StyleParams& p = c.style_params;
-  YAML::Node rp;
-  rp["speak_share"] = p.speak_share;
-  rp["speak_gesture_rate"] = p.speak_gesture_rate;
-  rp["listen_gesture_rate"] = p.listen_gesture_rate;
-  rp["gesture_min_m"] = p.gesture_min_m;
-  rp["gesture_max_m"] = p.gesture_max_m;
-  rp["stroke_min_s"] = p.stroke_min_s;
-  rp["stroke_max_s"] = p.stroke_max_s;
-  rp["strokes_min"] = p.strokes_min;
-  rp["strokes_max"] = p.strokes_max;
-  rp["invite_reach_m"] = p.invite_reach_m;
-  rp["idle_drift_m"] = p.idle_drift_m;
-  rp["sway_m"] = p.sway_m;
-  rp["nod_amplitude_rad"] = p.nod_amplitude_rad;
-  rp["rhythm_rate"] = p.rhythm_rate;
-  rp["rhythm_amplitude_m"] = p.rhythm_amplitude_m;
-  rp["rhythm_hz"] = p.rhythm_hz;
-  rp["outlier_max_px"] = p.outlier_max_px;
-  r["style_params"] = rp;
+  YAML::Node r = simulatorFields().dump(c);
+  r["style_params"] = styleFields().dump(c.style_params);
   c.resolved = r;
   return c;
 }

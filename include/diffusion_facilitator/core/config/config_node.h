@@ -3,12 +3,23 @@
 #pragma once
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
 
 namespace diffusion_facilitator {
+
+// The names an enumeration is written by in configuration files, in the order they are listed in messages.
+template <typename E>
+using EnumNames = std::vector<std::pair<std::string, E>>;
+
+// The name of `value` in `names` (the first, if it has several); throws std::logic_error for a value that has
+// none (a table that misses one).
+template <typename E>
+const std::string& enumName(const EnumNames<E>& names, E value);
 
 class ConfigNode {
  public:
@@ -33,6 +44,13 @@ class ConfigNode {
   // A string that must be one of `allowed`.
   std::string getChoice(const std::string& key, const std::vector<std::string>& allowed,
                         const std::string& default_value) const;
+  // An enumeration by its name: one of `names` (ConfigError listing them otherwise).
+  template <typename E>
+  E getEnum(const std::string& key, const EnumNames<E>& names, E default_value) const;
+  // Lists of strings and of integers (each within [min, max]); a scalar where a list belongs is an error.
+  std::vector<std::string> getStringList(const std::string& key, const std::vector<std::string>& default_value) const;
+  std::vector<std::int64_t> getIntList(const std::string& key, const std::vector<std::int64_t>& default_value,
+                                       std::int64_t min_value = INT64_MIN, std::int64_t max_value = INT64_MAX) const;
   // Required variants: an absent key is an error.
   std::string requireString(const std::string& key) const;
 
@@ -59,5 +77,22 @@ class ConfigNode {
   std::string source_;
   std::string path_;
 };
+
+template <typename E>
+const std::string& enumName(const EnumNames<E>& names, E value) {
+  for (const auto& [name, v] : names)
+    if (v == value) return name;
+  throw std::logic_error("an enumeration value has no name in its table");
+}
+
+template <typename E>
+E ConfigNode::getEnum(const std::string& key, const EnumNames<E>& names, E default_value) const {
+  std::vector<std::string> allowed;
+  for (const auto& entry : names) allowed.push_back(entry.first);
+  const std::string name = getChoice(key, allowed, enumName(names, default_value));
+  for (const auto& [n, v] : names)
+    if (n == name) return v;
+  return default_value;  // not reached: getChoice allowed only these names
+}
 
 }  // namespace diffusion_facilitator

@@ -28,6 +28,32 @@ void checkOutputPath(const std::string& path, const std::vector<std::string>& in
 // would delete the input). Whether an existing session may be replaced is the session writer's check.
 void checkOutputFolder(const std::string& path, const std::vector<std::string>& inputs, const std::string& what);
 
+// THE way every output file reaches its place: made under a temporary name in the same folder, then moved
+// over `path` by commit() (one rename, so a reader sees the old file or the whole new one). Until commit(),
+// the destructor removes the temporary: a failure or an exception on the way leaves the old file as it was.
+// For files a library writes itself (HDF5, rosbag, a video writer): hand it temporaryPath().
+class AtomicOutputFile {
+ public:
+  // temporary: where the file is made; empty: temporaryOutputPath(path). It must lie in path's folder.
+  explicit AtomicOutputFile(std::string path, std::string temporary = "");
+  ~AtomicOutputFile();
+  AtomicOutputFile(const AtomicOutputFile&) = delete;
+  AtomicOutputFile& operator=(const AtomicOutputFile&) = delete;
+
+  const std::string& path() const { return path_; }
+  const std::string& temporaryPath() const { return temporary_; }
+  // Moves the finished temporary over path. Throws FormatError naming path and why (the temporary is
+  // removed then too).
+  void commit();
+  // Removes the temporary now (a regular file only, never a folder); nothing is thrown.
+  void discard() noexcept;
+
+ private:
+  std::string path_;
+  std::string temporary_;
+  bool committed_ = false;
+};
+
 // Writes `bytes` to temporaryOutputPath(path), flushes it and renames it over path, so that a reader sees
 // the old file or the whole new one. Throws FormatError naming path and the reason (writeFailureHint); the
 // temporary is removed after a failure. (The output rule, checkOutputPath, is the caller's.)

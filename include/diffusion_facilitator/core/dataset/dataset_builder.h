@@ -9,7 +9,7 @@
 #include <string>
 
 #include "diffusion_facilitator/core/dataset/facilitator_track.h"
-#include "diffusion_facilitator/core/policy/observation_spec.h"
+#include "diffusion_facilitator/core/observation/observation_spec.h"
 
 namespace diffusion_facilitator {
 
@@ -27,7 +27,12 @@ struct DatasetBuildOptions {
   // ground truth, and the estimator's frame-to-frame jitter is no behaviour to imitate). Observations always
   // use the estimator keypoints, as the live pose node will.
   ActionSource action_source = ActionSource::kKeypoints;
-  FacilitatorTrackOptions track;  // min_confidence is the spec's
+  // min_confidence is the spec's; the smoother's width (used with action_source: smoothed) is 2 frames.
+  FacilitatorTrackOptions track = [] {
+    FacilitatorTrackOptions t;
+    t.smoothing_sigma_frames = 2.0;
+    return t;
+  }();
   std::int64_t block_frames = 300;
   double eval_fraction = 0.2;     // 1: the whole session is held out (a test session)
   std::uint64_t seed = 0;

@@ -24,7 +24,7 @@
 
 #include "diffusion_facilitator/core/dataset/action_normalization.h"
 #include "diffusion_facilitator/core/dataset/facilitator_track.h"
-#include "diffusion_facilitator/core/policy/observation_spec.h"
+#include "diffusion_facilitator/core/observation/observation_spec.h"
 #include "diffusion_facilitator/core/pose/keypoint.h"
 
 namespace diffusion_facilitator {

@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "diffusion_facilitator/core/policy/observation_spec.h"
+#include "diffusion_facilitator/core/observation/observation_spec.h"
 #include "diffusion_facilitator/core/pose/keypoint.h"
 
 namespace diffusion_facilitator {

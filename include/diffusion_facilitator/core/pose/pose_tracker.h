@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/pose/equirect_geometry.h"
 #include "diffusion_facilitator/core/pose/keypoint.h"
 
@@ -57,5 +58,9 @@ class PoseTracker {
 
 // Mean viewing direction of a person's valid keypoints (unit); nullopt if none is valid.
 std::optional<Eigen::Vector3d> personCentre(const EquirectGeometry& geometry, const Body25Pose& pose);
+
+// The `tracking` section of the pose configuration (enabled is read by the caller). Unknown keys and bad
+// values are ConfigErrors naming the key.
+PoseTrackerOptions trackerOptionsFromConfig(const ConfigNode& tracking);
 
 }  // namespace diffusion_facilitator

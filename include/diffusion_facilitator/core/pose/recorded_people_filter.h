@@ -10,6 +10,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/pose/equirect_geometry.h"
+#include "diffusion_facilitator/core/pose/frame_size.h"
 #include "diffusion_facilitator/core/pose/keypoint.h"
 #include "diffusion_facilitator/core/pose/pose_tracker.h"
 
@@ -30,8 +31,8 @@ enum class KeypointCheck { kKept, kWrapped, kDropped };
 KeypointCheck checkRecordedKeypoint(Keypoint& k, const EquirectGeometry& frame);
 
 struct RecordedPeopleOptions {
-  int default_width = 1920;   // pixel space of a frame that does not say its own (image size 0)
-  int default_height = 960;
+  int default_width = kDefaultFrameWidth;   // pixel space of a frame that does not say its own (image size 0)
+  int default_height = kDefaultFrameHeight;
   bool require_equirect = true;  // refuse frames whose width is not twice their height
   std::optional<PoseTrackerOptions> tracking;  // set: ids and roles are reassigned by the tracker
 

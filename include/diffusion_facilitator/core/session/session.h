@@ -18,6 +18,7 @@
 #include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "diffusion_facilitator/core/pose/frame_size.h"
 #include "diffusion_facilitator/core/pose/keypoint.h"
 
 namespace diffusion_facilitator {
@@ -33,8 +34,8 @@ struct SessionInfo {
   std::string source = "simulated";  // "simulated", "imported", "bag"
   std::string style;                 // facilitator style: teacher, musician, music_teacher, or "" if unknown
   double fps = 29.97;
-  int image_width = 1920;
-  int image_height = 960;
+  int image_width = kDefaultFrameWidth;
+  int image_height = kDefaultFrameHeight;
   std::uint64_t seed = 0;
   std::string software_version;
   std::int64_t frame_count = 0;

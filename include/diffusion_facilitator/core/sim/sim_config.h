@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/pose/frame_size.h"
 #include "diffusion_facilitator/core/pose/keypoint.h"
 
 namespace diffusion_facilitator {
@@ -92,8 +93,8 @@ struct SimulatorConfig {
   FacilitatorStyle style = FacilitatorStyle::kTeacher;
   double duration_s = 60.0;
   double fps = 29.97;
-  int image_width = 1920;
-  int image_height = 960;
+  int image_width = kDefaultFrameWidth;
+  int image_height = kDefaultFrameHeight;
   std::uint64_t seed = 1;
   bool render = true;
   FacilitatorSeat facilitator = FacilitatorSeat::kHuman;

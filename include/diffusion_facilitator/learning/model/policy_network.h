@@ -1,0 +1,86 @@
+// The whole trainable model: an observation encoder (the CNN for raw / plotted image histories, or nothing
+// for the keypoints feature vector, which the denoiser's observation MLP embeds directly: Pearce et al.'s
+// low-dimensional path) and the transformer backbone, as a diffusion policy (the backbone predicts noise)
+// or as the MSE-regression baseline (the same backbone fed a zero action and t = 0, regressing the action
+// chunk itself). Actions here are normalised chunks (see ActionNormalization).
+#pragma once
+
+#include <string>
+
+#include <torch/nn/module.h>
+#include <torch/nn/pimpl.h>
+
+#include "diffusion_facilitator/learning/diffusion/noise_schedule.h"
+#include "diffusion_facilitator/learning/diffusion/sampler.h"
+#include "diffusion_facilitator/learning/model/image_encoder.h"
+#include "diffusion_facilitator/learning/model/transformer_denoiser.h"
+#include "diffusion_facilitator/core/observation/observation_spec.h"
+
+namespace diffusion_facilitator {
+
+class ConfigNode;
+
+enum class PolicyKind { kDiffusion, kMse };
+std::string policyKindName(PolicyKind kind);  // "diffusion", "mse"
+PolicyKind parsePolicyKind(const std::string& name);
+
+struct PolicyNetworkConfig {
+  PolicyKind kind = PolicyKind::kDiffusion;
+  ImageEncoderOptions encoder;  // sizes from `model:`; image_size and in_channels from the spec
+  int64_t embed_dim = 128, token_dim = 64, blocks = 4, heads = 16, attention_dim = 1024, feedforward_dim = 256;
+  std::string schedule = "linear";  // linear (the paper's) | squared_cosine
+  int diffusion_steps = 50;
+  double beta_first = 1e-4, beta_last = 0.02, max_beta = 0.999;
+  SamplerOptions sampler;           // Diffusion-X T = 50, M = 8 by default
+  // What the denoiser predicts: the noise (epsilon, Pearce et al.) or the clean chunk (sample). The
+  // samplers always receive noise; a sample prediction is converted, eps = (a_t - sqrt(ab) a_0) / sqrt(1 - ab).
+  std::string prediction = "epsilon";
+  // An ablation: the observation is replaced by zeros in training and at run time, so the model can only
+  // learn the marginal distribution of the actions. A policy that beats it uses what it sees.
+  bool blind = false;
+
+  // Derived from the observation spec (configureFor), not configured.
+  int64_t action_dim = 0;
+  int64_t action_tokens = 1;      // one denoiser token per chunk step (the spec's horizon)
+  int64_t keypoint_features = 0;  // > 0: keypoints conditioning, no image encoder
+
+  // Reads the `model:` section; unknown keys are errors. Call configureFor() before building a network.
+  static PolicyNetworkConfig fromConfig(const ConfigNode& model);
+  void configureFor(const ObservationSpec& spec);
+  // The configured keys only (what fromConfig reads back).
+  std::string toYaml() const;
+  NoiseSchedule makeSchedule() const;
+};
+
+class PolicyNetworkImpl : public torch::nn::Module {
+ public:
+  explicit PolicyNetworkImpl(const PolicyNetworkConfig& config);
+
+  // uint8 [B, history, S, S, 3] BGR (as stored, newest first) -> float [B, 3 * history, S, S] in [-1, 1].
+  static torch::Tensor prepareImages(const torch::Tensor& images_uint8);
+  // Observation features [B, F]: the CNN's for images [B, C, S, S], the vector itself for keypoints [B, F].
+  torch::Tensor encode(const torch::Tensor& observation);
+
+  // Training loss on a batch: observation (prepared images or keypoint features), actions [B, D]
+  // normalised, mask [B, D] (1 = valid). Diffusion: masked MSE between drawn and predicted noise with t
+  // uniform in 1..T; MSE: masked MSE of the action. Rows with no valid entry contribute nothing.
+  torch::Tensor loss(const torch::Tensor& observation, const torch::Tensor& actions, const torch::Tensor& mask);
+
+  // Normalised actions [B, D]. Diffusion: the configured sampler from `initial` noise [B, D] with
+  // `step_noise` (both may come from a seeded generator); MSE: the regression output (noise unused).
+  torch::Tensor predict(const torch::Tensor& observation, const torch::Tensor& initial, const StepNoise& step_noise);
+  int networkCalls() const;
+
+  const PolicyNetworkConfig& config() const { return config_; }
+  const NoiseSchedule& schedule() const { return schedule_; }
+  TransformerDenoiser denoiser() { return denoiser_; }
+
+ private:
+  PolicyNetworkConfig config_;
+  NoiseSchedule schedule_;
+  ImageEncoder encoder_{nullptr};
+  TransformerDenoiser denoiser_{nullptr};
+};
+TORCH_MODULE(PolicyNetwork);
+
+}  // namespace diffusion_facilitator

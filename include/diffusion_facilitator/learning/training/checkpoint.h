@@ -1,0 +1,76 @@
+// A checkpoint folder: everything a node or the evaluator needs, in one place.
+//   checkpoint.yaml          the manifest: the observation spec (conditioning, joints, history, horizon, sizes),
+//                            model settings, normalisation statistics, the rest pose, resolved configuration, training
+//                            progress, the dataset's identity, and the names, sizes and sha256 of the two
+//                            files below. Written last, atomically: it always names a complete set; any
+//                            other model_e*/optimizer_e* file in the folder is a leftover of an interrupted
+//                            save, never read, and removed by the next successful save.
+//   model_e<epoch>.pt        weights (torch::save of the PolicyNetwork)
+//   optimizer_e<epoch>.pt    Adam state, for resuming
+// Files of older epochs are removed only after the new manifest is in place, so an interruption at any
+// moment leaves the previous checkpoint usable.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <torch/optim/optimizer.h>
+
+#include "diffusion_facilitator/core/dataset/action_normalization.h"
+#include "diffusion_facilitator/learning/model/policy_network.h"
+#include "diffusion_facilitator/core/observation/observation_spec.h"
+#include "diffusion_facilitator/core/policy/rest_pose.h"
+
+namespace diffusion_facilitator {
+
+// Version 2: action chunks, observation histories and the keypoints conditioning (ObservationSpec).
+constexpr std::int64_t kCheckpointFormatVersion = 2;
+
+struct CheckpointInfo {
+  std::int64_t format_version = kCheckpointFormatVersion;
+  std::string software_version;
+  ObservationSpec spec;
+  PolicyNetworkConfig model;  // configured for `spec`
+  ActionNormalization normalization;
+  // The training facilitator's typical pose relative to their seat, where a robot's generated facilitator
+  // starts (closed loop). Empty in checkpoints made before it was stored: they serve the observed mode only.
+  RestPose rest_pose;
+  // Training progress.
+  int epochs_done = 0;
+  int epochs_total = 0;
+  std::int64_t steps = 0;
+  double training_seconds = 0.0;
+  std::vector<double> epoch_losses;
+  std::uint64_t seed = 0;
+  std::string dataset;
+  // The dataset's identity (its metadata), compared on --resume. Empty/0 in checkpoints made before it was
+  // recorded: the comparison is then skipped (the spec and normalisation checks still apply).
+  std::string dataset_session;
+  std::uint64_t dataset_seed = 0;
+  std::int64_t dataset_frames = 0;
+  std::string resolved_config;  // the YAML the run was configured with (after --set overrides)
+  // Files (names relative to the folder), their sizes and sha256 (lower-case hex), to detect truncation and
+  // corruption before torch reads them. An empty sha256 (checkpoints made before it was recorded) skips that check.
+  std::string weights_file;
+  std::uint64_t weights_bytes = 0;
+  std::string weights_sha256;
+  std::string optimizer_file;
+  std::uint64_t optimizer_bytes = 0;
+  std::string optimizer_sha256;
+};
+
+bool hasCheckpoint(const std::string& folder);
+// Throws FormatError naming the folder and what is wrong (missing, malformed, truncated files).
+CheckpointInfo readCheckpointInfo(const std::string& folder);
+// Saves weights and (if given) optimiser state, then the manifest; fills the file fields of `info`. A failure
+// (disk full, permissions, a failed rename) removes this call's temporaries and files, leaves the previous
+// checkpoint as it was, and throws FormatError naming the folder.
+void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetwork& network,
+                     torch::optim::Optimizer* optimizer);
+// Loads the weights (and optimiser state, if given) named by `info`, after checking their sha256 against the
+// manifest. Throws FormatError naming the file for a corrupt file or weights that do not fit the network.
+void loadCheckpointWeights(const std::string& folder, const CheckpointInfo& info, PolicyNetwork& network,
+                           torch::optim::Optimizer* optimizer = nullptr);
+
+}  // namespace diffusion_facilitator

@@ -1,0 +1,63 @@
+// Training of a PolicyNetwork on a dataset file: Adam, cosine learning-rate decay per epoch, batches read
+// from the file (bounded memory), a live progress line, and an atomic checkpoint after every epoch so an
+// interrupted run resumes from the last finished epoch.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "diffusion_facilitator/learning/model/policy_network.h"
+
+namespace diffusion_facilitator {
+
+class ConfigNode;
+class DatasetReader;
+
+struct TrainerOptions {
+  int epochs = 100;
+  int batch_size = 32;
+  double learning_rate = 1e-4;
+  bool cosine_decay = true;
+  std::uint64_t seed = 0;
+  std::string device = "cpu";       // "cpu", "cuda", "cuda:N"
+  int threads = 0;                   // 0: libtorch's default (OMP_NUM_THREADS)
+  std::int64_t max_steps_per_epoch = 0;  // 0: the whole training split every epoch
+  int epochs_this_run = 0;               // stop after this many epochs (0: run to `epochs`); resume later
+  double progress_interval_s = 0.5;
+
+  // Reads the `training:` section; unknown keys are errors.
+  static TrainerOptions fromConfig(const ConfigNode& section);
+};
+
+struct TrainingResult {
+  int epochs_done = 0;
+  std::int64_t steps = 0;
+  double training_seconds = 0.0;  // summed over all runs of this checkpoint (resumes included)
+  std::vector<double> epoch_losses;
+};
+
+// Learning rate of epoch `epoch` (0-based) of `epochs`: lr * (1 + cos(pi * epoch / epochs)) / 2.
+double cosineLearningRate(double base, int epoch, int epochs);
+
+class Trainer {
+ public:
+  // `resolved_config` is stored in the checkpoint as given.
+  Trainer(const DatasetReader& dataset, const PolicyNetworkConfig& model, const TrainerOptions& options,
+          std::string checkpoint_folder, std::string resolved_config);
+
+  // Without `resume` an existing checkpoint in the folder is an error (nothing is overwritten); with it,
+  // training continues from the saved epoch (the checkpoint must match the dataset and model sizes).
+  // `progress` (may be null) receives the live line.
+  TrainingResult run(bool resume, std::ostream* progress);
+
+ private:
+  const DatasetReader& dataset_;
+  PolicyNetworkConfig model_;
+  TrainerOptions options_;
+  std::string folder_;
+  std::string resolved_config_;
+};
+
+}  // namespace diffusion_facilitator

@@ -1,0 +1,205 @@
+#include "diffusion_facilitator/learning/model/policy_network.h"
+
+#include <cmath>
+
+#include <torch/torch.h>
+#include <yaml-cpp/yaml.h>
+
+#include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/observation/keypoint_features.h"
+
+namespace diffusion_facilitator {
+
+std::string policyKindName(PolicyKind kind) { return kind == PolicyKind::kDiffusion ? "diffusion" : "mse"; }
+
+PolicyKind parsePolicyKind(const std::string& name) {
+  if (name == "diffusion") return PolicyKind::kDiffusion;
+  if (name == "mse") return PolicyKind::kMse;
+  throw ConfigError("unknown policy kind '" + name + "': allowed values are diffusion, mse");
+}
+
+PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
+  m.rejectUnknownKeys({"kind", "encoder_stem_channels", "encoder_channels", "encoder_pooling", "embed_dim",
+                       "token_dim", "blocks", "heads", "attention_dim", "feedforward_dim", "schedule",
+                       "diffusion_steps", "beta_first", "beta_last", "max_beta", "sampler", "extra_steps",
+                       "ddim_steps", "ddim_eta", "clip_sample", "blind", "prediction"});
+  PolicyNetworkConfig c;
+  c.kind = parsePolicyKind(m.getChoice("kind", {"diffusion", "mse"}, "diffusion"));
+  c.encoder.stem_channels(m.getInt("encoder_stem_channels", 16, 1, 1024));
+  std::vector<int64_t> channels;
+  for (double v : m.getDoubleList("encoder_channels", {32, 64, 128})) {
+    if (v < 1 || v > 4096 || v != static_cast<double>(static_cast<int64_t>(v)))
+      throw ConfigError(m.path() + ".encoder_channels: each entry must be an integer in 1..4096");
+    channels.push_back(static_cast<int64_t>(v));
+  }
+  if (channels.empty()) throw ConfigError(m.path() + ".encoder_channels: needs at least one entry");
+  c.encoder.channels(channels);
+  c.encoder.pooling(parseImagePooling(m.getChoice("encoder_pooling", {"average", "flatten", "spatial_softmax"}, "average")));
+  c.embed_dim = m.getInt("embed_dim", 128, 1, 65536);
+  c.token_dim = m.getInt("token_dim", 64, 1, 65536);
+  c.blocks = m.getInt("blocks", 4, 0, 64);
+  c.heads = m.getInt("heads", 16, 1, 1024);
+  c.attention_dim = m.getInt("attention_dim", 1024, 1, 65536);
+  if (c.attention_dim % c.heads != 0)
+    throw ConfigError(m.path() + ".attention_dim (" + std::to_string(c.attention_dim) +
+                      ") must be divisible by heads (" + std::to_string(c.heads) + ")");
+  c.feedforward_dim = m.getInt("feedforward_dim", 256, 1, 65536);
+  c.schedule = m.getChoice("schedule", {"linear", "squared_cosine"}, "linear");
+  c.diffusion_steps = static_cast<int>(m.getInt("diffusion_steps", 50, 1, 10000));
+  c.beta_first = m.getDouble("beta_first", 1e-4, 1e-8, 0.5);
+  c.beta_last = m.getDouble("beta_last", 0.02, 1e-8, 0.999);
+  c.max_beta = m.getDouble("max_beta", 0.999, 1e-6, 0.999999);
+  c.sampler.kind = parseSamplerKind(m.getChoice("sampler", {"diffusion_x", "ddpm", "ddim"}, "diffusion_x"));
+  c.sampler.extra_steps = static_cast<int>(m.getInt("extra_steps", 8, 0, 1000));
+  c.sampler.ddim_steps = static_cast<int>(m.getInt("ddim_steps", 10, 1, c.diffusion_steps));
+  c.sampler.ddim_eta = m.getDouble("ddim_eta", 0.0, 0.0, 1.0);
+  c.sampler.clip_sample = m.getDouble("clip_sample", 0.0, 0.0, 1e6);
+  c.blind = m.getBool("blind", false);
+  c.prediction = m.getChoice("prediction", {"epsilon", "sample"}, "epsilon");
+  c.makeSchedule();  // validates the schedule
+  return c;
+}
+
+void PolicyNetworkConfig::configureFor(const ObservationSpec& spec) {
+  spec.validate();
+  action_dim = spec.actionDim();
+  action_tokens = spec.horizon;
+  if (isImageConditioning(spec.conditioning)) {
+    keypoint_features = 0;
+    encoder.image_size(spec.image_size);
+    encoder.in_channels(3 * spec.history);
+  } else {
+    keypoint_features = keypointFeatureDim(spec);
+  }
+}
+
+NoiseSchedule PolicyNetworkConfig::makeSchedule() const {
+  return schedule == "squared_cosine" ? NoiseSchedule::squaredCosine(diffusion_steps, max_beta)
+                                      : NoiseSchedule::linear(diffusion_steps, beta_first, beta_last);
+}
+
+std::string PolicyNetworkConfig::toYaml() const {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "kind" << YAML::Value << policyKindName(kind);
+  out << YAML::Key << "encoder_stem_channels" << YAML::Value << encoder.stem_channels();
+  out << YAML::Key << "encoder_channels" << YAML::Value << YAML::Flow << encoder.channels();
+  out << YAML::Key << "encoder_pooling" << YAML::Value << imagePoolingName(encoder.pooling());
+  out << YAML::Key << "embed_dim" << YAML::Value << embed_dim;
+  out << YAML::Key << "token_dim" << YAML::Value << token_dim;
+  out << YAML::Key << "blocks" << YAML::Value << blocks;
+  out << YAML::Key << "heads" << YAML::Value << heads;
+  out << YAML::Key << "attention_dim" << YAML::Value << attention_dim;
+  out << YAML::Key << "feedforward_dim" << YAML::Value << feedforward_dim;
+  out << YAML::Key << "schedule" << YAML::Value << schedule;
+  out << YAML::Key << "diffusion_steps" << YAML::Value << diffusion_steps;
+  out << YAML::Key << "beta_first" << YAML::Value << beta_first;
+  out << YAML::Key << "beta_last" << YAML::Value << beta_last;
+  out << YAML::Key << "max_beta" << YAML::Value << max_beta;
+  out << YAML::Key << "sampler" << YAML::Value << samplerKindName(sampler.kind);
+  out << YAML::Key << "extra_steps" << YAML::Value << sampler.extra_steps;
+  out << YAML::Key << "ddim_steps" << YAML::Value << sampler.ddim_steps;
+  out << YAML::Key << "ddim_eta" << YAML::Value << sampler.ddim_eta;
+  out << YAML::Key << "clip_sample" << YAML::Value << sampler.clip_sample;
+  out << YAML::Key << "blind" << YAML::Value << blind;
+  out << YAML::Key << "prediction" << YAML::Value << prediction;
+  out << YAML::EndMap;
+  return out.c_str();
+}
+
+PolicyNetworkImpl::PolicyNetworkImpl(const PolicyNetworkConfig& config) : config_(config), schedule_(config.makeSchedule()) {
+  TORCH_CHECK(config.action_dim > 0, "the policy network's action size is not set (PolicyNetworkConfig::configureFor)");
+  int64_t observation_dim = config.keypoint_features;
+  if (observation_dim == 0) {
+    encoder_ = register_module("encoder", ImageEncoder(config.encoder));
+    observation_dim = encoder_->featureDim();
+  }
+  denoiser_ = register_module(
+      "denoiser", TransformerDenoiser(TransformerDenoiserOptions(config.action_dim, observation_dim)
+                                          .action_tokens(config.action_tokens)
+                                          .embed_dim(config.embed_dim)
+                                          .token_dim(config.token_dim)
+                                          .blocks(config.blocks)
+                                          .heads(config.heads)
+                                          .attention_dim(config.attention_dim)
+                                          .feedforward_dim(config.feedforward_dim)));
+}
+
+torch::Tensor PolicyNetworkImpl::prepareImages(const torch::Tensor& images_uint8) {
+  TORCH_CHECK(images_uint8.dim() == 5 && images_uint8.size(4) == 3 && images_uint8.scalar_type() == torch::kUInt8,
+              "images must be uint8 [batch, history, H, W, 3], got ", images_uint8.sizes(), " of ",
+              images_uint8.scalar_type());
+  const int64_t b = images_uint8.size(0), h = images_uint8.size(1);
+  // [B, To, S, S, 3] -> [B, To, 3, S, S] -> [B, 3 To, S, S]: frame k's channels are 3k..3k+2.
+  return images_uint8.permute({0, 1, 4, 2, 3})
+      .reshape({b, 3 * h, images_uint8.size(2), images_uint8.size(3)})
+      .to(torch::kFloat32)
+      .div(127.5)
+      .sub(1.0)
+      .contiguous();
+}
+
+torch::Tensor PolicyNetworkImpl::encode(const torch::Tensor& observation) {
+  torch::Tensor features;
+  if (encoder_) {
+    features = encoder_->forward(observation);
+  } else {
+    TORCH_CHECK(observation.dim() == 2 && observation.size(1) == config_.keypoint_features,
+                "keypoint features must be [batch, ", config_.keypoint_features, "], got ", observation.sizes());
+    features = observation;
+  }
+  return config_.blind ? torch::zeros_like(features) : features;
+}
+
+namespace {
+torch::Tensor maskedMse(const torch::Tensor& prediction, const torch::Tensor& target, const torch::Tensor& mask) {
+  return ((prediction - target).pow(2) * mask).sum() / mask.sum().clamp_min(1.0);
+}
+}  // namespace
+
+torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const torch::Tensor& actions,
+                                      const torch::Tensor& mask) {
+  TORCH_CHECK(actions.dim() == 2 && actions.size(1) == config_.action_dim && mask.sizes() == actions.sizes(),
+              "actions and mask must be [batch, ", config_.action_dim, "], got ", actions.sizes(), " and ", mask.sizes());
+  torch::Tensor token = denoiser_->embedObservation(encode(observation));
+  const int64_t batch = actions.size(0);
+  if (config_.kind == PolicyKind::kMse) {
+    torch::Tensor zeros = torch::zeros_like(actions);
+    torch::Tensor prediction = denoiser_->forwardEmbedded(zeros, torch::zeros({batch}, actions.options()), token);
+    return maskedMse(prediction, actions, mask);
+  }
+  const int T = schedule_.steps();
+  torch::Tensor t = torch::randint(1, T + 1, {batch}, actions.options().dtype(torch::kLong));
+  torch::Tensor eps = torch::randn_like(actions);
+  // Missing entries are set to 0 (the mean) and left out of the loss.
+  torch::Tensor noisy = addNoise(schedule_, actions * mask, eps, t);
+  torch::Tensor prediction = denoiser_->forwardEmbedded(noisy, t.to(actions.dtype()) / T, token);
+  return maskedMse(prediction, config_.prediction == "sample" ? actions * mask : eps, mask);
+}
+
+torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const torch::Tensor& initial,
+                                         const StepNoise& step_noise) {
+  torch::Tensor token = denoiser_->embedObservation(encode(observation));
+  const int64_t batch = observation.size(0);
+  auto opts = token.options();
+  if (config_.kind == PolicyKind::kMse)
+    return denoiser_->forwardEmbedded(torch::zeros({batch, config_.action_dim}, opts), torch::zeros({batch}, opts), token);
+  TORCH_CHECK(initial.dim() == 2 && initial.size(0) == batch && initial.size(1) == config_.action_dim,
+              "initial noise must be [", batch, ", ", config_.action_dim, "], got ", initial.sizes());
+  const double T = schedule_.steps();
+  const bool sample_prediction = config_.prediction == "sample";
+  Denoiser denoiser = [&](const at::Tensor& a, int t) {
+    torch::Tensor out = denoiser_->forwardEmbedded(a, torch::full({1}, t / T, opts), token);
+    if (!sample_prediction) return out;
+    const double ab = schedule_.alphaBar(t);
+    return (a - std::sqrt(ab) * out) / std::sqrt(1.0 - ab);
+  };
+  return sample(schedule_, denoiser, initial, step_noise, config_.sampler);
+}
+
+int PolicyNetworkImpl::networkCalls() const {
+  return config_.kind == PolicyKind::kMse ? 1 : denoiserCalls(schedule_, config_.sampler);
+}
+
+}  // namespace diffusion_facilitator

@@ -1,0 +1,233 @@
+#include "diffusion_facilitator/learning/training/trainer.h"
+#include "diffusion_facilitator/core/config/software_version.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <ostream>
+#include <random>
+
+#include <torch/torch.h>
+
+#include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/config/field_table.h"
+#include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/learning/training/batch_tensors.h"
+#include "diffusion_facilitator/learning/training/checkpoint.h"
+
+namespace diffusion_facilitator {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string formatDuration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--";
+  const long s = std::lround(seconds);
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  return buf;
+}
+
+void shuffleRows(std::vector<std::int64_t>& rows, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  for (std::size_t i = rows.size(); i > 1; --i) std::swap(rows[i - 1], rows[rng() % i]);
+}
+
+}  // namespace
+
+namespace {
+
+// The `training:` section, declared once.
+const FieldTable<TrainerOptions>& trainerFields() {
+  using O = TrainerOptions;
+  static const auto table = FieldTable<O>()
+      .integer<int>("epochs", &O::epochs, 1, 100000)
+      .integer<int>("batch_size", &O::batch_size, 2, 65536)
+      .number("learning_rate", &O::learning_rate, 1e-9, 1.0)
+      .flag("cosine_decay", &O::cosine_decay)
+      .integer<std::uint64_t>("seed", &O::seed, 0, INT64_MAX)
+      .text("device", &O::device)
+      .integer<int>("threads", &O::threads, 0, 256)
+      .integer<std::int64_t>("max_steps_per_epoch", &O::max_steps_per_epoch, 0, INT64_MAX)
+      .integer<int>("epochs_this_run", &O::epochs_this_run, 0, 100000)
+      .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
+  return table;
+}
+
+}  // namespace
+
+TrainerOptions TrainerOptions::fromConfig(const ConfigNode& c) {
+  TrainerOptions o = trainerFields().read(c);
+  if (o.device != "cpu" && o.device.rfind("cuda", 0) != 0)
+    throw ConfigError("training.device: allowed values are cpu, cuda, cuda:N; got '" + o.device + "'");
+  return o;
+}
+
+// The rest pose of the facilitator of the training split's frames (the robot's starting pose in closed loop).
+RestPose trainingRestPose(const DatasetReader& dataset) {
+  const DatasetFrames& frames = dataset.frames();
+  std::vector<Body25Pose> poses;
+  for (std::int64_t f = 0; f < frames.count; ++f) {
+    if (frames.split[static_cast<std::size_t>(f)] != 0) continue;
+    const PeopleFrame people = frames.people(f);
+    if (const Person* facilitator = people.facilitator()) poses.push_back(facilitator->keypoints);
+  }
+  try {
+    return estimateRestPose(poses, EquirectGeometry(frames.image_width, frames.image_height),
+                            dataset.spec().min_confidence);
+  } catch (const InputError& e) {
+    throw InputError(dataset.path() + ": no rest pose for the checkpoint: the training frames show no facilitator (" +
+                     e.what() + ")");
+  }
+}
+
+double cosineLearningRate(double base, int epoch, int epochs) {
+  return base * (1.0 + std::cos(M_PI * static_cast<double>(epoch) / static_cast<double>(epochs))) / 2.0;
+}
+
+Trainer::Trainer(const DatasetReader& dataset, const PolicyNetworkConfig& model, const TrainerOptions& options,
+                 std::string checkpoint_folder, std::string resolved_config)
+    : dataset_(dataset), model_(model), options_(options), folder_(std::move(checkpoint_folder)),
+      resolved_config_(std::move(resolved_config)) {}
+
+TrainingResult Trainer::run(bool resume, std::ostream* progress) {
+  const DatasetMetadata& meta = dataset_.metadata();
+  const torch::Device device = resolveDevice(options_.device);
+  if (options_.threads > 0) torch::set_num_threads(options_.threads);
+  PolicyNetworkConfig model = model_;
+  model.configureFor(meta.spec);
+
+  const std::vector<std::int64_t> train_rows = dataset_.samples(DatasetSplit::kTrain);
+  if (train_rows.size() < 2)
+    throw InputError(dataset_.path() + ": the training split has " + std::to_string(train_rows.size()) +
+                     " sample(s); at least 2 are needed (BatchNorm needs batches of 2 or more; a dataset built "
+                     "with eval_fraction 1 is for evaluation only)");
+
+  CheckpointInfo info;
+  torch::manual_seed(options_.seed);
+  PolicyNetwork network(model);
+  network->to(device);
+  torch::optim::Adam optimizer(network->parameters(), torch::optim::AdamOptions(options_.learning_rate));
+  if (hasCheckpoint(folder_)) {
+    if (!resume)
+      throw ConfigError(folder_ + " already holds a checkpoint; pass --resume to continue it or choose another folder "
+                        "(nothing was overwritten)");
+    // Every check below runs before anything is written: a refused resume leaves the folder as it was.
+    info = readCheckpointInfo(folder_);
+    const std::string trained_on = "the checkpoint was trained on " + info.dataset;
+    info.spec.requireSame(meta.spec, "checkpoint " + folder_ + " (" + info.dataset + ")", "dataset " + dataset_.path());
+    if (info.normalization.mean != dataset_.normalization().mean || info.normalization.std != dataset_.normalization().std)
+      throw ConfigError(folder_ + ": " + trained_on + ", whose normalisation statistics differ from those of " +
+                        dataset_.path() + " (another dataset?); resume on the dataset it was trained on (nothing was changed)");
+    // The statistics can agree for another dataset (another session of the same kind, a rebuilt one): compare
+    // the identity recorded from the dataset's metadata. Checkpoints made before it was recorded lack it
+    // (dataset_frames 0): the check is skipped for them.
+    if (info.dataset_frames > 0) {
+      std::string differs;
+      auto add = [&](const std::string& what, const std::string& was, const std::string& is) {
+        if (was != is) differs += "; " + what + " " + was + " vs " + is;
+      };
+      add("session", "'" + info.dataset_session + "'", "'" + meta.session_name + "'");
+      add("seed", std::to_string(info.dataset_seed), std::to_string(meta.seed));
+      add("frames", std::to_string(info.dataset_frames), std::to_string(meta.frames));
+      if (!differs.empty())
+        throw ConfigError(folder_ + ": " + trained_on + ", but --resume was given " + dataset_.path() +
+                          ", another dataset (" + differs.substr(2) + "); resume on the dataset it was trained on "
+                          "(nothing was changed)");
+    }
+    if (info.model.toYaml() != model.toYaml())
+      throw ConfigError(folder_ + ": the checkpoint's model section differs from the configured one; resume with the "
+                        "same model settings:\n" + info.model.toYaml());
+    loadCheckpointWeights(folder_, info, network, &optimizer);
+    network->to(device);
+    if (info.epochs_done >= options_.epochs) {
+      if (progress) *progress << "checkpoint already has " << info.epochs_done << " of " << options_.epochs << " epochs\n";
+      return {info.epochs_done, info.steps, info.training_seconds, info.epoch_losses};
+    }
+  } else if (resume && progress) {
+    *progress << "no checkpoint in " << folder_ << " yet; starting from scratch\n";
+  }
+  info.software_version = softwareVersion();
+  info.spec = meta.spec;
+  info.model = model;
+  info.normalization = dataset_.normalization();
+  info.rest_pose = trainingRestPose(dataset_);
+  info.epochs_total = options_.epochs;
+  info.seed = options_.seed;
+  info.dataset = std::filesystem::absolute(dataset_.path()).lexically_normal().string();
+  info.dataset_session = meta.session_name;
+  info.dataset_seed = meta.seed;
+  info.dataset_frames = meta.frames;
+  info.resolved_config = resolved_config_;
+
+  const BatchNormalizer normalizer(dataset_.normalization(), meta.spec);
+  const std::size_t batch = static_cast<std::size_t>(options_.batch_size);
+  std::int64_t steps_per_epoch = static_cast<std::int64_t>(train_rows.size() / batch);
+  if (train_rows.size() % batch >= 2) ++steps_per_epoch;  // a last partial batch of 2+ rows is kept
+  if (steps_per_epoch == 0) steps_per_epoch = 1;           // fewer rows than a batch: one small batch
+  if (options_.max_steps_per_epoch > 0) steps_per_epoch = std::min(steps_per_epoch, options_.max_steps_per_epoch);
+  const int last_epoch = options_.epochs_this_run > 0 ? std::min(options_.epochs, info.epochs_done + options_.epochs_this_run)
+                                                      : options_.epochs;
+  const std::int64_t remaining_steps = steps_per_epoch * (last_epoch - info.epochs_done);
+  const auto run_start = Clock::now();
+  const double seconds_before = info.training_seconds;
+  std::int64_t steps_this_run = 0;
+
+  for (int epoch = info.epochs_done; epoch < last_epoch; ++epoch) {
+    // Seeding per epoch makes a resumed run draw the same batches and noise as an uninterrupted one.
+    torch::manual_seed(options_.seed * 1000003ull + static_cast<std::uint64_t>(epoch));
+    // A fresh permutation of the sorted rows (not of the previous epoch's order), so it depends on the epoch only.
+    std::vector<std::int64_t> epoch_rows = train_rows;
+    shuffleRows(epoch_rows, options_.seed * 7919ull + static_cast<std::uint64_t>(epoch));
+    const double lr = options_.cosine_decay ? cosineLearningRate(options_.learning_rate, epoch, options_.epochs)
+                                            : options_.learning_rate;
+    for (auto& group : optimizer.param_groups())
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    network->train();
+    double loss_sum = 0.0;
+    auto last_print = Clock::now();
+    for (std::int64_t step = 0; step < steps_per_epoch; ++step) {
+      const std::size_t begin = static_cast<std::size_t>(step) * batch;
+      const std::size_t end = std::min(train_rows.size(), begin + batch);
+      const std::vector<std::int64_t> rows(epoch_rows.begin() + static_cast<std::ptrdiff_t>(begin),
+                                           epoch_rows.begin() + static_cast<std::ptrdiff_t>(end));
+      const BatchTensors t = normalizer.toTensors(dataset_.read(rows), device);
+      optimizer.zero_grad();
+      torch::Tensor loss = network->loss(t.observation, t.actions, t.mask);
+      const double value = loss.item<double>();
+      if (!std::isfinite(value))
+        throw InputError("training loss became " + std::to_string(value) + " at epoch " + std::to_string(epoch + 1) +
+                         "; lower training.learning_rate (the last checkpoint is intact)");
+      loss.backward();
+      optimizer.step();
+      loss_sum += value;
+      ++steps_this_run;
+      ++info.steps;
+      const auto now = Clock::now();
+      const double elapsed = std::chrono::duration<double>(now - run_start).count();
+      if (progress && (std::chrono::duration<double>(now - last_print).count() >= options_.progress_interval_s ||
+                       step + 1 == steps_per_epoch)) {
+        last_print = now;
+        const double rate = steps_this_run / std::max(elapsed, 1e-9);
+        char line[256];
+        std::snprintf(line, sizeof(line), "\repoch %d/%d  step %lld/%lld  loss %.4f  %.2f steps/s  lr %.2e  ETA %s   ",
+                      epoch + 1, options_.epochs, static_cast<long long>(step + 1), static_cast<long long>(steps_per_epoch),
+                      loss_sum / static_cast<double>(step + 1), rate, lr,
+                      formatDuration((remaining_steps - steps_this_run) / rate).c_str());
+        *progress << line << std::flush;
+      }
+    }
+    info.epochs_done = epoch + 1;
+    info.epoch_losses.push_back(loss_sum / static_cast<double>(steps_per_epoch));
+    info.training_seconds = seconds_before + std::chrono::duration<double>(Clock::now() - run_start).count();
+    network->to(torch::kCPU);  // checkpoints are device-independent
+    writeCheckpoint(folder_, info, network, &optimizer);
+    network->to(device);
+    if (progress) *progress << "\n";
+  }
+  return {info.epochs_done, info.steps, info.training_seconds, info.epoch_losses};
+}
+
+}  // namespace diffusion_facilitator
