@@ -31,5 +31,19 @@ for entry in "$DF_SOURCE_DIR"/* "$DF_SOURCE_DIR"/.[!.]*; do
 done
 # Nor may catkin find the package a second time below build/ when the checkout sits in another workspace.
 touch "$DF_WS_DIR/CATKIN_IGNORE"
-echo "[build] catkin_make in the workspace $DF_WS_DIR (${*:-all}) with $jobs jobs"
-catkin_make -C "$DF_WS_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -j"$jobs" "$@"
+# The package's build options from the environment, when set (CI sets DIFFUSION_FACILITATOR_WARNINGS_AS_ERRORS=ON); otherwise
+# whatever the build space was configured with stays.
+options=()
+for option in DIFFUSION_FACILITATOR_WARNINGS_AS_ERRORS DIFFUSION_FACILITATOR_SANITIZE; do
+  [ -n "${!option:-}" ] && options+=("-D$option=${!option}")
+done
+echo "[build] catkin_make in the workspace $DF_WS_DIR (${*:-all}) with $jobs jobs${options:+ (${options[*]})}"
+catkin_make -C "$DF_WS_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_EXPORT_COMPILE_COMMANDS=ON "${options[@]}" \
+  -j"$jobs" "$@"
+# compile_commands.json for clangd and clang-tidy (scripts/clang-tidy.sh), with the checkout's paths rather
+# than the workspace's links to them. Only the default workspace writes it into the checkout.
+if [ -f "$DF_BUILD_DIR/compile_commands.json" ] && [ "$DF_WS_DIR" = "$DF_SOURCE_DIR/build" ]; then
+  sed "s#$DF_WS_DIR/src/diffusion_facilitator/#$DF_SOURCE_DIR/#g" "$DF_BUILD_DIR/compile_commands.json" \
+    >"$DF_SOURCE_DIR/compile_commands.json.tmp"
+  mv "$DF_SOURCE_DIR/compile_commands.json.tmp" "$DF_SOURCE_DIR/compile_commands.json"
+fi
