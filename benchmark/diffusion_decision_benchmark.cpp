@@ -5,13 +5,13 @@
 // a 2-core CPU; the reference size of Pearce et al. (attention 1024 x 16 heads) is measured beside it.
 // Image conditionings use the default encoder (64x64, channels [16, 32, 64], flatten).
 // Threads: libtorch's default (OMP_NUM_THREADS; scripts/env.sh sets it to the core count).
-#include <benchmark/benchmark.h>
 #include <ATen/CPUGeneratorImpl.h>
+#include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
-#include "diffusion_facilitator/learning/model/policy_network.h"
-#include "diffusion_facilitator/core/observation/keypoint_features.h"
 #include "benchmark_models.h"
+#include "diffusion_facilitator/core/observation/keypoint_features.h"
+#include "diffusion_facilitator/learning/model/policy_network.h"
 
 using namespace diffusion_facilitator;
 
@@ -29,7 +29,8 @@ torch::Tensor observationBatch(const ObservationSpec& spec, int64_t batch) {
       torch::randint(0, 256, {batch, spec.history, spec.image_size, spec.image_size, 3}, torch::kUInt8));
 }
 
-void decision(benchmark::State& state, Conditioning conditioning, bool compact, PolicyKind kind = PolicyKind::kDiffusion) {
+void decision(benchmark::State& state, Conditioning conditioning, bool compact,
+              PolicyKind kind = PolicyKind::kDiffusion) {
   torch::manual_seed(0);
   const ObservationSpec spec = specFor(conditioning);
   const PolicyNetworkConfig c = bench::benchmarkModel(spec, compact, kind);
@@ -38,12 +39,14 @@ void decision(benchmark::State& state, Conditioning conditioning, bool compact, 
   int64_t params = 0;
   for (const auto& p : net->parameters()) params += p.numel();
   torch::InferenceMode inference;
-  const torch::Tensor stored = spec.conditioning == Conditioning::kKeypoints
-                                   ? torch::randn({1, keypointFeatureDim(spec)})
-                                   : torch::randint(0, 256, {1, spec.history, spec.image_size, spec.image_size, 3}, torch::kUInt8);
+  const torch::Tensor stored =
+      spec.conditioning == Conditioning::kKeypoints
+          ? torch::randn({1, keypointFeatureDim(spec)})
+          : torch::randint(0, 256, {1, spec.history, spec.image_size, spec.image_size, 3}, torch::kUInt8);
   auto gen = at::make_generator<at::CPUGeneratorImpl>(42);
   for (auto _ : state) {
-    torch::Tensor obs = spec.conditioning == Conditioning::kKeypoints ? stored : PolicyNetworkImpl::prepareImages(stored);
+    torch::Tensor obs =
+        spec.conditioning == Conditioning::kKeypoints ? stored : PolicyNetworkImpl::prepareImages(stored);
     torch::Tensor initial = torch::randn({1, c.action_dim}, gen);
     torch::Tensor action = net->predict(obs, initial, [&](int) { return torch::randn({1, c.action_dim}, gen); });
     benchmark::DoNotOptimize(action.data_ptr<float>());
@@ -69,7 +72,8 @@ void trainingStep(benchmark::State& state, Conditioning conditioning, bool compa
     loss.backward();
     optimizer.step();
   }
-  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["threads"] = torch::get_num_threads();
 }
 
@@ -78,7 +82,9 @@ void BM_Decision_Plotted_Compact(benchmark::State& s) { decision(s, Conditioning
 void BM_Decision_Raw_Compact(benchmark::State& s) { decision(s, Conditioning::kRaw, true); }
 void BM_Decision_Keypoints_Reference(benchmark::State& s) { decision(s, Conditioning::kKeypoints, false); }
 // The MSE baseline: one backbone call instead of 58.
-void BM_MseDecision_Keypoints_Compact(benchmark::State& s) { decision(s, Conditioning::kKeypoints, true, PolicyKind::kMse); }
+void BM_MseDecision_Keypoints_Compact(benchmark::State& s) {
+  decision(s, Conditioning::kKeypoints, true, PolicyKind::kMse);
+}
 void BM_TrainStep_Keypoints_Compact(benchmark::State& s) { trainingStep(s, Conditioning::kKeypoints, true); }
 void BM_TrainStep_Plotted_Compact(benchmark::State& s) { trainingStep(s, Conditioning::kPlotted, true); }
 void BM_TrainStep_Raw_Compact(benchmark::State& s) { trainingStep(s, Conditioning::kRaw, true); }

@@ -10,10 +10,10 @@
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
+#include "benchmark_models.h"
+#include "diffusion_facilitator/core/observation/keypoint_features.h"
 #include "diffusion_facilitator/learning/model/eigen_denoiser.h"
 #include "diffusion_facilitator/learning/model/policy_network.h"
-#include "diffusion_facilitator/core/observation/keypoint_features.h"
-#include "benchmark_models.h"
 
 using namespace diffusion_facilitator;
 using RowMatrix = EigenDenoiser::RowMatrix;
@@ -29,7 +29,7 @@ RowMatrix normal(int64_t rows, int64_t cols, std::mt19937& rng) {
 
 void decision(benchmark::State& state, bool compact, int64_t batch, PolicyKind kind = PolicyKind::kDiffusion) {
   torch::manual_seed(0);
-  torch::set_num_threads(1);  // libtorch only builds the network here
+  torch::set_num_threads(1);   // libtorch only builds the network here
   const ObservationSpec spec;  // keypoints conditioning, the defaults of config/learning.yaml
   PolicyNetwork net(bench::benchmarkModel(spec, compact, kind));
   net->eval();

@@ -12,8 +12,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "diffusion_facilitator/core/config/config_node.h"
-#include "diffusion_facilitator/core/pose/perspective_view.h"
 #include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/pose/perspective_view.h"
 #include "diffusion_facilitator/core/pose/posenet_detector.h"
 
 namespace diffusion_facilitator {
@@ -80,10 +80,10 @@ void BM_PoseFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_PoseFrame)
     ->ArgNames({"views", "side", "fov", "threads"})
-    ->Args({0, 0, 0, 0})      // config/pose.yaml: 6 views of 90 degrees at 289x289, 2 threads
-    ->Args({0, 0, 0, 1})      // the same on one thread (its time is the frame's whole CPU cost)
-    ->Args({6, 257, 90, 0})   // coarser views
-    ->Args({8, 257, 80, 0})   // more, narrower views
+    ->Args({0, 0, 0, 0})     // config/pose.yaml: 6 views of 90 degrees at 289x289, 2 threads
+    ->Args({0, 0, 0, 1})     // the same on one thread (its time is the frame's whole CPU cost)
+    ->Args({6, 257, 90, 0})  // coarser views
+    ->Args({8, 257, 80, 0})  // more, narrower views
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);

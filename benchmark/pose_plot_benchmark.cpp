@@ -37,8 +37,8 @@ BENCHMARK(BM_PlotPeople128)->Unit(benchmark::kMicrosecond);
 
 void BM_PerspectiveViewRemap(benchmark::State& state) {
   const df::EquirectGeometry geometry(1920, 960);
-  const df::PerspectiveView view(geometry, {0.5, -0.2, 1.75, static_cast<int>(state.range(0)),
-                                            static_cast<int>(state.range(0) * 3 / 4)});
+  const df::PerspectiveView view(
+      geometry, {0.5, -0.2, 1.75, static_cast<int>(state.range(0)), static_cast<int>(state.range(0) * 3 / 4)});
   const cv::Mat frame(960, 1920, CV_8UC3, cv::Scalar(90, 120, 150));
   cv::Mat map_x, map_y, out;
   view.buildRemapMaps(map_x, map_y);  // built once per view in a real pipeline

@@ -37,7 +37,8 @@ void BM_RenderFrame(benchmark::State& state) {
     renderer.render(sim.step(), img);
     benchmark::DoNotOptimize(img.data);
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
@@ -54,7 +55,8 @@ void BM_RenderAndEncodeFrame(benchmark::State& state) {
     auto jpeg = encodeJpeg(img, c.jpeg_quality);
     benchmark::DoNotOptimize(jpeg.data());
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderAndEncodeFrame)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 

@@ -29,8 +29,10 @@ int buildDatasetTool(int argc, char** argv) {
                   "observation images for raw and plotted conditioning, and the statistics of the action chunks.",
                   {{"session", "session folder to read", ""},
                    {"output", "dataset file to write (.h5)", ""},
-                   {"config", "learning configuration, e.g. config/learning.yaml (its dataset section is used; "
-                              "default: the built-in settings)", ""},
+                   {"config",
+                    "learning configuration, e.g. config/learning.yaml (its dataset section is used; "
+                    "default: the built-in settings)",
+                    ""},
                    {"set", "override a setting, e.g. --set dataset.conditioning=raw (repeatable)", ""},
                    {"overwrite", "replace an existing --output file (kept until the new one is complete)", "", true}});
   if (!cli.parse(argc, argv)) return 0;
@@ -61,11 +63,12 @@ int buildDatasetTool(int argc, char** argv) {
   });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::fprintf(stderr, "\n");
-  std::printf("wrote %s: %lld frames, %lld training and %lld held-out samples, %.1f%% of facilitator joint-frames "
-              "valid, %lld masked as estimator failures, %.1f s\n",
-              output.c_str(), static_cast<long long>(s.frames), static_cast<long long>(s.train_samples),
-              static_cast<long long>(s.eval_samples), 100.0 * s.valid_target_fraction,
-              static_cast<long long>(s.failures), seconds);
+  std::printf(
+      "wrote %s: %lld frames, %lld training and %lld held-out samples, %.1f%% of facilitator joint-frames "
+      "valid, %lld masked as estimator failures, %.1f s\n",
+      output.c_str(), static_cast<long long>(s.frames), static_cast<long long>(s.train_samples),
+      static_cast<long long>(s.eval_samples), 100.0 * s.valid_target_fraction, static_cast<long long>(s.failures),
+      seconds);
   return 0;
 }
 

@@ -24,10 +24,10 @@
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/evaluation/block_bootstrap.h"
 #include "diffusion_facilitator/core/evaluation/policy_evaluation.h"
-#include "diffusion_facilitator/learning/policy/policy_factory.h"
-#include "diffusion_facilitator/learning/tool/libtorch_errors.h"
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
 #include "diffusion_facilitator/core/session/session.h"
+#include "diffusion_facilitator/learning/policy/policy_factory.h"
+#include "diffusion_facilitator/learning/tool/libtorch_errors.h"
 
 using namespace diffusion_facilitator;
 
@@ -40,22 +40,24 @@ double median(std::vector<double> v) {
 }
 
 int evaluatePolicy(int argc, char** argv) {
-  CommandLine cli("evaluate_policy",
-                  "Trained policies on a dataset's held-out samples beside predict-no-motion: next-frame MPJPE,\n"
-                  "average and final displacement error at 0.5 s and 1 s (one sample, the mean of K, the best of K),\n"
-                  "the samples' diversity, and the time per decision, each metric with a 95% block-bootstrap\n"
-                  "interval over the held-out time blocks. Writes PREFIX.csv, PREFIX_samples.csv and PREFIX.md.",
-                  {{"dataset", "dataset file (.h5) made by build_dataset", ""},
-                   {"checkpoint", "checkpoint folder of the policy to evaluate", ""},
-                   {"baseline", "checkpoint folder of a second policy to evaluate beside it (e.g. the MSE baseline)",
-                    ""},
-                   {"session", "session folder the dataset was built from (default: the one the dataset names)", ""},
-                   {"output", "PREFIX of the result files", ""},
-                   {"config", "learning configuration, e.g. config/learning.yaml (its evaluation section is used; "
-                              "default: the built-in settings)", ""},
-                   {"set", "override a setting, e.g. --set evaluation.max_samples=150 (repeatable)", ""},
-                   {"overwrite", "replace existing result files of this PREFIX (each kept until its new one is complete)",
-                    "", true}});
+  CommandLine cli(
+      "evaluate_policy",
+      "Trained policies on a dataset's held-out samples beside predict-no-motion: next-frame MPJPE,\n"
+      "average and final displacement error at 0.5 s and 1 s (one sample, the mean of K, the best of K),\n"
+      "the samples' diversity, and the time per decision, each metric with a 95% block-bootstrap\n"
+      "interval over the held-out time blocks. Writes PREFIX.csv, PREFIX_samples.csv and PREFIX.md.",
+      {{"dataset", "dataset file (.h5) made by build_dataset", ""},
+       {"checkpoint", "checkpoint folder of the policy to evaluate", ""},
+       {"baseline", "checkpoint folder of a second policy to evaluate beside it (e.g. the MSE baseline)", ""},
+       {"session", "session folder the dataset was built from (default: the one the dataset names)", ""},
+       {"output", "PREFIX of the result files", ""},
+       {"config",
+        "learning configuration, e.g. config/learning.yaml (its evaluation section is used; "
+        "default: the built-in settings)",
+        ""},
+       {"set", "override a setting, e.g. --set evaluation.max_samples=150 (repeatable)", ""},
+       {"overwrite", "replace existing result files of this PREFIX (each kept until its new one is complete)", "",
+        true}});
   if (!cli.parse(argc, argv)) return 0;
   const std::string dataset_path = cli.require("dataset");
   const std::string checkpoint = cli.require("checkpoint");
@@ -66,8 +68,8 @@ int evaluatePolicy(int argc, char** argv) {
   const std::vector<std::string> outputs = {output + ".csv", output + ".md", output + "_samples.csv"};
   for (const std::string& file : outputs)
     checkOutputPath(file,
-                    {dataset_path, checkpoint + "/checkpoint.yaml", baseline.empty() ? "" : baseline + "/checkpoint.yaml",
-                     session_dir, cli.get("config")},
+                    {dataset_path, checkpoint + "/checkpoint.yaml",
+                     baseline.empty() ? "" : baseline + "/checkpoint.yaml", session_dir, cli.get("config")},
                     cli.flag("overwrite"), "--output");
   const ConfigNode config = cli.config();
   config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
@@ -83,7 +85,8 @@ int evaluatePolicy(int argc, char** argv) {
 
   const DatasetReader dataset(dataset_path);
   const Session session = Session::open(session_dir.empty() ? dataset.metadata().session_folder : session_dir);
-  if (!session.keypointWarning().empty()) std::cerr << "evaluate_policy: warning: " << session.keypointWarning() << "\n";
+  if (!session.keypointWarning().empty())
+    std::cerr << "evaluate_policy: warning: " << session.keypointWarning() << "\n";
   PolicyLoadOptions load;
   load.expected_spec = dataset.spec();
   load.device = ev.getString("device", "cpu");
@@ -105,9 +108,10 @@ int evaluatePolicy(int argc, char** argv) {
   std::vector<FacilitatorPolicy*> policies;
   for (auto& p : owned) policies.push_back(p.get());
 
-  const EvaluationResult r = evaluatePolicies(policies, dataset, session, options, [](std::size_t done, std::size_t total) {
-    if (done % 20 == 0 || done == total) std::fprintf(stderr, "\r%zu/%zu held-out samples", done, total);
-  });
+  const EvaluationResult r =
+      evaluatePolicies(policies, dataset, session, options, [](std::size_t done, std::size_t total) {
+        if (done % 20 == 0 || done == total) std::fprintf(stderr, "\r%zu/%zu held-out samples", done, total);
+      });
   std::fprintf(stderr, "\n");
 
   const std::filesystem::path prefix(output);
@@ -120,9 +124,9 @@ int evaluatePolicy(int argc, char** argv) {
   for (const char* m : {"next_frame", "ade@0.5s", "fde@0.5s", "fde@1.0s", "mean_fde@1.0s", "best_fde@1.0s", "apd@1.0s"})
     if (std::find(r.metric_names.begin(), r.metric_names.end(), m) != r.metric_names.end()) shown.push_back(m);
   std::ostringstream md;
-  md << "Held-out samples: " << r.frames.size() << " of " << dataset.path() << " (" << conditioningName(spec.conditioning)
-     << ", horizon " << spec.horizon << " frames, history " << spec.history << " x " << spec.history_stride
-     << "); pixels of the " << spec.frame_width << "x" << spec.frame_height
+  md << "Held-out samples: " << r.frames.size() << " of " << dataset.path() << " ("
+     << conditioningName(spec.conditioning) << ", horizon " << spec.horizon << " frames, history " << spec.history
+     << " x " << spec.history_stride << "); pixels of the " << spec.frame_width << "x" << spec.frame_height
      << " frame; mean [95% block-bootstrap interval]; K = " << options.samples << " samples.\n";
   const std::set<std::int64_t> blocks(r.blocks.begin(), r.blocks.end());
   if (blocks.size() < 2)
@@ -145,7 +149,8 @@ int evaluatePolicy(int argc, char** argv) {
                     conditioningName(spec.conditioning).c_str(), r.metric_names[m].c_str(), iv.mean, iv.low, iv.high,
                     static_cast<long long>(iv.count), s.network_calls, median(s.ms));
       csv << line << "\n";
-      if (std::find(shown.begin(), shown.end(), r.metric_names[m]) != shown.end()) md << " " << formatInterval(iv, 3) << " |";
+      if (std::find(shown.begin(), shown.end(), r.metric_names[m]) != shown.end())
+        md << " " << formatInterval(iv, 3) << " |";
     }
     md << "\n";
   }

@@ -27,8 +27,10 @@ int importRecordingTool(int argc, char** argv) {
                    {"keypoints", "folder of OpenPose --write_json files, one per video frame", ""},
                    {"out", "session folder to write", ""},
                    {"facilitator-id", "person_id of the facilitator in the files", ""},
-                   {"facilitator-azimuth", "the facilitator is the track nearest this azimuth (degrees, 0 = image "
-                                           "centre)", ""},
+                   {"facilitator-azimuth",
+                    "the facilitator is the track nearest this azimuth (degrees, 0 = image "
+                    "centre)",
+                    ""},
                    {"style", "teacher, musician or music_teacher (default: none, i.e. unknown)", ""},
                    {"format", "keypoint format of the files: BODY_25, COCO-18, COCO-17 or REP-155", "BODY_25"},
                    {"fps", "frame rate of the session (default: the video's own rate)", ""},

@@ -35,14 +35,15 @@ void checkOutputFolder(const fs::path& out, const std::string& input, bool overw
 }
 
 int plotKeypoints(int argc, char** argv) {
-  df::CommandLine cli("plot_keypoints", "Draws keypoints as plotted observations (PNG per frame).",
-                      {{"input", "session folder or folder of OpenPose *_keypoints.json files", ""},
-                       {"out", "output folder for the PNG files", ""},
-                       {"size", "output image size in pixels", "128"},
-                       {"width", "source frame width (OpenPose folders carry no size)", std::to_string(df::kDefaultFrameWidth)},
-                       {"height", "source frame height", std::to_string(df::kDefaultFrameHeight)},
-                       {"max-frames", "stop after this many frames (0 = all)", "0"},
-                       {"overwrite", "replace plotted_*.png files already in --out", "", true}});
+  df::CommandLine cli(
+      "plot_keypoints", "Draws keypoints as plotted observations (PNG per frame).",
+      {{"input", "session folder or folder of OpenPose *_keypoints.json files", ""},
+       {"out", "output folder for the PNG files", ""},
+       {"size", "output image size in pixels", "128"},
+       {"width", "source frame width (OpenPose folders carry no size)", std::to_string(df::kDefaultFrameWidth)},
+       {"height", "source frame height", std::to_string(df::kDefaultFrameHeight)},
+       {"max-frames", "stop after this many frames (0 = all)", "0"},
+       {"overwrite", "replace plotted_*.png files already in --out", "", true}});
   cli.withoutConfig();
   if (!cli.parse(argc, argv)) return 0;
   const std::string input = cli.require("input");
@@ -63,7 +64,8 @@ int plotKeypoints(int argc, char** argv) {
       f.image_width = f.image_width > 0 ? f.image_width : static_cast<int>(cli.getInt("width"));
       f.image_height = f.image_height > 0 ? f.image_height : static_cast<int>(cli.getInt("height"));
     }
-    if (max_frames > 0 && static_cast<long>(frames.size()) > max_frames) frames.resize(static_cast<std::size_t>(max_frames));
+    if (max_frames > 0 && static_cast<long>(frames.size()) > max_frames)
+      frames.resize(static_cast<std::size_t>(max_frames));
   }
   fs::create_directories(out);
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -73,8 +75,8 @@ int plotKeypoints(int argc, char** argv) {
       throw df::FormatError(path.string() + ": OpenCV could not encode the PNG");
     df::writeFileAtomically(path.string(), std::string(png.begin(), png.end()));
   }
-  std::cout << "plot_keypoints: wrote " << frames.size() << " plotted images (" << options.size << "x"
-            << options.size << ") to " << out.string() << "\n";
+  std::cout << "plot_keypoints: wrote " << frames.size() << " plotted images (" << options.size << "x" << options.size
+            << ") to " << out.string() << "\n";
   return 0;
 }
 

@@ -22,10 +22,9 @@
 #include <opencv2/videoio.hpp>
 
 #include "diffusion_facilitator/core/config/command_line.h"
-#include "diffusion_facilitator/core/config/shipped_files.h"
 #include "diffusion_facilitator/core/config/output_path.h"
+#include "diffusion_facilitator/core/config/shipped_files.h"
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/learning/policy/policy_factory.h"
 #include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/retarget/facilitator_retargeter.h"
@@ -33,6 +32,7 @@
 #include "diffusion_facilitator/core/session/displacement_stats.h"
 #include "diffusion_facilitator/core/session/session.h"
 #include "diffusion_facilitator/core/session/session_writer.h"
+#include "diffusion_facilitator/learning/policy/policy_factory.h"
 
 using namespace diffusion_facilitator;
 namespace fs = std::filesystem;
@@ -43,9 +43,12 @@ namespace {
 // facilitator thick in red, the others thin in grey. Limbs that cross the seam are left out.
 cv::Mat drawFrame(const cv::Mat& image, const PeopleFrame& people, int width, int height) {
   cv::Mat canvas;
-  if (image.empty()) canvas = cv::Mat(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
-  else cv::resize(image, canvas, cv::Size(width, height), 0, 0, cv::INTER_AREA);
-  const double sx = static_cast<double>(width) / people.image_width, sy = static_cast<double>(height) / people.image_height;
+  if (image.empty())
+    canvas = cv::Mat(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  else
+    cv::resize(image, canvas, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+  const double sx = static_cast<double>(width) / people.image_width,
+               sy = static_cast<double>(height) / people.image_height;
   for (const Person& p : people.people) {
     const bool generated = p.role == Role::kFacilitator;
     const cv::Scalar colour = generated ? cv::Scalar(0, 0, 230) : cv::Scalar(90, 90, 90);
@@ -110,34 +113,39 @@ RobotMotion humanMotion(const Session& session, FacilitatorRetargeter retargeter
 }
 
 int rolloutPolicy(int argc, char** argv) {
-  CommandLine cli("rollout_policy",
-                  "The closed loop offline: the trained policy drives a generated facilitator in the facilitator's\n"
-                  "seat of SESSION, seeing the session's participants and its own pose. Writes a session folder with\n"
-                  "the participants and the generated facilitator (role facilitator); optionally a video.",
-                  {{"checkpoint", "trained checkpoint folder (plotted or keypoints conditioning, with a rest pose)", ""},
-                   {"session", "session folder whose participants the robot faces (simulated with facilitator: robot, "
-                               "or any recording: a human at the seat is replaced)", ""},
-                   {"output", "session folder to write", ""},
-                   {"video", "also write this video (.avi, MJPG) of the observation with the generated facilitator", ""},
-                   {"seat-azimuth-deg", "azimuth of the robot's seat (default: the session's facilitator seat, else 0)", ""},
-                   {"reference", "the same session with its human facilitator: their statistics and joint travel "
-                                 "are printed beside the robot's", ""},
-                   {"urdf", "robot model for the joint travel", shippedFile("urdf/facilitator_robot.urdf")},
-                   {"retarget-config", "retargeting settings", shippedFile("config/retarget.yaml")},
-                   {"seed", "seed of the sampling noise", "0"},
-                   {"threads", "libtorch threads (1 is fastest at batch 1)", "1"},
-                   {"inference", "auto (the Eigen denoiser where the checkpoint allows it), eigen or libtorch", "auto"},
-                   {"overwrite", "replace a session already in --output", "", true},
-                   {"config", "closed-loop settings, e.g. config/closed_loop.yaml (default: built-in)", ""},
-                   {"set", "override a setting, e.g. --set closed_loop.rest_pull_time_s=3 (repeatable)", ""}});
+  CommandLine cli(
+      "rollout_policy",
+      "The closed loop offline: the trained policy drives a generated facilitator in the facilitator's\n"
+      "seat of SESSION, seeing the session's participants and its own pose. Writes a session folder with\n"
+      "the participants and the generated facilitator (role facilitator); optionally a video.",
+      {{"checkpoint", "trained checkpoint folder (plotted or keypoints conditioning, with a rest pose)", ""},
+       {"session",
+        "session folder whose participants the robot faces (simulated with facilitator: robot, "
+        "or any recording: a human at the seat is replaced)",
+        ""},
+       {"output", "session folder to write", ""},
+       {"video", "also write this video (.avi, MJPG) of the observation with the generated facilitator", ""},
+       {"seat-azimuth-deg", "azimuth of the robot's seat (default: the session's facilitator seat, else 0)", ""},
+       {"reference",
+        "the same session with its human facilitator: their statistics and joint travel "
+        "are printed beside the robot's",
+        ""},
+       {"urdf", "robot model for the joint travel", shippedFile("urdf/facilitator_robot.urdf")},
+       {"retarget-config", "retargeting settings", shippedFile("config/retarget.yaml")},
+       {"seed", "seed of the sampling noise", "0"},
+       {"threads", "libtorch threads (1 is fastest at batch 1)", "1"},
+       {"inference", "auto (the Eigen denoiser where the checkpoint allows it), eigen or libtorch", "auto"},
+       {"overwrite", "replace a session already in --output", "", true},
+       {"config", "closed-loop settings, e.g. config/closed_loop.yaml (default: built-in)", ""},
+       {"set", "override a setting, e.g. --set closed_loop.rest_pull_time_s=3 (repeatable)", ""}});
   if (!cli.parse(argc, argv)) return 0;
   const std::string checkpoint = cli.require("checkpoint");
   const std::string output = cli.require("output");
   const std::string video_path = cli.get("video");
   // Outputs checked before any work: the session folder holds none of the inputs (nor lies in one), and an
   // existing video is replaced only with --overwrite. The video is written beside it and renamed at the end.
-  const std::vector<std::string> inputs = {cli.get("session"), cli.get("reference"), checkpoint, cli.get("config"),
-                                           cli.get("urdf"), cli.get("retarget-config")};
+  const std::vector<std::string> inputs = {cli.get("session"), cli.get("reference"), checkpoint,
+                                           cli.get("config"),  cli.get("urdf"),      cli.get("retarget-config")};
   checkOutputFolder(output, inputs, "--output");
   // The video is made under a temporary name (keeping its extension, which selects the container) and
   // moved into place at the end; a failure on the way (an exception) removes the partial video.
@@ -145,7 +153,8 @@ int rolloutPolicy(int argc, char** argv) {
   if (!video_path.empty()) {
     checkOutputPath(video_path, inputs, cli.flag("overwrite"), "--video");
     const fs::path v(video_path);
-    video_output.emplace(video_path, (v.parent_path() / (v.stem().string() + ".tmp" + v.extension().string())).string());
+    video_output.emplace(video_path,
+                         (v.parent_path() / (v.stem().string() + ".tmp" + v.extension().string())).string());
   }
   const ConfigNode config = cli.config();
   config.rejectUnknownKeys({"closed_loop"});
@@ -180,7 +189,8 @@ int rolloutPolicy(int argc, char** argv) {
   const int video_w = info.image_width / 2, video_h = info.image_height / 2;
   if (!video_path.empty()) {
     fs::create_directories(fs::absolute(video_path).parent_path());
-    if (!video.open(video_output->temporaryPath(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), info.fps, cv::Size(video_w, video_h)))
+    if (!video.open(video_output->temporaryPath(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), info.fps,
+                    cv::Size(video_w, video_h)))
       throw FormatError(video_path + ": OpenCV cannot write this video (use an .avi name)");
   }
 
@@ -195,13 +205,16 @@ int rolloutPolicy(int argc, char** argv) {
       decision_ms += ms;
     }
     if (step.dropped > 0) ++dropped_frames;
-    robot_travel.add(robot.update(retargetInput(step.facilitator.keypoints, step.remaining.joints, &step.remaining,
-                                                info.image_width, info.image_height, session.stamp(i))).positions);
+    robot_travel.add(robot
+                         .update(retargetInput(step.facilitator.keypoints, step.remaining.joints, &step.remaining,
+                                               info.image_width, info.image_height, session.stamp(i)))
+                         .positions);
     writer.writeFrame(step.observation);
     if (video.isOpened())
       video.write(drawFrame(session.hasImages() ? session.image(i) : cv::Mat(), step.observation, video_w, video_h));
     if (i % 300 == 0 || i + 1 == session.frameCount())
-      std::fprintf(stderr, "\r%lld/%lld frames", static_cast<long long>(i + 1), static_cast<long long>(session.frameCount()));
+      std::fprintf(stderr, "\r%lld/%lld frames", static_cast<long long>(i + 1),
+                   static_cast<long long>(session.frameCount()));
   }
   std::fprintf(stderr, "\n");
 
@@ -230,12 +243,14 @@ int rolloutPolicy(int argc, char** argv) {
   }
 
   const Session written = Session::open(folder);
-  std::printf("%s: %lld frames, %d decisions (%.1f ms each, mean), detections at the robot's seat dropped in %d frames\n",
-              folder.c_str(), static_cast<long long>(session.frameCount()), decisions,
-              decisions > 0 ? decision_ms / decisions : 0.0, dropped_frames);
+  std::printf(
+      "%s: %lld frames, %d decisions (%.1f ms each, mean), detections at the robot's seat dropped in %d frames\n",
+      folder.c_str(), static_cast<long long>(session.frameCount()), decisions,
+      decisions > 0 ? decision_ms / decisions : 0.0, dropped_frames);
   printMotion("robot (generated, closed loop)",
               RobotMotion{robot_travel, facilitatorDisplacementStats(written, kRWrist, false)});
-  if (!cli.get("reference").empty()) printMotion("human facilitator (reference)", humanMotion(Session::open(cli.get("reference")), retargeter));
+  if (!cli.get("reference").empty())
+    printMotion("human facilitator (reference)", humanMotion(Session::open(cli.get("reference")), retargeter));
   if (!video_path.empty()) std::printf("video: %s\n", video_path.c_str());
   return 0;
 }

@@ -18,12 +18,12 @@ using namespace diffusion_facilitator;
 namespace {
 
 int sessionStats(int argc, char** argv) {
-  CommandLine cli("session_stats",
-                  "Prints mean, std and range of the facilitator's per-frame displacement (pixels) of a BODY_25\n"
-                  "joint, seam-aware, over frames where the joint is seen in both (Table II of the paper).",
-                  {{"joint", "BODY_25 joint name (e.g. RWrist, LWrist, Nose)", "RWrist"},
-                   {"ground-truth", "use the session's clean ground truth instead of the estimator's keypoints", "",
-                    true}});
+  CommandLine cli(
+      "session_stats",
+      "Prints mean, std and range of the facilitator's per-frame displacement (pixels) of a BODY_25\n"
+      "joint, seam-aware, over frames where the joint is seen in both (Table II of the paper).",
+      {{"joint", "BODY_25 joint name (e.g. RWrist, LWrist, Nose)", "RWrist"},
+       {"ground-truth", "use the session's clean ground truth instead of the estimator's keypoints", "", true}});
   cli.withoutConfig();
   cli.acceptPositional("SESSION", "session folders (simulated, imported or bag-derived)", 1);
   if (!cli.parse(argc, argv)) return 0;
@@ -52,9 +52,10 @@ int sessionStats(int argc, char** argv) {
       rc = 1;
     }
   }
-  std::printf("(facilitator %s displacement per frame, pixels, %s keypoints; paper Table II: teacher 1.71/3.24/176.67, "
-              "musician 2.11/3.45/91.24, music teacher 3.18/5.52/114.21)\n",
-              joint_name.c_str(), ground_truth ? "ground-truth" : "estimator");
+  std::printf(
+      "(facilitator %s displacement per frame, pixels, %s keypoints; paper Table II: teacher 1.71/3.24/176.67, "
+      "musician 2.11/3.45/91.24, music teacher 3.18/5.52/114.21)\n",
+      joint_name.c_str(), ground_truth ? "ground-truth" : "estimator");
   return rc;
 }
 

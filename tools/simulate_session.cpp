@@ -14,9 +14,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "diffusion_facilitator/core/config/command_line.h"
-#include "diffusion_facilitator/core/config/shipped_files.h"
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/config/output_path.h"
+#include "diffusion_facilitator/core/config/shipped_files.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/session/displacement_stats.h"
 #include "diffusion_facilitator/core/session/session_writer.h"
@@ -31,25 +31,29 @@ namespace {
 int simulateSession(int argc, char** argv) {
   std::string shipped = shippedFile("config/simulator.yaml");
   if (!fs::exists(shipped)) shipped.clear();
-  CommandLine cli("simulate_session",
-                  "Makes a simulated session folder: frames (unless --keypoints-only), estimator-like keypoints,\n"
-                  "clean ground truth and session.yaml with the speaking timeline, seats, seed and settings.\n"
-                  "With only --out it writes a 60 s teacher session with frames (the built-in defaults of\n"
-                  "config/simulator.yaml).",
-                  {{"out", "session folder to write", ""},
-                   {"config", "simulator settings", shipped},
-                   {"set", "override a setting, key=value (repeatable), e.g. --set style=musician --set duration_s=300 "
-                           "--set seed=4", ""},
-                   {"keypoints-only", "skip rendering (same keypoints, no frames/), i.e. --set render=false", "", true},
-                   {"overwrite", "replace a session already in the --out folder (and an existing --sample-png)", "", true},
-                   {"name", "session name (default: the --out folder's name)", ""},
-                   {"sample-png", "also write frame --sample-index as a lossless PNG to this path", ""},
-                   {"sample-index", "the frame --sample-png writes", "30"}});
+  CommandLine cli(
+      "simulate_session",
+      "Makes a simulated session folder: frames (unless --keypoints-only), estimator-like keypoints,\n"
+      "clean ground truth and session.yaml with the speaking timeline, seats, seed and settings.\n"
+      "With only --out it writes a 60 s teacher session with frames (the built-in defaults of\n"
+      "config/simulator.yaml).",
+      {{"out", "session folder to write", ""},
+       {"config", "simulator settings", shipped},
+       {"set",
+        "override a setting, key=value (repeatable), e.g. --set style=musician --set duration_s=300 "
+        "--set seed=4",
+        ""},
+       {"keypoints-only", "skip rendering (same keypoints, no frames/), i.e. --set render=false", "", true},
+       {"overwrite", "replace a session already in the --out folder (and an existing --sample-png)", "", true},
+       {"name", "session name (default: the --out folder's name)", ""},
+       {"sample-png", "also write frame --sample-index as a lossless PNG to this path", ""},
+       {"sample-index", "the frame --sample-png writes", "30"}});
   if (!cli.parse(argc, argv)) return 0;
   const std::string out = cli.require("out");
   const std::string sample_png = cli.get("sample-png");
   const long long sample_index = cli.getInt("sample-index");
-  if (sample_index < 0) throw UsageError("option --sample-index: a frame number >= 0, got " + std::to_string(sample_index));
+  if (sample_index < 0)
+    throw UsageError("option --sample-index: a frame number >= 0, got " + std::to_string(sample_index));
   checkOutputFolder(out, {cli.get("config")}, "--out");
   if (!sample_png.empty()) checkOutputPath(sample_png, {cli.get("config")}, cli.flag("overwrite"), "--sample-png");
   std::string name = cli.get("name");
@@ -89,13 +93,15 @@ int simulateSession(int argc, char** argv) {
       renderer->render(f, img);
       if (!sample_png.empty() && i == sample_index) {
         std::vector<unsigned char> png;
-        if (!cv::imencode(".png", img, png)) throw FormatError(sample_png + ": OpenCV could not encode the sample frame");
+        if (!cv::imencode(".png", img, png))
+          throw FormatError(sample_png + ": OpenCV could not encode the sample frame");
         writeFileAtomically(sample_png, std::string(png.begin(), png.end()));
       }
       if (pending.valid()) pending.get();
-      pending = std::async(std::launch::async, [&writer, &img, kp = f.keypoints, gt = f.truth, q = config.jpeg_quality] {
-        writer.writeFrameEncoded(kp, &gt, encodeJpeg(img, q));
-      });
+      pending =
+          std::async(std::launch::async, [&writer, &img, kp = f.keypoints, gt = f.truth, q = config.jpeg_quality] {
+            writer.writeFrameEncoded(kp, &gt, encodeJpeg(img, q));
+          });
     }
     if ((i + 1) % 900 == 0) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -118,9 +124,12 @@ int simulateSession(int argc, char** argv) {
     std::printf("  facilitator right wrist displacement (px/frame): mean %.2f std %.2f range %.2f\n", st.mean,
                 st.stddev, st.range());
   if (!sample_png.empty()) {
-    if (!renderer) std::printf("  (no sample PNG: keypoints-only)\n");
-    else if (sample_index >= writer.framesWritten()) std::printf("  (no sample PNG: session has fewer frames)\n");
-    else std::printf("  sample frame %lld -> %s\n", sample_index, sample_png.c_str());
+    if (!renderer)
+      std::printf("  (no sample PNG: keypoints-only)\n");
+    else if (sample_index >= writer.framesWritten())
+      std::printf("  (no sample PNG: session has fewer frames)\n");
+    else
+      std::printf("  sample frame %lld -> %s\n", sample_index, sample_png.c_str());
   }
   return 0;
 }

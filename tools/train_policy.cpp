@@ -20,18 +20,17 @@ using namespace diffusion_facilitator;
 namespace {
 
 int trainPolicy(int argc, char** argv) {
-  CommandLine cli("train_policy",
-                  "Trains the diffusion policy (or, with --set model.kind=mse, the regression baseline). A checkpoint\n"
-                  "is written atomically after every epoch; --resume continues an interrupted run.",
-                  {{"dataset", "dataset file (.h5) made by build_dataset", ""},
-                   {"checkpoint", "checkpoint folder to write", ""},
-                   {"config", "learning configuration, e.g. config/learning.yaml (default: the built-in settings)", ""},
-                   {"set", "override a setting, section.key=value (repeatable), e.g. --set model.kind=mse", ""},
-                   {"resume", "continue the run already in the checkpoint folder", "", true},
-                   {"device", "cpu, cuda or cuda:N; the same as --set training.device=VALUE", "", false,
-                    "training.device"},
-                   {"epochs", "number of epochs; the same as --set training.epochs=VALUE", "", false,
-                    "training.epochs"}});
+  CommandLine cli(
+      "train_policy",
+      "Trains the diffusion policy (or, with --set model.kind=mse, the regression baseline). A checkpoint\n"
+      "is written atomically after every epoch; --resume continues an interrupted run.",
+      {{"dataset", "dataset file (.h5) made by build_dataset", ""},
+       {"checkpoint", "checkpoint folder to write", ""},
+       {"config", "learning configuration, e.g. config/learning.yaml (default: the built-in settings)", ""},
+       {"set", "override a setting, section.key=value (repeatable), e.g. --set model.kind=mse", ""},
+       {"resume", "continue the run already in the checkpoint folder", "", true},
+       {"device", "cpu, cuda or cuda:N; the same as --set training.device=VALUE", "", false, "training.device"},
+       {"epochs", "number of epochs; the same as --set training.epochs=VALUE", "", false, "training.epochs"}});
   if (!cli.parse(argc, argv)) return 0;
   const std::string dataset_path = cli.require("dataset");
   const std::string folder = cli.require("checkpoint");
@@ -60,8 +59,8 @@ int trainPolicy(int argc, char** argv) {
   } made_folder{folder, folder_existed};
   std::cerr << "dataset " << dataset_path << ": " << meta.train_count << " training samples, "
             << conditioningName(meta.spec.conditioning) << ", " << meta.spec.joints.size() << " joints, horizon "
-            << meta.spec.horizon << ", history " << meta.spec.history << "; "
-            << policyKindName(model.kind) << " model, " << options.epochs << " epochs on " << options.device << "\n";
+            << meta.spec.horizon << ", history " << meta.spec.history << "; " << policyKindName(model.kind)
+            << " model, " << options.epochs << " epochs on " << options.device << "\n";
   Trainer trainer(dataset, model, options, folder, config.dump());
   TrainingResult r;
   try {

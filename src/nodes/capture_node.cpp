@@ -1,4 +1,5 @@
-// Publishes frames from a camera, a video file or an image folder. See include/diffusion_facilitator/ros/capture_node.h.
+// Publishes frames from a camera, a video file or an image folder. See
+// include/diffusion_facilitator/ros/capture_node.h.
 #include "ros/capture_node.h"
 #include "ros/node_main.h"
 

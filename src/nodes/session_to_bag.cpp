@@ -4,8 +4,8 @@
 //                  [--overwrite]
 // The bag is written to OUT.bag.tmp and renamed to OUT.bag once closed; an existing OUT.bag is kept unless
 // --overwrite is given (and then until the rename).
-#include <exception>
 #include <cstdio>
+#include <exception>
 #include <string>
 
 #include <ros/time.h>
@@ -48,7 +48,8 @@ int sessionToBag(int argc, char** argv) {
   o.overwrite = cli.flag("overwrite");
   const std::string& session_dir = cli.positional()[0];
   const std::string& bag = cli.positional()[1];
-  checkOutputPath(bag, {session_dir}, o.overwrite, "OUT.bag");  // before opening the session (writeSessionBag checks too)
+  checkOutputPath(bag, {session_dir}, o.overwrite,
+                  "OUT.bag");  // before opening the session (writeSessionBag checks too)
 
   ros::Time::init();
   const Session s = Session::open(session_dir);

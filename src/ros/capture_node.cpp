@@ -4,15 +4,15 @@
 #include <cctype>
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/pose/frame_size.h"
-#include "ros/camera_info.h"
 #include "diffusion_facilitator/ros/image_codec.h"
+#include "ros/camera_info.h"
 
 namespace diffusion_facilitator {
 namespace {
@@ -33,7 +33,8 @@ bool isDeviceNumber(const std::string& s) {
 
 CaptureNode::CaptureNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   if (!private_nh.getParam("source", source_) || source_.empty())
-    throw ConfigError("parameter ~source is required: a V4L2 device (/dev/video0 or 0), a video file or an image folder");
+    throw ConfigError(
+        "parameter ~source is required: a V4L2 device (/dev/video0 or 0), a video file or an image folder");
   loop_ = private_nh.param("loop", false);
   frame_id_ = private_nh.param<std::string>("frame_id", "camera");
   jpeg_quality_ = private_nh.param("jpeg_quality", 90);
@@ -49,7 +50,8 @@ CaptureNode::CaptureNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
     kind_ = Kind::kDevice;
     const bool opened = isDeviceNumber(source_) ? capture_.open(std::stoi(source_), cv::CAP_V4L2)
                                                 : capture_.open(source_, cv::CAP_V4L2);
-    if (!opened) throw FormatError("camera " + source_ + " cannot be opened through V4L2 (is it plugged in and live-streaming?)");
+    if (!opened)
+      throw FormatError("camera " + source_ + " cannot be opened through V4L2 (is it plugged in and live-streaming?)");
     const std::string fourcc = private_nh.param<std::string>("fourcc", "");
     if (fourcc.size() == 4)
       capture_.set(cv::CAP_PROP_FOURCC, cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]));
@@ -80,13 +82,18 @@ CaptureNode::CaptureNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   frame_rate_ = &diagnostics_->addRate("frames published", 0.8 * rate_, 1.2 * rate_);
   diagnostics_->add("source", [this](diagnostic_updater::DiagnosticStatusWrapper& status) {
     const std::size_t failed = failed_.load();
-    if (failed > 0) status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "the source failed to give some frames");
-    else status.summary(diagnostic_msgs::DiagnosticStatus::OK, "every frame grabbed");
+    if (failed > 0)
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "the source failed to give some frames");
+    else
+      status.summary(diagnostic_msgs::DiagnosticStatus::OK, "every frame grabbed");
     status.add("source", source_);
     status.add("frames published", published_.load());
     status.add("frames dropped (unreadable or not given)", failed);
   });
-  ROS_INFO("capture_node: %s %s at %.2f Hz%s", kind_ == Kind::kDevice ? "camera" : kind_ == Kind::kVideo ? "video" : "folder",
+  ROS_INFO("capture_node: %s %s at %.2f Hz%s",
+           kind_ == Kind::kDevice  ? "camera"
+           : kind_ == Kind::kVideo ? "video"
+                                   : "folder",
            source_.c_str(), rate_, loop_ ? ", looping" : "");
   worker_ = std::thread(&CaptureNode::run, this);
 }
@@ -127,8 +134,10 @@ bool CaptureNode::grab(cv::Mat& frame) {
 
 void CaptureNode::publish(const cv::Mat& frame, const ros::Time& stamp) {
   cv::Mat bgr = frame;
-  if (frame.type() == CV_8UC1) cv::cvtColor(frame, bgr, cv::COLOR_GRAY2BGR);
-  else if (frame.type() == CV_8UC4) cv::cvtColor(frame, bgr, cv::COLOR_BGRA2BGR);
+  if (frame.type() == CV_8UC1)
+    cv::cvtColor(frame, bgr, cv::COLOR_GRAY2BGR);
+  else if (frame.type() == CV_8UC4)
+    cv::cvtColor(frame, bgr, cv::COLOR_BGRA2BGR);
   if (bgr.type() != CV_8UC3) {
     ROS_WARN_THROTTLE(5.0, "capture_node: frame of OpenCV type %d is not 8-bit colour; skipped", frame.type());
     ++failed_;

@@ -11,8 +11,8 @@
 #include <thread>
 #include <vector>
 
-#include <opencv2/videoio.hpp>
 #include <ros/ros.h>
+#include <opencv2/videoio.hpp>
 
 #include "diffusion_facilitator/ros/node_diagnostics.h"
 

@@ -1,9 +1,9 @@
 #include "diffusion_facilitator/ros/image_codec.h"
 
 #include <cv_bridge/cv_bridge.h>
+#include <sensor_msgs/image_encodings.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <sensor_msgs/image_encodings.h>
 
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/session/jpeg_check.h"
@@ -24,8 +24,8 @@ cv::Mat decodeImage(const sensor_msgs::Image& msg) {
   }
   const std::size_t row = static_cast<std::size_t>(msg.width) * channels * depth_bytes;
   if (msg.step < row)
-    throw InputError("image step " + std::to_string(msg.step) + " is shorter than a row of " + std::to_string(msg.width) +
-                     " " + msg.encoding + " pixels (" + std::to_string(row) + " bytes)");
+    throw InputError("image step " + std::to_string(msg.step) + " is shorter than a row of " +
+                     std::to_string(msg.width) + " " + msg.encoding + " pixels (" + std::to_string(row) + " bytes)");
   if (msg.data.size() < static_cast<std::size_t>(msg.step) * msg.height)
     throw InputError("image data has " + std::to_string(msg.data.size()) + " bytes, " + std::to_string(msg.height) +
                      " rows of step " + std::to_string(msg.step) + " need " +
@@ -48,8 +48,9 @@ cv::Mat decodeCompressedImage(const sensor_msgs::CompressedImage& msg) {
                      "') is a truncated JPEG: no end-of-image marker at the end");
   cv::Mat out;
   try {
-    out = cv::imdecode(cv::Mat(1, static_cast<int>(msg.data.size()), CV_8UC1, const_cast<unsigned char*>(msg.data.data())),
-                       cv::IMREAD_COLOR);
+    out = cv::imdecode(
+        cv::Mat(1, static_cast<int>(msg.data.size()), CV_8UC1, const_cast<unsigned char*>(msg.data.data())),
+        cv::IMREAD_COLOR);
   } catch (const cv::Exception& e) {
     throw InputError(std::string("compressed image cannot be decoded: ") + e.what());
   }

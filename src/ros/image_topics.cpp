@@ -33,7 +33,8 @@ ros::Subscriber subscribeImage(ros::NodeHandle& nh, const std::string& base, Ima
     return nh.subscribe<sensor_msgs::Image>(topic, static_cast<std::uint32_t>(queue_size), callbacks.raw);
   }
   if (!callbacks.compressed) throw ConfigError("no callback for compressed frames on " + topic);
-  return nh.subscribe<sensor_msgs::CompressedImage>(topic, static_cast<std::uint32_t>(queue_size), callbacks.compressed);
+  return nh.subscribe<sensor_msgs::CompressedImage>(topic, static_cast<std::uint32_t>(queue_size),
+                                                    callbacks.compressed);
 }
 
 }  // namespace diffusion_facilitator

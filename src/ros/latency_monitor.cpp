@@ -67,14 +67,16 @@ std::size_t LatencyMonitor::framesWithoutJointStates() const {
 int LatencyMonitor::finish() {
   finished_ = true;
   const LatencySummary s = summary();
-  std::printf("latency image -> joint_states: %zu frames (after %d warm-up), median %.2f ms, p95 %.2f ms, "
-              "mean %.2f ms, max %.2f ms; %zu of %zu frames gave no joint_states\n",
-              s.count, warmup_, s.median, s.p95, s.mean, s.max, framesWithoutJointStates(), frames_seen_);
+  std::printf(
+      "latency image -> joint_states: %zu frames (after %d warm-up), median %.2f ms, p95 %.2f ms, "
+      "mean %.2f ms, max %.2f ms; %zu of %zu frames gave no joint_states\n",
+      s.count, warmup_, s.median, s.p95, s.mean, s.max, framesWithoutJointStates(), frames_seen_);
   std::fflush(stdout);
   if (!output_.empty()) {
     std::ofstream out(output_);
     out << "stamp,latency_ms\n";
-    for (std::size_t i = 0; i < latencies_ms_.size(); ++i) out << std::fixed << stamps_[i] << "," << latencies_ms_[i] << "\n";
+    for (std::size_t i = 0; i < latencies_ms_.size(); ++i)
+      out << std::fixed << stamps_[i] << "," << latencies_ms_[i] << "\n";
     if (!out) std::fprintf(stderr, "latency_monitor: cannot write %s\n", output_.c_str());
   }
   return s.count > 0 ? 0 : 1;

@@ -21,8 +21,8 @@ namespace diffusion_facilitator {
 
 class LatencyMonitor {
  public:
-  // Parameters (private): ~image_transport raw | compressed (compressed: cheap to receive; image_topics.h), ~warmup frames
-  // left out at the start (10), ~count samples after which it stops (0 = no limit), ~idle_timeout seconds
+  // Parameters (private): ~image_transport raw | compressed (compressed: cheap to receive; image_topics.h), ~warmup
+  // frames left out at the start (10), ~count samples after which it stops (0 = no limit), ~idle_timeout seconds
   // without images after the first one that end the measurement (3), ~duration (0 = no limit), ~output CSV
   // path for the per-frame latencies ("" = none).
   LatencyMonitor(ros::NodeHandle& nh, ros::NodeHandle& private_nh);

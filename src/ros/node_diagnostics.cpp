@@ -34,7 +34,8 @@ NodeDiagnostics::NodeDiagnostics(ros::NodeHandle& nh, ros::NodeHandle& private_n
   updater_.setHardwareID(hardware_id);
   const double period = private_nh.param("diagnostic_period", 1.0);
   if (!(period > 0.0)) throw ConfigError("parameter ~diagnostic_period must be positive");
-  timer_ = nh.createWallTimer(ros::WallDuration(period), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
+  timer_ =
+      nh.createWallTimer(ros::WallDuration(period), [this](const ros::WallTimerEvent&) { updater_.force_update(); });
 }
 
 diagnostic_updater::HeaderlessTopicDiagnostic& NodeDiagnostics::addRate(const std::string& name, double min_hz,
@@ -48,7 +49,8 @@ diagnostic_updater::HeaderlessTopicDiagnostic& NodeDiagnostics::addRate(const st
   return *rates_.back();
 }
 
-void NodeDiagnostics::add(const std::string& name, std::function<void(diagnostic_updater::DiagnosticStatusWrapper&)> task) {
+void NodeDiagnostics::add(const std::string& name,
+                          std::function<void(diagnostic_updater::DiagnosticStatusWrapper&)> task) {
   updater_.add(name, std::move(task));
 }
 

@@ -43,8 +43,7 @@ PeopleFrame fromPeopleMsg(const People& msg) {
     p.role = in.role <= 2 ? static_cast<Role>(in.role) : Role::kUnknown;
     for (std::size_t j = 0; j < 25; ++j) {
       const auto& k = in.keypoints[j];
-      if (std::isfinite(k.x) && std::isfinite(k.y) && k.confidence > 0)
-        p.keypoints[j] = {k.x, k.y, k.confidence};
+      if (std::isfinite(k.x) && std::isfinite(k.y) && k.confidence > 0) p.keypoints[j] = {k.x, k.y, k.confidence};
     }
     frame.people.push_back(p);
   }

@@ -37,7 +37,8 @@ PeopleReplay::PeopleReplay(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   diagnostics_ = std::make_unique<NodeDiagnostics>(nh, private_nh, source);
   people_out_ = &diagnostics_->addRate("people out", 0.95 * rate, 1.05 * rate);
   diagnostics_->add("replay", [this](diagnostic_updater::DiagnosticStatusWrapper& st) {
-    st.summary(diagnostic_msgs::DiagnosticStatus::OK, next_ >= frames_.size() && !loop_ ? "all frames published" : "replaying");
+    st.summary(diagnostic_msgs::DiagnosticStatus::OK,
+               next_ >= frames_.size() && !loop_ ? "all frames published" : "replaying");
     st.add("frames published", next_);
     st.add("frames", frames_.size());
   });

@@ -74,7 +74,8 @@ void PeopleViewNode::onAction(const FacilitatorActionConstPtr& msg) {
     const RetargetInput in = fromActionMsg(*msg);
     Person p;
     p.role = Role::kFacilitator;
-    for (std::size_t i = 0; i < in.joints.size(); ++i) p.keypoints[static_cast<std::size_t>(in.joints[i])] = in.current[i];
+    for (std::size_t i = 0; i < in.joints.size(); ++i)
+      p.keypoints[static_cast<std::size_t>(in.joints[i])] = in.current[i];
     generated_ = p;
     generated_stamp_ = msg->header.stamp;
   } catch (const Error& e) {
@@ -97,7 +98,8 @@ void PeopleViewNode::onPeople(const PeopleConstPtr& msg) {
       const auto direction = personCentre(geometry, p.keypoints);
       if (!direction) continue;
       const Eigen::Vector3d v = *direction * radius_;
-      const std::string name = p.role == Role::kFacilitator ? "facilitator_seen" : "participant_" + std::to_string(p.id);
+      const std::string name =
+          p.role == Role::kFacilitator ? "facilitator_seen" : "participant_" + std::to_string(p.id);
       transforms.push_back(makeTransform(msg->header.stamp, camera_frame_, name, v.x(), v.y(), v.z(), 0.0,
                                          -std::atan2(v.z(), std::hypot(v.x(), v.y())), std::atan2(v.y(), v.x())));
     }

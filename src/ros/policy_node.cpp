@@ -9,11 +9,11 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/learning/policy/diffusion_policy.h"
+#include "diffusion_facilitator/learning/policy/policy_factory.h"
 #include "diffusion_facilitator/ros/action_conversions.h"
 #include "diffusion_facilitator/ros/image_codec.h"
 #include "diffusion_facilitator/ros/latency_stats.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
-#include "diffusion_facilitator/learning/policy/policy_factory.h"
 
 namespace diffusion_facilitator {
 
@@ -23,7 +23,8 @@ PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
     throw ConfigError("parameter ~checkpoint is required: a checkpoint folder or 'no_motion'");
   const Conditioning conditioning = parseConditioning(private_nh.param<std::string>("conditioning", "plotted"));
   // ~inference: auto (the Eigen denoiser when the checkpoint allows it), eigen or libtorch.
-  const std::string inference = checkInferenceName(private_nh.param<std::string>("inference", "auto"), "parameter ~inference");
+  const std::string inference =
+      checkInferenceName(private_nh.param<std::string>("inference", "auto"), "parameter ~inference");
   PolicyLoadOptions load;
   load.threads = private_nh.param("threads", 0);
   load.inference = inference;
@@ -60,7 +61,8 @@ void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const s
   if (source == "generated") {
     const std::string file = private_nh.param<std::string>("closed_loop_config", "");
     const ConfigNode config = file.empty() ? ConfigNode() : ConfigNode::loadFile(file);
-    ClosedLoopOptions options = ClosedLoopOptions::fromConfig(config.has("closed_loop") ? config.child("closed_loop") : config);
+    ClosedLoopOptions options =
+        ClosedLoopOptions::fromConfig(config.has("closed_loop") ? config.child("closed_loop") : config);
     options.seat_azimuth = nh.param("facilitator_seat_azimuth", 0.0);
     if (private_nh.hasParam("execute_steps")) options.execute_steps = execute_steps;
     rollout_ = std::make_unique<ClosedLoopRollout>(*policy_, rest_pose(), options);
@@ -86,7 +88,8 @@ void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const s
   diagnostics_ = std::make_unique<NodeDiagnostics>(nh, private_nh, policy_->name());
   actions_out_ = &diagnostics_->addRate("actions out", 0.95 * expected_rate, 1.05 * expected_rate);
   diagnostics_->add("policy", [this](diagnostic_updater::DiagnosticStatusWrapper& st) { status(st); });
-  if (report_period > 0.0) report_timer_ = nh.createWallTimer(ros::WallDuration(report_period), &PolicyNode::report, this);
+  if (report_period > 0.0)
+    report_timer_ = nh.createWallTimer(ros::WallDuration(report_period), &PolicyNode::report, this);
 }
 
 void PolicyNode::onImage(const sensor_msgs::ImageConstPtr& msg) {
@@ -192,10 +195,13 @@ void PolicyNode::predictAndPublish(const People& people_msg, const cv::Mat& imag
 void PolicyNode::status(diagnostic_updater::DiagnosticStatusWrapper& st) {
   using diagnostic_msgs::DiagnosticStatus;
   const std::uint64_t dropped = dropped_ + people_gaps_.missing();
-  if (decided_ == 0) st.summary(DiagnosticStatus::WARN, "no action published yet");
-  else if (dropped > 0) st.summary(DiagnosticStatus::WARN, "frames dropped");
-  else st.summary(DiagnosticStatus::OK, rollout_ ? "closed loop: driving the robot's generated facilitator"
-                                                 : "moving the observed facilitator");
+  if (decided_ == 0)
+    st.summary(DiagnosticStatus::WARN, "no action published yet");
+  else if (dropped > 0)
+    st.summary(DiagnosticStatus::WARN, "frames dropped");
+  else
+    st.summary(DiagnosticStatus::OK,
+               rollout_ ? "closed loop: driving the robot's generated facilitator" : "moving the observed facilitator");
   st.add("policy", policy_->name());
   st.add("facilitator source", rollout_ ? "generated" : "observed");
   st.add("actions published", decided_);
@@ -214,7 +220,8 @@ void PolicyNode::status(diagnostic_updater::DiagnosticStatusWrapper& st) {
 void PolicyNode::report(const ros::WallTimerEvent&) {
   if (latencies_ms_.empty()) return;
   const LatencySummary s = summarizeLatencies(latencies_ms_);
-  ROS_INFO("policy_node: %zu predictions, latency median %.2f ms, p95 %.2f ms, max %.2f ms", s.count, s.median, s.p95, s.max);
+  ROS_INFO("policy_node: %zu predictions, latency median %.2f ms, p95 %.2f ms, max %.2f ms", s.count, s.median, s.p95,
+           s.max);
   latencies_ms_.clear();
 }
 

@@ -5,7 +5,8 @@
 //   observed   the facilitator the camera sees (a recorded session with its human facilitator);
 //   generated  closed loop (closed_loop_rollout.h): the robot in the facilitator's seat; the policy drives a
 //              generated facilitator, starting at the checkpoint's rest pose, and sees it in its next
-//              observation in place of whoever the camera sees at the seat. Its own latency (people arrival to publish, ms) goes to `~latency_ms` and a
+//              observation in place of whoever the camera sees at the seat. Its own latency (people arrival to publish,
+//              ms) goes to `~latency_ms` and a
 // median / 95th percentile summary to the log. Diagnostics: actions per second, the latency, whether the
 // facilitator whose pose is moved is in view (observed) or the robot's seat is clear of detections
 // (generated), and people messages dropped (header.seq gaps, frames no longer cached, failed predictions).
@@ -27,8 +28,8 @@
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
 #include "diffusion_facilitator/core/policy/observation_history.h"
 #include "diffusion_facilitator/core/policy/receding_horizon.h"
-#include "ros/image_topics.h"
 #include "diffusion_facilitator/ros/node_diagnostics.h"
+#include "ros/image_topics.h"
 
 namespace diffusion_facilitator {
 
@@ -43,7 +44,7 @@ class PolicyNode {
   //   facilitator_seat_azimuth  (shared with pose_node and retarget_node, not private) radians at which the
   //                     camera sees the robot's (= the facilitator's) seat (0).
   //   ~image_transport  raw | compressed: how raw-conditioned policies read `image_raw` (raw; image_topics.h).
-//   ~expected_rate    Hz of the frames (29.97): the action rate the diagnostics hold the node to.
+  //   ~expected_rate    Hz of the frames (29.97): the action rate the diagnostics hold the node to.
   //   ~step_period      seconds between predicted steps (1 / 29.97).
   //   ~image_cache      frames kept to match people by stamp (15).   ~report_period  s between log summaries (10).
   //   ~queue_size       subscriber queues (2: a slow policy predicts from the newest observation).

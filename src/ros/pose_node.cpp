@@ -11,12 +11,12 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
 #include "diffusion_facilitator/core/pose/frame_size.h"
+#include "diffusion_facilitator/core/pose/people_view.h"
 #include "diffusion_facilitator/ros/image_codec.h"
 #include "diffusion_facilitator/ros/latency_stats.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
-#include "diffusion_facilitator/core/pose/people_view.h"
-#include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
 
 namespace diffusion_facilitator {
 namespace {
@@ -31,7 +31,8 @@ ConfigNode poseConfigFromParams(ros::NodeHandle& nh, ros::NodeHandle& private_nh
   std::string backend, keypoints;
   const std::string prefix = config.has("pose") ? "pose." : "";
   if (private_nh.getParam("backend", backend) && !backend.empty()) config.set(prefix + "backend", backend);
-  if (private_nh.getParam("keypoints", keypoints) && !keypoints.empty()) config.set(prefix + "recorded.source", keypoints);
+  if (private_nh.getParam("keypoints", keypoints) && !keypoints.empty())
+    config.set(prefix + "recorded.source", keypoints);
   std::vector<std::string> overrides;
   if (private_nh.getParam("overrides", overrides)) config.applyOverrides(overrides);
   // The robot's (= the facilitator's) seat, one parameter for pose_node, policy_node and retarget_node: it
@@ -116,8 +117,10 @@ void PoseNode::advertise(ros::NodeHandle& nh) {
   frames_in_ = &diagnostics_->addRate(input_ == "people" ? "recorded people in" : "frames in", 0.95 * expected_rate_,
                                       1.05 * expected_rate_);
   people_out_ = &diagnostics_->addRate("people out", 0.95 * expected_rate_, 1.05 * expected_rate_);
-  diagnostics_->add("facilitator in view", [this](diagnostic_updater::DiagnosticStatusWrapper& st) { inViewStatus(st); });
-  if (report_period_ > 0.0) report_timer_ = nh.createWallTimer(ros::WallDuration(report_period_), &PoseNode::report, this);
+  diagnostics_->add("facilitator in view",
+                    [this](diagnostic_updater::DiagnosticStatusWrapper& st) { inViewStatus(st); });
+  if (report_period_ > 0.0)
+    report_timer_ = nh.createWallTimer(ros::WallDuration(report_period_), &PoseNode::report, this);
 }
 
 void PoseNode::onImage(const sensor_msgs::ImageConstPtr& msg) {
@@ -152,7 +155,8 @@ void PoseNode::onCompressed(const sensor_msgs::CompressedImageConstPtr& msg) {
 
 void PoseNode::process(const cv::Mat& frame, const std_msgs::Header& header,
                        std::chrono::steady_clock::time_point received) {
-  if ((expected_width_ > 0 && frame.cols != expected_width_) || (expected_height_ > 0 && frame.rows != expected_height_)) {
+  if ((expected_width_ > 0 && frame.cols != expected_width_) ||
+      (expected_height_ > 0 && frame.rows != expected_height_)) {
     skipped(header, "a frame of " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + ", expected " +
                         std::to_string(expected_width_) + "x" + std::to_string(expected_height_));
     return;
@@ -189,8 +193,9 @@ void PoseNode::onPeople(const PeopleConstPtr& msg) {
       ROS_WARN_ONCE("pose_node: recorded people without an image size: taken as %dx%d (~default_width/height)",
                     default_width_, default_height_);
     if (r.dropped_keypoints > 0 || r.dropped_people > 0)
-      ROS_WARN_THROTTLE(5.0, "pose_node: frame %u: %d recorded keypoints outside the frame or not finite, %d people left with none",
-                        msg->header.seq, r.dropped_keypoints, r.dropped_people);
+      ROS_WARN_THROTTLE(
+          5.0, "pose_node: frame %u: %d recorded keypoints outside the frame or not finite, %d people left with none",
+          msg->header.seq, r.dropped_keypoints, r.dropped_people);
     if (r.demoted_facilitators > 0)
       ROS_WARN_THROTTLE(5.0, "pose_node: frame %u names %d facilitators; the first is kept", msg->header.seq,
                         r.demoted_facilitators + 1);
@@ -230,9 +235,12 @@ void PoseNode::inViewStatus(diagnostic_updater::DiagnosticStatusWrapper& status)
   // facilitator's seat) nobody is expected there, and policy_node says so in its own status.
   const double share = published_ > 0 ? static_cast<double>(with_facilitator_) / published_ : 0.0;
   const std::uint64_t dropped = input_gaps_.missing() + skipped_;
-  if (published_ == 0) status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no frame processed yet");
-  else if (dropped > 0) status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "frames dropped");
-  else status.summary(diagnostic_msgs::DiagnosticStatus::OK, "every frame processed");
+  if (published_ == 0)
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no frame processed yet");
+  else if (dropped > 0)
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "frames dropped");
+  else
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, "every frame processed");
   status.add("frames processed", published_);
   status.addf("share with a facilitator in view", "%.3f", share);
   status.add("frames dropped before pose_node (header.seq gaps)", input_gaps_.missing());
@@ -244,8 +252,10 @@ void PoseNode::report(const ros::WallTimerEvent&) {
   if (decode_ms_.empty() && pose_ms_.empty()) return;
   const LatencySummary d = summarizeLatencies(decode_ms_), p = summarizeLatencies(pose_ms_),
                        q = summarizeLatencies(plot_ms_);
-  ROS_INFO("pose_node: %zu frames, decode median %.2f ms (p95 %.2f), pose median %.2f ms (p95 %.2f), plot median "
-           "%.2f ms over %zu", std::max(d.count, p.count), d.median, d.p95, p.median, p.p95, q.median, q.count);
+  ROS_INFO(
+      "pose_node: %zu frames, decode median %.2f ms (p95 %.2f), pose median %.2f ms (p95 %.2f), plot median "
+      "%.2f ms over %zu",
+      std::max(d.count, p.count), d.median, d.p95, p.median, p.p95, q.median, q.count);
   decode_ms_.clear();
   pose_ms_.clear();
   plot_ms_.clear();

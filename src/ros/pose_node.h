@@ -25,8 +25,8 @@
 #include "diffusion_facilitator/core/pose/pose_estimator.h"
 #include "diffusion_facilitator/core/pose/pose_plot.h"
 #include "diffusion_facilitator/core/pose/recorded_people_filter.h"
-#include "ros/image_topics.h"
 #include "diffusion_facilitator/ros/node_diagnostics.h"
+#include "ros/image_topics.h"
 
 namespace diffusion_facilitator {
 
@@ -35,8 +35,8 @@ class PoseNode {
   // Parameters (private, read once):
   //   ~input            "image" (frames through the estimator; default) or "people" (recorded People).
   //   ~image_transport  "raw" (image_raw) or "compressed" (image_raw/compressed); default raw.
-//   ~annotated_width  width of `annotated_image` (480; its height is half of it).
-//   ~expected_rate    Hz of the frames (29.97): the rate the diagnostics hold the node to.
+  //   ~annotated_width  width of `annotated_image` (480; its height is half of it).
+  //   ~expected_rate    Hz of the frames (29.97): the rate the diagnostics hold the node to.
   //   ~config           YAML file of the pose configuration (optional; see config/pose_recorded.yaml).
   //   ~backend          overrides the configuration's `backend`.
   //   ~keypoints        shortcut for `recorded.source` (a session or OpenPose JSON folder).
@@ -67,7 +67,7 @@ class PoseNode {
   void skipped(const std_msgs::Header& header, const std::string& why);
   void inViewStatus(diagnostic_updater::DiagnosticStatusWrapper& status);
 
-  std::unique_ptr<PoseEstimator> estimator_;         // input image
+  std::unique_ptr<PoseEstimator> estimator_;        // input image
   std::unique_ptr<RecordedPeopleFilter> recorded_;  // input people
   std::string input_;
   ImageTransport transport_ = ImageTransport::kRaw;

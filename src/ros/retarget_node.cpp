@@ -19,7 +19,8 @@ RetargetNode::RetargetNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
     throw ConfigError("parameter " + nh.resolveName(description_param) +
                       " (the robot's URDF) is not set; load urdf/facilitator_robot.urdf into it");
   RobotJointLimits limits = RobotJointLimits::fromUrdfString(urdf_xml, nh.resolveName(description_param));
-  if (limits.joints().empty()) throw FormatError(nh.resolveName(description_param) + ": the robot has no movable joints");
+  if (limits.joints().empty())
+    throw FormatError(nh.resolveName(description_param) + ": the robot has no movable joints");
   const std::string config_file = private_nh.param<std::string>("config", "");
   const RetargetConfig config =
       config_file.empty() ? RetargetConfig::defaults() : RetargetConfig::fromConfig(ConfigNode::loadFile(config_file));
@@ -38,8 +39,9 @@ RetargetNode::RetargetNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   private_nh.getParam("camera_xyz", camera_xyz);
   if (camera_xyz.size() != 3) throw ConfigError("parameter ~camera_xyz must be a list of 3 numbers");
   if (private_nh.hasParam("facilitator_azimuth"))
-    throw ConfigError("parameter ~facilitator_azimuth is gone: set facilitator_seat_azimuth (shared by pose_node, "
-                      "policy_node and retarget_node) instead");
+    throw ConfigError(
+        "parameter ~facilitator_azimuth is gone: set facilitator_seat_azimuth (shared by pose_node, "
+        "policy_node and retarget_node) instead");
   const double facilitator_azimuth = nh.param("facilitator_seat_azimuth", 0.0);
   if (private_nh.hasParam("person_distance"))
     throw ConfigError("parameter ~person_distance moved to people_view_node (~radius)");
@@ -98,10 +100,14 @@ void RetargetNode::publish(const ros::Time& stamp, const std::vector<double>& po
 void RetargetNode::status(diagnostic_updater::DiagnosticStatusWrapper& st) {
   using diagnostic_msgs::DiagnosticStatus;
   const std::uint64_t dropped = skipped_ + action_gaps_.missing();
-  if (actions_ == 0) st.summary(DiagnosticStatus::WARN, "no action received yet");
-  else if (dropped > 0) st.summary(DiagnosticStatus::WARN, "actions dropped");
-  else if (facilitator_seen_ < actions_) st.summary(DiagnosticStatus::WARN, "the facilitator was out of view: pose held");
-  else st.summary(DiagnosticStatus::OK, "following the facilitator");
+  if (actions_ == 0)
+    st.summary(DiagnosticStatus::WARN, "no action received yet");
+  else if (dropped > 0)
+    st.summary(DiagnosticStatus::WARN, "actions dropped");
+  else if (facilitator_seen_ < actions_)
+    st.summary(DiagnosticStatus::WARN, "the facilitator was out of view: pose held");
+  else
+    st.summary(DiagnosticStatus::OK, "following the facilitator");
   st.add("robot", retargeter_->limits().robotName());
   st.add("mode", simulate_robot_ ? "simulated robot" : "commands only");
   st.add("actions", actions_);

@@ -37,8 +37,8 @@ class RetargetNode {
   //                    convention) at which the camera sees the robot's seat (0); sets the camera's yaw so
   //                    that tf directions agree with the image.
   //   ~simulate_robot  publish `joint_states` too (true; false on a robot whose driver publishes them).
-//   ~command_time    seconds in which the robot is to reach each command (0.1).
-//   ~expected_rate   Hz of the actions (29.97): the rate the diagnostics hold the node to.
+  //   ~command_time    seconds in which the robot is to reach each command (0.1).
+  //   ~expected_rate   Hz of the actions (29.97): the rate the diagnostics hold the node to.
   //   ~hold_rate       Hz at which the last pose is republished, stamped now, once actions have stopped
   //                    for ~hold_timeout seconds (10 Hz, 0.5 s; hold_rate 0 = never). Nothing is published
   //                    before the first action.

@@ -15,8 +15,8 @@
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/session/session_writer.h"
-#include "ros/camera_info.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
+#include "ros/camera_info.h"
 
 namespace diffusion_facilitator {
 namespace fs = std::filesystem;
@@ -73,7 +73,7 @@ SessionBagSummary writeSessionBag(const Session& session, const std::string& bag
         sensor_msgs::CompressedImage img;
         img.header = header;
         img.format = "bgr8; jpeg compressed bgr8";
-        if (info.frames_kind == "images")  // already JPEG: copied, not re-encoded
+        if (info.frames_kind == "images")   // already JPEG: copied, not re-encoded
           img.data = session.jpegBytes(i);  // checked: a truncated or empty frame is an error, not copied
         else
           img.data = encodeJpeg(session.image(i), options.jpeg_quality);
@@ -95,8 +95,8 @@ SessionBagSummary writeSessionBag(const Session& session, const std::string& bag
   } catch (const rosbag::BagException& e) {
     const int saved_errno = errno;  // before discard() touches the file system
     discard();
-    throw FormatError(bag_path + ": cannot write the bag" + writeFailureHint(saved_errno, e.what(), bag_path) + ": " + e.what() +
-                      "; nothing was replaced");
+    throw FormatError(bag_path + ": cannot write the bag" + writeFailureHint(saved_errno, e.what(), bag_path) + ": " +
+                      e.what() + "; nothing was replaced");
   } catch (...) {
     discard();
     throw;

@@ -4,8 +4,9 @@
 
 namespace diffusion_facilitator {
 
-geometry_msgs::TransformStamped makeTransform(const ros::Time& stamp, const std::string& parent, const std::string& child,
-                                              double x, double y, double z, double roll, double pitch, double yaw) {
+geometry_msgs::TransformStamped makeTransform(const ros::Time& stamp, const std::string& parent,
+                                              const std::string& child, double x, double y, double z, double roll,
+                                              double pitch, double yaw) {
   geometry_msgs::TransformStamped t;
   t.header.stamp = stamp;
   t.header.frame_id = parent;

@@ -9,7 +9,8 @@
 
 namespace diffusion_facilitator {
 
-geometry_msgs::TransformStamped makeTransform(const ros::Time& stamp, const std::string& parent, const std::string& child,
-                                              double x, double y, double z, double roll, double pitch, double yaw);
+geometry_msgs::TransformStamped makeTransform(const ros::Time& stamp, const std::string& parent,
+                                              const std::string& child, double x, double y, double z, double roll,
+                                              double pitch, double yaw);
 
 }  // namespace diffusion_facilitator

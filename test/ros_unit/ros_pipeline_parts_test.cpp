@@ -4,17 +4,17 @@
 
 #include <filesystem>
 
-#include <opencv2/imgproc.hpp>
 #include <sensor_msgs/image_encodings.h>
+#include <opencv2/imgproc.hpp>
 
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/estimation/recorded_pose_estimator.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
 #include "diffusion_facilitator/ros/action_conversions.h"
 #include "diffusion_facilitator/ros/image_codec.h"
 #include "diffusion_facilitator/ros/latency_stats.h"
-#include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
-#include "diffusion_facilitator/core/estimation/recorded_pose_estimator.h"
 
 using namespace diffusion_facilitator;
 namespace fs = std::filesystem;
@@ -194,11 +194,14 @@ TEST(RosFactories, PoseBackendsAndErrors) {
   ConfigNode config = ConfigNode::fromString("pose: {backend: recorded, recorded: {source: " + dir.string() + "}}");
   EXPECT_NE(makePoseEstimator(config.child("pose")), nullptr);
   EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("pose: {backend: magic}").child("pose")), ConfigError);
-  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("pose: {backend: recorded, recorded: {source: ''}}").child("pose")), ConfigError);
-  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("pose: {backend: recorded, recorded: {source: /nonexistent}}").child("pose")),
+  EXPECT_THROW(
+      makePoseEstimator(ConfigNode::fromString("pose: {backend: recorded, recorded: {source: ''}}").child("pose")),
+      ConfigError);
+  EXPECT_THROW(makePoseEstimator(
+                   ConfigNode::fromString("pose: {backend: recorded, recorded: {source: /nonexistent}}").child("pose")),
                FormatError);
-  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString(
-                   "pose: {backend: recorded, recorded: {source: " + dir.string() + ", match: nearest}}")),
+  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("pose: {backend: recorded, recorded: {source: " + dir.string() +
+                                                        ", match: nearest}}")),
                ConfigError);
   fs::remove_all(dir);
 }

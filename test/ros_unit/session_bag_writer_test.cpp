@@ -9,11 +9,11 @@
 #include <iterator>
 #include <map>
 
-#include <opencv2/imgcodecs.hpp>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/CompressedImage.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <diffusion_facilitator/People.h>
 

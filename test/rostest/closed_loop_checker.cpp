@@ -17,9 +17,9 @@
 
 #include <diffusion_facilitator/FacilitatorAction.h>
 
+#include "checker_support.h"
 #include "diffusion_facilitator/core/retarget/joint_limits.h"
 #include "diffusion_facilitator/core/retarget/retarget_config.h"
-#include "checker_support.h"
 
 using namespace diffusion_facilitator;
 
@@ -131,11 +131,12 @@ int main(int argc, char** argv) {
   std::mutex mutex;
   ros::WallTime last = ros::WallTime::now();
   bool got = false;
-  ros::Subscriber joints = nh.subscribe<sensor_msgs::JointState>("joint_states", 100, [&](const sensor_msgs::JointStateConstPtr& m) {
-    std::lock_guard<std::mutex> lock(mutex);
-    Sample s{m->header.stamp, ros::WallTime::now(), test::positionsInLimitsOrder(*m, g->limits)};
-    g->samples.push_back(std::move(s));
-  });
+  ros::Subscriber joints =
+      nh.subscribe<sensor_msgs::JointState>("joint_states", 100, [&](const sensor_msgs::JointStateConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        Sample s{m->header.stamp, ros::WallTime::now(), test::positionsInLimitsOrder(*m, g->limits)};
+        g->samples.push_back(std::move(s));
+      });
   ros::Subscriber actions = nh.subscribe<diffusion_facilitator::FacilitatorAction>(
       "facilitator_action", 100, [&](const diffusion_facilitator::FacilitatorActionConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);

@@ -10,9 +10,9 @@
 //         on a 40 s session of the same scene with its human facilitator (FOLDER/training/), for the closed
 //         loop of robot.launch.
 // The others are a simulated session (config/simulator.yaml, music teacher style; one participant sits across the
-// seam) with FOLDER/keypoints/ (its estimator-like OpenPose JSON), FOLDER/pose.yaml for pose_node and FOLDER/fixture.yaml saying which frames are corrupt,
-// of the wrong size, or lack the facilitator. Run by the .test files through <param command=...>, before
-// any node starts.
+// seam) with FOLDER/keypoints/ (its estimator-like OpenPose JSON), FOLDER/pose.yaml for pose_node and
+// FOLDER/fixture.yaml saying which frames are corrupt, of the wrong size, or lack the facilitator. Run by the .test
+// files through <param command=...>, before any node starts.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -22,20 +22,20 @@
 #include <random>
 #include <string>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <rosbag/bag.h>
 #include <sensor_msgs/CompressedImage.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/dataset/dataset_builder.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
-#include "diffusion_facilitator/learning/training/trainer.h"
-#include "diffusion_facilitator/core/session/session_writer.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
+#include "diffusion_facilitator/core/session/openpose_json.h"
+#include "diffusion_facilitator/core/session/session_writer.h"
 #include "diffusion_facilitator/core/sim/scene_renderer.h"
 #include "diffusion_facilitator/core/sim/simulator.h"
-#include "diffusion_facilitator/core/session/openpose_json.h"
+#include "diffusion_facilitator/learning/training/trainer.h"
 #include "diffusion_facilitator/ros/image_codec.h"
 #include "diffusion_facilitator/ros/people_conversions.h"
 
@@ -47,13 +47,13 @@ namespace {
 constexpr int kFrames = 240;  // 8 s at 30 Hz
 constexpr double kFps = 30.0;
 constexpr double kStart = 1000.0;
-constexpr int kCorrupt = 50;      // garbage instead of a JPEG
-constexpr int kWrongSize = 70;    // a 640x480 frame: not equirectangular
-constexpr int kMissingFrom = 100; // facilitator absent from the keypoints for one second
+constexpr int kCorrupt = 50;       // garbage instead of a JPEG
+constexpr int kWrongSize = 70;     // a 640x480 frame: not equirectangular
+constexpr int kMissingFrom = 100;  // facilitator absent from the keypoints for one second
 constexpr int kMissingTo = 130;
 constexpr int kWidth = 1920, kHeight = 960;
 constexpr int kSeed = 3;
-constexpr int kNanFrame = 20;     // people mode: person 0's right wrist x is NaN
+constexpr int kNanFrame = 20;  // people mode: person 0's right wrist x is NaN
 
 // A short simulated session (the package's simulator, config/simulator.yaml): 8 s at 30 fps, the music
 // teacher style, whose facilitator gestures widely. The facilitator is then removed from the keypoints of
@@ -215,7 +215,8 @@ int main(int argc, char** argv) {
     std::ofstream fixture(dir / "fixture.yaml");
     const bool clean = mode == "robot";  // the closed-loop test's frames are all good
     fixture << "frames: " << kFrames << "\nfps: " << kFps << "\nstart_stamp: " << kStart
-            << "\ncorrupt: " << (clean ? -1 : kCorrupt) << "\nwrong_size: " << (clean ? -1 : kWrongSize) << "\nmissing_from: " << kMissingFrom << "\nmissing_to: " << kMissingTo
+            << "\ncorrupt: " << (clean ? -1 : kCorrupt) << "\nwrong_size: " << (clean ? -1 : kWrongSize)
+            << "\nmissing_from: " << kMissingFrom << "\nmissing_to: " << kMissingTo
             << "\nnan_frame: " << (mode == "people" ? kNanFrame : -1) << "\n";
     if (!pose || !fixture) throw std::runtime_error("cannot write " + dir.string());
   } catch (const std::exception& e) {

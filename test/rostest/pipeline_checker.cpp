@@ -23,12 +23,12 @@
 
 #include <diffusion_facilitator/People.h>
 
+#include "checker_support.h"
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/retarget/joint_limits.h"
 #include "diffusion_facilitator/core/retarget/retarget_config.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
-#include "checker_support.h"
 
 using namespace diffusion_facilitator;
 
@@ -52,16 +52,14 @@ struct Observed {
   std::vector<std::string> tf_missing;
   bool recorded_people = false;
   std::vector<diffusion_facilitator::People> people;  // what pose_node published
-  std::vector<sensor_msgs::Image> plotted;             // headers and sizes only (data dropped)
+  std::vector<sensor_msgs::Image> plotted;            // headers and sizes only (data dropped)
 };
 Observed* g = nullptr;
 
 ros::Time bagStamp(int i) {
   return ros::Time(g->fixture.getDouble("start_stamp", 0.0) + i / g->fixture.getDouble("fps", 30.0));
 }
-bool isInput(const ros::Time& t) {
-  return std::binary_search(g->input_stamps.begin(), g->input_stamps.end(), t);
-}
+bool isInput(const ros::Time& t) { return std::binary_search(g->input_stamps.begin(), g->input_stamps.end(), t); }
 std::vector<const Sample*> actionSamples() {
   std::vector<const Sample*> out;
   for (const Sample& s : g->samples)
@@ -107,7 +105,8 @@ TEST(Pipeline, StepsWithinUrdfVelocityLimits) {
     const std::vector<double> a = byName(*actions[i - 1]), b = byName(*actions[i]);
     for (std::size_t j = 0; j < a.size(); ++j)
       // Relative slack: stamps of ~1.8e9 s carry only ~0.2 us in a double.
-      ASSERT_LE(std::abs(b[j] - a[j]), g->limits.joints()[j].velocity * g->retarget.velocity_scale * dt * (1.0 + 1e-4) + 1e-9)
+      ASSERT_LE(std::abs(b[j] - a[j]),
+                g->limits.joints()[j].velocity * g->retarget.velocity_scale * dt * (1.0 + 1e-4) + 1e-9)
           << g->limits.joints()[j].name << " between " << actions[i - 1]->stamp << " and " << actions[i]->stamp;
   }
 }
@@ -117,15 +116,18 @@ TEST(Pipeline, StampsFollowTheInput) {
   ASSERT_GE(actions.size(), 2u);
   for (std::size_t i = 1; i < actions.size(); ++i) ASSERT_GT(actions[i]->stamp, actions[i - 1]->stamp);
   // Between the first and the last frame-driven message, nothing else (no held pose stamped "now").
-  const auto first = std::find_if(g->samples.begin(), g->samples.end(), [](const Sample& s) { return isInput(s.stamp); });
-  const auto last = std::find_if(g->samples.rbegin(), g->samples.rend(), [](const Sample& s) { return isInput(s.stamp); });
+  const auto first =
+      std::find_if(g->samples.begin(), g->samples.end(), [](const Sample& s) { return isInput(s.stamp); });
+  const auto last =
+      std::find_if(g->samples.rbegin(), g->samples.rend(), [](const Sample& s) { return isInput(s.stamp); });
   for (auto it = first; it != last.base(); ++it) EXPECT_TRUE(isInput(it->stamp)) << "foreign stamp " << it->stamp;
   // Most usable frames reached the robot. Not all: on a loaded 2-core machine a live pipeline drops frames
   // rather than falling behind (small subscriber queues), and the first may go by before every node has
   // subscribed.
   const std::size_t usable = g->mode == "bag" ? g->input_stamps.size() - 2 : g->input_stamps.size() - 1;
   const auto index = [](const ros::Time& t) {
-    return static_cast<long>(std::lower_bound(g->input_stamps.begin(), g->input_stamps.end(), t) - g->input_stamps.begin());
+    return static_cast<long>(std::lower_bound(g->input_stamps.begin(), g->input_stamps.end(), t) -
+                             g->input_stamps.begin());
   };
   std::printf("pipeline_checker: %zu joint_states from %zu usable frames (frames %ld..%ld), %zu messages in all\n",
               actions.size(), usable, index(actions.front()->stamp), index(actions.back()->stamp), g->samples.size());
@@ -184,8 +186,7 @@ TEST(Pipeline, TheRobotActuallyGestures) {
 
 TEST(Pipeline, RepublishesTheRecordedPeople) {
   if (!g->recorded_people) GTEST_SKIP() << "pose_node runs an estimator here";
-  const std::vector<PeopleFrame> expected =
-      readOpenPoseJsonFolder(g->fixture_dir + "/keypoints");
+  const std::vector<PeopleFrame> expected = readOpenPoseJsonFolder(g->fixture_dir + "/keypoints");
   const int corrupt = static_cast<int>(g->fixture.getInt("corrupt", -1));
   const int wrong = static_cast<int>(g->fixture.getInt("wrong_size", -1));
   const int nan_frame = static_cast<int>(g->fixture.getInt("nan_frame", -1));
@@ -211,7 +212,8 @@ TEST(Pipeline, RepublishesTheRecordedPeople) {
           saw_nan_frame = true;
           continue;
         }
-        ASSERT_NEAR(got.confidence, w.valid() ? w.confidence : 0.0, 1e-4) << "frame " << i << " person " << p << " keypoint " << k;
+        ASSERT_NEAR(got.confidence, w.valid() ? w.confidence : 0.0, 1e-4)
+            << "frame " << i << " person " << p << " keypoint " << k;
         if (!w.valid()) continue;
         ASSERT_NEAR(got.x, w.x, 0.01) << "frame " << i << " person " << p << " keypoint " << k;
         ASSERT_NEAR(got.y, w.y, 0.01) << "frame " << i << " person " << p << " keypoint " << k;
@@ -261,26 +263,30 @@ int main(int argc, char** argv) {
   std::set<ros::Time> live_stamps;
   ros::Subscriber frames;
   if (g->mode == "live")
-    frames = nh.subscribe<sensor_msgs::CompressedImage>("image_raw/compressed", 50, [&](const sensor_msgs::CompressedImageConstPtr& m) {
-      std::lock_guard<std::mutex> lock(mutex);
-      live_stamps.insert(m->header.stamp);
-    });
-  ros::Subscriber joints = nh.subscribe<sensor_msgs::JointState>("joint_states", 100, [&](const sensor_msgs::JointStateConstPtr& m) {
-    std::lock_guard<std::mutex> lock(mutex);
-    g->samples.push_back({m->header.stamp, m->name, m->position});
-    const bool from_frame = g->mode == "bag" ? std::binary_search(g->input_stamps.begin(), g->input_stamps.end(), m->header.stamp)
-                                             : live_stamps.count(m->header.stamp) > 0;
-    if (from_frame) {
-      got_action = true;
-      last_action = ros::WallTime::now();
-    }
-  });
+    frames = nh.subscribe<sensor_msgs::CompressedImage>("image_raw/compressed", 50,
+                                                        [&](const sensor_msgs::CompressedImageConstPtr& m) {
+                                                          std::lock_guard<std::mutex> lock(mutex);
+                                                          live_stamps.insert(m->header.stamp);
+                                                        });
+  ros::Subscriber joints =
+      nh.subscribe<sensor_msgs::JointState>("joint_states", 100, [&](const sensor_msgs::JointStateConstPtr& m) {
+        std::lock_guard<std::mutex> lock(mutex);
+        g->samples.push_back({m->header.stamp, m->name, m->position});
+        const bool from_frame =
+            g->mode == "bag" ? std::binary_search(g->input_stamps.begin(), g->input_stamps.end(), m->header.stamp)
+                             : live_stamps.count(m->header.stamp) > 0;
+        if (from_frame) {
+          got_action = true;
+          last_action = ros::WallTime::now();
+        }
+      });
   ros::Subscriber people, plotted;
   if (g->recorded_people) {
-    people = nh.subscribe<diffusion_facilitator::People>("people", 100, [&](const diffusion_facilitator::PeopleConstPtr& m) {
-      std::lock_guard<std::mutex> lock(mutex);
-      g->people.push_back(*m);
-    });
+    people =
+        nh.subscribe<diffusion_facilitator::People>("people", 100, [&](const diffusion_facilitator::PeopleConstPtr& m) {
+          std::lock_guard<std::mutex> lock(mutex);
+          g->people.push_back(*m);
+        });
     plotted = nh.subscribe<sensor_msgs::Image>("plotted", 100, [&](const sensor_msgs::ImageConstPtr& m) {
       std::lock_guard<std::mutex> lock(mutex);
       sensor_msgs::Image header_only;
@@ -312,7 +318,8 @@ int main(int argc, char** argv) {
   people.shutdown();
   plotted.shutdown();
   ros::master::getNodes(g->nodes_at_end);
-  for (const std::string f : {"camera", "right_hand", "left_hand", "head", "participant_1", "participant_3", "participant_5"})
+  for (const std::string f :
+       {"camera", "right_hand", "left_hand", "head", "participant_1", "participant_3", "participant_5"})
     if (!tf_buffer.canTransform("base_link", f, ros::Time(0), ros::Duration(1.0))) g->tf_missing.push_back(f);
   spinner.stop();
   return RUN_ALL_TESTS();

@@ -1,7 +1,7 @@
 // Test node of test/rostest/ros_interface.test: the package's ROS interface as a robot integrator meets it.
-// Another driver (capture_node pushed into /theta, looping over the fixture's frames) is the camera; robot.launch runs without its own capture
-// node, reads /theta/image_raw's compressed stream through one remap of the base topic, and commands a real
-// robot (simulated_robot false) on a remapped command topic. Checked over 15 s from the first command:
+// Another driver (capture_node pushed into /theta, looping over the fixture's frames) is the camera; robot.launch runs
+// without its own capture node, reads /theta/image_raw's compressed stream through one remap of the base topic, and
+// commands a real robot (simulated_robot false) on a remapped command topic. Checked over 15 s from the first command:
 //   camera_info   beside every frame, with the frame's stamp and size, "equirectangular";
 //   remapping     pose_node subscribes /theta/image_raw/compressed (the master says so) and its people carry
 //                 the camera's stamps; nothing is read from or published on the unremapped names;
@@ -48,7 +48,7 @@ struct Observed {
   std::size_t joint_states = 0;
   std::vector<visualization_msgs::MarkerArray> markers;
   std::map<std::string, std::map<std::string, std::string>> statuses;  // name -> key -> value (last seen)
-  std::map<std::string, std::set<std::string>> subscribers;             // topic -> nodes (master, at the end)
+  std::map<std::string, std::set<std::string>> subscribers;            // topic -> nodes (master, at the end)
   std::map<std::string, std::set<std::string>> publishers;
 };
 Observed* g = nullptr;
@@ -81,7 +81,8 @@ TEST(RosInterface, CameraInfoBesideEveryFrame) {
   EXPECT_GE(full_size + 5, g->infos.size()) << "camera_info of another size than the frames'";
   // Every camera_info has its frame (a few at the start may precede this node's frame subscription).
   std::size_t unmatched = 0;
-  for (const sensor_msgs::CameraInfo& ci : g->infos) unmatched += g->frame_stamps.count(ci.header.stamp.toSec()) ? 0 : 1;
+  for (const sensor_msgs::CameraInfo& ci : g->infos)
+    unmatched += g->frame_stamps.count(ci.header.stamp.toSec()) ? 0 : 1;
   EXPECT_LE(unmatched, 5u) << "camera_info messages whose stamp no frame has";
 }
 
@@ -147,7 +148,8 @@ TEST(RosInterface, MarkersPerPersonAndDeletedWhenTheyLeave) {
     ++shown_counts[labels];
   }
   std::string histogram;
-  for (const auto& [n, count] : shown_counts) histogram += " " + std::to_string(n) + " people: " + std::to_string(count);
+  for (const auto& [n, count] : shown_counts)
+    histogram += " " + std::to_string(n) + " people: " + std::to_string(count);
   EXPECT_GE(deletions, 1) << "the facilitator's second away deleted nobody;" << histogram;
 }
 
@@ -158,7 +160,8 @@ TEST(RosInterface, EveryNodeReportsDiagnostics) {
     return nullptr;
   };
   // diagnostic_updater names a status "<node name without the leading slash>: <task>".
-  for (const char* node : {"theta/theta_driver: ", "pose_node: ", "policy_node: ", "retarget_node: ", "people_view_node: "}) {
+  for (const char* node :
+       {"theta/theta_driver: ", "pose_node: ", "policy_node: ", "retarget_node: ", "people_view_node: "}) {
     bool any = false;
     for (const auto& [name, values] : g->statuses) any = any || name.rfind(node, 0) == 0;
     EXPECT_TRUE(any) << "no diagnostics from " << node;
@@ -190,41 +193,44 @@ int main(int argc, char** argv) {
   std::mutex mutex;
   std::vector<ros::Subscriber> subs;
   subs.push_back(nh.subscribe<sensor_msgs::CompressedImage>("/theta/image_raw/compressed", 100,
-      [&](const sensor_msgs::CompressedImageConstPtr& m) {
+                                                            [&](const sensor_msgs::CompressedImageConstPtr& m) {
+                                                              std::lock_guard<std::mutex> lock(mutex);
+                                                              g->frame_stamps.insert(m->header.stamp.toSec());
+                                                              g->frame_id = m->header.frame_id;
+                                                            }));
+  subs.push_back(
+      nh.subscribe<sensor_msgs::CameraInfo>("/theta/camera_info", 100, [&](const sensor_msgs::CameraInfoConstPtr& m) {
         std::lock_guard<std::mutex> lock(mutex);
-        g->frame_stamps.insert(m->header.stamp.toSec());
-        g->frame_id = m->header.frame_id;
+        g->infos.push_back(*m);
       }));
-  subs.push_back(nh.subscribe<sensor_msgs::CameraInfo>("/theta/camera_info", 100, [&](const sensor_msgs::CameraInfoConstPtr& m) {
-    std::lock_guard<std::mutex> lock(mutex);
-    g->infos.push_back(*m);
-  }));
   subs.push_back(nh.subscribe<People>("/people", 100, [&](const PeopleConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex);
     g->people_stamps.push_back(m->header.stamp);
   }));
   subs.push_back(nh.subscribe<trajectory_msgs::JointTrajectory>("/arm_controller/command", 100,
-      [&](const trajectory_msgs::JointTrajectoryConstPtr& m) {
+                                                                [&](const trajectory_msgs::JointTrajectoryConstPtr& m) {
+                                                                  std::lock_guard<std::mutex> lock(mutex);
+                                                                  g->commands.push_back(*m);
+                                                                }));
+  subs.push_back(
+      nh.subscribe<sensor_msgs::JointState>("/joint_states", 100, [&](const sensor_msgs::JointStateConstPtr&) {
         std::lock_guard<std::mutex> lock(mutex);
-        g->commands.push_back(*m);
+        ++g->joint_states;
       }));
-  subs.push_back(nh.subscribe<sensor_msgs::JointState>("/joint_states", 100, [&](const sensor_msgs::JointStateConstPtr&) {
-    std::lock_guard<std::mutex> lock(mutex);
-    ++g->joint_states;
-  }));
   subs.push_back(nh.subscribe<visualization_msgs::MarkerArray>("/people_markers", 100,
-      [&](const visualization_msgs::MarkerArrayConstPtr& m) {
-        std::lock_guard<std::mutex> lock(mutex);
-        g->markers.push_back(*m);
-      }));
+                                                               [&](const visualization_msgs::MarkerArrayConstPtr& m) {
+                                                                 std::lock_guard<std::mutex> lock(mutex);
+                                                                 g->markers.push_back(*m);
+                                                               }));
   subs.push_back(nh.subscribe<diagnostic_msgs::DiagnosticArray>("/diagnostics", 100,
-      [&](const diagnostic_msgs::DiagnosticArrayConstPtr& m) {
-        std::lock_guard<std::mutex> lock(mutex);
-        for (const auto& status : m->status) {
-          auto& values = g->statuses[status.name];
-          for (const auto& kv : status.values) values[kv.key] = kv.value;
-        }
-      }));
+                                                                [&](const diagnostic_msgs::DiagnosticArrayConstPtr& m) {
+                                                                  std::lock_guard<std::mutex> lock(mutex);
+                                                                  for (const auto& status : m->status) {
+                                                                    auto& values = g->statuses[status.name];
+                                                                    for (const auto& kv : status.values)
+                                                                      values[kv.key] = kv.value;
+                                                                  }
+                                                                }));
   ros::AsyncSpinner spinner(2);
   spinner.start();
   // The camera loops over its 8 s of frames: 15 s from the first command (a minute at most to get there).

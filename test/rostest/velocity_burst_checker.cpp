@@ -20,9 +20,9 @@
 
 #include <diffusion_facilitator/FacilitatorAction.h>
 
+#include "checker_support.h"
 #include "diffusion_facilitator/core/retarget/joint_limits.h"
 #include "diffusion_facilitator/core/retarget/retarget_config.h"
-#include "checker_support.h"
 
 using namespace diffusion_facilitator;
 
@@ -155,8 +155,8 @@ int main(int argc, char** argv) {
 
   std::mutex mutex;
   std::vector<Sample> received;
-  ros::Subscriber joints = nh.subscribe<sensor_msgs::JointState>(
-      "joint_states", 1000, [&](const sensor_msgs::JointStateConstPtr& m) {
+  ros::Subscriber joints =
+      nh.subscribe<sensor_msgs::JointState>("joint_states", 1000, [&](const sensor_msgs::JointStateConstPtr& m) {
         Sample s{m->header.stamp, ros::WallTime::now(), test::positionsInLimitsOrder(*m, g->limits)};
         std::lock_guard<std::mutex> lock(mutex);
         received.push_back(std::move(s));

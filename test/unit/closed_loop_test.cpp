@@ -24,7 +24,9 @@ constexpr double kPxPerRad = kW / (2.0 * M_PI);
 // A seated upper body around column cx (wrapped), neck at row 250.
 Body25Pose bodyAt(double cx, double wrist_dy = 0.0) {
   Body25Pose p{};
-  auto set = [&](int j, double dx, double dy) { p[static_cast<std::size_t>(j)] = {kFrame.wrapX(cx + dx), 250.0 + dy, 0.8}; };
+  auto set = [&](int j, double dx, double dy) {
+    p[static_cast<std::size_t>(j)] = {kFrame.wrapX(cx + dx), 250.0 + dy, 0.8};
+  };
   set(kNose, 0, -30);
   set(kNeck, 0, 0);
   set(kRShoulder, -15, 0);
@@ -77,7 +79,8 @@ class ScriptedPolicy : public FacilitatorPolicy {
     PolicyPrediction p = zeroPrediction(spec_.joints, spec_.horizon);
     for (std::size_t c = 0; c < spec_.joints.size(); ++c)
       if (spec_.joints[c] == kRWrist)
-        for (int s = 0; s < spec_.horizon; ++s) p.dx(s, static_cast<Eigen::Index>(c)) = speed_ * static_cast<float>(s + 1);
+        for (int s = 0; s < spec_.horizon; ++s)
+          p.dx(s, static_cast<Eigen::Index>(c)) = speed_ * static_cast<float>(s + 1);
     return p;
   }
   std::string name() const override { return "scripted"; }
@@ -193,7 +196,8 @@ TEST(GeneratedSkeleton, EveryJointStaysWithinItsReach) {
   for (double& r : rest.reach) r = 30.0 / kPxPerRad;  // 30 px for every joint
   GeneratedSkeleton s(rest, kFrame, 0.0, 30.0, SkeletonBounds{0.0, 0.5, 0.5, 1.2});
   const Body25Pose at_rest = s.pose();
-  for (int i = 0; i < 40; ++i) s.step({kRElbow}, Eigen::VectorXf::Constant(1, 0.0f), Eigen::VectorXf::Constant(1, -5.0f));
+  for (int i = 0; i < 40; ++i)
+    s.step({kRElbow}, Eigen::VectorXf::Constant(1, 0.0f), Eigen::VectorXf::Constant(1, -5.0f));
   // Held at its reach (the bone bound, passing the shoulder on the way up, moved it sideways a little).
   const double moved = std::hypot(s.pose()[kRElbow].x - at_rest[kRElbow].x, s.pose()[kRElbow].y - at_rest[kRElbow].y);
   EXPECT_NEAR(moved, 30.0, 1e-3);
@@ -239,8 +243,9 @@ TEST(ClosedLoopRollout, ComposesTheObservationWithTheGeneratedFacilitator) {
   EXPECT_FALSE(rollout.facilitator().has_value());
   // The robot itself is seen at its seat (tagged facilitator by a tracker), a participant 60 degrees away
   // is also tagged facilitator by mistake, another sits across the seam.
-  const PeopleFrame camera = cameraFrame(0, {person(3, Role::kFacilitator, 0.05), person(1, Role::kFacilitator, M_PI / 3),
-                                             person(2, Role::kParticipant, M_PI - 0.02)});
+  const PeopleFrame camera =
+      cameraFrame(0, {person(3, Role::kFacilitator, 0.05), person(1, Role::kFacilitator, M_PI / 3),
+                      person(2, Role::kParticipant, M_PI - 0.02)});
   const ClosedLoopStep first = rollout.step(camera);
   EXPECT_TRUE(first.decided);
   EXPECT_EQ(first.dropped, 1);
@@ -289,7 +294,8 @@ TEST(ClosedLoopRollout, FrameSizeChangesRestartAndBadInputIsRefused) {
   const ClosedLoopStep s = rollout.step(big);
   EXPECT_TRUE(s.decided);
   EXPECT_FLOAT_EQ(s.remaining.dx(0, 4), 4.0f);  // RWrist column, 2 px per step at 960 wide
-  EXPECT_NEAR(s.facilitator.keypoints[kNeck].x, EquirectGeometry(2 * kW, 2 * kH).sphericalToPixel({0.0, 0.0}).x(), 1e-6);
+  EXPECT_NEAR(s.facilitator.keypoints[kNeck].x, EquirectGeometry(2 * kW, 2 * kH).sphericalToPixel({0.0, 0.0}).x(),
+              1e-6);
 }
 
 TEST(ClosedLoopRollout, ExecutesTheMeanOfTheDecisionsSamples) {
@@ -329,8 +335,8 @@ TEST(ClosedLoopRollout, RawConditioningAndBadOptionsAreConfigErrors) {
   ClosedLoopOptions too_many;
   too_many.execute_steps = 7;  // the horizon is 6
   EXPECT_THROW(ClosedLoopRollout(keypoints, restAt(0.0), too_many), ConfigError);
-  const ClosedLoopOptions read = ClosedLoopOptions::fromConfig(
-      ConfigNode::fromString("self_radius_deg: 10\nrest_pull_time_s: 2\nmax_root_offset_deg: 3\nexecute_steps: 4\nsamples: 6\n"));
+  const ClosedLoopOptions read = ClosedLoopOptions::fromConfig(ConfigNode::fromString(
+      "self_radius_deg: 10\nrest_pull_time_s: 2\nmax_root_offset_deg: 3\nexecute_steps: 4\nsamples: 6\n"));
   EXPECT_EQ(read.samples, 6);
   EXPECT_NEAR(read.self_radius, 10 * M_PI / 180, 1e-12);
   EXPECT_NEAR(read.bounds.max_root_offset, 3 * M_PI / 180, 1e-12);

@@ -77,9 +77,8 @@ TEST(CommandLine, ShortHelpAndHelpListsDefaults) {
 
 TEST(CommandLine, MistakesAreUsageErrors) {
   const std::vector<std::vector<std::string>> mistakes = {
-      {"tool", "--nope"},         {"tool", "-x"},           {"tool", "--input"},
-      {"tool", "stray"},          {"tool", "--set", "novalue"}, {"tool", "--set", "=1"},
-      {"tool", "--dry-run=yes"}};
+      {"tool", "--nope"},           {"tool", "-x"},          {"tool", "--input"},      {"tool", "stray"},
+      {"tool", "--set", "novalue"}, {"tool", "--set", "=1"}, {"tool", "--dry-run=yes"}};
   for (const auto& m : mistakes) {
     CommandLine cli = makeCli();
     Argv a(m);
@@ -131,8 +130,8 @@ TEST(CommandLine, AFixedNumberOfPositionalArguments) {
   ASSERT_TRUE(two.parse(a.argc(), a.argv()));
   EXPECT_EQ(two.positional(), (std::vector<std::string>{"in", "out"}));
   EXPECT_NE(two.usage().find("usage: tool [options] IN OUT\n"), std::string::npos) << two.usage();
-  for (const std::vector<std::string>& words : {std::vector<std::string>{"tool", "in"},
-                                                std::vector<std::string>{"tool", "in", "out", "extra"}}) {
+  for (const std::vector<std::string>& words :
+       {std::vector<std::string>{"tool", "in"}, std::vector<std::string>{"tool", "in", "out", "extra"}}) {
     CommandLine cli = make();
     Argv w(words);
     try {
@@ -148,9 +147,7 @@ TEST(CommandLine, AFixedNumberOfPositionalArguments) {
 }
 
 TEST(CommandLine, ShorthandOptionsAreOverridesInCommandLineOrder) {
-  auto make = [] {
-    return CommandLine("tool", "", {{"epochs", "epochs", "", false, "training.epochs"}});
-  };
+  auto make = [] { return CommandLine("tool", "", {{"epochs", "epochs", "", false, "training.epochs"}}); };
   CommandLine later_shorthand = make();
   Argv a({"tool", "--set", "training.epochs=5", "--epochs", "3"});
   ASSERT_TRUE(later_shorthand.parse(a.argc(), a.argv()));
@@ -182,8 +179,8 @@ TEST(CommandLine, ToolMayReplaceTheConfigOption) {
 }
 
 TEST(CommandLine, WithoutConfigRejectsConfigAndSet) {
-  for (const std::vector<std::string>& args : {std::vector<std::string>{"tool", "--config", "x.yaml"},
-                                                std::vector<std::string>{"tool", "--set", "a=1"}}) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"tool", "--config", "x.yaml"}, std::vector<std::string>{"tool", "--set", "a=1"}}) {
     CommandLine cli = makeCli();
     cli.withoutConfig();
     Argv a(args);
@@ -202,15 +199,25 @@ TEST(RunTool, ExitStatusAndOneLineMessage) {
     return rc;
   };
   std::string err;
-  EXPECT_EQ(run(+[](int, char**) { return 0; }, &err), 0);
+  EXPECT_EQ(run(
+                +[](int, char**) { return 0; }, &err),
+            0);
   EXPECT_EQ(err, "");
-  EXPECT_EQ(run(+[](int, char**) -> int { throw UsageError("option --input is required"); }, &err), 2);
+  EXPECT_EQ(run(
+                +[](int, char**) -> int { throw UsageError("option --input is required"); }, &err),
+            2);
   EXPECT_EQ(err, "tool: option --input is required (see tool --help)\n");
-  EXPECT_EQ(run(+[](int, char**) -> int { throw ConfigError("key 'style': bad"); }, &err), 1);
+  EXPECT_EQ(run(
+                +[](int, char**) -> int { throw ConfigError("key 'style': bad"); }, &err),
+            1);
   EXPECT_EQ(err, "tool: key 'style': bad\n");
-  EXPECT_EQ(run(+[](int, char**) -> int { throw FormatError("/x: missing"); }, &err), 1);
+  EXPECT_EQ(run(
+                +[](int, char**) -> int { throw FormatError("/x: missing"); }, &err),
+            1);
   EXPECT_EQ(err, "tool: /x: missing\n");
-  EXPECT_EQ(run(+[](int, char**) -> int { throw std::runtime_error("boom"); }, &err), 1);
+  EXPECT_EQ(run(
+                +[](int, char**) -> int { throw std::runtime_error("boom"); }, &err),
+            1);
   EXPECT_EQ(err, "tool: unexpected error: boom\n");
   // A real parse inside the body: an unknown option is a usage error, --help a success.
   auto parse = +[](int argc, char** argv) {

@@ -44,18 +44,20 @@ const FieldTable<Inner>& innerFields() {
 
 const FieldTable<Settings>& settingsFields() {
   using S = Settings;
-  static const auto table = FieldTable<S>()
-      .choice("colour", &S::colour, colourNames())
-      .number("low_m", &S::low_m, 0.0, 1.0)
-      .number("high_m", &S::high_m, &S::low_m, 1.0)  // at least low_m, as read
-      .integer<int>("count", &S::count, 1, [](const S& s) { return static_cast<std::int64_t>(s.high_m * 100); })
-      .integer<std::uint64_t>("seed", &S::seed, 0, INT64_MAX)
-      .flag("enabled", &S::enabled)
-      .text("name", &S::name)
-      .angleDegrees("angle_deg", &S::angle, -180.0, 180.0)
-      .number("nested_gain", [](S& s) -> double& { return s.nested.gain; }, 0.0, 1.0)
-      .section("section", &S::section, innerFields())
-      .known("read_elsewhere");
+  static const auto table =
+      FieldTable<S>()
+          .choice("colour", &S::colour, colourNames())
+          .number("low_m", &S::low_m, 0.0, 1.0)
+          .number("high_m", &S::high_m, &S::low_m, 1.0)  // at least low_m, as read
+          .integer<int>("count", &S::count, 1, [](const S& s) { return static_cast<std::int64_t>(s.high_m * 100); })
+          .integer<std::uint64_t>("seed", &S::seed, 0, INT64_MAX)
+          .flag("enabled", &S::enabled)
+          .text("name", &S::name)
+          .angleDegrees("angle_deg", &S::angle, -180.0, 180.0)
+          .number(
+              "nested_gain", [](S& s) -> double& { return s.nested.gain; }, 0.0, 1.0)
+          .section("section", &S::section, innerFields())
+          .known("read_elsewhere");
   return table;
 }
 
@@ -96,8 +98,7 @@ TEST(FieldTable, ReadsEveryKindOfField) {
 }
 
 TEST(FieldTable, BoundsMayDependOnEarlierFields) {
-  EXPECT_NE(errorOf([] { settingsFields().read(ConfigNode::fromString("{low_m: 0.4, high_m: 0.3}")); })
-                .find("high_m"),
+  EXPECT_NE(errorOf([] { settingsFields().read(ConfigNode::fromString("{low_m: 0.4, high_m: 0.3}")); }).find("high_m"),
             std::string::npos);
   EXPECT_NO_THROW(settingsFields().read(ConfigNode::fromString("{low_m: 0.3, high_m: 0.3}")));
   // count <= high_m * 100: 30 by default, 50 after high_m: 0.5.
@@ -125,8 +126,8 @@ TEST(FieldTable, DumpIsInDeclarationOrderAndReadsBack) {
   const YAML::Node dump = settingsFields().dump(s);
   std::vector<std::string> keys;
   for (const auto& entry : dump) keys.push_back(entry.first.as<std::string>());
-  const std::vector<std::string> expected = {"colour", "low_m",     "high_m",      "count",  "seed",
-                                             "enabled", "name",     "angle_deg",   "nested_gain", "section"};
+  const std::vector<std::string> expected = {"colour",  "low_m", "high_m",    "count",       "seed",
+                                             "enabled", "name",  "angle_deg", "nested_gain", "section"};
   EXPECT_EQ(keys, expected);  // read_elsewhere is known, not dumped
   EXPECT_EQ(dump["colour"].as<std::string>(), "red");
   EXPECT_NEAR(dump["angle_deg"].as<double>(), 45.0, 1e-12);
@@ -139,12 +140,14 @@ TEST(FieldTable, DumpIsInDeclarationOrderAndReadsBack) {
 }
 
 TEST(FieldTable, AFieldDeclaredTwiceIsAProgrammingError) {
-  EXPECT_THROW(FieldTable<Settings>().number("low_m", &Settings::low_m, 0.0, 1.0).number("low_m", &Settings::high_m, 0.0, 1.0),
-               std::logic_error);
+  EXPECT_THROW(
+      FieldTable<Settings>().number("low_m", &Settings::low_m, 0.0, 1.0).number("low_m", &Settings::high_m, 0.0, 1.0),
+      std::logic_error);
 }
 
 TEST(ConfigNodeTypedReads, EnumsAndLists) {
-  const ConfigNode c = ConfigNode::fromString("{colour: red, names: [a, b], ids: [1, 2, 3], bad_ids: [1, x], scalar: 3}");
+  const ConfigNode c =
+      ConfigNode::fromString("{colour: red, names: [a, b], ids: [1, 2, 3], bad_ids: [1, x], scalar: 3}");
   EXPECT_EQ(c.getEnum("colour", colourNames(), Colour::kGreen), Colour::kRed);
   EXPECT_EQ(c.getEnum("absent", colourNames(), Colour::kGreen), Colour::kGreen);
   EXPECT_EQ(c.getStringList("names", {}), (std::vector<std::string>{"a", "b"}));
@@ -158,14 +161,14 @@ TEST(ConfigNodeTypedReads, EnumsAndLists) {
 // The simulator's settings through its tables: the resolved dump reads back to the same configuration,
 // and its sections keep their order (session.yaml records it).
 TEST(SimulatorSettingsTable, ResolvedDumpReadsBackToTheSameSettings) {
-  SimulatorConfig c = loadSimulatorConfig(ConfigNode::fromString(
-      "{style: musician, seed: 9, scene: {camera_height: 1.1}, discussion: {turn_sigma: 0.4},"
-      " estimator: {jitter_px: 1.5}, styles: {musician: {sway_m: 0.03}}}"));
+  SimulatorConfig c = loadSimulatorConfig(
+      ConfigNode::fromString("{style: musician, seed: 9, scene: {camera_height: 1.1}, discussion: {turn_sigma: 0.4},"
+                             " estimator: {jitter_px: 1.5}, styles: {musician: {sway_m: 0.03}}}"));
   std::vector<std::string> keys;
   for (const auto& entry : c.resolved) keys.push_back(entry.first.as<std::string>());
-  const std::vector<std::string> expected = {"style", "duration_s", "fps", "image_width", "image_height", "seed",
-                                             "render", "facilitator", "jpeg_quality", "scene", "discussion",
-                                             "estimator", "style_params"};
+  const std::vector<std::string> expected = {"style",      "duration_s", "fps",         "image_width",  "image_height",
+                                             "seed",       "render",     "facilitator", "jpeg_quality", "scene",
+                                             "discussion", "estimator",  "style_params"};
   EXPECT_EQ(keys, expected);
   YAML::Node again = YAML::Clone(c.resolved);
   again["styles"]["musician"] = again["style_params"];

@@ -79,7 +79,7 @@ TEST(ConfigNode, OverridesCreateAndReplaceValues) {
   EXPECT_NE(e.find("'train.epochs=' has no value"), std::string::npos) << e;
   EXPECT_THROW(c.applyOverrides({"train.epochs=  "}), ConfigError);
   EXPECT_EQ(c.child("train").getInt("epochs", 0), 3);  // unchanged by the refused overrides
-  c.applyOverrides({"train.note=''"});                  // an explicit empty string is a value
+  c.applyOverrides({"train.note=''"});                 // an explicit empty string is a value
   EXPECT_EQ(c.child("train").getString("note", "x"), "");
 }
 

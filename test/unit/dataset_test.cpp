@@ -16,12 +16,12 @@
 #include "diffusion_facilitator/core/dataset/action_normalization.h"
 #include "diffusion_facilitator/core/dataset/dataset_builder.h"
 #include "diffusion_facilitator/core/dataset/facilitator_track.h"
-#include "diffusion_facilitator/core/observation/keypoint_features.h"
-#include "diffusion_facilitator/core/observation/observation_spec.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
-#include "diffusion_facilitator/core/observation/image_observation.h"
 #include "diffusion_facilitator/core/dataset/time_block_split.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/observation/image_observation.h"
+#include "diffusion_facilitator/core/observation/keypoint_features.h"
+#include "diffusion_facilitator/core/observation/observation_spec.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/pose/pose_plot.h"
 #include "diffusion_facilitator/core/session/session.h"
@@ -38,7 +38,6 @@ std::string tempDir(const std::string& name) {
   return p.string();
 }
 }  // namespace
-
 
 namespace {
 // The facilitator track of a test session's estimator keypoints.
@@ -204,7 +203,9 @@ TEST(DatasetBuild, PlottedRoundTripWithHistoryAndChunks) {
 
   const std::size_t J = m.spec.joints.size();
   const std::vector<std::int64_t> picked{5, 19, 30};
-  for (std::int64_t t : picked) ASSERT_NE(std::find(reader.samples(DatasetSplit::kAll).begin(), reader.samples(DatasetSplit::kAll).end(), t), reader.samples(DatasetSplit::kAll).end());
+  for (std::int64_t t : picked)
+    ASSERT_NE(std::find(reader.samples(DatasetSplit::kAll).begin(), reader.samples(DatasetSplit::kAll).end(), t),
+              reader.samples(DatasetSplit::kAll).end());
   const DatasetBatch b = reader.read(picked);
   const std::size_t image = 32 * 32 * 3;
   ASSERT_EQ(b.images.size(), 3u * 2 * image);
@@ -265,7 +266,8 @@ TEST(DatasetBuild, KeypointsDatasetStoresNoImagesAndGivesTheNodesFeatures) {
   const std::vector<std::int64_t> h = reader.historyOf(25);
   for (std::size_t k = 0; k < 3; ++k) {
     const std::vector<float> expected = keypointFrameFeatures(session.keypoints(h[k]), reader.spec());
-    for (int i = 0; i < dim; ++i) ASSERT_NEAR(b.features[k * dim + i], expected[i], 1e-5) << "frame " << h[k] << " feature " << i;
+    for (int i = 0; i < dim; ++i)
+      ASSERT_NEAR(b.features[k * dim + i], expected[i], 1e-5) << "frame " << h[k] << " feature " << i;
   }
   // A dataset of a held-out session: every sample is held out, none trains.
   o.eval_fraction = 1.0;
@@ -427,7 +429,8 @@ TEST(DatasetBuild, OptionsFromConfig) {
   EXPECT_THROW(DatasetBuildOptions::fromConfig(ConfigNode::fromString("conditioning: video\n")), ConfigError);
   EXPECT_THROW(DatasetBuildOptions::fromConfig(ConfigNode::fromString("blocks: 3\n")), ConfigError);
   EXPECT_THROW(DatasetBuildOptions::fromConfig(ConfigNode::fromString("horizon: 4\nexecute_steps: 8\n")), ConfigError);
-  EXPECT_THROW(DatasetBuildOptions::fromConfig(ConfigNode::fromString("skip_missing_facilitator: true\n")), ConfigError);
+  EXPECT_THROW(DatasetBuildOptions::fromConfig(ConfigNode::fromString("skip_missing_facilitator: true\n")),
+               ConfigError);
 }
 
 TEST(ObservationSpec, MismatchNamesTheFieldAndYamlRoundTrips) {

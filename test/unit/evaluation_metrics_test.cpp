@@ -90,7 +90,7 @@ TEST(DisplacementMetrics, BestOfKPicksTheClosestSample) {
   Chunk far = e.truth;
   far.dx.array() += 100.0f;
   Chunk close = e.truth;
-  close.dx.array() += 1.0f;  // error 1 everywhere
+  close.dx.array() += 1.0f;    // error 1 everywhere
   Chunk late_close = e.truth;  // far early, exact at step 3: the best FDE at step 3, not the best ADE
   late_close.dy.topRows(2).array() += 40.0f;
   const std::vector<Chunk> samples = {e.predicted, far, close, late_close};

@@ -13,8 +13,8 @@ std::vector<Keypoint> numbered(std::size_t n, double scale = 1.0) {
 }
 
 TEST(KeypointFormats, InfoHasConsistentSizesAndLimbs) {
-  for (KeypointFormat f : {KeypointFormat::kBody25, KeypointFormat::kCoco18, KeypointFormat::kCoco17,
-                           KeypointFormat::kRep155}) {
+  for (KeypointFormat f :
+       {KeypointFormat::kBody25, KeypointFormat::kCoco18, KeypointFormat::kCoco17, KeypointFormat::kRep155}) {
     const auto& info = formatInfo(f);
     for (const auto& [a, b] : info.limbs) {
       EXPECT_GE(a, 0);

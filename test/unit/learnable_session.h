@@ -37,7 +37,8 @@ inline std::string writeSession(const std::string& folder, long long frames, std
   SessionInfo info = test_session::startSession(folder, frames, false, 0, seed);
   const double seat_x[6] = {240.0, 80.0, 160.0, 320.0, 400.0, 0.0};
   for (int i = 0; i < 6; ++i)
-    info.seats.push_back({i, i == 0 ? Role::kFacilitator : Role::kParticipant, ((seat_x[i] + 0.5) / kWidth - 0.5) * 2 * M_PI});
+    info.seats.push_back(
+        {i, i == 0 ? Role::kFacilitator : Role::kParticipant, ((seat_x[i] + 0.5) / kWidth - 0.5) * 2 * M_PI});
   writeSessionInfo((fs::path(folder) / "session.yaml").string(), info);
 
   std::mt19937_64 rng(seed);
@@ -64,7 +65,8 @@ inline std::string writeSession(const std::string& folder, long long frames, std
         p.keypoints[kRElbow].y -= 0.5 * kRaisePx * hand;
       }
       if (i == 0)
-        for (int j : {kNose, kREye, kLEye, kREar, kLEar}) p.keypoints[static_cast<std::size_t>(j)].x += headTurn(k) * head;
+        for (int j : {kNose, kREye, kLEye, kREar, kLEar})
+          p.keypoints[static_cast<std::size_t>(j)].x += headTurn(k) * head;
       for (Keypoint& kp : p.keypoints)
         if (kp.valid()) {
           kp.x = std::fmod(kp.x + jitter(rng) + kWidth, static_cast<double>(kWidth));

@@ -107,9 +107,10 @@ TEST(Sampler, AddNoiseUsesAlphaBarOfEachRow) {
   at::Tensor x = addNoise(s, a0, eps, t);
   EXPECT_NEAR(x[0][0].item<float>(), std::sqrt(0.9999) + 2.0 * std::sqrt(1e-4), 1e-6);
   EXPECT_NEAR(x[1][2].item<float>(), std::sqrt(0.602951597329715) + 2.0 * std::sqrt(1 - 0.602951597329715), 1e-6);
-  EXPECT_THROW(sampleDiffusionX(s, [](const at::Tensor& a, int) { return a; }, torch::ones({3}),
-                                [](int) { return torch::zeros({3}); }),
-               InputError);
+  EXPECT_THROW(
+      sampleDiffusionX(
+          s, [](const at::Tensor& a, int) { return a; }, torch::ones({3}), [](int) { return torch::zeros({3}); }),
+      InputError);
 }
 
 // ---- Squared-cosine schedule ----
@@ -220,8 +221,13 @@ TEST(Sampler, DenoiserCallsMatchWhatEachSamplerDoes) {
     o.ddim_steps = 7;
     o.ddim_eta = 0.5;
     std::vector<int> taus;
-    sample(s, [&](const at::Tensor& a, int t) { taus.push_back(t); return wobblyEps(a, t); },
-           torch::zeros({2, 3}), noise.fn(), o);
+    sample(
+        s,
+        [&](const at::Tensor& a, int t) {
+          taus.push_back(t);
+          return wobblyEps(a, t);
+        },
+        torch::zeros({2, 3}), noise.fn(), o);
     EXPECT_EQ(static_cast<int>(taus.size()), denoiserCalls(s, o)) << samplerKindName(kind);
     if (kind == SamplerKind::kDdim) {
       // The 7 strided steps, then M = 3 steps at t = 1.
@@ -367,7 +373,13 @@ TEST(Sampler, RejectsBadShapesAndOptions) {
   EXPECT_THROW(sample(s, wrong, x, noise, optionsFor(SamplerKind::kDdim)), InputError);
   o = optionsFor(SamplerKind::kDdim);
   o.ddim_eta = 1.0;
-  EXPECT_THROW(sample(s, wobblyEps, x, [](int) { return torch::zeros({1, 3}); }, o), InputError);
+  EXPECT_THROW(sample(
+                   s, wobblyEps, x,
+                   [](int) {
+                     return torch::zeros({1, 3});
+                   },
+                   o),
+               InputError);
 }
 
 // ---- Samplers against data whose exact denoiser is known ----
@@ -406,8 +418,8 @@ Moments samplesFrom(const NoiseSchedule& s, const SamplerOptions& o, uint64_t se
 }
 
 void expectMoments(const Moments& got, const Moments& exact, const char* what) {
-  std::printf("[ gaussian ] %-38s sample mean %.4f std %.4f (exact %.4f / %.4f)\n", what, got.mean, got.std,
-              exact.mean, exact.std);
+  std::printf("[ gaussian ] %-38s sample mean %.4f std %.4f (exact %.4f / %.4f)\n", what, got.mean, got.std, exact.mean,
+              exact.std);
   EXPECT_NEAR(got.mean, exact.mean, kMonteCarloTol) << what;
   EXPECT_NEAR(got.std, exact.std, kMonteCarloTol) << what;
 }

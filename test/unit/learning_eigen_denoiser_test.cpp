@@ -13,9 +13,9 @@
 #include <torch/torch.h>
 
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/observation/keypoint_features.h"
 #include "diffusion_facilitator/learning/model/eigen_denoiser.h"
 #include "diffusion_facilitator/learning/model/policy_network.h"
-#include "diffusion_facilitator/core/observation/keypoint_features.h"
 
 using namespace diffusion_facilitator;
 using RowMatrix = EigenDenoiser::RowMatrix;
@@ -217,11 +217,13 @@ TEST(EigenDenoiser, EverySamplerAndOptionAgreesWithLibtorch) {
          c.sampler.extra_steps = 3;
        }},
       {"diffusion_x clip 1", [](PolicyNetworkConfig& c) { c.sampler.clip_sample = 1.0; }},
-      {"ddim clip 0.5", [](PolicyNetworkConfig& c) {
+      {"ddim clip 0.5",
+       [](PolicyNetworkConfig& c) {
          c.sampler.kind = SamplerKind::kDdim;
          c.sampler.clip_sample = 0.5;
        }},
-      {"ddpm clip 1", [](PolicyNetworkConfig& c) {
+      {"ddpm clip 1",
+       [](PolicyNetworkConfig& c) {
          c.sampler.kind = SamplerKind::kDdpm;
          c.sampler.clip_sample = 1.0;
        }},
@@ -229,7 +231,8 @@ TEST(EigenDenoiser, EverySamplerAndOptionAgreesWithLibtorch) {
       // With clipping, as Diffusion Policy samples: unclipped, an untrained network's first step divides its
       // error by sqrt(alpha_T) = sqrt(1 - 0.999), the chunk grows past 1000, and float rounding alone reaches
       // 1e-3 there (measured: 8.5e-4 at |a| 1443, 6e-7 relative).
-      {"squared_cosine T 20 clip 1", [](PolicyNetworkConfig& c) {
+      {"squared_cosine T 20 clip 1",
+       [](PolicyNetworkConfig& c) {
          c.schedule = "squared_cosine";
          c.diffusion_steps = 20;
          c.sampler.clip_sample = 1.0;

@@ -19,7 +19,7 @@ const bool kSingleThreaded = [] {
 }();
 
 const std::vector<ImagePooling> kAllPoolings = {ImagePooling::kAverage, ImagePooling::kFlatten,
-                                                 ImagePooling::kSpatialSoftmax};
+                                                ImagePooling::kSpatialSoftmax};
 
 ImageEncoderOptions smallOptions(ImagePooling pooling, int64_t stem = 16) {
   return ImageEncoderOptions().image_size(64).stem_channels(stem).channels({16, 32, 64}).pooling(pooling);
@@ -236,11 +236,11 @@ TEST(LearningImageEncoder, RejectsWrongInputShapes) {
     SCOPED_TRACE(imagePoolingName(p));
     ImageEncoder enc(smallOptions(p));
     enc->eval();
-    EXPECT_THROW(enc->forward(torch::randn({3, 64, 64})), c10::Error);         // no batch dimension
-    EXPECT_THROW(enc->forward(torch::randn({2, 1, 64, 64})), c10::Error);      // channels
-    EXPECT_THROW(enc->forward(torch::randn({2, 64, 64, 3})), c10::Error);      // channels last
-    EXPECT_THROW(enc->forward(torch::randn({2, 3, 128, 128})), c10::Error);    // another size
-    EXPECT_THROW(enc->forward(torch::randn({2, 3, 64, 128})), c10::Error);     // not square
+    EXPECT_THROW(enc->forward(torch::randn({3, 64, 64})), c10::Error);        // no batch dimension
+    EXPECT_THROW(enc->forward(torch::randn({2, 1, 64, 64})), c10::Error);     // channels
+    EXPECT_THROW(enc->forward(torch::randn({2, 64, 64, 3})), c10::Error);     // channels last
+    EXPECT_THROW(enc->forward(torch::randn({2, 3, 128, 128})), c10::Error);   // another size
+    EXPECT_THROW(enc->forward(torch::randn({2, 3, 64, 128})), c10::Error);    // not square
     EXPECT_THROW(enc->forward(torch::randn({1, 2, 3, 64, 64})), c10::Error);  // 5-d
   }
 }

@@ -143,7 +143,9 @@ TEST(LearningModel, DiffusionKeepsTwoModesMseCollapsesToMean) {
   PolicyNetwork mse = train(PolicyKind::kMse);
   torch::NoGradGuard no_grad;
   torch::Tensor batch_images = torch::rand({n, 3, 16, 16}) * 2 - 1;
-  torch::Tensor a = diffusion->predict(batch_images, torch::randn({n, dim}), [&](int) { return torch::randn({n, dim}); });
+  torch::Tensor a = diffusion->predict(batch_images, torch::randn({n, dim}), [&](int) {
+    return torch::randn({n, dim});
+  });
   torch::Tensor first = a.select(1, 0);
   const double near_plus = (first - 1).abs().lt(0.35).to(torch::kFloat32).mean().item<double>();
   const double near_minus = (first + 1).abs().lt(0.35).to(torch::kFloat32).mean().item<double>();

@@ -15,9 +15,9 @@
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/evaluation/block_bootstrap.h"
 #include "diffusion_facilitator/core/evaluation/policy_evaluation.h"
+#include "diffusion_facilitator/core/session/session.h"
 #include "diffusion_facilitator/learning/policy/diffusion_policy.h"
 #include "diffusion_facilitator/learning/training/trainer.h"
-#include "diffusion_facilitator/core/session/session.h"
 #include "learnable_session.h"
 
 using namespace diffusion_facilitator;
@@ -34,7 +34,8 @@ struct Outcome {
   std::string report;
 };
 
-Outcome trainAndEvaluate(const std::string& dir, const std::string& session_dir, const std::string& dataset, bool blind) {
+Outcome trainAndEvaluate(const std::string& dir, const std::string& session_dir, const std::string& dataset,
+                         bool blind) {
   const DatasetReader reader(dataset);
   PolicyNetworkConfig model = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kSmallModel));
   model.blind = blind;
@@ -52,8 +53,7 @@ Outcome trainAndEvaluate(const std::string& dir, const std::string& session_dir,
   eo.samples = 1;
   eo.max_samples = 200;
   eo.horizons_s = {0.5};
-  const EvaluationResult r =
-      evaluatePolicies({policy.get(), &no_motion}, reader, Session::open(session_dir), eo);
+  const EvaluationResult r = evaluatePolicies({policy.get(), &no_motion}, reader, Session::open(session_dir), eo);
   const int ade = r.metricIndex("ade@0.5s");
   const Interval p = blockBootstrapMean(r.policies[0].metrics[ade], r.blocks, 500);
   const Interval n = blockBootstrapMean(r.policies[1].metrics[ade], r.blocks, 500);

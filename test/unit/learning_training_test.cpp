@@ -17,13 +17,13 @@
 #include "diffusion_facilitator/core/dataset/dataset_builder.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
+#include "diffusion_facilitator/core/pose/sha256.h"
+#include "diffusion_facilitator/core/session/session.h"
 #include "diffusion_facilitator/learning/policy/diffusion_policy.h"
 #include "diffusion_facilitator/learning/training/batch_tensors.h"
 #include "diffusion_facilitator/learning/training/checkpoint.h"
 #include "diffusion_facilitator/learning/training/trainer.h"
-#include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
-#include "diffusion_facilitator/core/pose/sha256.h"
-#include "diffusion_facilitator/core/session/session.h"
 #include "learning_test_session.h"
 
 using namespace diffusion_facilitator;
@@ -249,7 +249,8 @@ TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
     DiffusionPolicy::load(flipped);
     ADD_FAILURE() << "weights with flipped bytes were loaded";
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find((fs::path(flipped) / info.weights_file).string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find((fs::path(flipped) / info.weights_file).string()), std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("corrupt"), std::string::npos) << e.what();
   }
   // A manifest written before checksums were recorded still loads (size check only).
@@ -282,7 +283,8 @@ TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
     DiffusionPolicy::load(old);
     ADD_FAILURE() << "an old checkpoint was loaded";
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("version 1, but this software reads version 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("version 1, but this software reads version 2"), std::string::npos)
+        << e.what();
   }
   // An edited model section (attention_dim doubled, still divisible by heads) makes other shapes than the
   // stored weights: a FormatError naming the parameter, not a libtorch assertion at the first prediction.

@@ -15,7 +15,8 @@ using TempDir = TestTempDir;
 
 std::string flat25(double base) {
   std::string s;
-  for (int j = 0; j < 25; ++j) s += (j ? "," : "") + std::to_string(base + j) + "," + std::to_string(2 * base + j) + ",0.8";
+  for (int j = 0; j < 25; ++j)
+    s += (j ? "," : "") + std::to_string(base + j) + "," + std::to_string(2 * base + j) + ",0.8";
   return s;
 }
 
@@ -24,7 +25,8 @@ TEST(OpenPoseJson, ParsesOpenPoseOutput) {
   const std::string text = R"({"version":1.3,"people":[{"person_id":[-1],"pose_keypoints_2d":[)" + flat25(10) +
                            R"(],"face_keypoints_2d":[],"hand_left_keypoints_2d":[],"hand_right_keypoints_2d":[],
       "pose_keypoints_3d":[],"face_keypoints_3d":[],"hand_left_keypoints_3d":[],"hand_right_keypoints_3d":[]},
-      {"person_id":[7],"pose_keypoints_2d":[)" + flat25(500) + "]}]}";
+      {"person_id":[7],"pose_keypoints_2d":[)" +
+                           flat25(500) + "]}]}";
   const PeopleFrame f = parseOpenPoseJson(text, "x.json");
   ASSERT_EQ(f.people.size(), 2u);
   EXPECT_EQ(f.people[0].id, -1);
@@ -46,8 +48,8 @@ TEST(OpenPoseJson, EmptyPeopleAndMissingPoints) {
 TEST(OpenPoseJson, ReadsCoco18AsBody25) {
   std::string s;
   for (int j = 0; j < 18; ++j) s += (j ? "," : "") + std::to_string(j) + ",1,0.9";
-  const PeopleFrame f = parseOpenPoseJson(R"({"people":[{"pose_keypoints_2d":[)" + s + "]}]}", "c",
-                                          KeypointFormat::kCoco18);
+  const PeopleFrame f =
+      parseOpenPoseJson(R"({"people":[{"pose_keypoints_2d":[)" + s + "]}]}", "c", KeypointFormat::kCoco18);
   EXPECT_DOUBLE_EQ(f.people[0].keypoints[kRHip].x, 8);
   EXPECT_DOUBLE_EQ(f.people[0].keypoints[kMidHip].x, (8 + 11) / 2.0);
 }

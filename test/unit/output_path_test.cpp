@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <cstring>
 #include <iterator>
 #include <string>
 
@@ -152,7 +152,8 @@ TEST(WriteFailureReason, NamesTheCauseOnlyWhenErrnoOrTheLibrarySaysIt) {
   EXPECT_EQ(writeFailureReason(0), "");
   EXPECT_EQ(writeFailureReason(0, "some unrelated failure"), "");
   // A library that only gives text (libtorch's "errno 28", strerror's words in rosbag's message).
-  EXPECT_NE(writeFailureReason(0, "PytorchStreamWriter failed writing file: errno 28").find("disk full"), std::string::npos);
+  EXPECT_NE(writeFailureReason(0, "PytorchStreamWriter failed writing file: errno 28").find("disk full"),
+            std::string::npos);
   EXPECT_NE(writeFailureReason(0, std::string("write: ") + std::strerror(EROFS)).find("read-only"), std::string::npos);
   EXPECT_EQ(writeFailureHint(0), "");
   EXPECT_EQ(writeFailureHint(EROFS), " (read-only file system)");

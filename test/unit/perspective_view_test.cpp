@@ -61,9 +61,11 @@ TEST(PerspectiveView, ViewFrameRoundTrip) {
 
 // A dot drawn in the frame, sampled into a view with cv::remap and found there, maps back to where it was.
 TEST(PerspectiveView, RenderedDotMapsBackWithinHalfAPixel) {
-  struct Case { double x, y, yaw, pitch; };
-  for (const Case c : {Case{700.3, 520.6, -0.6, -0.2}, Case{1917.2, 430.4, M_PI - 0.05, 0.0},
-                       Case{3.7, 610.2, -M_PI + 0.1, -0.3}}) {
+  struct Case {
+    double x, y, yaw, pitch;
+  };
+  for (const Case c :
+       {Case{700.3, 520.6, -0.6, -0.2}, Case{1917.2, 430.4, M_PI - 0.05, 0.0}, Case{3.7, 610.2, -M_PI + 0.1, -0.3}}) {
     const PerspectiveView view(kFrame, {c.yaw, c.pitch, 1.6, 480, 360});
     cv::Mat map_x, map_y, sampled;
     view.buildRemapMaps(map_x, map_y);

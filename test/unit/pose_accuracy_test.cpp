@@ -10,8 +10,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "diffusion_facilitator/core/config/config_node.h"
-#include "diffusion_facilitator/core/pose/equirect_geometry.h"
 #include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/pose/equirect_geometry.h"
 #include "pose_test_support.h"
 
 namespace diffusion_facilitator {
@@ -103,8 +103,8 @@ TEST_P(PoseAccuracy, EveryLabelledPersonFoundWithinToleranceOnPanoramaAcrossTheS
         }
       }
       ASSERT_NE(best, nullptr) << person.name << ": nobody detected";
-      ASSERT_LT(best_median, kFoundPx) << person.name << " not found (closest detection's median error "
-                                       << best_median << " px)";
+      ASSERT_LT(best_median, kFoundPx) << person.name << " not found (closest detection's median error " << best_median
+                                       << " px)";
       int within = 0;
       double sum = 0.0;
       for (const auto& [index, xy] : labels) {
@@ -163,7 +163,10 @@ TEST(PoseTrackingOnRealPhotos, IdsAndFacilitatorSurviveMotionAndAGap) {
     } else {
       cv::Mat left = panorama(cv::Rect(kWidth - shift, 0, shift, kHeight));
       cv::Mat right = panorama(cv::Rect(0, 0, kWidth - shift, kHeight));
-      if (shift > 0) cv::hconcat(left, right, frame); else frame = panorama;
+      if (shift > 0)
+        cv::hconcat(left, right, frame);
+      else
+        frame = panorama;
     }
     const PeopleFrame out = estimator->estimate(frame, stamp);
     if (gap) {

@@ -55,11 +55,30 @@ std::vector<cv::Mat> makeMaps(const OpenPoseLayout& layout, const std::vector<st
 std::vector<Keypoint> body25Person(double x, double y) {
   std::vector<Keypoint> p(25);
   auto set = [&](int k, double dx, double dy) { p[k] = {x + dx, y + dy, 1.0}; };
-  set(kNose, 0, -10); set(kNeck, 0, 0); set(kRShoulder, -9, 1); set(kRElbow, -12, 16); set(kRWrist, -13, 30);
-  set(kLShoulder, 9, 1); set(kLElbow, 12, 16); set(kLWrist, 13, 30); set(kMidHip, 0, 32); set(kRHip, -6, 32);
-  set(kRKnee, -7, 52); set(kRAnkle, -7, 72); set(kLHip, 6, 32); set(kLKnee, 7, 52); set(kLAnkle, 7, 72);
-  set(kREye, -3, -13); set(kLEye, 3, -13); set(kREar, -6, -11); set(kLEar, 6, -11); set(kLBigToe, 10, 76);
-  set(kLSmallToe, 12, 75); set(kLHeel, 6, 75); set(kRBigToe, -10, 76); set(kRSmallToe, -12, 75);
+  set(kNose, 0, -10);
+  set(kNeck, 0, 0);
+  set(kRShoulder, -9, 1);
+  set(kRElbow, -12, 16);
+  set(kRWrist, -13, 30);
+  set(kLShoulder, 9, 1);
+  set(kLElbow, 12, 16);
+  set(kLWrist, 13, 30);
+  set(kMidHip, 0, 32);
+  set(kRHip, -6, 32);
+  set(kRKnee, -7, 52);
+  set(kRAnkle, -7, 72);
+  set(kLHip, 6, 32);
+  set(kLKnee, 7, 52);
+  set(kLAnkle, 7, 72);
+  set(kREye, -3, -13);
+  set(kLEye, 3, -13);
+  set(kREar, -6, -11);
+  set(kLEar, 6, -11);
+  set(kLBigToe, 10, 76);
+  set(kLSmallToe, 12, 75);
+  set(kLHeel, 6, 75);
+  set(kRBigToe, -10, 76);
+  set(kRSmallToe, -12, 75);
   set(kRHeel, -6, 75);
   return p;
 }

@@ -152,8 +152,8 @@ TEST(PanoramaPose, PeopleAllAroundEachFoundOnce) {
     double best = 1e9;
     for (const Person& p : frame.people) {
       const EquirectGeometry g(kW, kH);
-      best = std::min(best, g.seamAwareDistance({p.keypoints[kNeck].x, p.keypoints[kNeck].y},
-                                                {truth[kNeck].x, truth[kNeck].y}));
+      best = std::min(
+          best, g.seamAwareDistance({p.keypoints[kNeck].x, p.keypoints[kNeck].y}, {truth[kNeck].x, truth[kNeck].y}));
     }
     EXPECT_LT(best, 4.0);
   }
@@ -188,8 +188,9 @@ TEST(PanoramaPose, RejectsViewLayoutsWithGaps) {
   PanoramaPoseOptions o;
   o.views.count = 4;
   o.views.horizontal_fov = 80.0 * M_PI / 180.0;  // 4 x 80 < 360
-  EXPECT_THROW(PanoramaPoseEstimator(std::make_unique<ScriptedDetector>(std::vector<Body25Pose>{}, cv::Size(64, 64)), o),
-               ConfigError);
+  EXPECT_THROW(
+      PanoramaPoseEstimator(std::make_unique<ScriptedDetector>(std::vector<Body25Pose>{}, cv::Size(64, 64)), o),
+      ConfigError);
 }
 
 TEST(PanoramaPose, RealNetworkFindsNobodyInAnEmptyRoom) {

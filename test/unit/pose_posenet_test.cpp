@@ -118,11 +118,15 @@ struct FixtureMaps {
   static constexpr int kSize = 10, kStride = 16;
   std::vector<float> heat, offsets, fwd, bwd;
   FixtureMaps()
-      : heat(17 * kSize * kSize, -8.0f), offsets(34 * kSize * kSize, 0.0f), fwd(32 * kSize * kSize, 0.0f),
+      : heat(17 * kSize * kSize, -8.0f),
+        offsets(34 * kSize * kSize, 0.0f),
+        fwd(32 * kSize * kSize, 0.0f),
         bwd(32 * kSize * kSize, 0.0f) {}
   static int at(int c, int y, int x) { return (c * kSize + y) * kSize + x; }
   void addPose(const std::array<cv::Point2d, 17>& parts, float logit) {
-    auto cell = [](const cv::Point2d& p) { return cv::Point(int(std::lround(p.x / kStride)), int(std::lround(p.y / kStride))); };
+    auto cell = [](const cv::Point2d& p) {
+      return cv::Point(int(std::lround(p.x / kStride)), int(std::lround(p.y / kStride)));
+    };
     for (int k = 0; k < 17; ++k) {
       const cv::Point c = cell(parts[k]);
       heat[at(k, c.y, c.x)] = logit;

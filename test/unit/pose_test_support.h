@@ -9,8 +9,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/pose/posenet_model.h"
@@ -59,14 +59,14 @@ inline bool poseNetInstalled() {
   return fileExists(files.topology_path) && fileExists(files.weights_path);
 }
 
-#define DF_SKIP_WITHOUT_POSENET()                                                                        \
-  if (!::diffusion_facilitator::test::poseNetInstalled())                                              \
-  GTEST_SKIP() << "PoseNet weights not installed in " << ::diffusion_facilitator::defaultModelDir()   \
+#define DF_SKIP_WITHOUT_POSENET()                                                                   \
+  if (!::diffusion_facilitator::test::poseNetInstalled())                                           \
+  GTEST_SKIP() << "PoseNet weights not installed in " << ::diffusion_facilitator::defaultModelDir() \
                << "; run scripts/install-models.sh"
 
-#define DF_SKIP_WITHOUT_OPENCV_DOC()                                                                     \
+#define DF_SKIP_WITHOUT_OPENCV_DOC()                                                                              \
   if (!::diffusion_facilitator::test::fileExists(std::string(::diffusion_facilitator::test::kOpenCvDocExamples) + \
-                                                 "/data/messi5.jpg"))                                   \
+                                                 "/data/messi5.jpg"))                                             \
   GTEST_SKIP() << "Debian package opencv-doc is not installed (photos of real people); apt-get install opencv-doc"
 
 }  // namespace diffusion_facilitator::test

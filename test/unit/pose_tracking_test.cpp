@@ -7,9 +7,9 @@
 
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/estimation/recorded_pose_estimator.h"
 #include "diffusion_facilitator/core/pose/pose_tracker.h"
 #include "diffusion_facilitator/core/pose/recorded_people_filter.h"
-#include "diffusion_facilitator/core/estimation/recorded_pose_estimator.h"
 #include "diffusion_facilitator/core/session/openpose_json.h"
 #include "pose_test_support.h"
 
@@ -81,8 +81,7 @@ TEST(PoseTracker, FacilitatorBySeatKeepsRoleAndIdThroughAShortGap) {
   PoseTracker tracker(o);
   PeopleFrame f = tracker.update(frameOf(0.0, {300, 960, 1500}));
   const int facilitator = idNear(f, 960);
-  for (const Person& p : f.people)
-    EXPECT_EQ(p.role, p.id == facilitator ? Role::kFacilitator : Role::kParticipant);
+  for (const Person& p : f.people) EXPECT_EQ(p.role, p.id == facilitator ? Role::kFacilitator : Role::kParticipant);
   ASSERT_NE(f.facilitator(), nullptr);
   // Missed for 0.6 s (detector lost them), then back a little to the side.
   for (double t = 0.1; t < 0.7; t += 0.1) {
@@ -199,7 +198,8 @@ TEST_F(PoseRecordedTest, RecordedBackendReportsMissingAndCorruptFiles) {
 TEST_F(PoseRecordedTest, FactoryBuildsTheRecordedBackendWithTracking) {
   writeOpenPoseJsonFolder((dir_ / "kp").string(), {frameOf(0, {960, 300}), frameOf(0, {300, 962})});
   ConfigNode config = ConfigNode::fromString(
-      "backend: recorded\nrecorded: {source: kp, match: order}\ntracking: {enabled: true, facilitator: {seat_azimuth_deg: 0}}\n");
+      "backend: recorded\nrecorded: {source: kp, match: order}\ntracking: {enabled: true, facilitator: "
+      "{seat_azimuth_deg: 0}}\n");
   auto estimator = makePoseEstimator(config, dir_.string());
   const PeopleFrame a = estimator->estimate(cv::Mat(), 0.0);
   const PeopleFrame b = estimator->estimate(cv::Mat(), 0.033);
@@ -233,8 +233,7 @@ TEST(PoseFactory, ShippedConfigBuildsTheDefaultBackend) {
   DF_SKIP_WITHOUT_POSENET();
   auto estimator = makePoseEstimator(ConfigNode::loadFile(std::string(DF_SOURCE_DIR) + "/config/pose.yaml"));
   ASSERT_NE(estimator, nullptr);
-  EXPECT_THROW(
-      makePoseEstimator(ConfigNode::fromString("views: {count: 3, horizontal_fov_deg: 90}\n")), ConfigError);
+  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("views: {count: 3, horizontal_fov_deg: 90}\n")), ConfigError);
   EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("posenet: {input_width: 300}\n")), ConfigError);
 }
 
@@ -265,9 +264,9 @@ TEST(RecordedPeopleFilter, BadKeypointsBecomeMissingAndEmptyPeopleGo) {
   RecordedPeopleFilter filter(RecordedPeopleOptions{});
   PeopleFrame in = frameOf(1.0, {300, 900});
   in.people[0].keypoints[kNeck].x = std::numeric_limits<double>::quiet_NaN();
-  in.people[0].keypoints[2].y = kH + 40.0;      // below the frame
-  in.people[0].keypoints[3].confidence = -0.2;  // not a confidence
-  in.people[0].keypoints[4].x = kW + 10.0;      // just past the seam: wrapped, kept
+  in.people[0].keypoints[2].y = kH + 40.0;                  // below the frame
+  in.people[0].keypoints[3].confidence = -0.2;              // not a confidence
+  in.people[0].keypoints[4].x = kW + 10.0;                  // just past the seam: wrapped, kept
   for (Keypoint& k : in.people[1].keypoints) k.y = -100.0;  // nobody left
   const PeopleFrame out = filter.filter(in);
   ASSERT_EQ(out.people.size(), 1u);
@@ -319,7 +318,8 @@ TEST(RecordedPeopleFilter, OneFacilitatorAtMost) {
 
 TEST(RecordedPeopleFilter, RetracksWhenAskedAndRestartsWhenTheBagLoops) {
   const auto options = RecordedPeopleOptions::fromPoseConfig(ConfigNode::fromString(
-      "tracking: {enabled: true, facilitator: {seat_azimuth_deg: " + std::to_string(azimuthOf(740) * 180.0 / M_PI) + "}}\n"));
+      "tracking: {enabled: true, facilitator: {seat_azimuth_deg: " + std::to_string(azimuthOf(740) * 180.0 / M_PI) +
+      "}}\n"));
   ASSERT_TRUE(options.tracking.has_value());
   EXPECT_FALSE(RecordedPeopleOptions::fromPoseConfig(ConfigNode::fromString("backend: posenet\n")).tracking);
   RecordedPeopleFilter filter(options);

@@ -129,8 +129,8 @@ TEST(RetargetFilter, BurstIsLimitedInWallTimeAndInStampTime) {
     for (std::size_t j = 0; j < 2; ++j) {
       const double v = f.limits().joints()[j].velocity;
       const double moved = std::abs(f.positions()[j] - previous[j]);
-      ASSERT_LE(moved / wall_step, v * (1.0 + 1e-9)) << "joint " << j << " action " << i;       // wall time
-      ASSERT_LE(moved, v * std::min(stamp_step, 0.1) * (1.0 + 1e-9)) << "joint " << j;           // stamp time
+      ASSERT_LE(moved / wall_step, v * (1.0 + 1e-9)) << "joint " << j << " action " << i;  // wall time
+      ASSERT_LE(moved, v * std::min(stamp_step, 0.1) * (1.0 + 1e-9)) << "joint " << j;     // stamp time
       fastest = std::max(fastest, moved / wall_step / v);
     }
     previous = f.positions();

@@ -28,9 +28,9 @@ TEST(RetargetJointLimits, PackageRobotPassesCheckUrdf) {
 TEST(RetargetJointLimits, PackageRobotHasTheEightMovableJoints) {
   const RobotJointLimits limits = RobotJointLimits::fromUrdfFile(kRobotUrdf);
   EXPECT_EQ(limits.robotName(), "facilitator_robot");
-  const std::vector<std::string> expected = {"head_pan", "head_tilt", "left_elbow", "left_shoulder_pitch",
-                                             "left_shoulder_roll", "right_elbow", "right_shoulder_pitch",
-                                             "right_shoulder_roll"};
+  const std::vector<std::string> expected = {
+      "head_pan",           "head_tilt",   "left_elbow",           "left_shoulder_pitch",
+      "left_shoulder_roll", "right_elbow", "right_shoulder_pitch", "right_shoulder_roll"};
   EXPECT_EQ(limits.jointNames(), expected);  // fixed joints left out, sorted by name
   const JointLimit& pan = limits.at("head_pan");
   EXPECT_DOUBLE_EQ(pan.lower, -1.4);
@@ -54,9 +54,9 @@ TEST(RetargetJointLimits, UnknownJointNamesTheMovableOnes) {
 }
 
 TEST(RetargetJointLimits, ContinuousJointHasNoPositionLimit) {
-  const auto limits = RobotJointLimits::fromUrdfString(urdfWithJoint(
-      "<joint name='spin' type='continuous'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>"
-      "<limit effort='1' velocity='3'/></joint>"));
+  const auto limits = RobotJointLimits::fromUrdfString(
+      urdfWithJoint("<joint name='spin' type='continuous'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>"
+                    "<limit effort='1' velocity='3'/></joint>"));
   ASSERT_EQ(limits.joints().size(), 1u);
   const JointLimit& j = limits.joints()[0];
   EXPECT_TRUE(j.continuous);
@@ -66,9 +66,9 @@ TEST(RetargetJointLimits, ContinuousJointHasNoPositionLimit) {
 }
 
 TEST(RetargetJointLimits, MissingVelocityMeansUnlimited) {
-  const auto limits = RobotJointLimits::fromUrdfString(urdfWithJoint(
-      "<joint name='j' type='revolute'><parent link='a'/><child link='b'/>"
-      "<limit lower='-1' upper='1' effort='1' velocity='0'/></joint>"));
+  const auto limits = RobotJointLimits::fromUrdfString(
+      urdfWithJoint("<joint name='j' type='revolute'><parent link='a'/><child link='b'/>"
+                    "<limit lower='-1' upper='1' effort='1' velocity='0'/></joint>"));
   EXPECT_TRUE(std::isinf(limits.joints()[0].velocity));
   EXPECT_DOUBLE_EQ(limits.joints()[0].clamp(5.0), 1.0);
   EXPECT_DOUBLE_EQ(limits.joints()[0].clamp(-5.0), -1.0);
@@ -80,8 +80,8 @@ TEST(RetargetJointLimits, MissingVelocityMeansUnlimited) {
 TEST(RetargetJointLimits, BadDescriptionsAreFormatErrors) {
   EXPECT_THROW(RobotJointLimits::fromUrdfString(""), FormatError);
   EXPECT_THROW(RobotJointLimits::fromUrdfString("<robot name='r'><link"), FormatError);
-  EXPECT_THROW(RobotJointLimits::fromUrdfString(urdfWithJoint(
-                   "<joint name='f' type='floating'><parent link='a'/><child link='b'/></joint>")),
+  EXPECT_THROW(RobotJointLimits::fromUrdfString(
+                   urdfWithJoint("<joint name='f' type='floating'><parent link='a'/><child link='b'/></joint>")),
                FormatError);
   EXPECT_THROW(RobotJointLimits::fromUrdfFile("/nonexistent/robot.urdf"), FormatError);
 }

@@ -25,7 +25,8 @@ double angle(const MeasuredAngles& a, MappedQuantity q) {
 TEST(RetargetMapper, RestingSkeletonGivesZeroAngles) {
   const MeasuredAngles a = SkeletonMapper(SkeletonGeometry{}).measure(restingSkeleton(), kFrame);
   for (int i = 0; i < kMappedQuantityCount; ++i)
-    EXPECT_NEAR(angle(a, static_cast<MappedQuantity>(i)), 0.0, 1e-9) << mappedQuantityKey(static_cast<MappedQuantity>(i));
+    EXPECT_NEAR(angle(a, static_cast<MappedQuantity>(i)), 0.0, 1e-9)
+        << mappedQuantityKey(static_cast<MappedQuantity>(i));
 }
 
 TEST(RetargetMapper, ArmsOutSidewaysAreRollAndBentForearmIsElbow) {

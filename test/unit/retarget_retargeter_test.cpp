@@ -30,7 +30,8 @@ RetargetInput inputFrom(const Body25Pose& pose, double stamp, int steps = 1) {
   return in;
 }
 
-FacilitatorRetargeter makeRetargeter(RetargetConfig config = RetargetConfig::fromConfig(ConfigNode::loadFile(kRetargetYaml))) {
+FacilitatorRetargeter makeRetargeter(
+    RetargetConfig config = RetargetConfig::fromConfig(ConfigNode::loadFile(kRetargetYaml))) {
   return FacilitatorRetargeter(config, RobotJointLimits::fromUrdfFile(kRobotUrdf));
 }
 
@@ -47,7 +48,8 @@ TEST(RetargetRetargeter, PackageConfigMatchesTheDefaults) {
   EXPECT_DOUBLE_EQ(file.smoothing_time_constant, defaults.smoothing_time_constant);
   EXPECT_DOUBLE_EQ(file.geometry.upper_arm_ratio, defaults.geometry.upper_arm_ratio);
   EXPECT_DOUBLE_EQ(file.default_velocity, defaults.default_velocity);
-  for (int i = 0; i < kMappedQuantityCount; ++i) EXPECT_EQ(file.mappings[i].robot_joint, defaults.mappings[i].robot_joint);
+  for (int i = 0; i < kMappedQuantityCount; ++i)
+    EXPECT_EQ(file.mappings[i].robot_joint, defaults.mappings[i].robot_joint);
 }
 
 TEST(RetargetRetargeter, PredictedPoseAddsTheLookaheadDeltas) {
@@ -97,7 +99,8 @@ TEST(RetargetRetargeter, HoldsTheLastPoseWhileTheFacilitatorIsLost) {
   pose[kLElbow] = {1010.0, 480.0 + 75.0, 0.9};
   const RetargetOutput back = r.update(inputFrom(pose, t + 1.1));
   EXPECT_TRUE(back.facilitator_seen);
-  EXPECT_LT(position(r, "left_shoulder_roll"), before[static_cast<std::size_t>(r.limits().indexOf("left_shoulder_roll"))]);
+  EXPECT_LT(position(r, "left_shoulder_roll"),
+            before[static_cast<std::size_t>(r.limits().indexOf("left_shoulder_roll"))]);
 }
 
 TEST(RetargetRetargeter, RandomSkeletonsStayWithinUrdfLimits) {
@@ -145,7 +148,8 @@ TEST(RetargetRetargeter, InconsistentActionsAreInputErrorsAndChangeNothing) {
 
 TEST(RetargetRetargeter, ConfigurationErrorsNameTheKey) {
   EXPECT_THROW(RetargetConfig::fromConfig(ConfigNode::fromString("retarget: {lookahed_steps: 1}")), ConfigError);
-  EXPECT_THROW(RetargetConfig::fromConfig(ConfigNode::fromString("retarget: {smoothing_time_constant: -1}")), ConfigError);
+  EXPECT_THROW(RetargetConfig::fromConfig(ConfigNode::fromString("retarget: {smoothing_time_constant: -1}")),
+               ConfigError);
   EXPECT_THROW(RetargetConfig::fromConfig(ConfigNode::fromString("retarget: {joints: {head_yaw: {}}}")), ConfigError);
   const RetargetConfig bad_joint =
       RetargetConfig::fromConfig(ConfigNode::fromString("retarget: {joints: {head_pan: {robot_joint: neck_yaw}}}"));
@@ -223,17 +227,17 @@ TEST(RetargetRetargeter, JointWithoutUrdfVelocityUsesDefaultVelocity) {
       "<joint name='head_pan' type='continuous'><parent link='base'/><child link='neck'/></joint>"
       "<joint name='head_tilt' type='revolute'><parent link='neck'/><child link='head'/>"
       "<limit lower='-0.5' upper='0.7' effort='5' velocity='2.0'/></joint></robot>";
-  const RetargetConfig config = RetargetConfig::fromConfig(ConfigNode::fromString(
-      "retarget:\n"
-      "  default_velocity: 0.5\n"
-      "  velocity_scale: 0.8\n"
-      "  joints:\n"
-      "    right_shoulder_pitch: {enabled: false}\n"
-      "    right_shoulder_roll: {enabled: false}\n"
-      "    right_elbow: {enabled: false}\n"
-      "    left_shoulder_pitch: {enabled: false}\n"
-      "    left_shoulder_roll: {enabled: false}\n"
-      "    left_elbow: {enabled: false}\n"));
+  const RetargetConfig config =
+      RetargetConfig::fromConfig(ConfigNode::fromString("retarget:\n"
+                                                        "  default_velocity: 0.5\n"
+                                                        "  velocity_scale: 0.8\n"
+                                                        "  joints:\n"
+                                                        "    right_shoulder_pitch: {enabled: false}\n"
+                                                        "    right_shoulder_roll: {enabled: false}\n"
+                                                        "    right_elbow: {enabled: false}\n"
+                                                        "    left_shoulder_pitch: {enabled: false}\n"
+                                                        "    left_shoulder_roll: {enabled: false}\n"
+                                                        "    left_elbow: {enabled: false}\n"));
   EXPECT_DOUBLE_EQ(config.default_velocity, 0.5);
   FacilitatorRetargeter r(config, RobotJointLimits::fromUrdfString(urdf));
   EXPECT_EQ(r.defaultVelocityJoints(), std::vector<std::string>{"head_pan"});
@@ -253,7 +257,8 @@ TEST(RetargetRetargeter, JointWithoutUrdfVelocityUsesDefaultVelocity) {
   // The package robot gives every velocity.
   EXPECT_TRUE(makeRetargeter().defaultVelocityJoints().empty());
   for (const char* bad : {"0", "-1", "1000", "fast"})
-    EXPECT_THROW(RetargetConfig::fromConfig(ConfigNode::fromString(std::string("retarget: {default_velocity: ") + bad + "}")),
-                 ConfigError)
+    EXPECT_THROW(
+        RetargetConfig::fromConfig(ConfigNode::fromString(std::string("retarget: {default_velocity: ") + bad + "}")),
+        ConfigError)
         << bad;
 }

@@ -91,14 +91,14 @@ TEST(Session, ImplausibleKeypointsBecomeMissingAndAreCounted) {
   // Frame 2 as a broken exporter might write it; the writer of this package could not.
   // As text, so that the numbers reach the reader exactly as written here.
   const std::vector<std::string> joints = {
-      "1e300,5,0.9",      // Nose: absurd x
-      "10,5,-0.3",        // Neck: not a confidence
-      "10,5,1.7",         // RShoulder: not a confidence either
-      "10,-40,0.9",       // RElbow: above the frame
-      "67,5,0.9",         // RWrist: just past the seam, wrapped to 3
-      "10,5,1.0000001",   // LShoulder: 1 with rounding, kept
-      "-1e300,5,0.9",     // LElbow
-      "192,5,0.9",        // LWrist: two frame widths beyond the seam
+      "1e300,5,0.9",     // Nose: absurd x
+      "10,5,-0.3",       // Neck: not a confidence
+      "10,5,1.7",        // RShoulder: not a confidence either
+      "10,-40,0.9",      // RElbow: above the frame
+      "67,5,0.9",        // RWrist: just past the seam, wrapped to 3
+      "10,5,1.0000001",  // LShoulder: 1 with rounding, kept
+      "-1e300,5,0.9",    // LElbow
+      "192,5,0.9",       // LWrist: two frame widths beyond the seam
   };
   std::string flat;
   for (std::size_t j = 0; j < 25; ++j) flat += (j ? "," : "") + (j < joints.size() ? joints[j] : "0,0,0");

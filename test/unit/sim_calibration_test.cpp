@@ -17,8 +17,8 @@ struct PaperRow {
 };
 
 // Table II, as printed.
-const PaperRow kPaper[] = {{"teacher", 1.71, 3.24, 176.67}, {"musician", 2.11, 3.45, 91.24},
-                           {"music_teacher", 3.18, 5.52, 114.21}};
+const PaperRow kPaper[] = {
+    {"teacher", 1.71, 3.24, 176.67}, {"musician", 2.11, 3.45, 91.24}, {"music_teacher", 3.18, 5.52, 114.21}};
 
 DisplacementStats simulate(const std::string& style, std::uint64_t seed, DisplacementStats* truth = nullptr) {
   ConfigNode cfg = ConfigNode::loadFile(std::string(DF_SOURCE_DIR) + "/config/simulator.yaml");
@@ -43,10 +43,11 @@ TEST_P(CalibrationTest, RightWristDisplacementMatchesTableII) {
   const PaperRow row = GetParam();
   DisplacementStats gt;
   const DisplacementStats s = simulate(row.style, 1, &gt);
-  std::printf("[calibration] %-13s sim mean %.2f std %.2f range %.2f (pairs %lld) | paper %.2f / %.2f / %.2f | "
-              "clean %.2f / %.2f / %.2f\n",
-              row.style, s.mean, s.stddev, s.range(), static_cast<long long>(s.pairs), row.mean, row.stddev,
-              row.range, gt.mean, gt.stddev, gt.range());
+  std::printf(
+      "[calibration] %-13s sim mean %.2f std %.2f range %.2f (pairs %lld) | paper %.2f / %.2f / %.2f | "
+      "clean %.2f / %.2f / %.2f\n",
+      row.style, s.mean, s.stddev, s.range(), static_cast<long long>(s.pairs), row.mean, row.stddev, row.range, gt.mean,
+      gt.stddev, gt.range());
   EXPECT_GE(s.pairs, 8000);  // >= 5 minutes at 29.97 fps, most frames with the wrist seen
   EXPECT_NEAR(s.mean, row.mean, 0.15 * row.mean);
   EXPECT_NEAR(s.stddev, row.stddev, 0.15 * row.stddev);
@@ -61,7 +62,8 @@ INSTANTIATE_TEST_SUITE_P(Styles, CalibrationTest, ::testing::ValuesIn(kPaper),
 
 TEST(Calibration, StylesAreOrderedLikeThePaper) {
   // Gesture size and frequency: teacher < musician < music teacher in mean displacement.
-  const double t = simulate("teacher", 2).mean, m = simulate("musician", 2).mean, mt = simulate("music_teacher", 2).mean;
+  const double t = simulate("teacher", 2).mean, m = simulate("musician", 2).mean,
+               mt = simulate("music_teacher", 2).mean;
   EXPECT_LT(t, m);
   EXPECT_LT(m, mt);
 }

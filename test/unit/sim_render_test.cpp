@@ -114,8 +114,9 @@ TEST(SceneRenderer, RobotSeatIsEmpty) {
     // The participants are drawn as in the human frame, pixel for pixel (same lighting, same noise).
     for (const Person& p : h.truth.people) {
       if (p.role == Role::kFacilitator || !p.keypoints[kNeck].valid()) continue;
-      const cv::Rect r5 = cv::Rect(static_cast<int>(p.keypoints[kNeck].x) - 2, static_cast<int>(p.keypoints[kNeck].y) - 2,
-                                   5, 5) & image;
+      const cv::Rect r5 =
+          cv::Rect(static_cast<int>(p.keypoints[kNeck].x) - 2, static_cast<int>(p.keypoints[kNeck].y) - 2, 5, 5) &
+          image;
       EXPECT_EQ(cv::norm(hi(r5), ri(r5), cv::NORM_L1), 0.0) << "frame " << i << " person " << p.id;
     }
   }

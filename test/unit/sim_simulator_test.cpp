@@ -53,7 +53,8 @@ TEST(SimConfig, FacilitatorSeatIsHumanOrRobot) {
     EXPECT_NE(std::string(e.what()).find("human, robot"), std::string::npos) << e.what();
   }
   EXPECT_THROW(parseFacilitatorSeat("cat"), ConfigError);
-  for (const std::string& name : facilitatorSeatNames()) EXPECT_EQ(facilitatorSeatName(parseFacilitatorSeat(name)), name);
+  for (const std::string& name : facilitatorSeatNames())
+    EXPECT_EQ(facilitatorSeatName(parseFacilitatorSeat(name)), name);
 }
 
 TEST(SimConfig, ImpossibleSeatLayoutsAreConfigErrors) {
@@ -62,10 +63,12 @@ TEST(SimConfig, ImpossibleSeatLayoutsAreConfigErrors) {
   // Same place across the seam: 180 and -180.
   EXPECT_THROW(config({"scene.seat_azimuths_deg=[0, 60, 120, 180, -180, -60]"}), ConfigError);
   // No facilitator, two facilitators.
-  EXPECT_THROW(config({"scene.seat_roles=[participant, participant, participant, participant, participant, participant]"}),
-               ConfigError);
-  EXPECT_THROW(config({"scene.seat_roles=[facilitator, facilitator, participant, participant, participant, participant]"}),
-               ConfigError);
+  EXPECT_THROW(
+      config({"scene.seat_roles=[participant, participant, participant, participant, participant, participant]"}),
+      ConfigError);
+  EXPECT_THROW(
+      config({"scene.seat_roles=[facilitator, facilitator, participant, participant, participant, participant]"}),
+      ConfigError);
   // Roles and azimuths of different lengths; an unknown role; an unknown key.
   EXPECT_THROW(config({"scene.seat_roles=[facilitator, participant]"}), ConfigError);
   EXPECT_THROW(config({"scene.seat_roles=[facilitator, judge, participant, participant, participant, participant]"}),

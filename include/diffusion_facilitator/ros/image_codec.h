@@ -3,9 +3,9 @@
 // ("bgr8; jpeg compressed bgr8"), with OpenCV.
 #pragma once
 
-#include <opencv2/core.hpp>
 #include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
+#include <opencv2/core.hpp>
 
 namespace diffusion_facilitator {
 

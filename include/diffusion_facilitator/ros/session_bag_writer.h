@@ -14,15 +14,15 @@
 namespace diffusion_facilitator {
 
 struct SessionBagOptions {
-  std::string camera;                       // topic namespace of the camera (none: /image_raw/compressed)
-  std::string frame_id = "camera";          // header.frame_id of every message
-  std::string keypoints_topic = "people";   // estimator-like keypoints (People)
-  std::string ground_truth_topic;           // if set and the session has ground truth: clean keypoints too
-  double start_time = 1.0;                  // stamp of frame 0, seconds (ROS time 0 means "unset")
-  bool images = true;                       // write the images when the session has them
-  int jpeg_quality = 90;                    // when frames come from a video and must be encoded
-  bool lz4 = false;                         // compress the bag's chunks
-  bool overwrite = false;                   // replace an existing bag (kept until the new one is complete)
+  std::string camera;                      // topic namespace of the camera (none: /image_raw/compressed)
+  std::string frame_id = "camera";         // header.frame_id of every message
+  std::string keypoints_topic = "people";  // estimator-like keypoints (People)
+  std::string ground_truth_topic;          // if set and the session has ground truth: clean keypoints too
+  double start_time = 1.0;                 // stamp of frame 0, seconds (ROS time 0 means "unset")
+  bool images = true;                      // write the images when the session has them
+  int jpeg_quality = 90;                   // when frames come from a video and must be encoded
+  bool lz4 = false;                        // compress the bag's chunks
+  bool overwrite = false;                  // replace an existing bag (kept until the new one is complete)
 };
 
 struct SessionBagSummary {
@@ -38,6 +38,7 @@ struct SessionBagSummary {
 // bag_path + ".tmp" in the same folder and renames it to bag_path only after the bag is closed (indexed), so
 // that a failure or a kill leaves an existing bag as it was. Throws FormatError when the bag cannot be written
 // (a full disk included) or a frame cannot be read; the temporary is removed.
-SessionBagSummary writeSessionBag(const Session& session, const std::string& bag_path, const SessionBagOptions& options);
+SessionBagSummary writeSessionBag(const Session& session, const std::string& bag_path,
+                                  const SessionBagOptions& options);
 
 }  // namespace diffusion_facilitator

@@ -84,8 +84,8 @@ bool CommandLine::parse(int argc, char** argv) {
   const std::size_t n = positional_.size();
   if (n < positional_min_ || n > positional_max_) {
     const std::string want = positional_max_ == positional_min_ ? std::to_string(positional_min_)
-                             : n < positional_min_            ? "at least " + std::to_string(positional_min_)
-                                                               : "at most " + std::to_string(positional_max_);
+                             : n < positional_min_              ? "at least " + std::to_string(positional_min_)
+                                                                : "at most " + std::to_string(positional_max_);
     throw UsageError("expects " + want + " " + positional_metavar_ + " argument(s), got " + std::to_string(n));
   }
   return true;

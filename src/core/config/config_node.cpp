@@ -143,8 +143,7 @@ std::int64_t ConfigNode::getInt(const std::string& key, std::int64_t default_val
   return value;
 }
 
-double ConfigNode::getDouble(const std::string& key, double default_value, double min_value,
-                             double max_value) const {
+double ConfigNode::getDouble(const std::string& key, double default_value, double min_value, double max_value) const {
   const YAML::Node n = lookup(key);
   std::ostringstream range;
   range << "a number in [" << min_value << ", " << max_value << "]";
@@ -170,7 +169,7 @@ std::vector<double> ConfigNode::getDoubleList(const std::string& key, const std:
 }
 
 std::vector<std::string> ConfigNode::getStringList(const std::string& key,
-                                                  const std::vector<std::string>& default_value) const {
+                                                   const std::vector<std::string>& default_value) const {
   const YAML::Node n = lookup(key);
   if (!n.IsDefined() || n.IsNull()) return default_value;
   if (!n.IsSequence()) fail(key, "a list of strings", n);
@@ -228,7 +227,8 @@ void ConfigNode::applyOverrides(const std::vector<std::string>& assignments) {
       throw ConfigError("override '" + a + "' is not of the form key=value (e.g. train.epochs=5)");
     // "key=" would load as null, which every reader takes as "absent": the default, silently.
     if (a.find_first_not_of(" \t", eq + 1) == std::string::npos)
-      throw ConfigError("override '" + a + "' has no value; give one (e.g. " + a.substr(0, eq) + "=5), or leave the key out "
+      throw ConfigError("override '" + a + "' has no value; give one (e.g. " + a.substr(0, eq) +
+                        "=5), or leave the key out "
                         "for its default");
     set(a.substr(0, eq), a.substr(eq + 1));
   }

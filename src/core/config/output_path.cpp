@@ -37,12 +37,17 @@ bool inside(const fs::path& child, const fs::path& folder) {
 
 std::string describe(fs::file_type t) {
   switch (t) {
-    case fs::file_type::directory: return "a folder";
+    case fs::file_type::directory:
+      return "a folder";
     case fs::file_type::character:
-    case fs::file_type::block: return "a device";
-    case fs::file_type::fifo: return "a pipe";
-    case fs::file_type::socket: return "a socket";
-    default: return "not a regular file";
+    case fs::file_type::block:
+      return "a device";
+    case fs::file_type::fifo:
+      return "a pipe";
+    case fs::file_type::socket:
+      return "a socket";
+    default:
+      return "not a regular file";
   }
 }
 
@@ -52,11 +57,9 @@ void checkNotAnInput(const std::string& path, const fs::path& target, const std:
     if (in.empty()) continue;
     const fs::path r = resolved(in);
     std::error_code ec;
-    if (target == r)
-      throw InputError(what + " " + path + ": is one of the inputs (" + in + "); choose another output");
+    if (target == r) throw InputError(what + " " + path + ": is one of the inputs (" + in + "); choose another output");
     if (fs::is_directory(r, ec) && inside(target, r))
-      throw InputError(what + " " + path + ": lies inside the input folder " + in +
-                       "; write it outside the input");
+      throw InputError(what + " " + path + ": lies inside the input folder " + in + "; write it outside the input");
   }
 }
 
@@ -99,7 +102,10 @@ void checkOutputFolder(const std::string& path, const std::vector<std::string>& 
     if (input.empty()) continue;
     const fs::path in = resolved(input);
     if (inside(out, in) || inside(in, out))
-      throw InputError(what + " " + path + ": " + (out == in ? "is the input " : inside(out, in) ? "lies inside the input " : "holds the input ") +
+      throw InputError(what + " " + path + ": " +
+                       (out == in         ? "is the input "
+                        : inside(out, in) ? "lies inside the input "
+                                          : "holds the input ") +
                        input + "; write the output elsewhere (nothing was written)");
   }
 }
@@ -165,9 +171,10 @@ std::string writeFailureReason(int saved_errno, const std::string& library_messa
     if (saved_errno == k.code) return k.reason;
   // Libraries that wrap the failure: their text carries strerror's words or the errno's name or number.
   for (const Known& k : known)
-    if (!library_message.empty() && (library_message.find(std::strerror(k.code)) != std::string::npos ||
-                                     library_message.find("errno " + std::to_string(k.code)) != std::string::npos ||
-                                     library_message.find("error code: " + std::to_string(k.code)) != std::string::npos))
+    if (!library_message.empty() &&
+        (library_message.find(std::strerror(k.code)) != std::string::npos ||
+         library_message.find("errno " + std::to_string(k.code)) != std::string::npos ||
+         library_message.find("error code: " + std::to_string(k.code)) != std::string::npos))
       return k.reason;
   // Neither says: the file system itself does.
   if (!where.empty()) {

@@ -11,7 +11,8 @@ std::string shippedFile(const std::string& relative) {
   // <prefix>/lib/diffusion_facilitator/<exe> -> <prefix>/share/diffusion_facilitator/<relative>
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const fs::path installed = exe.parent_path().parent_path().parent_path() / "share" / "diffusion_facilitator" / relative;
+    const fs::path installed =
+        exe.parent_path().parent_path().parent_path() / "share" / "diffusion_facilitator" / relative;
     if (fs::is_regular_file(installed, ec)) return installed.string();
   }
   return std::string(DF_SOURCE_DIR) + "/" + relative;

@@ -35,13 +35,15 @@ ActionNormalization ActionNormalization::fromYaml(const YAML::Node& node, const 
   return a;
 }
 
-ActionStatsAccumulator::ActionStatsAccumulator(std::size_t dims) : dims_(dims), n_(dims, 0), mean_(dims, 0.0), m2_(dims, 0.0) {
+ActionStatsAccumulator::ActionStatsAccumulator(std::size_t dims)
+    : dims_(dims), n_(dims, 0), mean_(dims, 0.0), m2_(dims, 0.0) {
   if (dims % 2 != 0) throw InputError("action statistics need (dx, dy) pairs, got " + std::to_string(dims) + " dims");
 }
 
 void ActionStatsAccumulator::add(const std::vector<float>& values, const std::vector<std::uint8_t>& valid) {
   if (values.size() != dims_ || valid.size() * 2 != dims_)
-    throw InputError("action of " + std::to_string(values.size()) + " values for statistics of " + std::to_string(dims_));
+    throw InputError("action of " + std::to_string(values.size()) + " values for statistics of " +
+                     std::to_string(dims_));
   for (std::size_t d = 0; d < dims_; ++d) {
     if (!valid[d / 2]) continue;
     ++n_[d];

@@ -7,13 +7,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/config/field_table.h"
 #include "diffusion_facilitator/core/config/software_version.h"
 #include "diffusion_facilitator/core/dataset/action_normalization.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
-#include "diffusion_facilitator/core/observation/image_observation.h"
 #include "diffusion_facilitator/core/dataset/time_block_split.h"
-#include "diffusion_facilitator/core/config/field_table.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/observation/image_observation.h"
 #include "diffusion_facilitator/core/session/session.h"
 
 namespace diffusion_facilitator {
@@ -30,17 +30,21 @@ const EnumNames<ActionSource>& actionSourceNames() {
 // The `dataset:` section, declared once: the observation spec's keys, then the builder's own.
 const FieldTable<DatasetBuildOptions>& datasetFields() {
   using O = DatasetBuildOptions;
-  static const auto table = FieldTable<O>()
-      .inlined(&O::spec, ObservationSpec::configFields())
-      .choice("action_source", &O::action_source, actionSourceNames())
-      .number("smoothing_sigma_frames", [](O& o) -> double& { return o.track.smoothing_sigma_frames; }, 0.1, 100.0)
-      .number("max_step_px", [](O& o) -> double& { return o.track.max_step_px; }, 0.0, 1e6)
-      .integer<int>("max_gap_frames", [](O& o) -> int& { return o.track.max_gap_frames; }, 1, 1000)
-      .integer<std::int64_t>("block_frames", &O::block_frames, 1, INT64_MAX)
-      .number("eval_fraction", &O::eval_fraction, 0.0, 1.0)
-      .integer<std::uint64_t>("seed", &O::seed, 0, INT64_MAX)
-      .integer<int>("compression", &O::compression, 0, 9)
-      .integer<std::int64_t>("max_frames", &O::max_frames, 0, INT64_MAX);
+  static const auto table =
+      FieldTable<O>()
+          .inlined(&O::spec, ObservationSpec::configFields())
+          .choice("action_source", &O::action_source, actionSourceNames())
+          .number(
+              "smoothing_sigma_frames", [](O& o) -> double& { return o.track.smoothing_sigma_frames; }, 0.1, 100.0)
+          .number(
+              "max_step_px", [](O& o) -> double& { return o.track.max_step_px; }, 0.0, 1e6)
+          .integer<int>(
+              "max_gap_frames", [](O& o) -> int& { return o.track.max_gap_frames; }, 1, 1000)
+          .integer<std::int64_t>("block_frames", &O::block_frames, 1, INT64_MAX)
+          .number("eval_fraction", &O::eval_fraction, 0.0, 1.0)
+          .integer<std::uint64_t>("seed", &O::seed, 0, INT64_MAX)
+          .integer<int>("compression", &O::compression, 0, 9)
+          .integer<std::int64_t>("max_frames", &O::max_frames, 0, INT64_MAX);
   return table;
 }
 
@@ -106,15 +110,18 @@ DatasetBuildSummary buildDataset(const Session& session, const std::string& outp
   spec.fps = session.info().fps;
   spec.validate();
   if (spec.conditioning == Conditioning::kRaw && !session.hasImages())
-    throw InputError(session.folder() + ": raw conditioning needs camera frames, but the session has none "
+    throw InputError(session.folder() +
+                     ": raw conditioning needs camera frames, but the session has none "
                      "(use conditioning: plotted or keypoints, or a session with frames/ or a video)");
   const YAML::Node& extra = session.info().extra;
   if (extra && extra["facilitator"] && extra["facilitator"].as<std::string>("") == "robot")
-    throw InputError(session.folder() + ": a robot sits in the facilitator's seat (facilitator: robot): there is no "
+    throw InputError(session.folder() +
+                     ": a robot sits in the facilitator's seat (facilitator: robot): there is no "
                      "facilitator behaviour to learn from; build datasets from sessions with a human facilitator");
   const bool from_truth = options.action_source == ActionSource::kGroundTruth;
   if (from_truth && !session.hasGroundTruth())
-    throw InputError(session.folder() + ": action_source ground_truth, but the session has no ground_truth/ folder "
+    throw InputError(session.folder() +
+                     ": action_source ground_truth, but the session has no ground_truth/ folder "
                      "(use keypoints or smoothed)");
   std::int64_t frames = session.frameCount();
   if (options.max_frames > 0) frames = std::min(frames, options.max_frames);
@@ -125,7 +132,8 @@ DatasetBuildSummary buildDataset(const Session& session, const std::string& outp
   track_options.min_confidence = spec.min_confidence;
   if (options.action_source != ActionSource::kSmoothed) track_options.smoothing_sigma_frames = 0.0;
   fr.track = facilitatorTrack(
-      frames, [&](std::int64_t t) -> const PeopleFrame& { return from_truth ? session.groundTruth(t) : session.keypoints(t); },
+      frames,
+      [&](std::int64_t t) -> const PeopleFrame& { return from_truth ? session.groundTruth(t) : session.keypoints(t); },
       spec.joints, spec.frame_width, track_options);
   if (options.eval_fraction >= 1.0) {
     fr.split.assign(static_cast<std::size_t>(frames), 1);
@@ -137,7 +145,8 @@ DatasetBuildSummary buildDataset(const Session& session, const std::string& outp
     fr.split = timeBlockSplit(frames, split_options);
   }
   fr.block.resize(static_cast<std::size_t>(frames));
-  for (std::int64_t t = 0; t < frames; ++t) fr.block[static_cast<std::size_t>(t)] = static_cast<std::int32_t>(t / options.block_frames);
+  for (std::int64_t t = 0; t < frames; ++t)
+    fr.block[static_cast<std::size_t>(t)] = static_cast<std::int32_t>(t / options.block_frames);
 
   // The samples of each split, known before any image is written: a dataset that cannot be trained on or
   // evaluated is refused now, not after minutes of work (or later, in evaluate_policy).
@@ -147,7 +156,8 @@ DatasetBuildSummary buildDataset(const Session& session, const std::string& outp
     throw InputError(session.folder() + ": no frame has a visible facilitator with a next frame (facilitator_id " +
                      std::to_string(session.info().facilitator_id) + "); the dataset would be empty");
   if (train.empty() && options.eval_fraction < 1.0)
-    throw InputError(session.folder() + ": every sample fell into the evaluation split (use a longer session or "
+    throw InputError(session.folder() +
+                     ": every sample fell into the evaluation split (use a longer session or "
                      "smaller block_frames)");
   if (eval.empty() && options.eval_fraction > 0.0)
     throw InputError(session.folder() + ": no sample fell into the evaluation split (" + std::to_string(frames) +

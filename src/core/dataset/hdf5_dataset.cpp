@@ -13,10 +13,10 @@
 #include <hdf5.h>
 #include <yaml-cpp/yaml.h>
 
+#include "core/dataset/hdf5_file.h"
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/observation/keypoint_features.h"
-#include "core/dataset/hdf5_file.h"
 
 namespace diffusion_facilitator {
 namespace {
@@ -48,7 +48,8 @@ PeopleFrame DatasetFrames::people(std::int64_t f) const {
   frame.image_width = image_width;
   frame.image_height = image_height;
   for (int p = 0; p < slots; ++p) {
-    const std::size_t slot = static_cast<std::size_t>(f) * static_cast<std::size_t>(slots) + static_cast<std::size_t>(p);
+    const std::size_t slot =
+        static_cast<std::size_t>(f) * static_cast<std::size_t>(slots) + static_cast<std::size_t>(p);
     if (person_id[slot] < 0 && person_role[slot] == 0) {
       // An empty slot has id -1 and no keypoint; an untracked person (id -1) still has keypoints.
       bool any = false;
@@ -69,13 +70,15 @@ PeopleFrame DatasetFrames::people(std::int64_t f) const {
 
 std::vector<std::int64_t> segmentStarts(const std::vector<std::uint8_t>& split) {
   std::vector<std::int64_t> start(split.size(), 0);
-  for (std::size_t f = 1; f < split.size(); ++f) start[f] = split[f] == split[f - 1] ? start[f - 1] : static_cast<std::int64_t>(f);
+  for (std::size_t f = 1; f < split.size(); ++f)
+    start[f] = split[f] == split[f - 1] ? start[f - 1] : static_cast<std::int64_t>(f);
   return start;
 }
 
 std::vector<std::int64_t> historyFrames(std::int64_t t, std::int64_t segment_start, const ObservationSpec& spec) {
   std::vector<std::int64_t> h;
-  for (int k = 0; k < spec.history; ++k) h.push_back(std::max(segment_start, t - static_cast<std::int64_t>(k) * spec.history_stride));
+  for (int k = 0; k < spec.history; ++k)
+    h.push_back(std::max(segment_start, t - static_cast<std::int64_t>(k) * spec.history_stride));
   return h;
 }
 
@@ -90,7 +93,8 @@ std::vector<std::int64_t> sampleFrames(const DatasetFrames& frames, const Observ
     // The chunk must stay in t's segment: a training target never reaches into held-out frames. The last
     // frames of a segment (fewer than H ahead) are samples with the missing steps masked.
     bool same = true;
-    for (std::int64_t u = t + 1; u <= std::min(t + H, frames.count - 1) && same; ++u) same = frames.split[static_cast<std::size_t>(u)] == s;
+    for (std::int64_t u = t + 1; u <= std::min(t + H, frames.count - 1) && same; ++u)
+      same = frames.split[static_cast<std::size_t>(u)] == s;
     if (!same) continue;
     if (chunkTarget(frames.track, t, spec.horizon, frames.image_width, values, mask) == 0) continue;
     out.push_back(t);
@@ -125,14 +129,16 @@ DatasetWriter::DatasetWriter(const std::string& path, const DatasetMetadata& met
   if (!parent.empty()) fs::create_directories(parent);
   // The 1.10 file format: object headers and the superblock carry checksums (attributes included).
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST), m.output->temporaryPath() + ": cannot select the file format");
+  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST),
+        m.output->temporaryPath() + ": cannot select the file format");
   errno = 0;
   m.file = Handle(H5Fcreate(m.output->temporaryPath().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
-  if (!m.file.ok()) throw FormatError(m.output->temporaryPath() + ": cannot create the dataset file" + writeFailureHint(errno));
+  if (!m.file.ok())
+    throw FormatError(m.output->temporaryPath() + ": cannot create the dataset file" + writeFailureHint(errno));
   if (m.with_images) {
     const hsize_t s = static_cast<hsize_t>(metadata.spec.image_size);
-    m.observations = createColumn(m.file.get(), kObservations, H5T_STD_U8LE, H5T_NATIVE_UINT8, {s, s, 3}, 1,
-                                  compression_level);
+    m.observations =
+        createColumn(m.file.get(), kObservations, H5T_STD_U8LE, H5T_NATIVE_UINT8, {s, s, 3}, 1, compression_level);
   }
 }
 
@@ -168,7 +174,8 @@ void DatasetWriter::finish(const DatasetFrames& fr, const ActionNormalization& n
   const hsize_t J = spec.joints.size(), H = static_cast<hsize_t>(spec.horizon);
   if (fr.count == 0) throw InputError(m.path + ": no frame to write; the dataset would be empty");
   if (m.with_images && m.images != F)
-    throw InputError(m.path + ": " + std::to_string(m.images) + " observation images for " + std::to_string(F) + " frames");
+    throw InputError(m.path + ": " + std::to_string(m.images) + " observation images for " + std::to_string(F) +
+                     " frames");
   if (fr.track.frames != fr.count || fr.track.joints != static_cast<int>(J))
     throw InputError(m.path + ": the facilitator track does not match the frames or the joint set");
   if (normalization.dims() != 2 * J * H) throw InputError("normalisation statistics have the wrong size");
@@ -178,10 +185,9 @@ void DatasetWriter::finish(const DatasetFrames& fr, const ActionNormalization& n
     xy[2 * i] = fr.track.x[i];
     xy[2 * i + 1] = fr.track.y[i];
   }
-  forEachFrameColumn(fr, xy, F, P, J, [&](const char* name, hid_t file_type, hid_t mem_type, const auto& values,
-                                          const std::vector<hsize_t>& dims) {
-    writeArray(f, name, file_type, mem_type, values, dims);
-  });
+  forEachFrameColumn(fr, xy, F, P, J,
+                     [&](const char* name, hid_t file_type, hid_t mem_type, const auto& values,
+                         const std::vector<hsize_t>& dims) { writeArray(f, name, file_type, mem_type, values, dims); });
   Handle group = must(H5Gcreate2(f, "normalization", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
                       "cannot create the normalization group");
   writeArray(group.get(), "action_mean", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, normalization.mean, {H, J, 2});
@@ -245,8 +251,9 @@ struct DatasetReader::Impl {
     std::size_t n = 1;
     for (hsize_t s : dims) n *= s;
     std::vector<T> v(n);
-    if (n > 0) check(H5Dread(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
-                     path + ": cannot read " + name + " (a checksum failed or the file is truncated: corrupt file)");
+    if (n > 0)
+      check(H5Dread(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()),
+            path + ": cannot read " + name + " (a checksum failed or the file is truncated: corrupt file)");
     return v;
   }
 };
@@ -257,14 +264,17 @@ DatasetReader::DatasetReader(const std::string& path) : impl_(std::make_unique<I
   m.path = path;
   if (!fs::is_regular_file(path)) throw FormatError(path + ": dataset file does not exist");
   if (H5Fis_hdf5(path.c_str()) <= 0) throw FormatError(path + ": not an HDF5 file (or truncated)");
-  m.file = must(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, path + ": cannot open (truncated or corrupt?)");
+  m.file = must(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                path + ": cannot open (truncated or corrupt?)");
   const hid_t f = m.file.get();
   DatasetMetadata& d = m.meta;
   try {
     d.format_version = readNumericAttribute<std::int64_t>(f, path, "format_version", H5T_NATIVE_INT64).at(0);
     if (d.format_version != kDatasetFormatVersion)
-      throw FormatError(path + ": dataset format version " + std::to_string(d.format_version) + ", but this software reads "
-                        "version " + std::to_string(kDatasetFormatVersion) + "; rebuild it with build_dataset");
+      throw FormatError(path + ": dataset format version " + std::to_string(d.format_version) +
+                        ", but this software reads "
+                        "version " +
+                        std::to_string(kDatasetFormatVersion) + "; rebuild it with build_dataset");
     d.software_version = readStringAttribute(f, path, "software_version");
     YAML::Node spec_node;
     try {
@@ -308,10 +318,10 @@ DatasetReader::DatasetReader(const std::string& path) : impl_(std::make_unique<I
   }
   const hsize_t P = static_cast<hsize_t>(fr.slots);
   std::vector<float> xy;
-  forEachFrameColumn(fr, xy, F, P, J, [&](const char* name, hid_t, hid_t mem_type, auto& values,
-                                          const std::vector<hsize_t>& dims) {
-    values = m.readAll<typename std::decay_t<decltype(values)>::value_type>(name, mem_type, dims);
-  });
+  forEachFrameColumn(fr, xy, F, P, J,
+                     [&](const char* name, hid_t, hid_t mem_type, auto& values, const std::vector<hsize_t>& dims) {
+                       values = m.readAll<typename std::decay_t<decltype(values)>::value_type>(name, mem_type, dims);
+                     });
   fr.track.joints = static_cast<int>(J);
   fr.track.frames = d.frames;
   fr.track.failures = d.failures;

@@ -70,7 +70,8 @@ Column createColumn(hid_t parent, const std::string& name, hid_t file_type, hid_
   Handle space(H5Screate_simple(rank, dims.data(), max_dims.data()), H5Sclose);
   Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   check(H5Pset_chunk(dcpl.get(), rank, chunk.data()), "cannot set chunking of " + name);
-  if (deflate > 0) check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate)), "cannot enable deflate on " + name);
+  if (deflate > 0)
+    check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate)), "cannot enable deflate on " + name);
   addChecksum(dcpl.get(), name);
   Column c;
   c.dataset = must(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),

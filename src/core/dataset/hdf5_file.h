@@ -111,8 +111,9 @@ void writeArray(hid_t parent, const std::string& name, hid_t file_type, hid_t me
                 const std::vector<hsize_t>& dims) {
   std::size_t n = 1;
   for (hsize_t d : dims) n *= d;
-  if (values.size() != n) throw InputError("dataset column " + name + " has " + std::to_string(values.size()) +
-                                           " values, expected " + std::to_string(n));
+  if (values.size() != n)
+    throw InputError("dataset column " + name + " has " + std::to_string(values.size()) + " values, expected " +
+                     std::to_string(n));
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
   // One chunk of the whole array, for its checksum (an empty array cannot be chunked, and has no data).
   Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
@@ -123,7 +124,8 @@ void writeArray(hid_t parent, const std::string& name, hid_t file_type, hid_t me
   Handle d = must(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                   H5Dclose, "cannot create " + name);
   errno = 0;
-  if (n > 0) checkWrite(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "cannot write " + name);
+  if (n > 0)
+    checkWrite(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "cannot write " + name);
 }
 
 }  // namespace hdf5

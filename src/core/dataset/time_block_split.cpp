@@ -30,7 +30,8 @@ std::vector<std::uint8_t> timeBlockSplit(std::int64_t count, const TimeBlockSpli
     std::swap(order[static_cast<std::size_t>(i)], order[static_cast<std::size_t>(j)]);
   }
   std::vector<std::uint8_t> block_is_eval(static_cast<std::size_t>(blocks), 0);
-  for (std::int64_t k = 0; k < eval_blocks; ++k) block_is_eval[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = 1;
+  for (std::int64_t k = 0; k < eval_blocks; ++k)
+    block_is_eval[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])] = 1;
   for (std::int64_t i = 0; i < count; ++i)
     split[static_cast<std::size_t>(i)] = block_is_eval[static_cast<std::size_t>(i / options.block_frames)];
   return split;

@@ -4,9 +4,9 @@
 
 #include "diffusion_facilitator/core/config/field_table.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/estimation/recorded_pose_estimator.h"
 #include "diffusion_facilitator/core/pose/openpose_detector.h"
 #include "diffusion_facilitator/core/pose/posenet_detector.h"
-#include "diffusion_facilitator/core/estimation/recorded_pose_estimator.h"
 
 namespace diffusion_facilitator {
 namespace {
@@ -31,21 +31,21 @@ namespace {
 const FieldTable<PanoramaViewOptions>& viewFields() {
   using V = PanoramaViewOptions;
   static const auto table = FieldTable<V>()
-      .integer<int>("count", &V::count, 1, 64)
-      .angleDegrees("horizontal_fov_deg", &V::horizontal_fov, 1.0, 179.0)
-      .angleDegrees("pitch_deg", &V::pitch, -89.0, 89.0)
-      .angleDegrees("yaw_offset_deg", &V::yaw_offset, -360.0, 360.0)
-      .integer<int>("width", &V::width, 0, 4096)
-      .integer<int>("height", &V::height, 0, 4096);
+                                .integer<int>("count", &V::count, 1, 64)
+                                .angleDegrees("horizontal_fov_deg", &V::horizontal_fov, 1.0, 179.0)
+                                .angleDegrees("pitch_deg", &V::pitch, -89.0, 89.0)
+                                .angleDegrees("yaw_offset_deg", &V::yaw_offset, -360.0, 360.0)
+                                .integer<int>("width", &V::width, 0, 4096)
+                                .integer<int>("height", &V::height, 0, 4096);
   return table;
 }
 
 const FieldTable<ViewMergeOptions>& mergeFields() {
   using M = ViewMergeOptions;
   static const auto table = FieldTable<M>()
-      .number("max_relative_distance", &M::max_relative_distance, 0.0, 10.0)
-      .angleDegrees("max_angle_deg", &M::max_angle, 0.0, 90.0)
-      .integer<int>("min_shared_keypoints", &M::min_shared_keypoints, 1, 25);
+                                .number("max_relative_distance", &M::max_relative_distance, 0.0, 10.0)
+                                .angleDegrees("max_angle_deg", &M::max_angle, 0.0, 90.0)
+                                .integer<int>("min_shared_keypoints", &M::min_shared_keypoints, 1, 25);
   return table;
 }
 
@@ -53,23 +53,28 @@ const FieldTable<ViewMergeOptions>& mergeFields() {
 const FieldTable<PanoramaPoseOptions>& panoramaFields() {
   using P = PanoramaPoseOptions;
   static const auto table = FieldTable<P>()
-      .section("views", &P::views, viewFields())
-      .section("merge", &P::merge, mergeFields())
-      .number("min_pose_score", &P::min_pose_score, 0.0, 1.0)
-      .integer<int>("min_keypoints", &P::min_keypoints, 1, 25);
+                                .section("views", &P::views, viewFields())
+                                .section("merge", &P::merge, mergeFields())
+                                .number("min_pose_score", &P::min_pose_score, 0.0, 1.0)
+                                .integer<int>("min_keypoints", &P::min_keypoints, 1, 25);
   return table;
 }
 
 const FieldTable<PoseNetDetectorOptions>& poseNetFields() {
   using O = PoseNetDetectorOptions;
-  static const auto table = FieldTable<O>()
-      .integer<int>("input_width", &O::input_width, 17, 4097)
-      .integer<int>("input_height", &O::input_height, 17, 4097)
-      .number("part_score_threshold", [](O& o) -> double& { return o.decoder.part_score_threshold; }, 0.0, 1.0)
-      .number("nms_radius", [](O& o) -> double& { return o.decoder.nms_radius; }, 0.0, 1000.0)
-      .number("min_pose_score", [](O& o) -> double& { return o.decoder.min_pose_score; }, 0.0, 1.0)
-      .integer<int>("max_poses", [](O& o) -> int& { return o.decoder.max_poses; }, 1, 100)
-      .number("keypoint_threshold", &O::keypoint_threshold, 0.0, 1.0);
+  static const auto table =
+      FieldTable<O>()
+          .integer<int>("input_width", &O::input_width, 17, 4097)
+          .integer<int>("input_height", &O::input_height, 17, 4097)
+          .number(
+              "part_score_threshold", [](O& o) -> double& { return o.decoder.part_score_threshold; }, 0.0, 1.0)
+          .number(
+              "nms_radius", [](O& o) -> double& { return o.decoder.nms_radius; }, 0.0, 1000.0)
+          .number(
+              "min_pose_score", [](O& o) -> double& { return o.decoder.min_pose_score; }, 0.0, 1.0)
+          .integer<int>(
+              "max_poses", [](O& o) -> int& { return o.decoder.max_poses; }, 1, 100)
+          .number("keypoint_threshold", &O::keypoint_threshold, 0.0, 1.0);
   return table;
 }
 
@@ -82,16 +87,21 @@ const EnumNames<KeypointFormat>& openPoseFormatNames() {
 // model and config are paths, resolved against the configuration's folder by makePoseEstimator.
 const FieldTable<OpenPoseDetectorOptions>& openPoseFields() {
   using O = OpenPoseDetectorOptions;
-  static const auto table = FieldTable<O>()
-      .custom("model", [](const ConfigNode& n, O& o) { o.model_path = n.requireString("model"); },
+  static const auto table =
+      FieldTable<O>()
+          .custom(
+              "model", [](const ConfigNode& n, O& o) { o.model_path = n.requireString("model"); },
               [](const O& o, YAML::Node& out) { out["model"] = o.model_path; })
-      .text("config", &O::config_path)
-      .choice("format", &O::format, openPoseFormatNames())
-      .integer<int>("input_width", &O::input_width, 8, 4096)
-      .integer<int>("input_height", &O::input_height, 8, 4096)
-      .number("peak_threshold", [](O& o) -> double& { return o.decoder.peak_threshold; }, 0.0, 1.0)
-      .number("paf_threshold", [](O& o) -> double& { return o.decoder.paf_threshold; }, 0.0, 1.0)
-      .integer<int>("min_parts", [](O& o) -> int& { return o.decoder.min_parts; }, 1, 25);
+          .text("config", &O::config_path)
+          .choice("format", &O::format, openPoseFormatNames())
+          .integer<int>("input_width", &O::input_width, 8, 4096)
+          .integer<int>("input_height", &O::input_height, 8, 4096)
+          .number(
+              "peak_threshold", [](O& o) -> double& { return o.decoder.peak_threshold; }, 0.0, 1.0)
+          .number(
+              "paf_threshold", [](O& o) -> double& { return o.decoder.paf_threshold; }, 0.0, 1.0)
+          .integer<int>(
+              "min_parts", [](O& o) -> int& { return o.decoder.min_parts; }, 1, 25);
   return table;
 }
 

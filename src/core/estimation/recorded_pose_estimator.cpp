@@ -11,7 +11,8 @@
 namespace diffusion_facilitator {
 
 RecordedPoseOptions RecordedPoseOptions::fromConfig(const ConfigNode& node) {
-  node.rejectUnknownKeys({"source", "format", "match", "fps", "start_stamp", "loop", "keypoint_width", "keypoint_height"});
+  node.rejectUnknownKeys(
+      {"source", "format", "match", "fps", "start_stamp", "loop", "keypoint_width", "keypoint_height"});
   RecordedPoseOptions o;
   o.source = node.requireString("source");
   if (o.source.empty())

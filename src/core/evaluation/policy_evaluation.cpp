@@ -37,7 +37,8 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
                      std::to_string(session.info().image_height) + " but the dataset was built from " +
                      std::to_string(spec.frame_width) + "x" + std::to_string(spec.frame_height));
   if (session.frameCount() < dataset.frames().count)
-    throw InputError(session.folder() + " has fewer frames than the dataset; is it the session the dataset was built from?");
+    throw InputError(session.folder() +
+                     " has fewer frames than the dataset; is it the session the dataset was built from?");
   for (FacilitatorPolicy* p : policies) p->spec().requireSame(spec, "policy " + p->name(), "dataset " + dataset.path());
   if (options.samples < 1) throw ConfigError("evaluation.samples must be >= 1");
 
@@ -46,7 +47,8 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
   if (options.max_samples > 0 && static_cast<std::int64_t>(samples.size()) > options.max_samples) {
     std::vector<std::int64_t> picked;
     for (std::int64_t k = 0; k < options.max_samples; ++k)
-      picked.push_back(samples[static_cast<std::size_t>(k * static_cast<std::int64_t>(samples.size()) / options.max_samples)]);
+      picked.push_back(
+          samples[static_cast<std::size_t>(k * static_cast<std::int64_t>(samples.size()) / options.max_samples)]);
     samples = picked;
   }
 
@@ -106,7 +108,8 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
       const PolicyPrediction one = policy.predict(observation);
       s.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
       std::vector<Chunk> k_samples;
-      for (const PolicyPrediction& p : policy.predictSamples(observation, options.samples)) k_samples.push_back(toChunk(p));
+      for (const PolicyPrediction& p : policy.predictSamples(observation, options.samples))
+        k_samples.push_back(toChunk(p));
       const Chunk single = toChunk(one);
       const Chunk mean = meanChunk(k_samples);
       std::size_t m = 0;

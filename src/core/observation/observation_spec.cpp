@@ -59,27 +59,28 @@ PosePlotOptions ObservationSpec::plotOptions() const {
 const FieldTable<ObservationSpec>& ObservationSpec::configFields() {
   using S = ObservationSpec;
   static const auto table = FieldTable<S>()
-      .choice("conditioning", &S::conditioning, conditioningNames())
-      .custom("joints",
-              [](const ConfigNode& c, S& s) {
-                if (!c.has("joints")) return;
-                s.joints.clear();
-                for (std::int64_t j : c.getIntList("joints", {}, 0, kBody25Count - 1))
-                  s.joints.push_back(static_cast<int>(j));
-              },
-              [](const S& s, YAML::Node& out) {
-                out["joints"] = s.joints;
-                out["joints"].SetStyle(YAML::EmitterStyle::Flow);
-              })
-      .integer<int>("history", &S::history, 1, 64)
-      .integer<int>("history_stride", &S::history_stride, 1, 300)
-      .integer<int>("horizon", &S::horizon, 1, 600)
-      .integer<int>("execute_steps", &S::execute_steps, 1, 600)
-      .integer<int>("image_size", &S::image_size, 16, 1024)
-      .integer<int>("max_people", &S::max_people, 1, 64)
-      .number("min_confidence", &S::min_confidence, 0.0, 1.0)
-      .integer<int>("plot_limb_thickness", &S::plot_limb_thickness, 1, 32)
-      .integer<int>("plot_joint_radius", &S::plot_joint_radius, 0, 32);
+                                .choice("conditioning", &S::conditioning, conditioningNames())
+                                .custom(
+                                    "joints",
+                                    [](const ConfigNode& c, S& s) {
+                                      if (!c.has("joints")) return;
+                                      s.joints.clear();
+                                      for (std::int64_t j : c.getIntList("joints", {}, 0, kBody25Count - 1))
+                                        s.joints.push_back(static_cast<int>(j));
+                                    },
+                                    [](const S& s, YAML::Node& out) {
+                                      out["joints"] = s.joints;
+                                      out["joints"].SetStyle(YAML::EmitterStyle::Flow);
+                                    })
+                                .integer<int>("history", &S::history, 1, 64)
+                                .integer<int>("history_stride", &S::history_stride, 1, 300)
+                                .integer<int>("horizon", &S::horizon, 1, 600)
+                                .integer<int>("execute_steps", &S::execute_steps, 1, 600)
+                                .integer<int>("image_size", &S::image_size, 16, 1024)
+                                .integer<int>("max_people", &S::max_people, 1, 64)
+                                .number("min_confidence", &S::min_confidence, 0.0, 1.0)
+                                .integer<int>("plot_limb_thickness", &S::plot_limb_thickness, 1, 32)
+                                .integer<int>("plot_joint_radius", &S::plot_joint_radius, 0, 32);
   return table;
 }
 
@@ -98,7 +99,8 @@ ObservationSpec ObservationSpec::fromConfig(const ConfigNode& c) {
 void ObservationSpec::validate() const {
   if (joints.empty()) throw ConfigError("observation spec: joints needs at least one BODY_25 index");
   for (int j : joints)
-    if (j < 0 || j >= kBody25Count) throw ConfigError("observation spec: joint " + std::to_string(j) + " is not a BODY_25 index");
+    if (j < 0 || j >= kBody25Count)
+      throw ConfigError("observation spec: joint " + std::to_string(j) + " is not a BODY_25 index");
   if (history < 1) throw ConfigError("observation spec: history must be >= 1, got " + std::to_string(history));
   if (history_stride < 1) throw ConfigError("observation spec: history_stride must be >= 1");
   if (horizon < 1) throw ConfigError("observation spec: horizon must be >= 1, got " + std::to_string(horizon));

@@ -28,8 +28,8 @@ std::string closedLoopUnsupportedReason(Conditioning conditioning) {
 }
 
 ClosedLoopOptions ClosedLoopOptions::fromConfig(const ConfigNode& c) {
-  c.rejectUnknownKeys({"self_radius_deg", "execute_steps", "samples", "rest_pull_time_s", "max_root_offset_deg", "bone_min_ratio",
-                       "bone_max_ratio"});
+  c.rejectUnknownKeys({"self_radius_deg", "execute_steps", "samples", "rest_pull_time_s", "max_root_offset_deg",
+                       "bone_min_ratio", "bone_max_ratio"});
   ClosedLoopOptions o;
   o.self_radius = c.getDouble("self_radius_deg", o.self_radius / kDeg, 0.0, 90.0) * kDeg;
   o.execute_steps = static_cast<int>(c.getInt("execute_steps", o.execute_steps, 0, 600));

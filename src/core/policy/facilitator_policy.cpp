@@ -19,7 +19,9 @@ std::vector<PolicyPrediction> FacilitatorPolicy::predictSamples(const PolicyObse
 
 NoMotionPolicy::NoMotionPolicy(ObservationSpec spec) : spec_(std::move(spec)) { spec_.validate(); }
 
-PolicyPrediction NoMotionPolicy::predict(const PolicyObservation&) { return zeroPrediction(spec_.joints, spec_.horizon); }
+PolicyPrediction NoMotionPolicy::predict(const PolicyObservation&) {
+  return zeroPrediction(spec_.joints, spec_.horizon);
+}
 
 PolicyPrediction zeroPrediction(const std::vector<int>& joints, int steps) {
   PolicyPrediction p;

@@ -13,13 +13,11 @@ namespace {
 
 // The BODY_25 tree rooted at the neck, parents before children: {joint, parent} (-1: the root).
 constexpr std::array<std::array<int, 2>, 25> kTree = {{
-    {kNeck, -1},           {kNose, kNeck},        {kRShoulder, kNeck},   {kLShoulder, kNeck},
-    {kMidHip, kNeck},      {kRElbow, kRShoulder}, {kLElbow, kLShoulder}, {kREye, kNose},
-    {kLEye, kNose},        {kRHip, kMidHip},      {kLHip, kMidHip},      {kRWrist, kRElbow},
-    {kLWrist, kLElbow},    {kREar, kREye},        {kLEar, kLEye},        {kRKnee, kRHip},
-    {kLKnee, kLHip},       {kRAnkle, kRKnee},     {kLAnkle, kLKnee},     {kLBigToe, kLAnkle},
-    {kLSmallToe, kLAnkle}, {kLHeel, kLAnkle},     {kRBigToe, kRAnkle},   {kRSmallToe, kRAnkle},
-    {kRHeel, kRAnkle},
+    {kNeck, -1},           {kNose, kNeck},        {kRShoulder, kNeck}, {kLShoulder, kNeck},   {kMidHip, kNeck},
+    {kRElbow, kRShoulder}, {kLElbow, kLShoulder}, {kREye, kNose},      {kLEye, kNose},        {kRHip, kMidHip},
+    {kLHip, kMidHip},      {kRWrist, kRElbow},    {kLWrist, kLElbow},  {kREar, kREye},        {kLEar, kLEye},
+    {kRKnee, kRHip},       {kLKnee, kLHip},       {kRAnkle, kRKnee},   {kLAnkle, kLKnee},     {kLBigToe, kLAnkle},
+    {kLSmallToe, kLAnkle}, {kLHeel, kLAnkle},     {kRBigToe, kRAnkle}, {kRSmallToe, kRAnkle}, {kRHeel, kRAnkle},
 }};
 
 Eigen::Vector2d clampNorm(const Eigen::Vector2d& v, double max_norm) {
@@ -104,8 +102,8 @@ void GeneratedSkeleton::step(const std::vector<int>& joints, const Eigen::Vector
     const double length = bone.norm();
     if (rest_length > 1e-6) {
       if (length < 1e-9) bone = rest_[j] - rest_[p];  // collapsed: back to the rest direction
-      const double target = std::clamp(bone.norm(), bounds_.bone_min_ratio * rest_length,
-                                       bounds_.bone_max_ratio * rest_length);
+      const double target =
+          std::clamp(bone.norm(), bounds_.bone_min_ratio * rest_length, bounds_.bone_max_ratio * rest_length);
       bone *= target / bone.norm();
     }
     bounded[j] = bounded[p] + bone;
@@ -116,8 +114,7 @@ void GeneratedSkeleton::step(const std::vector<int>& joints, const Eigen::Vector
 Body25Pose GeneratedSkeleton::toFrame(const std::array<Eigen::Vector2d, 25>& positions) const {
   Body25Pose pose{};
   for (std::size_t j = 0; j < 25; ++j)
-    if (present_[j])
-      pose[j] = Keypoint{frame_.wrapX(seat_x_ + positions[j].x()), positions[j].y(), confidence_[j]};
+    if (present_[j]) pose[j] = Keypoint{frame_.wrapX(seat_x_ + positions[j].x()), positions[j].y(), confidence_[j]};
   return pose;
 }
 

@@ -7,8 +7,7 @@
 namespace diffusion_facilitator {
 
 ObservationHistory::ObservationHistory(const ObservationSpec& spec)
-    : history_(spec.history), stride_(spec.history_stride),
-      keep_(static_cast<std::size_t>(spec.lookbackFrames()) + 1) {
+    : history_(spec.history), stride_(spec.history_stride), keep_(static_cast<std::size_t>(spec.lookbackFrames()) + 1) {
   spec.validate();
 }
 

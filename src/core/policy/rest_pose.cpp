@@ -13,7 +13,8 @@ namespace {
 double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }  // into [-pi, pi]
 
 double quantile(std::vector<double> v, double q) {
-  const auto k = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), q * static_cast<double>(v.size())));
+  const auto k =
+      static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), q * static_cast<double>(v.size())));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }
@@ -133,7 +134,8 @@ RestPose estimateRestPose(const std::vector<Body25Pose>& poses, const EquirectGe
     rest.elevation[j] = median(el);
     rest.confidence[j] = median(conf);
     std::vector<double> distance;
-    for (std::size_t i = 0; i < az.size(); ++i) distance.push_back(std::hypot(az[i] - rest.azimuth[j], el[i] - rest.elevation[j]));
+    for (std::size_t i = 0; i < az.size(); ++i)
+      distance.push_back(std::hypot(az[i] - rest.azimuth[j], el[i] - rest.elevation[j]));
     // Never zero: a joint that never moved in training may still move a little (1 mrad, about 0.3 px).
     rest.reach[j] = std::max(1e-3, quantile(distance, 0.98));
   }

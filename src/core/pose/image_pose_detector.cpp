@@ -13,9 +13,8 @@ void checkImageBatch(const std::vector<cv::Mat>& images, const std::string& who)
                        std::to_string(image.type()) + " with " + std::to_string(image.channels()) + " channels");
     if (image.size() != images.front().size())
       throw InputError(who + ": all images of a batch must have one size; image 0 is " +
-                       std::to_string(images.front().cols) + "x" + std::to_string(images.front().rows) +
-                       ", image " + std::to_string(i) + " is " + std::to_string(image.cols) + "x" +
-                       std::to_string(image.rows));
+                       std::to_string(images.front().cols) + "x" + std::to_string(images.front().rows) + ", image " +
+                       std::to_string(i) + " is " + std::to_string(image.cols) + "x" + std::to_string(image.rows));
   }
 }
 

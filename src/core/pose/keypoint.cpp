@@ -6,9 +6,12 @@ namespace diffusion_facilitator {
 
 std::string roleName(Role role) {
   switch (role) {
-    case Role::kParticipant: return "participant";
-    case Role::kFacilitator: return "facilitator";
-    case Role::kUnknown: break;
+    case Role::kParticipant:
+      return "participant";
+    case Role::kFacilitator:
+      return "facilitator";
+    case Role::kUnknown:
+      break;
   }
   return "unknown";
 }

@@ -9,60 +9,108 @@ namespace diffusion_facilitator {
 namespace {
 
 // For each target joint, the source index (or -1 when the source has none). Tables are in the target's order.
-constexpr int kCoco18ToBody25[kBody25Count] = {0, 1, 2, 3, 4, 5, 6, 7, -1, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17,
-                                               -1, -1, -1, -1, -1, -1};
-constexpr int kCoco17ToBody25[kBody25Count] = {0, -1, 6, 8, 10, 5, 7, 9, -1, 12, 14, 16, 11, 13, 15, 2, 1, 4, 3,
-                                               -1, -1, -1, -1, -1, -1};
+constexpr int kCoco18ToBody25[kBody25Count] = {0,  1,  2,  3,  4,  5,  6,  7,  -1, 8,  9,  10, 11,
+                                               12, 13, 14, 15, 16, 17, -1, -1, -1, -1, -1, -1};
+constexpr int kCoco17ToBody25[kBody25Count] = {0,  -1, 6, 8, 10, 5, 7,  9,  -1, 12, 14, 16, 11,
+                                               13, 15, 2, 1, 4,  3, -1, -1, -1, -1, -1, -1};
 // REP-155 is COCO-18 with eyes and ears swapped (14 LEFT_EYE, 15 RIGHT_EYE, 16 LEFT_EAR, 17 RIGHT_EAR).
-constexpr int kRep155ToBody25[kBody25Count] = {0, 1, 2, 3, 4, 5, 6, 7, -1, 8, 9, 10, 11, 12, 13, 15, 14, 17, 16,
-                                               -1, -1, -1, -1, -1, -1};
+constexpr int kRep155ToBody25[kBody25Count] = {0,  1,  2,  3,  4,  5,  6,  7,  -1, 8,  9,  10, 11,
+                                               12, 13, 15, 14, 17, 16, -1, -1, -1, -1, -1, -1};
 
 KeypointFormatInfo makeBody25() {
   return {KeypointFormat::kBody25,
           "BODY_25",
-          {"Nose", "Neck", "RShoulder", "RElbow", "RWrist", "LShoulder", "LElbow", "LWrist", "MidHip", "RHip",
-           "RKnee", "RAnkle", "LHip", "LKnee", "LAnkle", "REye", "LEye", "REar", "LEar", "LBigToe", "LSmallToe",
-           "LHeel", "RBigToe", "RSmallToe", "RHeel"},
-          {{1, 8}, {1, 2}, {1, 5}, {2, 3}, {3, 4}, {5, 6}, {6, 7}, {8, 9}, {9, 10}, {10, 11}, {8, 12}, {12, 13},
-           {13, 14}, {1, 0}, {0, 15}, {15, 17}, {0, 16}, {16, 18}, {2, 17}, {5, 18}, {14, 19}, {19, 20}, {14, 21},
-           {11, 22}, {22, 23}, {11, 24}}};
+          {"Nose", "Neck",    "RShoulder", "RElbow", "RWrist",  "LShoulder", "LElbow", "LWrist", "MidHip",
+           "RHip", "RKnee",   "RAnkle",    "LHip",   "LKnee",   "LAnkle",    "REye",   "LEye",   "REar",
+           "LEar", "LBigToe", "LSmallToe", "LHeel",  "RBigToe", "RSmallToe", "RHeel"},
+          {{1, 8},   {1, 2},  {1, 5},   {2, 3},   {3, 4},   {5, 6},   {6, 7},   {8, 9},  {9, 10},
+           {10, 11}, {8, 12}, {12, 13}, {13, 14}, {1, 0},   {0, 15},  {15, 17}, {0, 16}, {16, 18},
+           {2, 17},  {5, 18}, {14, 19}, {19, 20}, {14, 21}, {11, 22}, {22, 23}, {11, 24}}};
 }
 
 KeypointFormatInfo makeCoco18() {
   return {KeypointFormat::kCoco18,
           "COCO-18",
-          {"Nose", "Neck", "RShoulder", "RElbow", "RWrist", "LShoulder", "LElbow", "LWrist", "RHip", "RKnee",
-           "RAnkle", "LHip", "LKnee", "LAnkle", "REye", "LEye", "REar", "LEar"},
-          {{1, 2}, {1, 5}, {2, 3}, {3, 4}, {5, 6}, {6, 7}, {1, 8}, {8, 9}, {9, 10}, {1, 11}, {11, 12}, {12, 13},
-           {1, 0}, {0, 14}, {14, 16}, {0, 15}, {15, 17}}};
+          {"Nose", "Neck", "RShoulder", "RElbow", "RWrist", "LShoulder", "LElbow", "LWrist", "RHip", "RKnee", "RAnkle",
+           "LHip", "LKnee", "LAnkle", "REye", "LEye", "REar", "LEar"},
+          {{1, 2},
+           {1, 5},
+           {2, 3},
+           {3, 4},
+           {5, 6},
+           {6, 7},
+           {1, 8},
+           {8, 9},
+           {9, 10},
+           {1, 11},
+           {11, 12},
+           {12, 13},
+           {1, 0},
+           {0, 14},
+           {14, 16},
+           {0, 15},
+           {15, 17}}};
 }
 
 KeypointFormatInfo makeCoco17() {
   return {KeypointFormat::kCoco17,
           "COCO-17",
-          {"nose", "left_eye", "right_eye", "left_ear", "right_ear", "left_shoulder", "right_shoulder",
-           "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_hip", "right_hip", "left_knee",
-           "right_knee", "left_ankle", "right_ankle"},
-          {{5, 6}, {5, 7}, {7, 9}, {6, 8}, {8, 10}, {5, 11}, {6, 12}, {11, 12}, {11, 13}, {13, 15}, {12, 14},
-           {14, 16}, {0, 1}, {0, 2}, {1, 3}, {2, 4}}};
+          {"nose", "left_eye", "right_eye", "left_ear", "right_ear", "left_shoulder", "right_shoulder", "left_elbow",
+           "right_elbow", "left_wrist", "right_wrist", "left_hip", "right_hip", "left_knee", "right_knee", "left_ankle",
+           "right_ankle"},
+          {{5, 6},
+           {5, 7},
+           {7, 9},
+           {6, 8},
+           {8, 10},
+           {5, 11},
+           {6, 12},
+           {11, 12},
+           {11, 13},
+           {13, 15},
+           {12, 14},
+           {14, 16},
+           {0, 1},
+           {0, 2},
+           {1, 3},
+           {2, 4}}};
 }
 
 KeypointFormatInfo makeRep155() {
   return {KeypointFormat::kRep155,
           "REP-155",
-          {"NOSE", "NECK", "RIGHT_SHOULDER", "RIGHT_ELBOW", "RIGHT_WRIST", "LEFT_SHOULDER", "LEFT_ELBOW",
-           "LEFT_WRIST", "RIGHT_HIP", "RIGHT_KNEE", "RIGHT_ANKLE", "LEFT_HIP", "LEFT_KNEE", "LEFT_ANKLE",
-           "LEFT_EYE", "RIGHT_EYE", "LEFT_EAR", "RIGHT_EAR"},
-          {{1, 2}, {1, 5}, {2, 3}, {3, 4}, {5, 6}, {6, 7}, {1, 8}, {8, 9}, {9, 10}, {1, 11}, {11, 12}, {12, 13},
-           {1, 0}, {0, 15}, {15, 17}, {0, 14}, {14, 16}}};
+          {"NOSE", "NECK", "RIGHT_SHOULDER", "RIGHT_ELBOW", "RIGHT_WRIST", "LEFT_SHOULDER", "LEFT_ELBOW", "LEFT_WRIST",
+           "RIGHT_HIP", "RIGHT_KNEE", "RIGHT_ANKLE", "LEFT_HIP", "LEFT_KNEE", "LEFT_ANKLE", "LEFT_EYE", "RIGHT_EYE",
+           "LEFT_EAR", "RIGHT_EAR"},
+          {{1, 2},
+           {1, 5},
+           {2, 3},
+           {3, 4},
+           {5, 6},
+           {6, 7},
+           {1, 8},
+           {8, 9},
+           {9, 10},
+           {1, 11},
+           {11, 12},
+           {12, 13},
+           {1, 0},
+           {0, 15},
+           {15, 17},
+           {0, 14},
+           {14, 16}}};
 }
 
 const int* toBody25Table(KeypointFormat format) {
   switch (format) {
-    case KeypointFormat::kCoco18: return kCoco18ToBody25;
-    case KeypointFormat::kCoco17: return kCoco17ToBody25;
-    case KeypointFormat::kRep155: return kRep155ToBody25;
-    case KeypointFormat::kBody25: break;
+    case KeypointFormat::kCoco18:
+      return kCoco18ToBody25;
+    case KeypointFormat::kCoco17:
+      return kCoco17ToBody25;
+    case KeypointFormat::kRep155:
+      return kRep155ToBody25;
+    case KeypointFormat::kBody25:
+      break;
   }
   return nullptr;
 }
@@ -85,10 +133,14 @@ const KeypointFormatInfo& formatInfo(KeypointFormat format) {
   static const KeypointFormatInfo coco17 = makeCoco17();
   static const KeypointFormatInfo rep155 = makeRep155();
   switch (format) {
-    case KeypointFormat::kCoco18: return coco18;
-    case KeypointFormat::kCoco17: return coco17;
-    case KeypointFormat::kRep155: return rep155;
-    case KeypointFormat::kBody25: break;
+    case KeypointFormat::kCoco18:
+      return coco18;
+    case KeypointFormat::kCoco17:
+      return coco17;
+    case KeypointFormat::kRep155:
+      return rep155;
+    case KeypointFormat::kBody25:
+      break;
   }
   return body25;
 }
@@ -121,16 +173,15 @@ const std::vector<LimbPair>& body25DrawnLimbs() {
 }
 
 const std::array<std::array<unsigned char, 3>, kBody25Count>& body25Colors() {
-  static const std::array<std::array<unsigned char, 3>, kBody25Count> colors = {{
-      {255, 0, 85}, {255, 0, 0}, {255, 85, 0}, {255, 170, 0}, {255, 255, 0}, {170, 255, 0}, {85, 255, 0},
-      {0, 255, 0}, {255, 0, 0}, {0, 255, 85}, {0, 255, 170}, {0, 255, 255}, {0, 170, 255}, {0, 85, 255},
-      {0, 0, 255}, {255, 0, 170}, {170, 0, 255}, {255, 0, 255}, {85, 0, 255}, {0, 0, 255}, {0, 0, 255},
-      {0, 0, 255}, {0, 255, 255}, {0, 255, 255}, {0, 255, 255}}};
+  static const std::array<std::array<unsigned char, 3>, kBody25Count> colors = {
+      {{255, 0, 85}, {255, 0, 0},   {255, 85, 0},  {255, 170, 0}, {255, 255, 0}, {170, 255, 0}, {85, 255, 0},
+       {0, 255, 0},  {255, 0, 0},   {0, 255, 85},  {0, 255, 170}, {0, 255, 255}, {0, 170, 255}, {0, 85, 255},
+       {0, 0, 255},  {255, 0, 170}, {170, 0, 255}, {255, 0, 255}, {85, 0, 255},  {0, 0, 255},   {0, 0, 255},
+       {0, 0, 255},  {0, 255, 255}, {0, 255, 255}, {0, 255, 255}}};
   return colors;
 }
 
-Body25Pose toBody25(KeypointFormat format, const std::vector<Keypoint>& points, int image_width,
-                    int image_height) {
+Body25Pose toBody25(KeypointFormat format, const std::vector<Keypoint>& points, int image_width, int image_height) {
   const std::size_t expected = formatInfo(format).joint_names.size();
   if (points.size() != expected)
     throw InputError(formatInfo(format).name + " pose needs " + std::to_string(expected) + " keypoints, got " +

@@ -25,17 +25,17 @@ OpenPoseLayout makeLayout(KeypointFormat format) {
   std::vector<int> idx;
   if (format == KeypointFormat::kBody25) {
     l.parts = 25;
-    l.limbs = {{1, 8}, {1, 2}, {1, 5}, {2, 3}, {3, 4}, {5, 6}, {6, 7}, {8, 9}, {9, 10}, {10, 11}, {8, 12}, {12, 13},
-               {13, 14}, {1, 0}, {0, 15}, {15, 17}, {0, 16}, {16, 18}, {2, 17}, {5, 18}, {14, 19}, {19, 20},
-               {14, 21}, {11, 22}, {22, 23}, {11, 24}};
-    idx = {0, 1, 14, 15, 22, 23, 16, 17, 18, 19, 24, 25, 26, 27, 6, 7, 2, 3, 4, 5, 8, 9, 10, 11, 12, 13,
+    l.limbs = {{1, 8},   {1, 2},  {1, 5},   {2, 3},   {3, 4},   {5, 6},   {6, 7},   {8, 9},  {9, 10},
+               {10, 11}, {8, 12}, {12, 13}, {13, 14}, {1, 0},   {0, 15},  {15, 17}, {0, 16}, {16, 18},
+               {2, 17},  {5, 18}, {14, 19}, {19, 20}, {14, 21}, {11, 22}, {22, 23}, {11, 24}};
+    idx = {0,  1,  14, 15, 22, 23, 16, 17, 18, 19, 24, 25, 26, 27, 6,  7,  2,  3,  4,  5,  8,  9,  10, 11, 12, 13,
            30, 31, 32, 33, 36, 37, 34, 35, 38, 39, 20, 21, 28, 29, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51};
   } else {
     l.parts = 18;
-    l.limbs = {{1, 2}, {1, 5}, {2, 3}, {3, 4}, {5, 6}, {6, 7}, {1, 8}, {8, 9}, {9, 10}, {1, 11}, {11, 12},
-               {12, 13}, {1, 0}, {0, 14}, {14, 16}, {0, 15}, {15, 17}, {2, 16}, {5, 17}};
-    idx = {12, 13, 20, 21, 14, 15, 16, 17, 22, 23, 24, 25, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11,
-           28, 29, 30, 31, 34, 35, 32, 33, 36, 37, 18, 19, 26, 27};
+    l.limbs = {{1, 2},   {1, 5},   {2, 3}, {3, 4},  {5, 6},   {6, 7},  {1, 8},   {8, 9},  {9, 10}, {1, 11},
+               {11, 12}, {12, 13}, {1, 0}, {0, 14}, {14, 16}, {0, 15}, {15, 17}, {2, 16}, {5, 17}};
+    idx = {12, 13, 20, 21, 14, 15, 16, 17, 22, 23, 24, 25, 0,  1,  2,  3,  4,  5,  6,
+           7,  8,  9,  10, 11, 28, 29, 30, 31, 34, 35, 32, 33, 36, 37, 18, 19, 26, 27};
   }
   for (std::size_t i = 0; i + 1 < idx.size(); i += 2) l.paf_channels.push_back({idx[i], idx[i + 1]});
   return l;
@@ -89,8 +89,8 @@ const OpenPoseLayout& openPoseLayout(KeypointFormat format) {
   throw ConfigError("OpenPose models are BODY_25 or COCO (18 parts), got " + formatInfo(format).name);
 }
 
-std::vector<DetectedPose> decodeOpenPose(const std::vector<cv::Mat>& maps, const OpenPoseLayout& layout,
-                                         double scale_x, double scale_y, const OpenPoseDecoderOptions& o) {
+std::vector<DetectedPose> decodeOpenPose(const std::vector<cv::Mat>& maps, const OpenPoseLayout& layout, double scale_x,
+                                         double scale_y, const OpenPoseDecoderOptions& o) {
   if (static_cast<int>(maps.size()) != layout.channelCount())
     throw InputError("OpenPose decoder: a " + formatInfo(layout.format).name + " model has " +
                      std::to_string(layout.channelCount()) + " output channels, got " + std::to_string(maps.size()));
@@ -132,7 +132,8 @@ std::vector<DetectedPose> decodeOpenPose(const std::vector<cv::Mat>& maps, const
         const double score = sum / samples + std::min(0.0, 0.5 * rows / norm - 1.0);
         if (passed >= o.min_sample_fraction * samples && score > 0.0) connections.emplace_back(score, i, j);
       }
-    std::sort(connections.begin(), connections.end(), [](const auto& x, const auto& y) { return std::get<0>(x) > std::get<0>(y); });
+    std::sort(connections.begin(), connections.end(),
+              [](const auto& x, const auto& y) { return std::get<0>(x) > std::get<0>(y); });
     std::vector<bool> used_a(peaks[a].size(), false), used_b(peaks[b].size(), false);
     for (const auto& [score, i, j] : connections) {
       if (used_a[i] || used_b[j]) continue;

@@ -21,19 +21,25 @@ constexpr int kGeneratedFacilitatorKey = 2000000;
 
 ShownKind shownKind(const Person& person) {
   switch (person.role) {
-    case Role::kFacilitator: return ShownKind::kObservedFacilitator;
-    case Role::kParticipant: return ShownKind::kParticipant;
-    case Role::kUnknown: break;
+    case Role::kFacilitator:
+      return ShownKind::kObservedFacilitator;
+    case Role::kParticipant:
+      return ShownKind::kParticipant;
+    case Role::kUnknown:
+      break;
   }
   return ShownKind::kUnknown;
 }
 
 std::string shownLabel(const Person& person, ShownKind kind) {
   switch (kind) {
-    case ShownKind::kGeneratedFacilitator: return "generated facilitator";
-    case ShownKind::kObservedFacilitator: return person.id >= 0 ? "facilitator " + std::to_string(person.id) : "facilitator";
+    case ShownKind::kGeneratedFacilitator:
+      return "generated facilitator";
+    case ShownKind::kObservedFacilitator:
+      return person.id >= 0 ? "facilitator " + std::to_string(person.id) : "facilitator";
     case ShownKind::kParticipant:
-    case ShownKind::kUnknown: break;
+    case ShownKind::kUnknown:
+      break;
   }
   const std::string what = kind == ShownKind::kParticipant ? "participant" : "person";
   return person.id >= 0 ? what + " " + std::to_string(person.id) : "untracked " + what;
@@ -41,10 +47,14 @@ std::string shownLabel(const Person& person, ShownKind kind) {
 
 std::array<float, 3> shownColour(ShownKind kind) {
   switch (kind) {
-    case ShownKind::kParticipant: return {0.20f, 0.55f, 1.00f};           // blue
-    case ShownKind::kObservedFacilitator: return {1.00f, 0.55f, 0.00f};   // orange
-    case ShownKind::kGeneratedFacilitator: return {0.90f, 0.10f, 0.80f};  // magenta
-    case ShownKind::kUnknown: break;
+    case ShownKind::kParticipant:
+      return {0.20f, 0.55f, 1.00f};  // blue
+    case ShownKind::kObservedFacilitator:
+      return {1.00f, 0.55f, 0.00f};  // orange
+    case ShownKind::kGeneratedFacilitator:
+      return {0.90f, 0.10f, 0.80f};  // magenta
+    case ShownKind::kUnknown:
+      break;
   }
   return {0.6f, 0.6f, 0.6f};
 }
@@ -116,7 +126,8 @@ cv::Mat annotatePeople(const cv::Mat& frame_bgr, const PeopleFrame& people, int 
     const std::array<float, 3> rgb = shownColour(kind);
     const cv::Scalar colour(255.0 * rgb[2], 255.0 * rgb[1], 255.0 * rgb[0]);
     const cv::Point at(static_cast<int>(std::lround(px.x() * sx)), static_cast<int>(std::lround(px.y() * sy)));
-    cv::putText(view, shownLabel(p, kind), at, cv::FONT_HERSHEY_SIMPLEX, font_scale, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+    cv::putText(view, shownLabel(p, kind), at, cv::FONT_HERSHEY_SIMPLEX, font_scale, cv::Scalar(0, 0, 0), 3,
+                cv::LINE_AA);
     cv::putText(view, shownLabel(p, kind), at, cv::FONT_HERSHEY_SIMPLEX, font_scale, colour, 1, cv::LINE_AA);
   }
   return view;

@@ -58,8 +58,7 @@ PeopleFrame PoseTracker::update(PeopleFrame frame) {
   if (frame.stamp < last_stamp_)
     throw InputError("tracking: frame stamps must not decrease (" + std::to_string(frame.stamp) + " after " +
                      std::to_string(last_stamp_) + ")");
-  if (frame.image_width <= 0 || frame.image_height <= 0)
-    throw InputError("tracking: the frame has no image size");
+  if (frame.image_width <= 0 || frame.image_height <= 0) throw InputError("tracking: the frame has no image size");
   if (frame.image_width != width_ || frame.image_height != height_) {
     reset();
     width_ = frame.image_width;
@@ -143,33 +142,41 @@ const FieldTable<PoseTrackerOptions>& facilitatorFields() {
   using O = PoseTrackerOptions;
   constexpr double kDeg = M_PI / 180.0;
   static const auto table = FieldTable<O>()
-      .custom("seat_azimuth_deg",
-              [](const ConfigNode& f, O& o) {
-                if (f.has("seat_azimuth_deg")) o.facilitator_azimuth = f.getDouble("seat_azimuth_deg", 0.0, -360.0, 360.0) * kDeg;
-              },
-              [](const O& o, YAML::Node& out) {
-                if (o.facilitator_azimuth) out["seat_azimuth_deg"] = *o.facilitator_azimuth / kDeg;
-              })
-      .custom("id",
-              [](const ConfigNode& f, O& o) {
-                if (f.has("id")) o.facilitator_id = static_cast<int>(f.getInt("id", 0, 0, 1 << 30));
-              },
-              [](const O& o, YAML::Node& out) {
-                if (o.facilitator_id) out["id"] = *o.facilitator_id;
-              })
-      .angleDegrees("seat_tolerance_deg", &O::facilitator_azimuth_tolerance, 0.1, 180.0);
+                                .custom(
+                                    "seat_azimuth_deg",
+                                    [](const ConfigNode& f, O& o) {
+                                      if (f.has("seat_azimuth_deg"))
+                                        o.facilitator_azimuth =
+                                            f.getDouble("seat_azimuth_deg", 0.0, -360.0, 360.0) * kDeg;
+                                    },
+                                    [](const O& o, YAML::Node& out) {
+                                      if (o.facilitator_azimuth)
+                                        out["seat_azimuth_deg"] = *o.facilitator_azimuth / kDeg;
+                                    })
+                                .custom(
+                                    "id",
+                                    [](const ConfigNode& f, O& o) {
+                                      if (f.has("id"))
+                                        o.facilitator_id = static_cast<int>(f.getInt("id", 0, 0, 1 << 30));
+                                    },
+                                    [](const O& o, YAML::Node& out) {
+                                      if (o.facilitator_id) out["id"] = *o.facilitator_id;
+                                    })
+                                .angleDegrees("seat_tolerance_deg", &O::facilitator_azimuth_tolerance, 0.1, 180.0);
   return table;
 }
 
 // The `tracking` section; `enabled` is its caller's (the default depends on the backend).
 const FieldTable<PoseTrackerOptions>& trackingFields() {
   using O = PoseTrackerOptions;
-  static const auto table = FieldTable<O>()
-      .known("enabled")
-      .angleDegrees("max_match_angle_deg", &O::max_match_angle, 0.1, 180.0)
-      .number("skeleton_weight", &O::skeleton_weight, 0.0, 100.0)
-      .number("max_gap_s", &O::max_gap, 0.0, 3600.0)
-      .custom("facilitator", [](const ConfigNode& t, O& o) { facilitatorFields().readInto(t.child("facilitator"), o); },
+  static const auto table =
+      FieldTable<O>()
+          .known("enabled")
+          .angleDegrees("max_match_angle_deg", &O::max_match_angle, 0.1, 180.0)
+          .number("skeleton_weight", &O::skeleton_weight, 0.0, 100.0)
+          .number("max_gap_s", &O::max_gap, 0.0, 3600.0)
+          .custom(
+              "facilitator", [](const ConfigNode& t, O& o) { facilitatorFields().readInto(t.child("facilitator"), o); },
               [](const O& o, YAML::Node& out) { out["facilitator"] = facilitatorFields().dump(o); });
   return table;
 }
@@ -179,9 +186,9 @@ const FieldTable<PoseTrackerOptions>& trackingFields() {
 PoseTrackerOptions trackerOptionsFromConfig(const ConfigNode& t) {
   const PoseTrackerOptions o = trackingFields().read(t);
   if (o.facilitator_azimuth && o.facilitator_id)
-    throw ConfigError(t.child("facilitator").path() + ": set either seat_azimuth_deg or id for the facilitator, not both");
+    throw ConfigError(t.child("facilitator").path() +
+                      ": set either seat_azimuth_deg or id for the facilitator, not both");
   return o;
 }
-
 
 }  // namespace diffusion_facilitator

@@ -9,8 +9,25 @@ namespace diffusion_facilitator {
 namespace {
 
 // COCO-17 indices.
-enum : int { kNoseP, kLEyeP, kREyeP, kLEarP, kREarP, kLShoulderP, kRShoulderP, kLElbowP, kRElbowP, kLWristP,
-             kRWristP, kLHipP, kRHipP, kLKneeP, kRKneeP, kLAnkleP, kRAnkleP };
+enum : int {
+  kNoseP,
+  kLEyeP,
+  kREyeP,
+  kLEarP,
+  kREarP,
+  kLShoulderP,
+  kRShoulderP,
+  kLElbowP,
+  kRElbowP,
+  kLWristP,
+  kRWristP,
+  kLHipP,
+  kRHipP,
+  kLKneeP,
+  kRKneeP,
+  kLAnkleP,
+  kRAnkleP
+};
 
 struct Seed {
   double score;
@@ -69,10 +86,22 @@ Keypoint traverse(const Maps& maps, const PoseNetDecoderOptions& o, bool fwd, in
 
 const std::array<std::pair<int, int>, kPoseNetEdges>& poseNetPartTree() {
   static const std::array<std::pair<int, int>, kPoseNetEdges> tree = {{
-      {kNoseP, kLEyeP}, {kLEyeP, kLEarP}, {kNoseP, kREyeP}, {kREyeP, kREarP},
-      {kNoseP, kLShoulderP}, {kLShoulderP, kLElbowP}, {kLElbowP, kLWristP}, {kLShoulderP, kLHipP},
-      {kLHipP, kLKneeP}, {kLKneeP, kLAnkleP}, {kNoseP, kRShoulderP}, {kRShoulderP, kRElbowP},
-      {kRElbowP, kRWristP}, {kRShoulderP, kRHipP}, {kRHipP, kRKneeP}, {kRKneeP, kRAnkleP},
+      {kNoseP, kLEyeP},
+      {kLEyeP, kLEarP},
+      {kNoseP, kREyeP},
+      {kREyeP, kREarP},
+      {kNoseP, kLShoulderP},
+      {kLShoulderP, kLElbowP},
+      {kLElbowP, kLWristP},
+      {kLShoulderP, kLHipP},
+      {kLHipP, kLKneeP},
+      {kLKneeP, kLAnkleP},
+      {kNoseP, kRShoulderP},
+      {kRShoulderP, kRElbowP},
+      {kRElbowP, kRWristP},
+      {kRShoulderP, kRHipP},
+      {kRHipP, kRKneeP},
+      {kRKneeP, kRAnkleP},
   }};
   return tree;
 }

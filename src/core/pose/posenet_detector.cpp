@@ -34,9 +34,10 @@ std::vector<std::vector<DetectedPose>> PoseNetDetector::detect(const std::vector
       continue;
     }
     cv::Mat resized;
-    cv::resize(images[i], resized,
-               cv::Size(std::max(1, int(std::lround(size.width * scale))), std::max(1, int(std::lround(size.height * scale)))),
-               0, 0, scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    cv::resize(
+        images[i], resized,
+        cv::Size(std::max(1, int(std::lround(size.width * scale))), std::max(1, int(std::lround(size.height * scale)))),
+        0, 0, scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
     cv::copyMakeBorder(resized, fitted[i], 0, input.height - resized.rows, 0, input.width - resized.cols,
                        cv::BORDER_CONSTANT, cv::Scalar(127.5, 127.5, 127.5));
   }

@@ -37,8 +37,8 @@ void verifyChecksum(const std::string& path, const std::string& expected) {
                       kInstallHint);
   const std::string got = sha256FileHex(path);
   if (got != expected)
-    throw FormatError("PoseNet model file '" + path + "' is corrupt or another version: sha256 " + got +
-                      ", expected " + expected + "; " + kInstallHint);
+    throw FormatError("PoseNet model file '" + path + "' is corrupt or another version: sha256 " + got + ", expected " +
+                      expected + "; " + kInstallHint);
 }
 
 // A TF attribute list of ints ("strides", "dilations"), empty if absent.
@@ -223,7 +223,8 @@ class GraphBuilder {
     const auto w = weights_.find(inputs[1]);
     if (w == weights_.end() || w->second.shape.size() != 4) throw fail("node '" + name + "' lacks a 4-D weight");
     const std::string data_format = stringAttr(attr, "data_format");
-    if (!data_format.empty() && data_format != "NHWC") throw fail("node '" + name + "' is " + data_format + ", not NHWC");
+    if (!data_format.empty() && data_format != "NHWC")
+      throw fail("node '" + name + "' is " + data_format + ", not NHWC");
     const std::vector<int> strides = intList(attr, "strides");
     const std::vector<int> dilations = intList(attr, "dilations");
     const int stride = strides.size() == 4 ? strides[1] : 1;
@@ -329,7 +330,8 @@ PoseNetModel::PoseNetModel(const PoseNetModelFiles& files) {
   for (const auto& node : model["modelTopology"]["node"]) graph.add(node);
   net_.setInputsNames({graph.inputName()});
   layer_count_ = graph.layerCount();
-  std::tie(output_names_, output_stride_) = graph.outputHeads({"heatmap", "offset", "displacement_fwd", "displacement_bwd"});
+  std::tie(output_names_, output_stride_) =
+      graph.outputHeads({"heatmap", "offset", "displacement_fwd", "displacement_bwd"});
 }
 
 PoseNetModel::Outputs PoseNetModel::forward(const cv::Mat& blob) {

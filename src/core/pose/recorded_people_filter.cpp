@@ -71,9 +71,9 @@ PeopleFrame RecordedPeopleFilter::filter(PeopleFrame frame) {
     }
   }
   const auto before = frame.people.size();
-  frame.people.erase(std::remove_if(frame.people.begin(), frame.people.end(),
-                                    [](const Person& p) { return p.validCount() == 0; }),
-                     frame.people.end());
+  frame.people.erase(
+      std::remove_if(frame.people.begin(), frame.people.end(), [](const Person& p) { return p.validCount() == 0; }),
+      frame.people.end());
   report_.dropped_people = static_cast<int>(before - frame.people.size());
 
   if (tracker_) {

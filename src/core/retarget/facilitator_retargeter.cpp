@@ -11,7 +11,7 @@ FacilitatorRetargeter::FacilitatorRetargeter(const RetargetConfig& config, Robot
     : config_(config),
       mapper_(config.geometry),
       filter_(std::move(limits), JointCommandFilterOptions{config.smoothing_time_constant, config.max_step_seconds,
-                                                          config.velocity_scale, config.default_velocity}) {
+                                                           config.velocity_scale, config.default_velocity}) {
   for (int i = 0; i < kMappedQuantityCount; ++i) {
     const JointMapping& m = config_.mappings[i];
     target_index_[i] = -1;
@@ -85,8 +85,8 @@ RetargetOutput FacilitatorRetargeter::update(const RetargetInput& input) {
 RetargetOutput FacilitatorRetargeter::hold(double stamp, double wall_time) {
   RetargetOutput out;
   out.stamp = stamp;
-  out.positions = filter_.update(stamp, wall_time, std::vector<double>(filter_.positions().size(),
-                                                                        std::numeric_limits<double>::quiet_NaN()));
+  out.positions = filter_.update(
+      stamp, wall_time, std::vector<double>(filter_.positions().size(), std::numeric_limits<double>::quiet_NaN()));
   return out;
 }
 

@@ -56,8 +56,7 @@ RobotJointLimits RobotJointLimits::fromUrdfString(const std::string& urdf_xml, c
         break;
       case urdf::Joint::REVOLUTE:
       case urdf::Joint::PRISMATIC:
-        if (!joint->limits)
-          throw FormatError(source_name + ": joint '" + name + "' has no <limit> element");
+        if (!joint->limits) throw FormatError(source_name + ": joint '" + name + "' has no <limit> element");
         limit.lower = joint->limits->lower;
         limit.upper = joint->limits->upper;
         if (!(limit.lower <= limit.upper))
@@ -96,8 +95,8 @@ const JointLimit& RobotJointLimits::at(const std::string& name) const {
   if (i < 0) {
     std::string names;
     for (const JointLimit& j : joints_) names += (names.empty() ? "" : ", ") + j.name;
-    throw ConfigError("robot '" + robot_name_ + "' has no movable joint '" + name + "'; its movable joints are: " +
-                      names);
+    throw ConfigError("robot '" + robot_name_ + "' has no movable joint '" + name +
+                      "'; its movable joints are: " + names);
   }
   return joints_[static_cast<std::size_t>(i)];
 }

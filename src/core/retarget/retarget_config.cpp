@@ -6,8 +6,8 @@ namespace diffusion_facilitator {
 namespace {
 
 constexpr const char* kQuantityKeys[kMappedQuantityCount] = {
-    "head_pan", "head_tilt", "right_shoulder_pitch", "right_shoulder_roll", "right_elbow",
-    "left_shoulder_pitch", "left_shoulder_roll", "left_elbow"};
+    "head_pan",    "head_tilt",           "right_shoulder_pitch", "right_shoulder_roll",
+    "right_elbow", "left_shoulder_pitch", "left_shoulder_roll",   "left_elbow"};
 
 }  // namespace
 
@@ -32,8 +32,8 @@ RetargetConfig RetargetConfig::fromConfig(const ConfigNode& root) {
   c.default_velocity = node.getDouble("default_velocity", c.default_velocity, 1e-3, 100.0);
 
   const ConfigNode g = node.child("geometry");
-  g.rejectUnknownKeys({"min_confidence", "upper_arm_ratio", "head_yaw_ratio", "head_neutral_height",
-                       "head_pitch_ratio", "min_arm_projection", "min_shoulder_width_px"});
+  g.rejectUnknownKeys({"min_confidence", "upper_arm_ratio", "head_yaw_ratio", "head_neutral_height", "head_pitch_ratio",
+                       "min_arm_projection", "min_shoulder_width_px"});
   SkeletonGeometry& geo = c.geometry;
   geo.min_confidence = g.getDouble("min_confidence", geo.min_confidence, 0.0, 1.0);
   geo.upper_arm_ratio = g.getDouble("upper_arm_ratio", geo.upper_arm_ratio, 0.05, 5.0);

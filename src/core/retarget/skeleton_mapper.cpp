@@ -55,11 +55,10 @@ MeasuredAngles SkeletonMapper::measure(const Body25Pose& pose, const EquirectGeo
         std::asin(clampUnit((geometry_.head_neutral_height - height) / geometry_.head_pitch_ratio));
   }
 
-  const Arm arms[2] = {
-      {kRShoulder, kRElbow, kRWrist, -1.0, MappedQuantity::kRightShoulderPitch, MappedQuantity::kRightShoulderRoll,
-       MappedQuantity::kRightElbow},
-      {kLShoulder, kLElbow, kLWrist, +1.0, MappedQuantity::kLeftShoulderPitch, MappedQuantity::kLeftShoulderRoll,
-       MappedQuantity::kLeftElbow}};
+  const Arm arms[2] = {{kRShoulder, kRElbow, kRWrist, -1.0, MappedQuantity::kRightShoulderPitch,
+                        MappedQuantity::kRightShoulderRoll, MappedQuantity::kRightElbow},
+                       {kLShoulder, kLElbow, kLWrist, +1.0, MappedQuantity::kLeftShoulderPitch,
+                        MappedQuantity::kLeftShoulderRoll, MappedQuantity::kLeftElbow}};
   for (const Arm& arm : arms) {
     if (!ok(arm.elbow)) continue;
     const Eigen::Vector2d upper = vec(arm.shoulder, arm.elbow);

@@ -9,7 +9,8 @@
 
 namespace diffusion_facilitator {
 
-DisplacementAccumulator::DisplacementAccumulator(int image_width, int joint) : image_width_(image_width), joint_(joint) {
+DisplacementAccumulator::DisplacementAccumulator(int image_width, int joint)
+    : image_width_(image_width), joint_(joint) {
   if (image_width <= 0) throw InputError("DisplacementAccumulator: image width must be positive");
   if (joint < 0 || joint >= kBody25Count) throw InputError("DisplacementAccumulator: joint must be a BODY_25 index");
 }
@@ -62,10 +63,12 @@ DisplacementStats facilitatorDisplacementStats(const Session& session, int joint
   if (!any_facilitator && session.frameCount() > 0) {
     const YAML::Node& extra = session.info().extra;
     if (extra && extra["facilitator"] && extra["facilitator"].as<std::string>("") == "robot")
-      throw InputError(session.folder() + ": a robot sits in the facilitator's seat (facilitator: robot), so no frame "
+      throw InputError(session.folder() +
+                       ": a robot sits in the facilitator's seat (facilitator: robot), so no frame "
                        "has a facilitator; rollout_policy writes the robot's generated facilitator into a session "
                        "that has one");
-    throw InputError(session.folder() + ": no facilitator in any frame (set facilitator_id in session.yaml, or "
+    throw InputError(session.folder() +
+                     ": no facilitator in any frame (set facilitator_id in session.yaml, or "
                      "give the role in the keypoint files)");
   }
   return acc.stats();

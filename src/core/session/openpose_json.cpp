@@ -69,8 +69,7 @@ PeopleFrame parseOpenPoseJson(const std::string& text, const std::string& source
   PeopleFrame frame;
   // Our own writer records the frame size and roles beside OpenPose's fields; OpenPose's files have neither.
   if (doc.contains("image_width") && doc["image_width"].is_number_integer()) frame.image_width = doc["image_width"];
-  if (doc.contains("image_height") && doc["image_height"].is_number_integer())
-    frame.image_height = doc["image_height"];
+  if (doc.contains("image_height") && doc["image_height"].is_number_integer()) frame.image_height = doc["image_height"];
   for (std::size_t i = 0; i < people.size(); ++i) {
     const std::string where = source_name + ": people[" + std::to_string(i) + "]";
     const json& person = people[i];

@@ -52,7 +52,11 @@ void assignTracks(std::vector<PeopleFrame>& frames, const EquirectGeometry& g, d
     bool untracked = false;
     for (const Person& p : f.people) untracked = untracked || p.id < 0;
     if (!untracked) continue;
-    struct Cand { double d; std::size_t person; int track; };
+    struct Cand {
+      double d;
+      std::size_t person;
+      int track;
+    };
     std::vector<Cand> cands;
     std::vector<Eigen::Vector2d> centres(f.people.size());
     std::vector<bool> has(f.people.size());
@@ -107,7 +111,8 @@ SessionInfo importRecording(const std::string& video_path, const std::string& js
   cap.release();
 
   std::vector<PeopleFrame> frames;
-  for (const std::string& file : listOpenPoseJsonFiles(json_folder)) frames.push_back(readOpenPoseJsonFile(file, options.format));
+  for (const std::string& file : listOpenPoseJsonFiles(json_folder))
+    frames.push_back(readOpenPoseJsonFile(file, options.format));
   if (static_cast<std::int64_t>(frames.size()) != video_frames)
     throw FormatError("import: " + json_folder + " has " + std::to_string(frames.size()) + " OpenPose JSON files but " +
                       video_path + " has " + std::to_string(video_frames) +
@@ -144,8 +149,9 @@ SessionInfo importRecording(const std::string& video_path, const std::string& js
     }
   }
   if (facilitator < 0)
-    throw ConfigError("import: say who the facilitator is (--facilitator-id ID or --facilitator-azimuth DEG); the "
-                      "files carry no roles");
+    throw ConfigError(
+        "import: say who the facilitator is (--facilitator-id ID or --facilitator-azimuth DEG); the "
+        "files carry no roles");
   for (PeopleFrame& f : frames)
     for (Person& p : f.people) p.role = p.id == facilitator ? Role::kFacilitator : Role::kParticipant;
 

@@ -26,9 +26,9 @@ struct Session::VideoState {
 
 namespace {
 
-const std::vector<std::string> kInfoKeys = {"name", "source", "style", "fps", "image_width", "image_height",
-                                            "seed", "software_version", "frame_count", "facilitator_id",
-                                            "seats", "frames_kind", "video_file"};
+const std::vector<std::string> kInfoKeys = {
+    "name",        "source",         "style", "fps",         "image_width", "image_height", "seed", "software_version",
+    "frame_count", "facilitator_id", "seats", "frames_kind", "video_file"};
 
 template <typename T>
 T readKey(const YAML::Node& root, const std::string& key, const T& fallback, const std::string& path) {
@@ -59,7 +59,7 @@ void assignRoles(PeopleFrame& frame, int facilitator_id) {
 }
 
 std::vector<PeopleFrame> readKeypointFolder(const fs::path& folder, const SessionInfo& info,
-                                           SessionKeypointReport& report) {
+                                            SessionKeypointReport& report) {
   const std::vector<std::string> files = listOpenPoseJsonFiles(folder.string());
   if (static_cast<std::int64_t>(files.size()) != info.frame_count)
     throw FormatError(folder.string() + ": " + std::to_string(files.size()) + " keypoint files, but session.yaml " +
@@ -259,8 +259,7 @@ cv::Mat Session::image(std::int64_t index) const {
       v.next_index = index;
     }
     cv::Mat img;
-    if (!v.capture.read(img) || img.empty())
-      throw FormatError(path + ": cannot decode frame " + std::to_string(index));
+    if (!v.capture.read(img) || img.empty()) throw FormatError(path + ": cannot decode frame " + std::to_string(index));
     ++v.next_index;
     return img;
   }

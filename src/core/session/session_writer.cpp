@@ -51,7 +51,8 @@ SessionWriter::SessionWriter(const std::string& folder, const SessionWriterOptio
   fs::create_directories(stage / "keypoints", ec);
   if (!ec && options.ground_truth) fs::create_directories(stage / "ground_truth", ec);
   if (!ec && options.images) fs::create_directories(stage / "frames", ec);
-  if (ec) throw FormatError(folder + ": cannot create the session folder: " + ec.message() + writeFailureHint(ec.value()));
+  if (ec)
+    throw FormatError(folder + ": cannot create the session folder: " + ec.message() + writeFailureHint(ec.value()));
 }
 
 SessionWriter::~SessionWriter() {
@@ -90,8 +91,7 @@ void SessionWriter::writeFrameEncoded(const PeopleFrame& keypoints, const People
   if (options_.images && jpeg.empty())
     throw InputError(folder_ + ": this session records images; frame " + std::to_string(frames_) + " has none");
   writeKeypoints(keypoints, truth);
-  if (options_.images)
-    writeFileAtomic((fs::path(staging_) / "frames" / sessionFrameFileName(frames_)).string(), jpeg);
+  if (options_.images) writeFileAtomic((fs::path(staging_) / "frames" / sessionFrameFileName(frames_)).string(), jpeg);
   ++frames_;
 }
 

@@ -63,12 +63,12 @@ BodyShape sampleBodyShape(std::mt19937_64& rng) {
   // Skin tones from light to dark (BGR), clothing from a palette of plausible colours.
   static const cv::Scalar skins[] = {{189, 214, 245}, {160, 190, 230}, {130, 165, 215}, {100, 140, 190},
                                      {75, 105, 160},  {55, 80, 120},   {145, 180, 224}, {115, 150, 200}};
-  static const cv::Scalar shirts[] = {{60, 40, 30},  {180, 120, 40}, {40, 40, 160}, {200, 200, 200}, {50, 120, 60},
-                                      {30, 30, 30},  {120, 80, 140}, {40, 150, 200}, {150, 150, 60}, {90, 60, 120},
-                                      {210, 170, 120}, {70, 70, 90}};
+  static const cv::Scalar shirts[] = {{60, 40, 30},   {180, 120, 40}, {40, 40, 160},   {200, 200, 200},
+                                      {50, 120, 60},  {30, 30, 30},   {120, 80, 140},  {40, 150, 200},
+                                      {150, 150, 60}, {90, 60, 120},  {210, 170, 120}, {70, 70, 90}};
   static const cv::Scalar trousers[] = {{60, 40, 30}, {40, 40, 40}, {110, 90, 70}, {130, 110, 90}, {30, 30, 60}};
-  static const cv::Scalar hairs[] = {{20, 20, 25}, {30, 45, 70}, {60, 90, 130}, {140, 160, 180}, {40, 40, 45},
-                                     {25, 50, 100}};
+  static const cv::Scalar hairs[] = {{20, 20, 25},    {30, 45, 70}, {60, 90, 130},
+                                     {140, 160, 180}, {40, 40, 45}, {25, 50, 100}};
   std::uniform_int_distribution<int> pick_skin(0, 7), pick_shirt(0, 11), pick_trousers(0, 4), pick_hair(0, 5);
   s.skin = skins[pick_skin(rng)];
   s.shirt = shirts[pick_shirt(rng)];

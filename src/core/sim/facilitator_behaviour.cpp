@@ -77,8 +77,8 @@ BodyState FacilitatorBehaviour::update(double t, double dt, const SceneView& vie
                   6 + static_cast<int>(uniform(0, 10)));
     } else if (speaking && event(style_.speak_gesture_rate, dt)) {
       const int side = chance(0.5) ? 0 : 1;
-      const int strokes = style_.strokes_min +
-                          static_cast<int>(uniform(0, style_.strokes_max - style_.strokes_min + 1 - 1e-9));
+      const int strokes =
+          style_.strokes_min + static_cast<int>(uniform(0, style_.strokes_max - style_.strokes_min + 1 - 1e-9));
       queueStrokes(side, uniform(style_.gesture_min_m, style_.gesture_max_m), strokes, style_.stroke_min_s,
                    style_.stroke_max_s);
     } else if (!speaking && event(style_.listen_gesture_rate, dt)) {

@@ -29,8 +29,7 @@ PersonBehaviour::PersonBehaviour(int id, const SeatFrame& seat, const BodyShape&
   sway_phase_ = uniform(0.0, 2 * kPi);
 }
 
-void PersonBehaviour::queueStrokes(int side, double amplitude, int strokes, double stroke_min_s,
-                                   double stroke_max_s) {
+void PersonBehaviour::queueStrokes(int side, double amplitude, int strokes, double stroke_min_s, double stroke_max_s) {
   const double sign = side == 0 ? 1.0 : -1.0;
   // Gesture space in front of the chest, on the gesturing hand's side.
   const Eigen::Vector3d centre(uniform(0.25, 0.42), sign * uniform(0.02, 0.22),

@@ -30,7 +30,8 @@ double valueNoise(double x, double y) {
 }
 
 cv::Scalar scaled(const cv::Scalar& c, double k) {
-  return cv::Scalar(std::clamp(c[0] * k, 0.0, 255.0), std::clamp(c[1] * k, 0.0, 255.0), std::clamp(c[2] * k, 0.0, 255.0));
+  return cv::Scalar(std::clamp(c[0] * k, 0.0, 255.0), std::clamp(c[1] * k, 0.0, 255.0),
+                    std::clamp(c[2] * k, 0.0, 255.0));
 }
 
 }  // namespace
@@ -69,7 +70,8 @@ void SceneRenderer::buildBackground() {
   const int w = config_.image_width, h = config_.image_height;
   background_.create(h, w, CV_8UC3);
   const SceneParams& sc = config_.scene;
-  const double floor_z = -sc.camera_height, ceil_z = 2.75 - sc.camera_height, table_z = sc.table_height - sc.camera_height;
+  const double floor_z = -sc.camera_height, ceil_z = 2.75 - sc.camera_height,
+               table_z = sc.table_height - sc.camera_height;
   const double room_x = 3.4, room_y = 2.9;
   const double edge_el = std::atan2(table_z, sc.table_radius);
   table_row_ = std::min(h - 1, static_cast<int>(std::ceil((0.5 - edge_el / kPi) * h - 0.5)) + 1);
@@ -97,16 +99,30 @@ void SceneRenderer::buildBackground() {
         } else {
           double t = 1e9;
           int kind = 0;  // 1 floor, 2 ceiling, 3.. walls
-          if (d.z() < -1e-9 && floor_z / d.z() < t) { t = floor_z / d.z(); kind = 1; }
-          if (d.z() > 1e-9 && ceil_z / d.z() < t) { t = ceil_z / d.z(); kind = 2; }
+          if (d.z() < -1e-9 && floor_z / d.z() < t) {
+            t = floor_z / d.z();
+            kind = 1;
+          }
+          if (d.z() > 1e-9 && ceil_z / d.z() < t) {
+            t = ceil_z / d.z();
+            kind = 2;
+          }
           int wall = -1;
           if (std::fabs(d.x()) > 1e-9) {
             const double tw = room_x / std::fabs(d.x());
-            if (tw < t) { t = tw; kind = 3; wall = d.x() > 0 ? 0 : 2; }
+            if (tw < t) {
+              t = tw;
+              kind = 3;
+              wall = d.x() > 0 ? 0 : 2;
+            }
           }
           if (std::fabs(d.y()) > 1e-9) {
             const double tw = room_y / std::fabs(d.y());
-            if (tw < t) { t = tw; kind = 3; wall = d.y() > 0 ? 1 : 3; }
+            if (tw < t) {
+              t = tw;
+              kind = 3;
+              wall = d.y() > 0 ? 1 : 3;
+            }
           }
           p = d * t;
           if (kind == 1) {
@@ -132,8 +148,9 @@ void SceneRenderer::buildBackground() {
             } else if (wall == 1 && along > 0.6 && along < 1.5 && p.z() < floor_z + 2.05) {
               c = cv::Vec3d(45, 75, 110);  // door
             } else if (wall == 3 && along > -1.2 && along < 0.6 && p.z() > floor_z + 0.95 && p.z() < floor_z + 1.9) {
-              c = std::fabs(along + 0.3) > 0.86 || std::fabs(p.z() - (floor_z + 1.425)) > 0.44 ? cv::Vec3d(120, 120, 120)
-                                                                                             : cv::Vec3d(238, 240, 240);
+              c = std::fabs(along + 0.3) > 0.86 || std::fabs(p.z() - (floor_z + 1.425)) > 0.44
+                      ? cv::Vec3d(120, 120, 120)
+                      : cv::Vec3d(238, 240, 240);
             }
           }
           // Light: lamps overhead and the window.
@@ -145,7 +162,8 @@ void SceneRenderer::buildBackground() {
           shade = 0.7 + 0.35 * std::exp(-dl / 4.0);
         }
         c *= shade;
-        row[x] = cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]), cv::saturate_cast<uchar>(c[2]));
+        row[x] =
+            cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]), cv::saturate_cast<uchar>(c[2]));
       }
     }
   });
@@ -238,29 +256,39 @@ void SceneRenderer::drawPerson(cv::Mat& img, cv::Mat& above_table, std::size_t i
     const cv::Point2d face_dir = proj(sk.head_center + sk.head_forward * shape.head_radius) - head;
     const cv::Point2d hair_c = head - face_dir * 0.35 + cv::Point2d(0, -head_r * 0.12);
     const cv::Size2d hair_axes(head_r * 1.08, head_r * (shape.long_hair ? 1.35 : 1.12));
-    cv::ellipse(img, cv::RotatedRect(cv::Point2f(static_cast<float>(hair_c.x + off),
-                                                 static_cast<float>(hair_c.y + (shape.long_hair ? head_r * 0.25 : 0.0))),
-                                     cv::Size2f(static_cast<float>(hair_axes.width * 2), static_cast<float>(hair_axes.height * 2)), 0),
+    cv::ellipse(img,
+                cv::RotatedRect(
+                    cv::Point2f(static_cast<float>(hair_c.x + off),
+                                static_cast<float>(hair_c.y + (shape.long_hair ? head_r * 0.25 : 0.0))),
+                    cv::Size2f(static_cast<float>(hair_axes.width * 2), static_cast<float>(hair_axes.height * 2)), 0),
                 hair, cv::FILLED, cv::LINE_AA);
     const cv::Point2d face_c = head + face_dir * 0.25 + cv::Point2d(0, head_r * 0.08);
     const double facing_cam = std::max(0.0, sk.head_forward.dot((-sk.head_center).normalized()));
     const cv::Size2d face_axes(head_r * (0.78 + 0.12 * facing_cam), head_r * 1.02);
-    cv::ellipse(img, cv::RotatedRect(cv::Point2f(static_cast<float>(face_c.x + off), static_cast<float>(face_c.y)),
-                                     cv::Size2f(static_cast<float>(face_axes.width * 2), static_cast<float>(face_axes.height * 2)), 0),
+    cv::ellipse(img,
+                cv::RotatedRect(
+                    cv::Point2f(static_cast<float>(face_c.x + off), static_cast<float>(face_c.y)),
+                    cv::Size2f(static_cast<float>(face_axes.width * 2), static_cast<float>(face_axes.height * 2)), 0),
                 skin, cv::FILLED, cv::LINE_AA);
     const cv::Point2d lit_c = face_c + cv::Point2d((right_lit ? 0.25 : -0.25) * head_r, -0.2 * head_r);
-    cv::ellipse(img, cv::RotatedRect(cv::Point2f(static_cast<float>(lit_c.x + off), static_cast<float>(lit_c.y)),
-                                     cv::Size2f(static_cast<float>(face_axes.width * 1.1), static_cast<float>(face_axes.height * 1.1)), 0),
-                skin_light, cv::FILLED, cv::LINE_AA);
+    cv::ellipse(
+        img,
+        cv::RotatedRect(
+            cv::Point2f(static_cast<float>(lit_c.x + off), static_cast<float>(lit_c.y)),
+            cv::Size2f(static_cast<float>(face_axes.width * 1.1), static_cast<float>(face_axes.height * 1.1)), 0),
+        skin_light, cv::FILLED, cv::LINE_AA);
     // Fringe over the forehead.
-    cv::ellipse(img, cv::RotatedRect(cv::Point2f(static_cast<float>(face_c.x + off), static_cast<float>(face_c.y - head_r * 0.8)),
-                                     cv::Size2f(static_cast<float>(face_axes.width * 1.9), static_cast<float>(head_r * 0.7)), 0),
-                hair, cv::FILLED, cv::LINE_AA);
+    cv::ellipse(
+        img,
+        cv::RotatedRect(cv::Point2f(static_cast<float>(face_c.x + off), static_cast<float>(face_c.y - head_r * 0.8)),
+                        cv::Size2f(static_cast<float>(face_axes.width * 1.9), static_cast<float>(head_r * 0.7)), 0),
+        hair, cv::FILLED, cv::LINE_AA);
     if (sk.visible[kREye] || sk.visible[kLEye]) {
       const double eye_r = std::max(1.0, head_r * 0.12);
       for (int ej : {kREye, kLEye})
-        if (sk.visible[ej]) cv::circle(img, P(proj(J[ej]), off), cvRound(eye_r * sc), cv::Scalar(40, 35, 35) * gain,
-                                       cv::FILLED, cv::LINE_AA, shift);
+        if (sk.visible[ej])
+          cv::circle(img, P(proj(J[ej]), off), cvRound(eye_r * sc), cv::Scalar(40, 35, 35) * gain, cv::FILLED,
+                     cv::LINE_AA, shift);
       const cv::Point2d nose = proj(J[kNose]);
       cv::circle(img, P(nose, off), cvRound(head_r * 0.12 * sc), skin_dark, cv::FILLED, cv::LINE_AA, shift);
       const cv::Point2d mouth = nose + (nose - (proj(J[kREye]) + proj(J[kLEye])) * 0.5) * 0.9;

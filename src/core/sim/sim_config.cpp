@@ -27,7 +27,8 @@ const EnumNames<FacilitatorStyle>& styleEnumNames() {
 }
 
 const EnumNames<FacilitatorSeat>& seatEnumNames() {
-  static const EnumNames<FacilitatorSeat> names = {{"human", FacilitatorSeat::kHuman}, {"robot", FacilitatorSeat::kRobot}};
+  static const EnumNames<FacilitatorSeat> names = {{"human", FacilitatorSeat::kHuman},
+                                                   {"robot", FacilitatorSeat::kRobot}};
   return names;
 }
 
@@ -35,24 +36,26 @@ const EnumNames<FacilitatorSeat>& seatEnumNames() {
 // in session.yaml all follow from these tables.
 const FieldTable<StyleParams>& styleFields() {
   using S = StyleParams;
-  static const auto table = FieldTable<S>()
-      .number("speak_share", &S::speak_share, 0.0, 0.9)
-      .number("speak_gesture_rate", &S::speak_gesture_rate, 0.0, 600.0)
-      .number("listen_gesture_rate", &S::listen_gesture_rate, 0.0, 600.0)
-      .number("gesture_min_m", &S::gesture_min_m, 0.0, 1.0)
-      .number("gesture_max_m", &S::gesture_max_m, &S::gesture_min_m, 1.0)
-      .number("stroke_min_s", &S::stroke_min_s, 0.05, 10.0)
-      .number("stroke_max_s", &S::stroke_max_s, &S::stroke_min_s, 10.0)
-      .integer<int>("strokes_min", &S::strokes_min, 1, 50)
-      .integer<int>("strokes_max", &S::strokes_max, [](const S& s) { return std::int64_t{s.strokes_min}; }, 50)
-      .number("invite_reach_m", &S::invite_reach_m, 0.0, 0.8)
-      .number("idle_drift_m", &S::idle_drift_m, 0.0, 0.2)
-      .number("sway_m", &S::sway_m, 0.0, 0.2)
-      .number("nod_amplitude_rad", &S::nod_amplitude_rad, 0.0, 0.6)
-      .number("rhythm_rate", &S::rhythm_rate, 0.0, 60.0)
-      .number("rhythm_amplitude_m", &S::rhythm_amplitude_m, 0.0, 0.5)
-      .number("rhythm_hz", &S::rhythm_hz, 0.2, 5.0)
-      .number("outlier_max_px", &S::outlier_max_px, 0.0, 2000.0);
+  static const auto table =
+      FieldTable<S>()
+          .number("speak_share", &S::speak_share, 0.0, 0.9)
+          .number("speak_gesture_rate", &S::speak_gesture_rate, 0.0, 600.0)
+          .number("listen_gesture_rate", &S::listen_gesture_rate, 0.0, 600.0)
+          .number("gesture_min_m", &S::gesture_min_m, 0.0, 1.0)
+          .number("gesture_max_m", &S::gesture_max_m, &S::gesture_min_m, 1.0)
+          .number("stroke_min_s", &S::stroke_min_s, 0.05, 10.0)
+          .number("stroke_max_s", &S::stroke_max_s, &S::stroke_min_s, 10.0)
+          .integer<int>("strokes_min", &S::strokes_min, 1, 50)
+          .integer<int>(
+              "strokes_max", &S::strokes_max, [](const S& s) { return std::int64_t{s.strokes_min}; }, 50)
+          .number("invite_reach_m", &S::invite_reach_m, 0.0, 0.8)
+          .number("idle_drift_m", &S::idle_drift_m, 0.0, 0.2)
+          .number("sway_m", &S::sway_m, 0.0, 0.2)
+          .number("nod_amplitude_rad", &S::nod_amplitude_rad, 0.0, 0.6)
+          .number("rhythm_rate", &S::rhythm_rate, 0.0, 60.0)
+          .number("rhythm_amplitude_m", &S::rhythm_amplitude_m, 0.0, 0.5)
+          .number("rhythm_hz", &S::rhythm_hz, 0.2, 5.0)
+          .number("outlier_max_px", &S::outlier_max_px, 0.0, 2000.0);
   return table;
 }
 
@@ -76,8 +79,10 @@ void readSeats(const ConfigNode& sc, SceneParams& s) {
     seat.id = static_cast<int>(i);
     seat.azimuth = wrapAngle(az[i] * kPi / 180.0);
     if (roles[i] != "facilitator" && roles[i] != "participant")
-      throw ConfigError("scene.seat_roles[" + std::to_string(i) + "]: allowed values are facilitator, participant; "
-                        "got '" + roles[i] + "'");
+      throw ConfigError("scene.seat_roles[" + std::to_string(i) +
+                        "]: allowed values are facilitator, participant; "
+                        "got '" +
+                        roles[i] + "'");
     seat.role = parseRole(roles[i]);
     s.seats.push_back(seat);
   }
@@ -93,62 +98,65 @@ void dumpSeats(const SceneParams& s, YAML::Node& out) {
 
 const FieldTable<SceneParams>& sceneFields() {
   using S = SceneParams;
-  static const auto table = FieldTable<S>()
-      .number("camera_height", &S::camera_height, 0.3, 2.5)
-      .number("table_height", &S::table_height, 0.2, [](const S& s) { return s.camera_height - 0.05; })
-      .number("table_radius", &S::table_radius, 0.1, 3.0)
-      .number("seat_distance", &S::seat_distance, [](const S& s) { return s.table_radius + 0.2; }, 5.0)
-      .custom("seat_azimuths_deg", readSeats, dumpSeats)
-      .known("seat_roles");  // read and dumped with seat_azimuths_deg
+  static const auto table =
+      FieldTable<S>()
+          .number("camera_height", &S::camera_height, 0.3, 2.5)
+          .number("table_height", &S::table_height, 0.2, [](const S& s) { return s.camera_height - 0.05; })
+          .number("table_radius", &S::table_radius, 0.1, 3.0)
+          .number(
+              "seat_distance", &S::seat_distance, [](const S& s) { return s.table_radius + 0.2; }, 5.0)
+          .custom("seat_azimuths_deg", readSeats, dumpSeats)
+          .known("seat_roles");  // read and dumped with seat_azimuths_deg
   return table;
 }
 
 const FieldTable<DiscussionParams>& discussionFields() {
   using D = DiscussionParams;
   static const auto table = FieldTable<D>()
-      .number("turn_median_s", &D::turn_median_s, 0.5, 600.0)
-      .number("turn_sigma", &D::turn_sigma, 0.0, 2.0)
-      .number("pause_mean_s", &D::pause_mean_s, 0.05, 60.0)
-      .number("long_pause_s", &D::long_pause_s, 0.5, 120.0)
-      .number("invite_pause_prob", &D::invite_pause_prob, 0.0, 1.0)
-      .number("long_turn_s", &D::long_turn_s, 0.5, 600.0);
+                                .number("turn_median_s", &D::turn_median_s, 0.5, 600.0)
+                                .number("turn_sigma", &D::turn_sigma, 0.0, 2.0)
+                                .number("pause_mean_s", &D::pause_mean_s, 0.05, 60.0)
+                                .number("long_pause_s", &D::long_pause_s, 0.5, 120.0)
+                                .number("invite_pause_prob", &D::invite_pause_prob, 0.0, 1.0)
+                                .number("long_turn_s", &D::long_turn_s, 0.5, 600.0);
   return table;
 }
 
 const FieldTable<EstimatorNoiseParams>& estimatorFields() {
   using E = EstimatorNoiseParams;
-  static const auto table = FieldTable<E>()
-      .number("jitter_px", &E::jitter_px, 0.0, 100.0)
-      .number("jitter_motion_gain", &E::jitter_motion_gain, 0.0, 10.0)
-      .number("drift_px", &E::drift_px, 0.0, 100.0)
-      .number("dropout_rate", &E::dropout_rate, 0.0, 0.5)
-      .number("small_outlier_rate", &E::small_outlier_rate, 0.0, 0.5)
-      .number("outlier_motion_gain", &E::outlier_motion_gain, 0.0, 1.0)
-      .number("small_outlier_min_px", &E::small_outlier_min_px, 0.0, 2000.0)
-      .number("small_outlier_max_px", &E::small_outlier_max_px, &E::small_outlier_min_px, 2000.0)
-      .number("large_interval_min_s", &E::large_interval_min_s, 1.0, 1e6)
-      .number("large_interval_max_s", &E::large_interval_max_s, &E::large_interval_min_s, 1e6)
-      .number("min_confidence", &E::min_confidence, 0.01, 1.0)
-      .number("max_confidence", &E::max_confidence, &E::min_confidence, 1.0);
+  static const auto table =
+      FieldTable<E>()
+          .number("jitter_px", &E::jitter_px, 0.0, 100.0)
+          .number("jitter_motion_gain", &E::jitter_motion_gain, 0.0, 10.0)
+          .number("drift_px", &E::drift_px, 0.0, 100.0)
+          .number("dropout_rate", &E::dropout_rate, 0.0, 0.5)
+          .number("small_outlier_rate", &E::small_outlier_rate, 0.0, 0.5)
+          .number("outlier_motion_gain", &E::outlier_motion_gain, 0.0, 1.0)
+          .number("small_outlier_min_px", &E::small_outlier_min_px, 0.0, 2000.0)
+          .number("small_outlier_max_px", &E::small_outlier_max_px, &E::small_outlier_min_px, 2000.0)
+          .number("large_interval_min_s", &E::large_interval_min_s, 1.0, 1e6)
+          .number("large_interval_max_s", &E::large_interval_max_s, &E::large_interval_min_s, 1e6)
+          .number("min_confidence", &E::min_confidence, 0.01, 1.0)
+          .number("max_confidence", &E::max_confidence, &E::min_confidence, 1.0);
   return table;
 }
 
 const FieldTable<SimulatorConfig>& simulatorFields() {
   using C = SimulatorConfig;
   static const auto table = FieldTable<C>()
-      .choice("style", &C::style, styleEnumNames())
-      .number("duration_s", &C::duration_s, 0.1, 24 * 3600.0)
-      .number("fps", &C::fps, 1.0, 240.0)
-      .integer<int>("image_width", &C::image_width, 64, 16384)
-      .integer<int>("image_height", &C::image_height, 32, 8192)
-      .integer<std::uint64_t>("seed", &C::seed, 0, INT64_MAX)
-      .flag("render", &C::render)
-      .choice("facilitator", &C::facilitator, seatEnumNames())
-      .integer<int>("jpeg_quality", &C::jpeg_quality, 10, 100)
-      .section("scene", &C::scene, sceneFields())
-      .section("discussion", &C::discussion, discussionFields())
-      .section("estimator", &C::estimator, estimatorFields())
-      .known("styles");  // per-style blocks, read by loadSimulatorConfig (styleFields)
+                                .choice("style", &C::style, styleEnumNames())
+                                .number("duration_s", &C::duration_s, 0.1, 24 * 3600.0)
+                                .number("fps", &C::fps, 1.0, 240.0)
+                                .integer<int>("image_width", &C::image_width, 64, 16384)
+                                .integer<int>("image_height", &C::image_height, 32, 8192)
+                                .integer<std::uint64_t>("seed", &C::seed, 0, INT64_MAX)
+                                .flag("render", &C::render)
+                                .choice("facilitator", &C::facilitator, seatEnumNames())
+                                .integer<int>("jpeg_quality", &C::jpeg_quality, 10, 100)
+                                .section("scene", &C::scene, sceneFields())
+                                .section("discussion", &C::discussion, discussionFields())
+                                .section("estimator", &C::estimator, estimatorFields())
+                                .known("styles");  // per-style blocks, read by loadSimulatorConfig (styleFields)
   return table;
 }
 
@@ -192,9 +200,7 @@ FacilitatorSeat parseFacilitatorSeat(const std::string& name) {
   return parseName(seatEnumNames(), name, "facilitator");
 }
 
-std::int64_t SimulatorConfig::frameCount() const {
-  return static_cast<std::int64_t>(std::llround(duration_s * fps));
-}
+std::int64_t SimulatorConfig::frameCount() const { return static_cast<std::int64_t>(std::llround(duration_s * fps)); }
 
 std::vector<SeatSpec> defaultSeats() {
   std::vector<SeatSpec> seats;
@@ -286,8 +292,8 @@ void validateSeats(const std::vector<SeatSpec>& seats, double min_separation) {
       const double d = std::fabs(wrapAngle(seats[i].azimuth - seats[j].azimuth));
       if (d < min_separation) {
         std::ostringstream msg;
-        msg << "scene.seat_azimuths_deg: seats " << seats[i].id << " and " << seats[j].id << " are "
-            << d * 180.0 / kPi << " degrees apart; people need at least " << min_separation * 180.0 / kPi
+        msg << "scene.seat_azimuths_deg: seats " << seats[i].id << " and " << seats[j].id << " are " << d * 180.0 / kPi
+            << " degrees apart; people need at least " << min_separation * 180.0 / kPi
             << " degrees (an impossible seat layout)";
         throw ConfigError(msg.str());
       }

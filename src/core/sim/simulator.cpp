@@ -36,8 +36,8 @@ Simulator::Simulator(const SimulatorConfig& config)
       facilitator_index_ = i;
       behaviours_.push_back(std::move(f));
     } else {
-      behaviours_.push_back(std::make_unique<ParticipantBehaviour>(seats[i].id, seat_frames_[i], shapes_[i],
-                                                                   config_.scene, 0.004, s));
+      behaviours_.push_back(
+          std::make_unique<ParticipantBehaviour>(seats[i].id, seat_frames_[i], shapes_[i], config_.scene, 0.004, s));
     }
   }
   noise_ = std::make_unique<EstimatorNoise>(config_.estimator, geometry_, config_.fps, seats.size(),

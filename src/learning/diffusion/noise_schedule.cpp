@@ -44,12 +44,12 @@ NoiseSchedule NoiseSchedule::squaredCosine(int steps, double max_beta, double of
   s.beta_.assign(static_cast<std::size_t>(steps) + 1, 0.0);
   s.alpha_bar_.assign(static_cast<std::size_t>(steps) + 1, 1.0);
   for (int t = 1; t <= steps; ++t) {
-    const double beta = std::min(1.0 - f(static_cast<double>(t) / steps) / f(static_cast<double>(t - 1) / steps),
-                                 max_beta);
+    const double beta =
+        std::min(1.0 - f(static_cast<double>(t) / steps) / f(static_cast<double>(t - 1) / steps), max_beta);
     // f is strictly decreasing, so beta > 0 unless steps is so large that neighbouring values round together.
     if (!(beta > 0.0))
-      throw ConfigError("squared-cosine schedule with " + std::to_string(steps) +
-                        " steps has a zero beta at step " + std::to_string(t) + "; use fewer steps");
+      throw ConfigError("squared-cosine schedule with " + std::to_string(steps) + " steps has a zero beta at step " +
+                        std::to_string(t) + "; use fewer steps");
     s.beta_[t] = beta;
     s.alpha_bar_[t] = s.alpha_bar_[t - 1] * (1.0 - beta);
   }
@@ -61,10 +61,25 @@ void NoiseSchedule::check(int t) const {
     throw InputError("diffusion step " + std::to_string(t) + " outside 1.." + std::to_string(steps_));
 }
 
-double NoiseSchedule::beta(int t) const { check(t); return beta_[t]; }
-double NoiseSchedule::alpha(int t) const { check(t); return 1.0 - beta_[t]; }
-double NoiseSchedule::alphaBar(int t) const { check(t); return alpha_bar_[t]; }
-double NoiseSchedule::sigma(int t) const { check(t); return std::sqrt(beta_[t]); }
-double NoiseSchedule::epsilonCoefficient(int t) const { check(t); return beta_[t] / std::sqrt(1.0 - alpha_bar_[t]); }
+double NoiseSchedule::beta(int t) const {
+  check(t);
+  return beta_[t];
+}
+double NoiseSchedule::alpha(int t) const {
+  check(t);
+  return 1.0 - beta_[t];
+}
+double NoiseSchedule::alphaBar(int t) const {
+  check(t);
+  return alpha_bar_[t];
+}
+double NoiseSchedule::sigma(int t) const {
+  check(t);
+  return std::sqrt(beta_[t]);
+}
+double NoiseSchedule::epsilonCoefficient(int t) const {
+  check(t);
+  return beta_[t] / std::sqrt(1.0 - alpha_bar_[t]);
+}
 
 }  // namespace diffusion_facilitator

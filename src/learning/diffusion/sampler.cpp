@@ -129,7 +129,8 @@ at::Tensor ddpmReverseStep(const NoiseSchedule& schedule, const at::Tensor& a_t,
 at::Tensor addNoise(const NoiseSchedule& schedule, const at::Tensor& a_0, const at::Tensor& eps, const at::Tensor& t) {
   requireSameShape(a_0, eps, "training noise");
   if (t.dim() != 1 || t.size(0) != a_0.size(0))
-    throw InputError("diffusion steps tensor has shape " + shapeOf(t) + ", expected [" + std::to_string(a_0.size(0)) + "]");
+    throw InputError("diffusion steps tensor has shape " + shapeOf(t) + ", expected [" + std::to_string(a_0.size(0)) +
+                     "]");
   std::vector<float> sqrt_ab(static_cast<std::size_t>(schedule.steps()) + 1, 1.0f);
   std::vector<float> sqrt_1mab(sqrt_ab.size(), 0.0f);
   for (int s = 1; s <= schedule.steps(); ++s) {
@@ -170,9 +171,12 @@ at::Tensor sampleDiffusionX(const NoiseSchedule& schedule, const Denoiser& denoi
 
 std::string samplerKindName(SamplerKind kind) {
   switch (kind) {
-    case SamplerKind::kDiffusionX: return "diffusion_x";
-    case SamplerKind::kDdpm: return "ddpm";
-    case SamplerKind::kDdim: return "ddim";
+    case SamplerKind::kDiffusionX:
+      return "diffusion_x";
+    case SamplerKind::kDdpm:
+      return "ddpm";
+    case SamplerKind::kDdim:
+      return "ddim";
   }
   throw ConfigError("unknown sampler kind " + std::to_string(static_cast<int>(kind)));
 }
@@ -199,9 +203,12 @@ std::vector<int> ddimTimesteps(int steps, int ddim_steps) {
 int denoiserCalls(const NoiseSchedule& schedule, const SamplerOptions& options) {
   checkOptions(schedule, options);
   switch (options.kind) {
-    case SamplerKind::kDiffusionX: return schedule.steps() + options.extra_steps;
-    case SamplerKind::kDdpm: return schedule.steps();
-    case SamplerKind::kDdim: return options.ddim_steps + options.extra_steps;
+    case SamplerKind::kDiffusionX:
+      return schedule.steps() + options.extra_steps;
+    case SamplerKind::kDdpm:
+      return schedule.steps();
+    case SamplerKind::kDdim:
+      return options.ddim_steps + options.extra_steps;
   }
   throw ConfigError("unknown sampler kind " + std::to_string(static_cast<int>(options.kind)));
 }

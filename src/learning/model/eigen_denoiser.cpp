@@ -25,9 +25,7 @@ struct Affine {
 };
 
 // outer(inner(x)) as one map.
-Affine compose(const Affine& outer, const Affine& inner) {
-  return {outer.w * inner.w, outer.w * inner.b + outer.b};
-}
+Affine compose(const Affine& outer, const Affine& inner) { return {outer.w * inner.w, outer.w * inner.b + outer.b}; }
 
 // Reads a network's tensors by name, in double, with errors that name what is missing.
 class ParameterReader {
@@ -87,8 +85,7 @@ ChannelAffine batchNorm(const ParameterReader& r, const std::string& prefix) {
     throw ConfigError("EigenDenoiser: '" + prefix + "' is in training mode; call eval() on the network first");
   if (!norm.options.affine() || !norm.options.track_running_stats())
     throw ConfigError("EigenDenoiser: '" + prefix + "' needs affine parameters and running statistics");
-  const Eigen::VectorXd inv_std =
-      (r.vector(prefix + ".running_var").array() + norm.options.eps()).rsqrt().matrix();
+  const Eigen::VectorXd inv_std = (r.vector(prefix + ".running_var").array() + norm.options.eps()).rsqrt().matrix();
   ChannelAffine a;
   a.scale = r.vector(prefix + ".weight").cwiseProduct(inv_std);
   a.shift = r.vector(prefix + ".bias") - r.vector(prefix + ".running_mean").cwiseProduct(a.scale);
@@ -124,7 +121,7 @@ struct EigenDenoiser::Workspace {
         scores(d.horizon_ + 2, d.horizon_ + 2),
         context(d.step_dim_) {}
   int64_t batch;
-  Eigen::MatrixXf hidden, action_tokens;  // per chunk step, one column each
+  Eigen::MatrixXf hidden, action_tokens;    // per chunk step, one column each
   Eigen::MatrixXf x, y, qkv, attended, ff;  // per token, sample s in columns s (H + 2) .. s (H + 2) + H + 1
   Eigen::MatrixXf scores;                   // [key, query] of one sample and head
   Eigen::VectorXf context;
@@ -142,8 +139,9 @@ EigenDenoiser::EigenDenoiser(PolicyNetworkImpl& network) {
   std::string reason;
   if (!supports(network.config(), &reason)) throw ConfigError("EigenDenoiser does not support " + reason);
   if (network.is_training())
-    throw ConfigError("EigenDenoiser: the network is in training mode; call eval() first (BatchNorm is folded "
-                      "with its running statistics)");
+    throw ConfigError(
+        "EigenDenoiser: the network is in training mode; call eval() first (BatchNorm is folded "
+        "with its running statistics)");
   readNetwork(network);
   planSampler(network.config(), network.schedule());
 }
@@ -329,13 +327,12 @@ void EigenDenoiser::planSampler(const PolicyNetworkConfig& config, const NoiseSc
 }
 
 int64_t EigenDenoiser::storedValues() const {
-  int64_t n = obs_weight1_.size() + obs_bias1_.size() + obs_weight2_.size() + obs_bias2_.size() +
-              act_weight1_.size() + act_bias1_.size() + act_weight2_.size() + act_bias2_.size() +
-              time_tokens_.size() + read_time_.size() + read_action_.size() + read_obs_.size() + read_bias_.size();
+  int64_t n = obs_weight1_.size() + obs_bias1_.size() + obs_weight2_.size() + obs_bias2_.size() + act_weight1_.size() +
+              act_bias1_.size() + act_weight2_.size() + act_bias2_.size() + time_tokens_.size() + read_time_.size() +
+              read_action_.size() + read_obs_.size() + read_bias_.size();
   for (const Block& b : blocks_)
-    n += b.qkv_weight.size() + b.qkv_bias.size() + b.out_weight.size() + b.out_bias.size() +
-         b.residual1_scale.size() + b.ff1_weight.size() + b.ff1_bias.size() + b.ff2_weight.size() +
-         b.ff2_bias.size() + b.residual2_scale.size();
+    n += b.qkv_weight.size() + b.qkv_bias.size() + b.out_weight.size() + b.out_bias.size() + b.residual1_scale.size() +
+         b.ff1_weight.size() + b.ff1_bias.size() + b.ff2_weight.size() + b.ff2_bias.size() + b.residual2_scale.size();
   return n;
 }
 

@@ -36,8 +36,7 @@ void checkOptions(const ImageEncoderOptions& o) {
   TORCH_CHECK(o.in_channels() >= 1, "image encoder: in_channels must be at least 1, got ", o.in_channels());
   TORCH_CHECK(o.stem_channels() >= 1, "image encoder: stem_channels must be at least 1, got ", o.stem_channels());
   TORCH_CHECK(!o.channels().empty(), "the image encoder needs at least one block");
-  for (int64_t c : o.channels())
-    TORCH_CHECK(c >= 1, "image encoder: every block needs at least 1 channel, got ", c);
+  for (int64_t c : o.channels()) TORCH_CHECK(c >= 1, "image encoder: every block needs at least 1 channel, got ", c);
   int64_t side = stemSide(o.image_size());
   for (size_t i = 0; i < o.channels().size(); ++i) side /= 2;
   TORCH_CHECK(side >= 1, "image size ", o.image_size(), " too small for ", o.channels().size(),
@@ -83,9 +82,11 @@ int64_t imageEncoderMultiplyAdds(const ImageEncoderOptions& o) {
 
 ResidualConvBlockImpl::ResidualConvBlockImpl(int64_t in_channels, int64_t out_channels)
     : same_channels_(in_channels == out_channels) {
-  conv1_ = register_module("conv1", torch::nn::Conv2d(torch::nn::Conv2dOptions(in_channels, out_channels, 3).padding(1)));
+  conv1_ =
+      register_module("conv1", torch::nn::Conv2d(torch::nn::Conv2dOptions(in_channels, out_channels, 3).padding(1)));
   bn1_ = register_module("bn1", torch::nn::BatchNorm2d(out_channels));
-  conv2_ = register_module("conv2", torch::nn::Conv2d(torch::nn::Conv2dOptions(out_channels, out_channels, 3).padding(1)));
+  conv2_ =
+      register_module("conv2", torch::nn::Conv2d(torch::nn::Conv2dOptions(out_channels, out_channels, 3).padding(1)));
   bn2_ = register_module("bn2", torch::nn::BatchNorm2d(out_channels));
 }
 
@@ -114,11 +115,11 @@ namespace {
 // [B, C, h, w] -> [B, 2C] as (x_0, y_0, x_1, y_1, ...).
 torch::Tensor spatialSoftArgmax(const torch::Tensor& x) {
   const int64_t h = x.size(2), w = x.size(3);
-  torch::Tensor p = torch::softmax(x.flatten(2), -1);                        // [B, C, h*w], row-major
+  torch::Tensor p = torch::softmax(x.flatten(2), -1);                          // [B, C, h*w], row-major
   torch::Tensor xs = (torch::arange(w, x.options()) + 0.5) * (2.0 / w) - 1.0;  // column centres
   torch::Tensor ys = (torch::arange(h, x.options()) + 0.5) * (2.0 / h) - 1.0;  // row centres
-  torch::Tensor grid_x = xs.repeat({h});           // position i*w + j -> xs[j]
-  torch::Tensor grid_y = ys.repeat_interleave(w);  // position i*w + j -> ys[i]
+  torch::Tensor grid_x = xs.repeat({h});                                       // position i*w + j -> xs[j]
+  torch::Tensor grid_y = ys.repeat_interleave(w);                              // position i*w + j -> ys[i]
   torch::Tensor ex = (p * grid_x).sum(-1);
   torch::Tensor ey = (p * grid_y).sum(-1);
   return torch::stack({ex, ey}, -1).flatten(1);
@@ -127,9 +128,9 @@ torch::Tensor spatialSoftArgmax(const torch::Tensor& x) {
 
 torch::Tensor ImageEncoderImpl::forward(const torch::Tensor& images) {
   const int64_t s = options_.image_size();
-  TORCH_CHECK(images.dim() == 4 && images.size(1) == options_.in_channels() && images.size(2) == s &&
-                  images.size(3) == s,
-              "image encoder expects [batch, ", options_.in_channels(), ", ", s, ", ", s, "], got ", images.sizes());
+  TORCH_CHECK(
+      images.dim() == 4 && images.size(1) == options_.in_channels() && images.size(2) == s && images.size(3) == s,
+      "image encoder expects [batch, ", options_.in_channels(), ", ", s, ", ", s, "], got ", images.sizes());
   torch::Tensor x = torch::gelu(stem_bn_(stem_(images)));
   for (const auto& block : *blocks_) x = torch::max_pool2d(block->as<ResidualConvBlock>()->forward(x), 2);
   switch (options_.pooling()) {

@@ -20,10 +20,28 @@ PolicyKind parsePolicyKind(const std::string& name) {
 }
 
 PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
-  m.rejectUnknownKeys({"kind", "encoder_stem_channels", "encoder_channels", "encoder_pooling", "embed_dim",
-                       "token_dim", "blocks", "heads", "attention_dim", "feedforward_dim", "schedule",
-                       "diffusion_steps", "beta_first", "beta_last", "max_beta", "sampler", "extra_steps",
-                       "ddim_steps", "ddim_eta", "clip_sample", "blind", "prediction"});
+  m.rejectUnknownKeys({"kind",
+                       "encoder_stem_channels",
+                       "encoder_channels",
+                       "encoder_pooling",
+                       "embed_dim",
+                       "token_dim",
+                       "blocks",
+                       "heads",
+                       "attention_dim",
+                       "feedforward_dim",
+                       "schedule",
+                       "diffusion_steps",
+                       "beta_first",
+                       "beta_last",
+                       "max_beta",
+                       "sampler",
+                       "extra_steps",
+                       "ddim_steps",
+                       "ddim_eta",
+                       "clip_sample",
+                       "blind",
+                       "prediction"});
   PolicyNetworkConfig c;
   c.kind = parsePolicyKind(m.getChoice("kind", {"diffusion", "mse"}, "diffusion"));
   c.encoder.stem_channels(m.getInt("encoder_stem_channels", 16, 1, 1024));
@@ -35,7 +53,8 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   }
   if (channels.empty()) throw ConfigError(m.path() + ".encoder_channels: needs at least one entry");
   c.encoder.channels(channels);
-  c.encoder.pooling(parseImagePooling(m.getChoice("encoder_pooling", {"average", "flatten", "spatial_softmax"}, "average")));
+  c.encoder.pooling(
+      parseImagePooling(m.getChoice("encoder_pooling", {"average", "flatten", "spatial_softmax"}, "average")));
   c.embed_dim = m.getInt("embed_dim", 128, 1, 65536);
   c.token_dim = m.getInt("token_dim", 64, 1, 65536);
   c.blocks = m.getInt("blocks", 4, 0, 64);
@@ -108,22 +127,23 @@ std::string PolicyNetworkConfig::toYaml() const {
   return out.c_str();
 }
 
-PolicyNetworkImpl::PolicyNetworkImpl(const PolicyNetworkConfig& config) : config_(config), schedule_(config.makeSchedule()) {
+PolicyNetworkImpl::PolicyNetworkImpl(const PolicyNetworkConfig& config)
+    : config_(config), schedule_(config.makeSchedule()) {
   TORCH_CHECK(config.action_dim > 0, "the policy network's action size is not set (PolicyNetworkConfig::configureFor)");
   int64_t observation_dim = config.keypoint_features;
   if (observation_dim == 0) {
     encoder_ = register_module("encoder", ImageEncoder(config.encoder));
     observation_dim = encoder_->featureDim();
   }
-  denoiser_ = register_module(
-      "denoiser", TransformerDenoiser(TransformerDenoiserOptions(config.action_dim, observation_dim)
-                                          .action_tokens(config.action_tokens)
-                                          .embed_dim(config.embed_dim)
-                                          .token_dim(config.token_dim)
-                                          .blocks(config.blocks)
-                                          .heads(config.heads)
-                                          .attention_dim(config.attention_dim)
-                                          .feedforward_dim(config.feedforward_dim)));
+  denoiser_ =
+      register_module("denoiser", TransformerDenoiser(TransformerDenoiserOptions(config.action_dim, observation_dim)
+                                                          .action_tokens(config.action_tokens)
+                                                          .embed_dim(config.embed_dim)
+                                                          .token_dim(config.token_dim)
+                                                          .blocks(config.blocks)
+                                                          .heads(config.heads)
+                                                          .attention_dim(config.attention_dim)
+                                                          .feedforward_dim(config.feedforward_dim)));
 }
 
 torch::Tensor PolicyNetworkImpl::prepareImages(const torch::Tensor& images_uint8) {
@@ -161,7 +181,8 @@ torch::Tensor maskedMse(const torch::Tensor& prediction, const torch::Tensor& ta
 torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const torch::Tensor& actions,
                                       const torch::Tensor& mask) {
   TORCH_CHECK(actions.dim() == 2 && actions.size(1) == config_.action_dim && mask.sizes() == actions.sizes(),
-              "actions and mask must be [batch, ", config_.action_dim, "], got ", actions.sizes(), " and ", mask.sizes());
+              "actions and mask must be [batch, ", config_.action_dim, "], got ", actions.sizes(), " and ",
+              mask.sizes());
   torch::Tensor token = denoiser_->embedObservation(encode(observation));
   const int64_t batch = actions.size(0);
   if (config_.kind == PolicyKind::kMse) {
@@ -184,7 +205,8 @@ torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const
   const int64_t batch = observation.size(0);
   auto opts = token.options();
   if (config_.kind == PolicyKind::kMse)
-    return denoiser_->forwardEmbedded(torch::zeros({batch, config_.action_dim}, opts), torch::zeros({batch}, opts), token);
+    return denoiser_->forwardEmbedded(torch::zeros({batch, config_.action_dim}, opts), torch::zeros({batch}, opts),
+                                      token);
   TORCH_CHECK(initial.dim() == 2 && initial.size(0) == batch && initial.size(1) == config_.action_dim,
               "initial noise must be [", batch, ", ", config_.action_dim, "], got ", initial.sizes());
   const double T = schedule_.steps();

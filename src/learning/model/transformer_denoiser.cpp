@@ -38,7 +38,8 @@ torch::Tensor TransformerBlockImpl::forward(const torch::Tensor& x) {
   TORCH_CHECK(x.dim() == 3 && x.size(2) == options_.token_dim(), "transformer block expects [tokens, batch, ",
               options_.token_dim(), "], got ", x.sizes());
   auto qkv = to_qkv_(x).chunk(3, -1);
-  torch::Tensor attended = std::get<0>(attention_->forward(qkv[0], qkv[1], qkv[2], torch::Tensor(), /*need_weights=*/false));
+  torch::Tensor attended =
+      std::get<0>(attention_->forward(qkv[0], qkv[1], qkv[2], torch::Tensor(), /*need_weights=*/false));
   torch::Tensor h = batchNorm(norm1_, (x + attention_out_(attended)) / kResidualScale);
   return batchNorm(norm2_, (h + feedforward_->forward(h)) / kResidualScale);
 }
@@ -49,11 +50,12 @@ TransformerDenoiserImpl::TransformerDenoiserImpl(const TransformerDenoiserOption
               " is not a multiple of the ", o.action_tokens(), " action tokens");
   const int64_t e = o.embed_dim();
   const int64_t step_dim = o.action_dim() / o.action_tokens();
-  observation_embed_ = register_module(
-      "observation_embed", torch::nn::Sequential(torch::nn::Linear(o.observation_dim(), e), torch::nn::LeakyReLU(),
-                                                 torch::nn::Linear(e, e)));
-  action_embed_ = register_module("action_embed", torch::nn::Sequential(torch::nn::Linear(step_dim, e),
-                                                                        torch::nn::LeakyReLU(), torch::nn::Linear(e, e)));
+  observation_embed_ =
+      register_module("observation_embed", torch::nn::Sequential(torch::nn::Linear(o.observation_dim(), e),
+                                                                 torch::nn::LeakyReLU(), torch::nn::Linear(e, e)));
+  action_embed_ = register_module(
+      "action_embed",
+      torch::nn::Sequential(torch::nn::Linear(step_dim, e), torch::nn::LeakyReLU(), torch::nn::Linear(e, e)));
   time_embed_ = register_module("time_embed", SineEmbedding(1, e));
   time_to_token_ = register_module("time_to_token", torch::nn::Linear(e, o.token_dim()));
   action_to_token_ = register_module("action_to_token", torch::nn::Linear(e, o.token_dim()));
@@ -76,7 +78,8 @@ torch::Tensor TransformerDenoiserImpl::embedObservation(const torch::Tensor& fea
   return observation_to_token_(observation_embed_->forward(features)) + position_embed_(position);
 }
 
-torch::Tensor TransformerDenoiserImpl::forwardEmbedded(const torch::Tensor& noisy_action, const torch::Tensor& t_normalized,
+torch::Tensor TransformerDenoiserImpl::forwardEmbedded(const torch::Tensor& noisy_action,
+                                                       const torch::Tensor& t_normalized,
                                                        const torch::Tensor& observation_token) {
   const int64_t batch = noisy_action.size(0);
   TORCH_CHECK(noisy_action.dim() == 2 && noisy_action.size(1) == options_.action_dim(), "noisy action must be [batch, ",
@@ -91,14 +94,15 @@ torch::Tensor TransformerDenoiserImpl::forwardEmbedded(const torch::Tensor& nois
   const int64_t step_dim = options_.action_dim() / H;
   // Positions 1 (timestep) and 2 .. H + 1 (action steps); the observation token has H + 2.
   torch::Tensor positions = torch::arange(1, H + 2, noisy_action.options()).reshape({H + 1, 1});
-  torch::Tensor position_tokens = position_embed_(positions);  // [H + 1, token_dim]
-  torch::Tensor t_token = time_to_token_(time_embed_(t)) + position_tokens[0];                   // [B, C]
+  torch::Tensor position_tokens = position_embed_(positions);                   // [H + 1, token_dim]
+  torch::Tensor t_token = time_to_token_(time_embed_(t)) + position_tokens[0];  // [B, C]
   torch::Tensor steps = noisy_action.reshape({batch, H, step_dim});
-  torch::Tensor a_tokens = action_to_token_(action_embed_->forward(steps)) + position_tokens.slice(0, 1).unsqueeze(0);  // [B, H, C]
+  torch::Tensor a_tokens =
+      action_to_token_(action_embed_->forward(steps)) + position_tokens.slice(0, 1).unsqueeze(0);  // [B, H, C]
   torch::Tensor x = torch::cat({t_token.unsqueeze(0), a_tokens.permute({1, 0, 2}), observation_token.unsqueeze(0)}, 0);
   for (const auto& block : *blocks_) x = block->as<TransformerBlock>()->forward(x);  // [H + 2, B, C]
   // Step k reads [timestep, a_k, observation]: for H = 1, Pearce's flattened read-off of the three tokens.
-  torch::Tensor a_out = x.slice(0, 1, H + 1);                                            // [H, B, C]
+  torch::Tensor a_out = x.slice(0, 1, H + 1);  // [H, B, C]
   torch::Tensor context_t = x[0].unsqueeze(0).expand({H, batch, options_.token_dim()});
   torch::Tensor context_o = x[H + 1].unsqueeze(0).expand({H, batch, options_.token_dim()});
   torch::Tensor read = torch::cat({context_t, a_out, context_o}, 2).permute({1, 0, 2});  // [B, H, 3C]

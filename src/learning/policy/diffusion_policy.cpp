@@ -6,13 +6,13 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/torch.h>
 
-#include "diffusion_facilitator/core/observation/image_observation.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/observation/image_observation.h"
+#include "diffusion_facilitator/core/observation/keypoint_features.h"
 #include "diffusion_facilitator/learning/model/eigen_denoiser.h"
 #include "diffusion_facilitator/learning/model/policy_network.h"
 #include "diffusion_facilitator/learning/training/batch_tensors.h"
 #include "diffusion_facilitator/learning/training/checkpoint.h"
-#include "diffusion_facilitator/core/observation/keypoint_features.h"
 
 namespace diffusion_facilitator {
 
@@ -185,7 +185,8 @@ std::unique_ptr<FacilitatorPolicy> loadFacilitatorPolicy(const std::string& fold
 RestPose checkpointRestPose(const std::string& folder) {
   const CheckpointInfo info = readCheckpointInfo(folder);
   if (info.rest_pose.empty())
-    throw ConfigError(folder + ": the checkpoint has no rest pose (it was trained before closed-loop support), so a "
+    throw ConfigError(folder +
+                      ": the checkpoint has no rest pose (it was trained before closed-loop support), so a "
                       "robot cannot start its generated facilitator from it; retrain it with train_policy, or use "
                       "the observed facilitator (facilitator_source observed)");
   return info.rest_pose;

@@ -11,8 +11,7 @@ const char* const kNoMotionCheckpoint = "no_motion";
 std::unique_ptr<FacilitatorPolicy> makeFacilitatorPolicy(const std::string& checkpoint,
                                                          const PolicyLoadOptions& options,
                                                          Conditioning no_motion_conditioning) {
-  if (checkpoint == kNoMotionCheckpoint)
-  {
+  if (checkpoint == kNoMotionCheckpoint) {
     ObservationSpec spec;
     if (options.expected_spec)
       spec = *options.expected_spec;
@@ -34,9 +33,10 @@ std::string describePolicy(const FacilitatorPolicy& policy) {
 
 RestPose restPoseOf(const std::string& checkpoint) {
   if (checkpoint == kNoMotionCheckpoint)
-    throw ConfigError("the no_motion baseline has no rest pose, so it cannot drive a generated facilitator; give a "
-                      "trained checkpoint (train_policy; the main job writes runs/main/policy_keypoints) or use the "
-                      "observed facilitator");
+    throw ConfigError(
+        "the no_motion baseline has no rest pose, so it cannot drive a generated facilitator; give a "
+        "trained checkpoint (train_policy; the main job writes runs/main/policy_keypoints) or use the "
+        "observed facilitator");
   return checkpointRestPose(checkpoint);
 }
 

@@ -128,10 +128,11 @@ CheckpointInfo readCheckpointInfo(const std::string& folder) {
   c.weights_sha256 = f["weights_sha256"] ? field<std::string>(f, "weights_sha256", where) : "";
   c.optimizer_sha256 = f["optimizer_sha256"] ? field<std::string>(f, "optimizer_sha256", where) : "";
   const fs::path weights = fs::path(folder) / c.weights_file;
-  if (!fs::is_regular_file(weights)) throw FormatError(weights.string() + ": weights file named by the manifest is missing");
+  if (!fs::is_regular_file(weights))
+    throw FormatError(weights.string() + ": weights file named by the manifest is missing");
   if (fs::file_size(weights) != c.weights_bytes)
-    throw FormatError(weights.string() + ": has " + std::to_string(fs::file_size(weights)) + " bytes, the manifest says " +
-                      std::to_string(c.weights_bytes) + " (truncated or replaced)");
+    throw FormatError(weights.string() + ": has " + std::to_string(fs::file_size(weights)) +
+                      " bytes, the manifest says " + std::to_string(c.weights_bytes) + " (truncated or replaced)");
   return c;
 }
 
@@ -190,8 +191,8 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
     return static_cast<std::uint64_t>(bytes.size());
   };
   info.weights_file = epochFile("model", info.epochs_done);
-  info.weights_bytes =
-      saveAtomically(info.weights_file, [&](std::ostream& out) { torch::save(network, out); }, info.weights_sha256);
+  info.weights_bytes = saveAtomically(
+      info.weights_file, [&](std::ostream& out) { torch::save(network, out); }, info.weights_sha256);
   if (optimizer) {
     info.optimizer_file = epochFile("optimizer", info.epochs_done);
     info.optimizer_bytes = saveAtomically(
@@ -266,8 +267,10 @@ void loadCheckpointWeights(const std::string& folder, const CheckpointInfo& info
   try {
     torch::load(network, weights.string());
   } catch (const c10::Error& e) {
-    throw FormatError(weights.string() + ": cannot load the weights (corrupt file, or sizes that do not match the "
-                      "manifest's model section): " + std::string(e.what_without_backtrace()));
+    throw FormatError(weights.string() +
+                      ": cannot load the weights (corrupt file, or sizes that do not match the "
+                      "manifest's model section): " +
+                      std::string(e.what_without_backtrace()));
   }
   auto shapeText = [](const std::vector<int64_t>& shape) {
     std::string t = "[";
@@ -286,7 +289,8 @@ void loadCheckpointWeights(const std::string& folder, const CheckpointInfo& info
                       shapeText(shape) + " (was the model section edited? restore it or retrain)");
   }
   if (!optimizer) return;
-  if (info.optimizer_file.empty()) throw FormatError(folder + ": the checkpoint holds no optimiser state to resume from");
+  if (info.optimizer_file.empty())
+    throw FormatError(folder + ": the checkpoint holds no optimiser state to resume from");
   const fs::path opt = fs::path(folder) / info.optimizer_file;
   if (!fs::is_regular_file(opt) || fs::file_size(opt) != info.optimizer_bytes)
     throw FormatError(opt.string() + ": optimiser state missing or truncated");

@@ -43,16 +43,16 @@ namespace {
 const FieldTable<TrainerOptions>& trainerFields() {
   using O = TrainerOptions;
   static const auto table = FieldTable<O>()
-      .integer<int>("epochs", &O::epochs, 1, 100000)
-      .integer<int>("batch_size", &O::batch_size, 2, 65536)
-      .number("learning_rate", &O::learning_rate, 1e-9, 1.0)
-      .flag("cosine_decay", &O::cosine_decay)
-      .integer<std::uint64_t>("seed", &O::seed, 0, INT64_MAX)
-      .text("device", &O::device)
-      .integer<int>("threads", &O::threads, 0, 256)
-      .integer<std::int64_t>("max_steps_per_epoch", &O::max_steps_per_epoch, 0, INT64_MAX)
-      .integer<int>("epochs_this_run", &O::epochs_this_run, 0, 100000)
-      .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
+                                .integer<int>("epochs", &O::epochs, 1, 100000)
+                                .integer<int>("batch_size", &O::batch_size, 2, 65536)
+                                .number("learning_rate", &O::learning_rate, 1e-9, 1.0)
+                                .flag("cosine_decay", &O::cosine_decay)
+                                .integer<std::uint64_t>("seed", &O::seed, 0, INT64_MAX)
+                                .text("device", &O::device)
+                                .integer<int>("threads", &O::threads, 0, 256)
+                                .integer<std::int64_t>("max_steps_per_epoch", &O::max_steps_per_epoch, 0, INT64_MAX)
+                                .integer<int>("epochs_this_run", &O::epochs_this_run, 0, 100000)
+                                .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
   return table;
 }
 
@@ -89,7 +89,10 @@ double cosineLearningRate(double base, int epoch, int epochs) {
 
 Trainer::Trainer(const DatasetReader& dataset, const PolicyNetworkConfig& model, const TrainerOptions& options,
                  std::string checkpoint_folder, std::string resolved_config)
-    : dataset_(dataset), model_(model), options_(options), folder_(std::move(checkpoint_folder)),
+    : dataset_(dataset),
+      model_(model),
+      options_(options),
+      folder_(std::move(checkpoint_folder)),
       resolved_config_(std::move(resolved_config)) {}
 
 TrainingResult Trainer::run(bool resume, std::ostream* progress) {
@@ -112,15 +115,18 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   torch::optim::Adam optimizer(network->parameters(), torch::optim::AdamOptions(options_.learning_rate));
   if (hasCheckpoint(folder_)) {
     if (!resume)
-      throw ConfigError(folder_ + " already holds a checkpoint; pass --resume to continue it or choose another folder "
+      throw ConfigError(folder_ +
+                        " already holds a checkpoint; pass --resume to continue it or choose another folder "
                         "(nothing was overwritten)");
     // Every check below runs before anything is written: a refused resume leaves the folder as it was.
     info = readCheckpointInfo(folder_);
     const std::string trained_on = "the checkpoint was trained on " + info.dataset;
     info.spec.requireSame(meta.spec, "checkpoint " + folder_ + " (" + info.dataset + ")", "dataset " + dataset_.path());
-    if (info.normalization.mean != dataset_.normalization().mean || info.normalization.std != dataset_.normalization().std)
+    if (info.normalization.mean != dataset_.normalization().mean ||
+        info.normalization.std != dataset_.normalization().std)
       throw ConfigError(folder_ + ": " + trained_on + ", whose normalisation statistics differ from those of " +
-                        dataset_.path() + " (another dataset?); resume on the dataset it was trained on (nothing was changed)");
+                        dataset_.path() +
+                        " (another dataset?); resume on the dataset it was trained on (nothing was changed)");
     // The statistics can agree for another dataset (another session of the same kind, a rebuilt one): compare
     // the identity recorded from the dataset's metadata. Checkpoints made before it was recorded lack it
     // (dataset_frames 0): the check is skipped for them.
@@ -134,16 +140,20 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
       add("frames", std::to_string(info.dataset_frames), std::to_string(meta.frames));
       if (!differs.empty())
         throw ConfigError(folder_ + ": " + trained_on + ", but --resume was given " + dataset_.path() +
-                          ", another dataset (" + differs.substr(2) + "); resume on the dataset it was trained on "
+                          ", another dataset (" + differs.substr(2) +
+                          "); resume on the dataset it was trained on "
                           "(nothing was changed)");
     }
     if (info.model.toYaml() != model.toYaml())
-      throw ConfigError(folder_ + ": the checkpoint's model section differs from the configured one; resume with the "
-                        "same model settings:\n" + info.model.toYaml());
+      throw ConfigError(folder_ +
+                        ": the checkpoint's model section differs from the configured one; resume with the "
+                        "same model settings:\n" +
+                        info.model.toYaml());
     loadCheckpointWeights(folder_, info, network, &optimizer);
     network->to(device);
     if (info.epochs_done >= options_.epochs) {
-      if (progress) *progress << "checkpoint already has " << info.epochs_done << " of " << options_.epochs << " epochs\n";
+      if (progress)
+        *progress << "checkpoint already has " << info.epochs_done << " of " << options_.epochs << " epochs\n";
       return {info.epochs_done, info.steps, info.training_seconds, info.epoch_losses};
     }
   } else if (resume && progress) {
@@ -166,10 +176,11 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   const std::size_t batch = static_cast<std::size_t>(options_.batch_size);
   std::int64_t steps_per_epoch = static_cast<std::int64_t>(train_rows.size() / batch);
   if (train_rows.size() % batch >= 2) ++steps_per_epoch;  // a last partial batch of 2+ rows is kept
-  if (steps_per_epoch == 0) steps_per_epoch = 1;           // fewer rows than a batch: one small batch
+  if (steps_per_epoch == 0) steps_per_epoch = 1;          // fewer rows than a batch: one small batch
   if (options_.max_steps_per_epoch > 0) steps_per_epoch = std::min(steps_per_epoch, options_.max_steps_per_epoch);
-  const int last_epoch = options_.epochs_this_run > 0 ? std::min(options_.epochs, info.epochs_done + options_.epochs_this_run)
-                                                      : options_.epochs;
+  const int last_epoch = options_.epochs_this_run > 0
+                             ? std::min(options_.epochs, info.epochs_done + options_.epochs_this_run)
+                             : options_.epochs;
   const std::int64_t remaining_steps = steps_per_epoch * (last_epoch - info.epochs_done);
   const auto run_start = Clock::now();
   const double seconds_before = info.training_seconds;
@@ -183,8 +194,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     shuffleRows(epoch_rows, options_.seed * 7919ull + static_cast<std::uint64_t>(epoch));
     const double lr = options_.cosine_decay ? cosineLearningRate(options_.learning_rate, epoch, options_.epochs)
                                             : options_.learning_rate;
-    for (auto& group : optimizer.param_groups())
-      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
     network->train();
     double loss_sum = 0.0;
     auto last_print = Clock::now();
@@ -213,8 +223,8 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
         const double rate = steps_this_run / std::max(elapsed, 1e-9);
         char line[256];
         std::snprintf(line, sizeof(line), "\repoch %d/%d  step %lld/%lld  loss %.4f  %.2f steps/s  lr %.2e  ETA %s   ",
-                      epoch + 1, options_.epochs, static_cast<long long>(step + 1), static_cast<long long>(steps_per_epoch),
-                      loss_sum / static_cast<double>(step + 1), rate, lr,
+                      epoch + 1, options_.epochs, static_cast<long long>(step + 1),
+                      static_cast<long long>(steps_per_epoch), loss_sum / static_cast<double>(step + 1), rate, lr,
                       formatDuration((remaining_steps - steps_this_run) / rate).c_str());
         *progress << line << std::flush;
       }

@@ -13,7 +13,7 @@
 namespace diffusion_facilitator {
 
 struct CommandLineOption {
-  std::string name;           // without the leading dashes
+  std::string name;  // without the leading dashes
   std::string help;
   std::string default_value;  // "" = no default
   bool is_flag = false;       // takes no value

@@ -68,8 +68,9 @@ class FieldTable {
   FieldTable& number(const std::string& key, Place place, FieldBound<Record, double> min,
                      FieldBound<Record, double> max) {
     Access<double> at = access<double>(place);
-    return add(key, [=](const ConfigNode& n, Record& r) { at(r) = n.getDouble(key, at(r), min(r), max(r)); },
-               [=](const Record& r, YAML::Node& out) { out[key] = at(const_cast<Record&>(r)); });
+    return add(
+        key, [=](const ConfigNode& n, Record& r) { at(r) = n.getDouble(key, at(r), min(r), max(r)); },
+        [=](const Record& r, YAML::Node& out) { out[key] = at(const_cast<Record&>(r)); });
   }
 
   // An angle written in degrees (the key says so, "..._deg") and kept in radians.
@@ -77,9 +78,9 @@ class FieldTable {
   FieldTable& angleDegrees(const std::string& key, Place place, double min_deg, double max_deg) {
     Access<double> at = access<double>(place);
     constexpr double kDeg = 3.14159265358979323846 / 180.0;
-    return add(key,
-               [=](const ConfigNode& n, Record& r) { at(r) = n.getDouble(key, at(r) / kDeg, min_deg, max_deg) * kDeg; },
-               [=](const Record& r, YAML::Node& out) { out[key] = at(const_cast<Record&>(r)) / kDeg; });
+    return add(
+        key, [=](const ConfigNode& n, Record& r) { at(r) = n.getDouble(key, at(r) / kDeg, min_deg, max_deg) * kDeg; },
+        [=](const Record& r, YAML::Node& out) { out[key] = at(const_cast<Record&>(r)) / kDeg; });
   }
 
   // An integer of any integral type, within [min, max].
@@ -88,57 +89,63 @@ class FieldTable {
                       FieldBound<Record, std::int64_t> max) {
     static_assert(std::is_integral_v<Int>, "integer fields hold an integral type");
     Access<Int> at = access<Int>(place);
-    return add(key,
-               [=](const ConfigNode& n, Record& r) {
-                 at(r) = static_cast<Int>(n.getInt(key, static_cast<std::int64_t>(at(r)), min(r), max(r)));
-               },
-               [=](const Record& r, YAML::Node& out) { out[key] = at(const_cast<Record&>(r)); });
+    return add(
+        key,
+        [=](const ConfigNode& n, Record& r) {
+          at(r) = static_cast<Int>(n.getInt(key, static_cast<std::int64_t>(at(r)), min(r), max(r)));
+        },
+        [=](const Record& r, YAML::Node& out) { out[key] = at(const_cast<Record&>(r)); });
   }
 
   template <typename Place>
   FieldTable& flag(const std::string& key, Place place) {
     Access<bool> at = access<bool>(place);
-    return add(key, [=](const ConfigNode& n, Record& r) { at(r) = n.getBool(key, at(r)); },
-               [=](const Record& r, YAML::Node& out) { out[key] = at(const_cast<Record&>(r)); });
+    return add(
+        key, [=](const ConfigNode& n, Record& r) { at(r) = n.getBool(key, at(r)); },
+        [=](const Record& r, YAML::Node& out) { out[key] = at(const_cast<Record&>(r)); });
   }
 
   // Any string (allowed empty), or one of `allowed` when that is given.
   template <typename Place>
   FieldTable& text(const std::string& key, Place place, std::vector<std::string> allowed = {}) {
     Access<std::string> at = access<std::string>(place);
-    return add(key,
-               [=](const ConfigNode& n, Record& r) {
-                 at(r) = allowed.empty() ? n.getString(key, at(r)) : n.getChoice(key, allowed, at(r));
-               },
-               [=](const Record& r, YAML::Node& out) { out[key] = at(const_cast<Record&>(r)); });
+    return add(
+        key,
+        [=](const ConfigNode& n, Record& r) {
+          at(r) = allowed.empty() ? n.getString(key, at(r)) : n.getChoice(key, allowed, at(r));
+        },
+        [=](const Record& r, YAML::Node& out) { out[key] = at(const_cast<Record&>(r)); });
   }
 
   // An enumeration, written by its names (ConfigNode::getEnum).
   template <typename E, typename Place>
   FieldTable& choice(const std::string& key, Place place, EnumNames<E> names) {
     Access<E> at = access<E>(place);
-    return add(key, [=](const ConfigNode& n, Record& r) { at(r) = n.getEnum(key, names, at(r)); },
-               [=](const Record& r, YAML::Node& out) { out[key] = enumName(names, at(const_cast<Record&>(r))); });
+    return add(
+        key, [=](const ConfigNode& n, Record& r) { at(r) = n.getEnum(key, names, at(r)); },
+        [=](const Record& r, YAML::Node& out) { out[key] = enumName(names, at(const_cast<Record&>(r))); });
   }
 
   // A list of numbers.
   template <typename Place>
   FieldTable& numbers(const std::string& key, Place place) {
     Access<std::vector<double>> at = access<std::vector<double>>(place);
-    return add(key, [=](const ConfigNode& n, Record& r) { at(r) = n.getDoubleList(key, at(r)); },
-               [=](const Record& r, YAML::Node& out) {
-                 YAML::Node list(YAML::NodeType::Sequence);
-                 for (double v : at(const_cast<Record&>(r))) list.push_back(v);
-                 out[key] = list;
-               });
+    return add(
+        key, [=](const ConfigNode& n, Record& r) { at(r) = n.getDoubleList(key, at(r)); },
+        [=](const Record& r, YAML::Node& out) {
+          YAML::Node list(YAML::NodeType::Sequence);
+          for (double v : at(const_cast<Record&>(r))) list.push_back(v);
+          out[key] = list;
+        });
   }
 
   // A nested mapping `key` read into a sub-record with its own table (its keys checked there).
   template <typename Sub, typename Place>
   FieldTable& section(const std::string& key, Place place, const FieldTable<Sub>& table) {
     Access<Sub> at = access<Sub>(place);
-    return add(key, [=](const ConfigNode& n, Record& r) { table.readInto(n.child(key), at(r)); },
-               [=](const Record& r, YAML::Node& out) { out[key] = table.dump(at(const_cast<Record&>(r))); });
+    return add(
+        key, [=](const ConfigNode& n, Record& r) { table.readInto(n.child(key), at(r)); },
+        [=](const Record& r, YAML::Node& out) { out[key] = table.dump(at(const_cast<Record&>(r))); });
   }
 
   // The fields of a sub-record at this level (no mapping of their own): `table`'s keys join this table's.
@@ -148,8 +155,13 @@ class FieldTable {
     for (const auto& f : table.fields_) {
       auto read = f.read;
       auto dump = f.dump;
-      add(f.key, read ? std::function<void(const ConfigNode&, Record&)>([=](const ConfigNode& n, Record& r) { read(n, at(r)); }) : nullptr,
-          dump ? std::function<void(const Record&, YAML::Node&)>([=](const Record& r, YAML::Node& out) { dump(at(const_cast<Record&>(r)), out); }) : nullptr);
+      add(f.key,
+          read
+              ? std::function<void(const ConfigNode&, Record&)>([=](const ConfigNode& n, Record& r) { read(n, at(r)); })
+              : nullptr,
+          dump ? std::function<void(const Record&, YAML::Node&)>(
+                     [=](const Record& r, YAML::Node& out) { dump(at(const_cast<Record&>(r)), out); })
+               : nullptr);
     }
     return *this;
   }

@@ -34,10 +34,10 @@ struct DatasetBuildOptions {
     return t;
   }();
   std::int64_t block_frames = 300;
-  double eval_fraction = 0.2;     // 1: the whole session is held out (a test session)
+  double eval_fraction = 0.2;  // 1: the whole session is held out (a test session)
   std::uint64_t seed = 0;
-  int compression = 1;            // deflate level 0-9 of the observation chunks
-  std::int64_t max_frames = 0;    // 0: the whole session
+  int compression = 1;          // deflate level 0-9 of the observation chunks
+  std::int64_t max_frames = 0;  // 0: the whole session
 
   // Reads the `dataset:` section; unknown keys are errors.
   static DatasetBuildOptions fromConfig(const ConfigNode& section);
@@ -48,8 +48,8 @@ struct DatasetBuildSummary {
   std::int64_t frames = 0;
   std::int64_t train_samples = 0;
   std::int64_t eval_samples = 0;
-  std::int64_t failures = 0;            // joint-frames masked as estimator failures
-  double valid_target_fraction = 0;     // valid facilitator joint-frames
+  std::int64_t failures = 0;         // joint-frames masked as estimator failures
+  double valid_target_fraction = 0;  // valid facilitator joint-frames
 };
 
 using BuildProgress = std::function<void(std::int64_t done, std::int64_t total)>;

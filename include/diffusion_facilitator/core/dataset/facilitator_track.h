@@ -28,9 +28,9 @@ struct FacilitatorTrackOptions {
 struct FacilitatorTrack {
   int joints = 0;
   std::int64_t frames = 0;
-  std::vector<float> x, y;            // frames x joints
-  std::vector<std::uint8_t> valid;    // frames x joints
-  std::int64_t failures = 0;          // joint-frames masked as estimator failures
+  std::vector<float> x, y;          // frames x joints
+  std::vector<std::uint8_t> valid;  // frames x joints
+  std::int64_t failures = 0;        // joint-frames masked as estimator failures
 
   std::size_t at(std::int64_t frame, int joint) const {
     return static_cast<std::size_t>(frame) * static_cast<std::size_t>(joints) + static_cast<std::size_t>(joint);

@@ -129,7 +129,8 @@ class DatasetReader {
 
 // The samples of a frame table: frames t whose chunk t+1..t+H lies in t's split segment and has a valid
 // entry. Shared by the builder (counts, statistics) and the reader, so both agree.
-std::vector<std::int64_t> sampleFrames(const DatasetFrames& frames, const ObservationSpec& spec, int split);  // split -1: all
+std::vector<std::int64_t> sampleFrames(const DatasetFrames& frames, const ObservationSpec& spec,
+                                       int split);  // split -1: all
 std::vector<std::int64_t> segmentStarts(const std::vector<std::uint8_t>& split);
 
 }  // namespace diffusion_facilitator

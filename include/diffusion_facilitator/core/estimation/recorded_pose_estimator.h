@@ -14,13 +14,13 @@
 namespace diffusion_facilitator {
 
 struct RecordedPoseOptions {
-  std::string source;                 // session folder (with session.yaml) or OpenPose JSON folder
+  std::string source;                               // session folder (with session.yaml) or OpenPose JSON folder
   KeypointFormat format = KeypointFormat::kBody25;  // of an OpenPose JSON folder: BODY_25 or COCO-18
-  std::string match = "stamp";        // "stamp" or "order"
-  double fps = 0.0;                   // 0: the session's fps, else 29.97
-  std::optional<double> start_stamp;  // stamp of frame 0; empty: the first stamp seen
-  bool loop = false;                  // past the last frame: wrap around (true) or no people (false)
-  int keypoint_width = 0;             // pixel space of the JSON; 0: the session's, else 1920 x 960
+  std::string match = "stamp";                      // "stamp" or "order"
+  double fps = 0.0;                                 // 0: the session's fps, else 29.97
+  std::optional<double> start_stamp;                // stamp of frame 0; empty: the first stamp seen
+  bool loop = false;                                // past the last frame: wrap around (true) or no people (false)
+  int keypoint_width = 0;                           // pixel space of the JSON; 0: the session's, else 1920 x 960
   int keypoint_height = 0;
 
   // Reads the `recorded` section: source (required), format, match, fps, start_stamp, loop,

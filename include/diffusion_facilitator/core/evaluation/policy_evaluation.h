@@ -23,9 +23,9 @@ namespace diffusion_facilitator {
 class Session;
 
 struct EvaluationOptions {
-  DatasetSplit split = DatasetSplit::kEval;  // kAll for a dataset of a held-out session
-  std::int64_t max_samples = 0;              // 0: all; else an even spread over the split
-  int samples = 20;                          // K
+  DatasetSplit split = DatasetSplit::kEval;     // kAll for a dataset of a held-out session
+  std::int64_t max_samples = 0;                 // 0: all; else an even spread over the split
+  int samples = 20;                             // K
   std::vector<double> horizons_s = {0.5, 1.0};  // horizons longer than the chunk are left out
 };
 

@@ -26,7 +26,7 @@ class ConfigNode;
 //   keypoints everyone's BODY_25 keypoints as a feature vector (keypoint_features.h), embedded by an MLP.
 enum class Conditioning { kRaw, kPlotted, kKeypoints };
 std::string conditioningName(Conditioning conditioning);  // "raw", "plotted", "keypoints"
-Conditioning parseConditioning(const std::string& name);   // throws ConfigError
+Conditioning parseConditioning(const std::string& name);  // throws ConfigError
 bool isImageConditioning(Conditioning conditioning);
 
 // The upper-body joints the package predicts by default: Nose, Neck, shoulders, elbows, wrists, eyes, ears.
@@ -35,13 +35,13 @@ std::vector<int> defaultFacilitatorJoints();
 struct ObservationSpec {
   Conditioning conditioning = Conditioning::kKeypoints;
   std::vector<int> joints = defaultFacilitatorJoints();  // BODY_25 indices of the predicted joints
-  int history = 2;          // To: observed frames, the newest and history-1 earlier ones
-  int history_stride = 3;   // frames between two observed frames (3 = 0.1 s at 29.97 fps)
-  int horizon = 30;         // H: predicted future frames (30 = 1.0 s)
-  int execute_steps = 8;    // k: steps of a chunk executed before the next decision (receding horizon)
-  int image_size = 64;      // raw / plotted: observation images are image_size x image_size
-  int max_people = 6;       // keypoints: person slots (the facilitator first, then the others)
-  int frame_width = kDefaultFrameWidth;   // the equirectangular frame the keypoints are in
+  int history = 2;                                       // To: observed frames, the newest and history-1 earlier ones
+  int history_stride = 3;                                // frames between two observed frames (3 = 0.1 s at 29.97 fps)
+  int horizon = 30;                                      // H: predicted future frames (30 = 1.0 s)
+  int execute_steps = 8;                 // k: steps of a chunk executed before the next decision (receding horizon)
+  int image_size = 64;                   // raw / plotted: observation images are image_size x image_size
+  int max_people = 6;                    // keypoints: person slots (the facilitator first, then the others)
+  int frame_width = kDefaultFrameWidth;  // the equirectangular frame the keypoints are in
   int frame_height = kDefaultFrameHeight;
   double fps = 29.97;
   double min_confidence = 0.05;  // a keypoint below it is missing (targets, features and plots alike)

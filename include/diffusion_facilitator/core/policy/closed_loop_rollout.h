@@ -57,8 +57,8 @@ class ClosedLoopRollout {
   ClosedLoopRollout(FacilitatorPolicy& policy, RestPose rest, ClosedLoopOptions options);
 
   // One camera frame (its people, possibly none). Throws InputError for a frame without a positive image
-  // size; what the policy throws passes through (the frame stays in the history; the skeleton does not move). A change of frame size
-  // starts the loop again from the rest pose.
+  // size; what the policy throws passes through (the frame stays in the history; the skeleton does not move). A change
+  // of frame size starts the loop again from the rest pose.
   ClosedLoopStep step(const PeopleFrame& camera);
   // Back to the rest pose with an empty history.
   void reset();

@@ -28,8 +28,8 @@
 namespace diffusion_facilitator {
 
 struct SkeletonBounds {
-  double rest_pull_time_s = 5.0;   // time constant of the pull toward rest; 0 = no pull
-  double max_root_offset = 0.10;   // radians
+  double rest_pull_time_s = 5.0;  // time constant of the pull toward rest; 0 = no pull
+  double max_root_offset = 0.10;  // radians
   double bone_min_ratio = 0.5;
   double bone_max_ratio = 1.2;
   // Throws ConfigError for a negative time, a non-positive offset, or ratios outside 0 < min <= 1 <= max.
@@ -57,14 +57,14 @@ class GeneratedSkeleton {
   Body25Pose toFrame(const std::array<Eigen::Vector2d, 25>& positions) const;
 
   EquirectGeometry frame_;
-  double seat_x_ = 0.0;    // pixel column of the seat direction
-  double decay_ = 1.0;     // per-step factor of the pull toward rest
+  double seat_x_ = 0.0;  // pixel column of the seat direction
+  double decay_ = 1.0;   // per-step factor of the pull toward rest
   double max_root_px_ = 0.0;
   SkeletonBounds bounds_;
   std::array<bool, 25> present_{};
   std::array<double, 25> confidence_{};
-  std::array<Eigen::Vector2d, 25> rest_{};     // x: pixels from seat_x_ (seam-free), y: image row
-  std::array<double, 25> reach_px_{};          // bound of each joint's distance from rest, pixels
+  std::array<Eigen::Vector2d, 25> rest_{};  // x: pixels from seat_x_ (seam-free), y: image row
+  std::array<double, 25> reach_px_{};       // bound of each joint's distance from rest, pixels
   std::array<Eigen::Vector2d, 25> current_{};
 };
 

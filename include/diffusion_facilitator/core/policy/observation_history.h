@@ -22,7 +22,7 @@ class ObservationHistory {
  private:
   int history_;
   int stride_;
-  std::size_t keep_;  // lookbackFrames() + 1
+  std::size_t keep_;                  // lookbackFrames() + 1
   std::deque<ObservedFrame> frames_;  // newest first
 };
 

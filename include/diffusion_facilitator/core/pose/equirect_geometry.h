@@ -35,7 +35,9 @@ class EquirectGeometry {
   // Any non-zero vector; throws InputError for the zero vector.
   Eigen::Vector2d directionToPixel(const Eigen::Vector3d& direction) const;
   // Projection of a 3D point given in the camera frame (metres); same as directionToPixel.
-  Eigen::Vector2d projectPoint(const Eigen::Vector3d& point_in_camera) const { return directionToPixel(point_in_camera); }
+  Eigen::Vector2d projectPoint(const Eigen::Vector3d& point_in_camera) const {
+    return directionToPixel(point_in_camera);
+  }
 
   // Shortest horizontal difference to - from across the seam, in (-W/2, W/2].
   double wrappedDx(double from_x, double to_x) const;

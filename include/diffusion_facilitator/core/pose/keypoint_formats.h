@@ -17,16 +17,38 @@ constexpr int kBody25Count = 25;
 
 // BODY_25 indices, so that code says kRWrist rather than 4.
 enum Body25 : int {
-  kNose = 0, kNeck, kRShoulder, kRElbow, kRWrist, kLShoulder, kLElbow, kLWrist, kMidHip, kRHip, kRKnee,
-  kRAnkle, kLHip, kLKnee, kLAnkle, kREye, kLEye, kREar, kLEar, kLBigToe, kLSmallToe, kLHeel, kRBigToe,
-  kRSmallToe, kRHeel
+  kNose = 0,
+  kNeck,
+  kRShoulder,
+  kRElbow,
+  kRWrist,
+  kLShoulder,
+  kLElbow,
+  kLWrist,
+  kMidHip,
+  kRHip,
+  kRKnee,
+  kRAnkle,
+  kLHip,
+  kLKnee,
+  kLAnkle,
+  kREye,
+  kLEye,
+  kREar,
+  kLEar,
+  kLBigToe,
+  kLSmallToe,
+  kLHeel,
+  kRBigToe,
+  kRSmallToe,
+  kRHeel
 };
 
 using LimbPair = std::pair<int, int>;
 
 struct KeypointFormatInfo {
   KeypointFormat format;
-  std::string name;                     // "BODY_25", "COCO-18", "COCO-17", "REP-155"
+  std::string name;                      // "BODY_25", "COCO-18", "COCO-17", "REP-155"
   std::vector<std::string> joint_names;  // in the format's order
   std::vector<LimbPair> limbs;           // pairs of indices in the format's order
 };

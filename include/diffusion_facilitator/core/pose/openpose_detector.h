@@ -15,7 +15,7 @@ struct OpenPoseDetectorOptions {
   std::string model_path;   // .caffemodel or .onnx
   std::string config_path;  // .prototxt for Caffe; empty for ONNX
   KeypointFormat format = KeypointFormat::kBody25;
-  int input_width = 368;    // network input, multiples of 8 (OpenPose's default height is 368)
+  int input_width = 368;  // network input, multiples of 8 (OpenPose's default height is 368)
   int input_height = 368;
   OpenPoseDecoderOptions decoder;
 };

@@ -14,11 +14,11 @@
 namespace diffusion_facilitator {
 
 struct PanoramaViewOptions {
-  int count = 6;                     // views evenly spaced in azimuth
-  double horizontal_fov = 1.5708;    // radians (90 degrees); count x fov must exceed 2 pi (overlap)
-  double pitch = -0.1745;            // radians (-10 degrees: looks slightly down at seated people)
-  double yaw_offset = 0.0;           // azimuth of the first view, radians
-  int width = 0, height = 0;         // view size in pixels; 0 takes the detector's preferred size
+  int count = 6;                   // views evenly spaced in azimuth
+  double horizontal_fov = 1.5708;  // radians (90 degrees); count x fov must exceed 2 pi (overlap)
+  double pitch = -0.1745;          // radians (-10 degrees: looks slightly down at seated people)
+  double yaw_offset = 0.0;         // azimuth of the first view, radians
+  int width = 0, height = 0;       // view size in pixels; 0 takes the detector's preferred size
 };
 
 struct PanoramaPoseOptions {

@@ -14,9 +14,9 @@
 namespace diffusion_facilitator {
 
 struct PerspectiveViewSpec {
-  double yaw = 0.0;                 // azimuth of the view's optical axis, radians (same sense as azimuth)
-  double pitch = 0.0;               // elevation of the optical axis, radians (negative looks down)
-  double horizontal_fov = 1.5708;   // radians, in (0, pi)
+  double yaw = 0.0;                // azimuth of the view's optical axis, radians (same sense as azimuth)
+  double pitch = 0.0;              // elevation of the optical axis, radians (negative looks down)
+  double horizontal_fov = 1.5708;  // radians, in (0, pi)
   int width = 640;
   int height = 480;
 };

@@ -9,9 +9,9 @@
 namespace diffusion_facilitator {
 
 struct PosePlotOptions {
-  int size = 128;             // output is size x size, BGR uint8
-  int limb_thickness = 1;     // pixels of the output image
-  int joint_radius = 1;       // pixels of the output image; 0 draws no joint dots
+  int size = 128;          // output is size x size, BGR uint8
+  int limb_thickness = 1;  // pixels of the output image
+  int joint_radius = 1;    // pixels of the output image; 0 draws no joint dots
   double min_confidence = 0.05;
 };
 

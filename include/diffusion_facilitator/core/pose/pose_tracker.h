@@ -15,9 +15,9 @@
 namespace diffusion_facilitator {
 
 struct PoseTrackerOptions {
-  double max_match_angle = 0.35;   // radians: a detection further than this from every track starts a new one
-  double skeleton_weight = 1.0;    // weight of the skeleton distance against the centre distance
-  double max_gap = 1.0;            // seconds a track is kept without detections
+  double max_match_angle = 0.35;  // radians: a detection further than this from every track starts a new one
+  double skeleton_weight = 1.0;   // weight of the skeleton distance against the centre distance
+  double max_gap = 1.0;           // seconds a track is kept without detections
   // The facilitator: by seat (azimuth of where they sit, radians) or by track id; at most one is set.
   std::optional<double> facilitator_azimuth;
   double facilitator_azimuth_tolerance = 0.5;  // radians around the seat

@@ -34,7 +34,7 @@ struct PoseNetDecoderOptions {
   double nms_radius = 20.0;           // pixels of the network input
   double min_pose_score = 0.25;       // mean part score over the non-suppressed parts
   int max_poses = 10;
-  int refine_steps = 2;               // offset refinements when following a displacement
+  int refine_steps = 2;  // offset refinements when following a displacement
 };
 
 struct PoseNetPose {

@@ -31,9 +31,9 @@ enum class KeypointCheck { kKept, kWrapped, kDropped };
 KeypointCheck checkRecordedKeypoint(Keypoint& k, const EquirectGeometry& frame);
 
 struct RecordedPeopleOptions {
-  int default_width = kDefaultFrameWidth;   // pixel space of a frame that does not say its own (image size 0)
+  int default_width = kDefaultFrameWidth;  // pixel space of a frame that does not say its own (image size 0)
   int default_height = kDefaultFrameHeight;
-  bool require_equirect = true;  // refuse frames whose width is not twice their height
+  bool require_equirect = true;                // refuse frames whose width is not twice their height
   std::optional<PoseTrackerOptions> tracking;  // set: ids and roles are reassigned by the tracker
 
   // From a pose configuration's root (config/pose.yaml): its `tracking` section, off unless

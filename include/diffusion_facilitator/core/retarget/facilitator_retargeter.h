@@ -20,23 +20,23 @@ namespace diffusion_facilitator {
 
 // What a FacilitatorAction message carries, without ROS.
 struct RetargetInput {
-  double stamp = 0.0;               // seconds (the observation's stamp)
+  double stamp = 0.0;  // seconds (the observation's stamp)
   // When the result is published, seconds on a monotonic clock (retarget_node: the action's arrival);
   // NaN = not given (offline): the velocity limit then holds in stamp time only. See JointCommandFilter.
   double wall_time = std::numeric_limits<double>::quiet_NaN();
-  int image_width = 0;              // the equirectangular frame the keypoints are in
+  int image_width = 0;  // the equirectangular frame the keypoints are in
   int image_height = 0;
-  std::vector<int> joints;          // BODY_25 indices
-  std::vector<Keypoint> current;    // one per joint; confidence 0 = unknown
-  Eigen::MatrixXf dx;               // steps x joints, pixels per step (may have 0 rows: current pose only)
+  std::vector<int> joints;        // BODY_25 indices
+  std::vector<Keypoint> current;  // one per joint; confidence 0 = unknown
+  Eigen::MatrixXf dx;             // steps x joints, pixels per step (may have 0 rows: current pose only)
   Eigen::MatrixXf dy;
 };
 
 struct RetargetOutput {
   double stamp = 0.0;
-  std::vector<double> positions;    // one per RobotJointLimits::joints()
-  bool facilitator_seen = false;    // false: every joint held its last position
-  int joints_updated = 0;           // how many robot joints got a new target
+  std::vector<double> positions;  // one per RobotJointLimits::joints()
+  bool facilitator_seen = false;  // false: every joint held its last position
+  int joints_updated = 0;         // how many robot joints got a new target
 };
 
 class FacilitatorRetargeter {

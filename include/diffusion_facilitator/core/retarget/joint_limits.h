@@ -13,7 +13,7 @@ struct JointLimit {
   bool continuous = false;  // no position limits (lower/upper are then -inf/+inf)
   double lower = 0.0;       // radians (metres for prismatic joints)
   double upper = 0.0;
-  double velocity = 0.0;    // rad/s; +inf when the URDF gives none (0 in a URDF means "not given")
+  double velocity = 0.0;  // rad/s; +inf when the URDF gives none (0 in a URDF means "not given")
 
   // Clamps a position into [lower, upper].
   double clamp(double position) const;

@@ -13,15 +13,20 @@ namespace diffusion_facilitator {
 struct JointMapping {
   std::string robot_joint;  // name in the URDF
   double gain = 1.0;
-  double offset = 0.0;      // radians
+  double offset = 0.0;  // radians
   bool enabled = true;
 };
 
 // The quantities SkeletonMapper measures; each one drives one robot joint.
 enum class MappedQuantity {
-  kHeadPan, kHeadTilt,
-  kRightShoulderPitch, kRightShoulderRoll, kRightElbow,
-  kLeftShoulderPitch, kLeftShoulderRoll, kLeftElbow
+  kHeadPan,
+  kHeadTilt,
+  kRightShoulderPitch,
+  kRightShoulderRoll,
+  kRightElbow,
+  kLeftShoulderPitch,
+  kLeftShoulderRoll,
+  kLeftElbow
 };
 constexpr int kMappedQuantityCount = 8;
 // "head_pan", "head_tilt", "right_shoulder_pitch", ... (the keys under `joints:` in the YAML).

@@ -16,7 +16,7 @@ struct DisplacementStats {
   std::int64_t frames = 0;  // frames seen
   std::int64_t pairs = 0;   // consecutive pairs with the joint valid in both
   double mean = 0.0;
-  double stddev = 0.0;      // sample standard deviation
+  double stddev = 0.0;  // sample standard deviation
   double min = 0.0;
   double max = 0.0;
   double range() const { return max - min; }

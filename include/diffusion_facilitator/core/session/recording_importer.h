@@ -11,17 +11,17 @@
 namespace diffusion_facilitator {
 
 struct RecordingImportOptions {
-  std::string name;                        // default: the output folder's name
-  std::string style;                       // teacher, musician, music_teacher or "" (unknown)
+  std::string name;   // default: the output folder's name
+  std::string style;  // teacher, musician, music_teacher or "" (unknown)
   KeypointFormat format = KeypointFormat::kBody25;
   // Who the facilitator is: a person_id of the files (when OpenPose ran with tracking), or else the
   // track sitting nearest this azimuth (degrees, 0 = image centre). One of the two is required unless the
   // files carry roles.
   int facilitator_id = -1;
-  double facilitator_azimuth_deg = 1e9;    // unset
-  double fps = 0.0;                        // 0: the video's own rate
+  double facilitator_azimuth_deg = 1e9;  // unset
+  double fps = 0.0;                      // 0: the video's own rate
   bool overwrite = false;
-  double max_track_jump_px = 150.0;        // untracked files: a person moving further than this is a new track
+  double max_track_jump_px = 150.0;  // untracked files: a person moving further than this is a new track
 };
 
 // Checks everything before writing: the video opens and its frames are counted by reading them, every JSON

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
+#include <opencv2/core.hpp>
 
 #include "diffusion_facilitator/core/pose/frame_size.h"
 #include "diffusion_facilitator/core/pose/keypoint.h"

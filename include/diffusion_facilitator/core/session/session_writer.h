@@ -20,7 +20,7 @@ struct SessionWriterOptions {
   bool ground_truth = true;  // write ground_truth/
   bool images = false;       // write frames/
   int jpeg_quality = 90;
-  bool overwrite = false;    // replace an existing session in the folder (kept until finish())
+  bool overwrite = false;  // replace an existing session in the folder (kept until finish())
 };
 
 class SessionWriter {
@@ -37,7 +37,8 @@ class SessionWriter {
   // writer was opened with ground_truth, `image` (BGR 8-bit) when with images.
   void writeFrame(const PeopleFrame& keypoints, const PeopleFrame* truth = nullptr, const cv::Mat* image = nullptr);
   // The same with an image already JPEG-encoded (e.g. on another thread).
-  void writeFrameEncoded(const PeopleFrame& keypoints, const PeopleFrame* truth, const std::vector<unsigned char>& jpeg);
+  void writeFrameEncoded(const PeopleFrame& keypoints, const PeopleFrame* truth,
+                         const std::vector<unsigned char>& jpeg);
 
   std::int64_t framesWritten() const { return frames_; }
   // Where another file of the session (e.g. an imported video) is to be written before finish(), so that it

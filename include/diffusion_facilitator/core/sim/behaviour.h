@@ -18,8 +18,8 @@ namespace diffusion_facilitator {
 // What everyone can see at a frame: the discussion and the people's head positions (camera frame).
 struct SceneView {
   const Discussion* discussion = nullptr;
-  std::vector<int> ids;                     // seat ids, in seat order
-  std::vector<Eigen::Vector3d> heads;       // head centres, same order
+  std::vector<int> ids;                // seat ids, in seat order
+  std::vector<Eigen::Vector3d> heads;  // head centres, same order
   std::vector<Eigen::Vector3d> seat_origins;
   Eigen::Vector3d headOf(int id) const;
   Eigen::Vector3d seatOf(int id) const;

@@ -19,8 +19,8 @@ namespace diffusion_facilitator {
 
 // Body measurements and looks of one person, drawn once per session.
 struct BodyShape {
-  double hip_height = 0.50;      // above the floor when seated
-  double torso_length = 0.50;    // mid-hip to neck
+  double hip_height = 0.50;    // above the floor when seated
+  double torso_length = 0.50;  // mid-hip to neck
   double shoulder_half = 0.19;
   double hip_half = 0.12;
   double upper_arm = 0.29;
@@ -28,7 +28,7 @@ struct BodyShape {
   double head_radius = 0.105;
   double thigh = 0.45;
   double shin = 0.46;
-  cv::Scalar skin;       // BGR
+  cv::Scalar skin;  // BGR
   cv::Scalar shirt;
   cv::Scalar trousers;
   cv::Scalar hair;
@@ -64,7 +64,7 @@ struct Skeleton3D {
   std::array<Eigen::Vector3d, 25> joints;
   std::array<bool, 25> visible{};  // not hidden by the table or by the head itself
   Eigen::Vector3d head_center;
-  Eigen::Vector3d head_forward;    // unit, including pitch
+  Eigen::Vector3d head_forward;  // unit, including pitch
   Eigen::Vector3d head_up;
   Eigen::Vector3d elbow_pole[2];
 };

@@ -18,8 +18,8 @@ struct Turn {
 };
 
 struct DiscussionState {
-  int speaker = -1;            // seat id of who has the floor, -1 in a silence
-  double turn_elapsed = 0.0;   // seconds into the current turn
+  int speaker = -1;           // seat id of who has the floor, -1 in a silence
+  double turn_elapsed = 0.0;  // seconds into the current turn
   double silence_elapsed = 0.0;
   bool invite_pending = false;  // the facilitator has invited someone who has not started yet
 };

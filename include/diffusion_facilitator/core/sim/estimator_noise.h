@@ -15,8 +15,8 @@ namespace diffusion_facilitator {
 
 class EstimatorNoise {
  public:
-  EstimatorNoise(const EstimatorNoiseParams& params, const EquirectGeometry& geometry, double fps,
-                 std::size_t people, std::uint64_t seed);
+  EstimatorNoise(const EstimatorNoiseParams& params, const EquirectGeometry& geometry, double fps, std::size_t people,
+                 std::uint64_t seed);
 
   // `person` indexes the people (seat order); `large_outlier_px` is the size of this recording's large
   // failures for that person. `clean_previous` is the previous frame's clean pose (for motion blur).

@@ -46,7 +46,7 @@ class SceneRenderer {
   int table_row_ = 0;              // first image row that is all table (the table hides what is behind)
   Eigen::Vector3d light_dir_;      // toward the main light (a window), camera frame
   double flicker_phase_ = 0.0;
-  int empty_seat_ = -1;            // seat index drawn without a person (the robot's seat), -1 if none
+  int empty_seat_ = -1;  // seat index drawn without a person (the robot's seat), -1 if none
 };
 
 }  // namespace diffusion_facilitator

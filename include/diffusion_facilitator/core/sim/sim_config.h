@@ -45,33 +45,33 @@ struct SceneParams {
 
 // How one facilitator style moves. Gesture sizes are metres of wrist travel; rates are per minute.
 struct StyleParams {
-  double speak_share = 0.2;           // share of turns the facilitator takes
-  double speak_gesture_rate = 10.0;   // gestures per minute while the facilitator speaks
-  double listen_gesture_rate = 2.0;   // small gestures (adjusting, touching the chin) per minute otherwise
-  double gesture_min_m = 0.08;        // wrist travel of one stroke
+  double speak_share = 0.2;          // share of turns the facilitator takes
+  double speak_gesture_rate = 10.0;  // gestures per minute while the facilitator speaks
+  double listen_gesture_rate = 2.0;  // small gestures (adjusting, touching the chin) per minute otherwise
+  double gesture_min_m = 0.08;       // wrist travel of one stroke
   double gesture_max_m = 0.30;
-  double stroke_min_s = 0.25;         // duration of one stroke
+  double stroke_min_s = 0.25;  // duration of one stroke
   double stroke_max_s = 0.6;
-  int strokes_min = 1;                // strokes per gesture (beats repeat)
+  int strokes_min = 1;  // strokes per gesture (beats repeat)
   int strokes_max = 3;
-  double invite_reach_m = 0.35;       // how far the arm extends toward an invited participant
-  double idle_drift_m = 0.006;        // slow drift of a resting hand
-  double sway_m = 0.0;                // rhythmic torso sway (musicians)
+  double invite_reach_m = 0.35;  // how far the arm extends toward an invited participant
+  double idle_drift_m = 0.006;   // slow drift of a resting hand
+  double sway_m = 0.0;           // rhythmic torso sway (musicians)
   double nod_amplitude_rad = 0.12;
-  double rhythm_rate = 0.0;           // episodes per minute of beating time with the right hand
-  double rhythm_amplitude_m = 0.05;   // wrist travel of one beat
-  double rhythm_hz = 1.5;             // beats per second
-  double outlier_max_px = 150.0;      // size of the rare large estimator failure on this recording
+  double rhythm_rate = 0.0;          // episodes per minute of beating time with the right hand
+  double rhythm_amplitude_m = 0.05;  // wrist travel of one beat
+  double rhythm_hz = 1.5;            // beats per second
+  double outlier_max_px = 150.0;     // size of the rare large estimator failure on this recording
 };
 
 // How the pose estimator errs (applied to every person; the large failures take their size per style).
 struct EstimatorNoiseParams {
   double jitter_px = 0.7;              // per-coordinate white noise, standard deviation
-  double jitter_motion_gain = 0.04;     // extra jitter per pixel/frame of true motion (motion blur)
-  double drift_px = 0.5;                // slowly varying offset (AR(1)), standard deviation
-  double dropout_rate = 0.002;          // per joint and frame: the point goes missing for a few frames
-  double small_outlier_rate = 0.0006;   // per joint and frame: a jump of small_outlier_px for 1-2 frames
-  double outlier_motion_gain = 0.001;   // extra small-outlier rate per pixel/frame of true motion (blur)
+  double jitter_motion_gain = 0.04;    // extra jitter per pixel/frame of true motion (motion blur)
+  double drift_px = 0.5;               // slowly varying offset (AR(1)), standard deviation
+  double dropout_rate = 0.002;         // per joint and frame: the point goes missing for a few frames
+  double small_outlier_rate = 0.0006;  // per joint and frame: a jump of small_outlier_px for 1-2 frames
+  double outlier_motion_gain = 0.001;  // extra small-outlier rate per pixel/frame of true motion (blur)
   double small_outlier_min_px = 8.0;
   double small_outlier_max_px = 45.0;
   double large_interval_min_s = 120.0;  // a large failure per limb end happens every [min, max] seconds
@@ -81,12 +81,12 @@ struct EstimatorNoiseParams {
 };
 
 struct DiscussionParams {
-  double turn_median_s = 6.0;     // log-normal turn length
+  double turn_median_s = 6.0;  // log-normal turn length
   double turn_sigma = 0.6;
-  double pause_mean_s = 1.0;      // exponential pause between turns
-  double long_pause_s = 3.0;      // the facilitator invites a quiet participant after this silence
-  double invite_pause_prob = 0.2; // share of pauses that grow long (nobody takes the floor)
-  double long_turn_s = 6.0;       // the facilitator nods in turns longer than this
+  double pause_mean_s = 1.0;       // exponential pause between turns
+  double long_pause_s = 3.0;       // the facilitator invites a quiet participant after this silence
+  double invite_pause_prob = 0.2;  // share of pauses that grow long (nobody takes the floor)
+  double long_turn_s = 6.0;        // the facilitator nods in turns longer than this
 };
 
 struct SimulatorConfig {

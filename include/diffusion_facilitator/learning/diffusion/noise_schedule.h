@@ -22,15 +22,16 @@ class NoiseSchedule {
   // from N(0, I) matches what the network was trained on. This matters most for high-dimensional action chunks:
   // with the linear schedule every one of the D dimensions keeps sqrt(0.603) of its signal at t = T, so the
   // gap between the true x_T and N(0, I) (their KL divergence) grows in proportion to D. beta_T is max_beta
-  // (capped), so alpha_T = 1 - max_beta > 0, alphaBar stays in (0, 1) and no step divides by zero. Throws ConfigError unless steps >= 1, 0 < max_beta < 1 and offset >= 0.
+  // (capped), so alpha_T = 1 - max_beta > 0, alphaBar stays in (0, 1) and no step divides by zero. Throws ConfigError
+  // unless steps >= 1, 0 < max_beta < 1 and offset >= 0.
   static NoiseSchedule squaredCosine(int steps = 50, double max_beta = 0.999, double offset = 0.008);
 
   const std::string& name() const { return name_; }  // "linear" or "squared_cosine"
   int steps() const { return steps_; }
   double beta(int t) const;
-  double alpha(int t) const;             // 1 - beta_t
-  double alphaBar(int t) const;          // prod_{s<=t} alpha_s, in (0, 1) for every t in 1..T
-  double sigma(int t) const;             // sqrt(beta_t): the reverse step's noise scale
+  double alpha(int t) const;     // 1 - beta_t
+  double alphaBar(int t) const;  // prod_{s<=t} alpha_s, in (0, 1) for every t in 1..T
+  double sigma(int t) const;     // sqrt(beta_t): the reverse step's noise scale
   // Coefficient of the predicted noise in the reverse step: beta_t / sqrt(1 - alphabar_t).
   double epsilonCoefficient(int t) const;
 

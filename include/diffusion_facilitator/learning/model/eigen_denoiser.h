@@ -90,7 +90,7 @@ class EigenDenoiser {
     Eigen::VectorXf residual1_scale;  // norm1's scale / 1.414, applied to the block's input
     Eigen::MatrixXf ff1_weight;       // [feedforward_dim, token_dim]
     Eigen::VectorXf ff1_bias;
-    Eigen::MatrixXf ff2_weight;       // [token_dim, feedforward_dim], norm2's scale folded in
+    Eigen::MatrixXf ff2_weight;  // [token_dim, feedforward_dim], norm2's scale folded in
     Eigen::VectorXf ff2_bias;
     Eigen::VectorXf residual2_scale;
   };

@@ -10,11 +10,11 @@
 #include <torch/nn/module.h>
 #include <torch/nn/pimpl.h>
 
+#include "diffusion_facilitator/core/observation/observation_spec.h"
 #include "diffusion_facilitator/learning/diffusion/noise_schedule.h"
 #include "diffusion_facilitator/learning/diffusion/sampler.h"
 #include "diffusion_facilitator/learning/model/image_encoder.h"
 #include "diffusion_facilitator/learning/model/transformer_denoiser.h"
-#include "diffusion_facilitator/core/observation/observation_spec.h"
 
 namespace diffusion_facilitator {
 
@@ -31,7 +31,7 @@ struct PolicyNetworkConfig {
   std::string schedule = "linear";  // linear (the paper's) | squared_cosine
   int diffusion_steps = 50;
   double beta_first = 1e-4, beta_last = 0.02, max_beta = 0.999;
-  SamplerOptions sampler;           // Diffusion-X T = 50, M = 8 by default
+  SamplerOptions sampler;  // Diffusion-X T = 50, M = 8 by default
   // What the denoiser predicts: the noise (epsilon, Pearce et al.) or the clean chunk (sample). The
   // samplers always receive noise; a sample prediction is converted, eps = (a_t - sqrt(ab) a_0) / sqrt(1 - ab).
   std::string prediction = "epsilon";

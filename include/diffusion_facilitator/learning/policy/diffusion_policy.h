@@ -51,7 +51,7 @@ class DiffusionPolicy : public FacilitatorPolicy {
   int networkCallsPerDecision() const override;
   std::string name() const override;
 
-  std::string kindName() const;  // "diffusion" or "mse"
+  std::string kindName() const;       // "diffusion" or "mse"
   std::string inferenceName() const;  // "eigen" or "libtorch": what predict() runs
   std::string description() const;
 
@@ -62,7 +62,8 @@ class DiffusionPolicy : public FacilitatorPolicy {
 };
 
 // The factory a node calls: any trained policy kind behind the FacilitatorPolicy interface.
-std::unique_ptr<FacilitatorPolicy> loadFacilitatorPolicy(const std::string& folder, const PolicyLoadOptions& options = {});
+std::unique_ptr<FacilitatorPolicy> loadFacilitatorPolicy(const std::string& folder,
+                                                         const PolicyLoadOptions& options = {});
 
 // The checkpoint's rest pose, where a robot's generated facilitator starts (closed loop). Throws FormatError
 // for an unreadable checkpoint and ConfigError, naming the folder and what to do, for one made before rest

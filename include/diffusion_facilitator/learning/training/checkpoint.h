@@ -18,9 +18,9 @@
 #include <torch/optim/optimizer.h>
 
 #include "diffusion_facilitator/core/dataset/action_normalization.h"
-#include "diffusion_facilitator/learning/model/policy_network.h"
 #include "diffusion_facilitator/core/observation/observation_spec.h"
 #include "diffusion_facilitator/core/policy/rest_pose.h"
+#include "diffusion_facilitator/learning/model/policy_network.h"
 
 namespace diffusion_facilitator {
 

@@ -21,8 +21,8 @@ struct TrainerOptions {
   double learning_rate = 1e-4;
   bool cosine_decay = true;
   std::uint64_t seed = 0;
-  std::string device = "cpu";       // "cpu", "cuda", "cuda:N"
-  int threads = 0;                   // 0: libtorch's default (OMP_NUM_THREADS)
+  std::string device = "cpu";            // "cpu", "cuda", "cuda:N"
+  int threads = 0;                       // 0: libtorch's default (OMP_NUM_THREADS)
   std::int64_t max_steps_per_epoch = 0;  // 0: the whole training split every epoch
   int epochs_this_run = 0;               // stop after this many epochs (0: run to `epochs`); resume later
   double progress_interval_s = 0.5;
