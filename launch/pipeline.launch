@@ -23,6 +23,7 @@
   <arg name="queue_size" default="2" doc="subscriber queues of pose_node and policy_node: small for a live camera (stale frames are dropped), larger for replays (every frame processed)"/>
   <arg name="policy_threads" default="1" doc="libtorch threads of a trained policy; 1 is fastest on a 2-core machine that also runs pose extraction (0: libtorch's default)"/>
   <arg name="policy_inference" default="auto" doc="auto: a trained denoiser runs on the Eigen path where the checkpoint allows it (about twice as fast as libtorch at the compact size); eigen; libtorch"/>
+  <arg name="policy_decisions" default="worker" doc="worker: a chunked policy decides on a worker thread while the frames execute the current chunk; inline: the due frame waits for the decision"/>
   <arg name="rviz" default="false"/>
 
   <param name="robot_description" textfile="$(arg urdf)"/>
@@ -42,6 +43,7 @@
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="threads" value="$(arg policy_threads)"/>
     <param name="inference" value="$(arg policy_inference)"/>
+    <param name="decisions" value="$(arg policy_decisions)"/>
     <param name="conditioning" value="$(arg conditioning)"/>
     <param name="image_transport" value="$(arg image_transport)"/>
     <remap from="image_raw" to="$(arg image)"/>

@@ -23,6 +23,7 @@
   <arg name="facilitator_azimuth" default="0.0" doc="azimuth (rad) at which the camera sees the robot's (= the facilitator's) seat"/>
   <arg name="facilitator_source" default="observed" doc="observed: the policy moves the recorded facilitator; generated: what the robot would have done in the facilitator's seat (closed loop)"/>
   <arg name="hold_rate" default="10.0"/>
+  <arg name="policy_decisions" default="worker" doc="worker: a chunked policy decides on a worker thread while frames execute the current chunk; inline: the due frame waits"/>
   <arg name="rviz" default="false"/>
   <arg name="measure_latency" default="false" doc="run latency_monitor: image -> joint_states median / p95, printed when the bag ends"/>
   <arg name="latency_output" default="" doc="CSV of the per-frame latencies (with measure_latency)"/>
@@ -45,6 +46,7 @@
 
   <include file="$(find diffusion_facilitator)/launch/pipeline.launch">
     <arg name="checkpoint" value="$(arg checkpoint)"/>
+    <arg name="policy_decisions" value="$(arg policy_decisions)"/>
     <arg name="conditioning" value="$(arg conditioning)"/>
     <arg name="pose_backend" value="$(arg pose_backend)"/>
     <arg name="pose_config" value="$(arg pose_config)"/>

@@ -38,8 +38,11 @@
     <param name="height" value="$(arg height)"/>
   </node>
 
+  <arg name="policy_decisions" default="worker" doc="worker: a chunked policy decides on a worker thread while frames execute the current chunk; inline: the due frame waits"/>
+
   <include file="$(find diffusion_facilitator)/launch/pipeline.launch">
     <arg name="checkpoint" value="$(arg checkpoint)"/>
+    <arg name="policy_decisions" value="$(arg policy_decisions)"/>
     <arg name="conditioning" value="$(arg conditioning)"/>
     <arg name="pose_backend" value="$(arg pose_backend)"/>
     <arg name="pose_config" value="$(arg pose_config)"/>

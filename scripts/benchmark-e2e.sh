@@ -8,7 +8,8 @@
 #                 else no_motion)
 #     POSE        posenet (the default backend, poses from the frames) or recorded (the session's keypoints)
 # Settings by environment: DF_E2E_SECONDS (30, length of the simulated session), DF_E2E_DIR (a work folder,
-# default build/e2e; the session and bag are reused when present).
+# default build/e2e; the session and bag are reused when present), DF_E2E_DECISIONS (worker or inline:
+# where policy_node makes a chunked policy's decisions).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 checkpoint="${1:-}"
@@ -19,6 +20,7 @@ if [ -z "$checkpoint" ]; then
 fi
 case "$pose" in posenet | recorded) ;; *) echo "benchmark-e2e: POSE must be posenet or recorded, got '$pose'" >&2; exit 2 ;; esac
 seconds="${DF_E2E_SECONDS:-30}"
+decisions="${DF_E2E_DECISIONS:-worker}"
 work="${DF_E2E_DIR:-$DF_WS_DIR/e2e}"
 mkdir -p "$work"
 session="$work/session_${seconds}s"
@@ -27,13 +29,13 @@ if [ ! -f "$session/session.yaml" ]; then
   "$DF_BIN_DIR/simulate_session" --out "$session" --set "duration_s=$seconds" --set seed=7 --overwrite >/dev/null
 fi
 [ -f "$bag" ] || "$DF_BIN_DIR/session_to_bag" "$session" "$bag" >/dev/null
-log="$work/replay_$(basename "$checkpoint")_$pose.log"
+log="$work/replay_$(basename "$checkpoint")_${pose}_$decisions.log"
 pose_args=()
 if [ "$pose" = recorded ]; then pose_args=(pose_backend:=recorded "keypoints:=$session"); fi
 
-echo "[e2e] $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg); checkpoint $checkpoint, pose $pose, ${seconds} s bag"
+echo "[e2e] $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg); checkpoint $checkpoint, pose $pose, decisions $decisions, ${seconds} s bag"
 "$DF_SOURCE_DIR/scripts/with-devel-env.sh" "$DF_WS_DIR" roslaunch diffusion_facilitator replay.launch \
-  "bag:=$bag" "checkpoint:=$checkpoint" measure_latency:=true "${pose_args[@]}" >"$log" 2>&1 &
+  "bag:=$bag" "checkpoint:=$checkpoint" "policy_decisions:=$decisions" measure_latency:=true "${pose_args[@]}" >"$log" 2>&1 &
 launch_pid=$!
 # The latency monitor prints its line once the bag has ended (and shuts itself down); then stop the rest.
 deadline=$((SECONDS + seconds * 3 + 120))
@@ -49,9 +51,9 @@ if [ -z "$monitor" ]; then
   tail -20 "$log"
   exit 1
 fi
-/usr/bin/python3 - "$monitor" "$seconds" "$log" <<'EOF'
+/usr/bin/python3 - "$monitor" "$seconds" "$log" "$decisions" <<'EOF'
 import re, sys
-line, seconds, log = sys.argv[1], float(sys.argv[2]), sys.argv[3]
+line, seconds, log, decisions = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4]
 num = lambda pattern: float(re.search(pattern, line).group(1))
 measured, median, p95 = num(r"(\d+) frames \(after"), num(r"median ([\d.]+) ms"), num(r"p95 ([\d.]+) ms")
 missing = re.search(r"(\d+) of (\d+) frames gave no joint_states", line)
@@ -70,8 +72,14 @@ if pose:
     n, dec, dec95, est, est95, plot, plotted = pose[-1]
     plot_text = f"plot {plot} ms" if int(plotted) else "no plot (nobody subscribed)"
     print(f"pose_node per frame: decode {dec} ms (p95 {dec95}), pose {est} ms (p95 {est95}), {plot_text}")
+decided = re.findall(r"policy_node: (\d+) decisions, median ([\d.]+) ms, p95 ([\d.]+) ms; chunks entered (\d+) frames "
+                     r"late \(median, max (\d+)\); (\d+) frames waited", text)
 if policy:
     n, med, p = policy[-1]
-    print(f"policy_node per frame: {med} ms median (p95 {p}), decisions included (one every execute_steps frames)")
+    print(f"policy_node per frame: {med} ms median (p95 {p}), from people in to action out")
+if decided:
+    n, med, p, lag, lag_max, waited = decided[-1]
+    print(f"policy decisions ({decisions}): {med} ms median (p95 {p}); chunks entered {lag} frames late "
+          f"(median, max {lag_max}); {waited} frames waited for a decision")
 print(f"(log: {log})")
 EOF

@@ -56,7 +56,8 @@ void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const s
   if (execute_steps < 1 || execute_steps > policy_->spec().horizon)
     throw ConfigError("parameter ~execute_steps must be in 1.." + std::to_string(policy_->spec().horizon) + ", got " +
                       std::to_string(execute_steps));
-  horizon_ = std::make_unique<RecedingHorizon>(execute_steps);
+  const DecisionThread decisions =
+      parseDecisionThread(private_nh.param<std::string>("decisions", "worker"), "parameter ~decisions");
   const std::string source = private_nh.param<std::string>("facilitator_source", "observed");
   if (source == "generated") {
     const std::string file = private_nh.param<std::string>("closed_loop_config", "");
@@ -65,12 +66,17 @@ void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const s
         ClosedLoopOptions::fromConfig(config.has("closed_loop") ? config.child("closed_loop") : config);
     options.seat_azimuth = nh.param("facilitator_seat_azimuth", 0.0);
     if (private_nh.hasParam("execute_steps")) options.execute_steps = execute_steps;
-    rollout_ = std::make_unique<ClosedLoopRollout>(*policy_, rest_pose(), options);
+    rollout_ = std::make_unique<ClosedLoopRollout>(*policy_, rest_pose(), options, decisions);
     ROS_INFO("policy_node: closed loop, the robot's generated facilitator at azimuth %.1f deg, %d steps per decision",
              options.seat_azimuth * 180.0 / M_PI, rollout_->executeSteps());
-  } else if (source != "observed") {
+  } else if (source == "observed") {
+    scheduler_ = std::make_unique<ChunkScheduler>(
+        [this](const PolicyObservation& observation) { return policy_->predict(observation); }, execute_steps,
+        decisions);
+  } else {
     throw ConfigError("parameter ~facilitator_source must be observed or generated, got '" + source + "'");
   }
+  ROS_INFO("policy_node: decisions %s", decisionThreadName(decisions).c_str());
   const double report_period = private_nh.param("report_period", 10.0);
   // Small by default: a slow policy should predict from the newest observation, not work through a
   // backlog; replays that must process every frame raise it.
@@ -161,6 +167,7 @@ void PolicyNode::predictAndPublish(const People& people_msg, const cv::Mat& imag
       // Closed loop: the generated facilitator takes the seat in the observation and executes the chunk.
       if (frame.people.facilitator()) ++seat_detections_;
       const ClosedLoopStep step = rollout_->step(frame.people);
+      noteDecision(step.decided, step.decision_ms, step.lag_frames, false);
       action = toActionMsg(step.remaining, step.observation, people_msg.header, step_period_);
       action.source = "generated";
     } else {
@@ -168,10 +175,9 @@ void PolicyNode::predictAndPublish(const People& people_msg, const cv::Mat& imag
       if (people.facilitator()) ++facilitator_seen_;
       history_->push(std::move(frame));
       // Receding horizon: a decision every execute_steps frames; in between the rest of the chunk is sent.
-      if (horizon_->needsDecision()) horizon_->start(policy_->predict(history_->observation()));
-      const PolicyPrediction prediction = horizon_->remaining();
-      horizon_->advance();
-      action = toActionMsg(prediction, people, people_msg.header, step_period_);
+      const ScheduledStep step = scheduler_->step([this] { return history_->observation(); });
+      noteDecision(step.decided, step.decision_ms, step.lag_frames, step.waited);
+      action = toActionMsg(step.remaining, people, people_msg.header, step_period_);
       action.source = "observed";
     }
     action_pub_.publish(action);
@@ -190,6 +196,13 @@ void PolicyNode::predictAndPublish(const People& people_msg, const cv::Mat& imag
     ++dropped_;
     ROS_WARN_THROTTLE(2.0, "policy_node: frame %u skipped: policy failed: %s", people_msg.header.seq, e.what());
   }
+}
+
+void PolicyNode::noteDecision(bool decided, double ms, int lag_frames, bool waited) {
+  if (waited) ++waited_frames_;
+  if (!decided) return;
+  decision_ms_.push_back(ms);
+  decision_lag_frames_.push_back(lag_frames);
 }
 
 void PolicyNode::status(diagnostic_updater::DiagnosticStatusWrapper& st) {
@@ -223,6 +236,16 @@ void PolicyNode::report(const ros::WallTimerEvent&) {
   ROS_INFO("policy_node: %zu predictions, latency median %.2f ms, p95 %.2f ms, max %.2f ms", s.count, s.median, s.p95,
            s.max);
   latencies_ms_.clear();
+  if (decision_ms_.empty()) return;
+  const LatencySummary d = summarizeLatencies(decision_ms_);
+  const LatencySummary lag = summarizeLatencies(decision_lag_frames_);
+  ROS_INFO(
+      "policy_node: %zu decisions, median %.2f ms, p95 %.2f ms; chunks entered %.0f frames late (median, max %.0f); "
+      "%llu frames waited for a decision",
+      d.count, d.median, d.p95, lag.median, lag.max, static_cast<unsigned long long>(waited_frames_));
+  decision_ms_.clear();
+  decision_lag_frames_.clear();
+  waited_frames_ = 0;
 }
 
 }  // namespace diffusion_facilitator

@@ -5,9 +5,11 @@
 //   observed   the facilitator the camera sees (a recorded session with its human facilitator);
 //   generated  closed loop (closed_loop_rollout.h): the robot in the facilitator's seat; the policy drives a
 //              generated facilitator, starting at the checkpoint's rest pose, and sees it in its next
-//              observation in place of whoever the camera sees at the seat. Its own latency (people arrival to publish,
-//              ms) goes to `~latency_ms` and a
-// median / 95th percentile summary to the log. Diagnostics: actions per second, the latency, whether the
+//              observation in place of whoever the camera sees at the seat.
+// A chunked policy decides every execute_steps frames, by default on a worker thread (chunk_scheduler.h):
+// the frames in between, and those during a decision, execute the current chunk without waiting.
+// Its own latency (people arrival to publish, ms) goes to `~latency_ms`; a median / 95th percentile summary,
+// with the decisions' times, to the log. Diagnostics: actions per second, the latency, whether the
 // facilitator whose pose is moved is in view (observed) or the robot's seat is clear of detections
 // (generated), and people messages dropped (header.seq gaps, frames no longer cached, failed predictions).
 #pragma once
@@ -24,10 +26,10 @@
 #include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 
+#include "diffusion_facilitator/core/policy/chunk_scheduler.h"
 #include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
 #include "diffusion_facilitator/core/policy/observation_history.h"
-#include "diffusion_facilitator/core/policy/receding_horizon.h"
 #include "diffusion_facilitator/ros/node_diagnostics.h"
 #include "ros/image_topics.h"
 
@@ -49,6 +51,8 @@ class PolicyNode {
   //   ~image_cache      frames kept to match people by stamp (15).   ~report_period  s between log summaries (10).
   //   ~queue_size       subscriber queues (2: a slow policy predicts from the newest observation).
   //   ~execute_steps    steps of each predicted chunk executed before the next decision (the checkpoint's).
+  //   ~decisions        worker | inline (worker): where a decision runs; inline makes the frame that is due
+  //                     wait for it (the offline tools' way).
   // Throws diffusion_facilitator::Error when the policy cannot be loaded or cannot close the loop.
   PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
   // With a given policy; `rest` is its rest pose for the generated mode (nullopt: observed only).
@@ -62,6 +66,7 @@ class PolicyNode {
   void onCompressed(const sensor_msgs::CompressedImageConstPtr& msg);
   void tryPending();
   void predictAndPublish(const People& people, const cv::Mat& image, const ros::WallTime& arrival);
+  void noteDecision(bool decided, double ms, int lag_frames, bool waited);
   void report(const ros::WallTimerEvent& event);
   void status(diagnostic_updater::DiagnosticStatusWrapper& status);
 
@@ -73,7 +78,7 @@ class PolicyNode {
 
   std::unique_ptr<FacilitatorPolicy> policy_;
   std::unique_ptr<ObservationHistory> history_;
-  std::unique_ptr<RecedingHorizon> horizon_;
+  std::unique_ptr<ChunkScheduler> scheduler_;   // observed mode; the closed loop has its own
   std::unique_ptr<ClosedLoopRollout> rollout_;  // generated mode only
   ImageTransport transport_ = ImageTransport::kRaw;
   std::unique_ptr<NodeDiagnostics> diagnostics_;
@@ -89,6 +94,9 @@ class PolicyNode {
   std::deque<CachedImage> images_;
   std::deque<std::pair<PeopleConstPtr, ros::WallTime>> pending_people_;
   std::vector<double> latencies_ms_;
+  std::vector<double> decision_ms_;  // since the last report, with the frames each chunk was entered late
+  std::vector<double> decision_lag_frames_;
+  std::uint64_t waited_frames_ = 0;  // frames that waited for a decision (no chunk step left)
   ros::Subscriber people_sub_;
   ros::Subscriber image_sub_;
   ros::Publisher action_pub_;

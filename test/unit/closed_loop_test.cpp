@@ -346,3 +346,31 @@ TEST(ClosedLoopRollout, RawConditioningAndBadOptionsAreConfigErrors) {
   EXPECT_THROW(ClosedLoopOptions::fromConfig(ConfigNode::fromString("bone_max_ratio: 0.8\n")), ConfigError);
   EXPECT_THROW(ClosedLoopOptions::fromConfig(ConfigNode::fromString("samples: 0\n")), ConfigError);
 }
+
+TEST(ClosedLoopRollout, DecisionsOnAWorkerThreadKeepTheMotionContinuous) {
+  ScriptedPolicy policy(Conditioning::kKeypoints);
+  ClosedLoopOptions options;
+  options.bounds.rest_pull_time_s = 0.0;
+  options.samples = 1;
+  int decisions = 0;
+  {
+    ClosedLoopRollout rollout(policy, unboundedRestAt(0.0), options, DecisionThread::kWorker);
+    EXPECT_EQ(rollout.decisions(), DecisionThread::kWorker);
+    const ClosedLoopStep first = rollout.step(cameraFrame(0, {}));
+    EXPECT_TRUE(first.decided);
+    const double wrist0 = first.facilitator.keypoints[kRWrist].x;
+    for (int i = 1; i <= 12; ++i) {  // within the bone bounds of a 12 px reach
+      const ClosedLoopStep s = rollout.step(cameraFrame(i, {}));
+      decisions += s.decided ? 1 : 0;
+      // Every chunk asks for 1 px per frame; a chunk entered late joins it at the step for the frames that
+      // passed, so the wrist moves 1 px every frame whichever chunk is executing.
+      EXPECT_NEAR(s.facilitator.keypoints[kRWrist].x, wrist0 + i, 1e-3) << i;
+      EXPECT_GE(s.lag_frames, 0);
+      EXPECT_GE(s.remaining.steps(), 1);
+    }
+  }
+  EXPECT_GE(decisions, 2);  // one due every 3 frames (a slow one delays the next)
+  // Every chunk entered was predicted once; one more may have been in flight when the rollout ended.
+  EXPECT_GE(static_cast<int>(policy.seen.size()), decisions + 1);
+  EXPECT_LE(static_cast<int>(policy.seen.size()), decisions + 2);
+}

@@ -1,5 +1,6 @@
 #include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "diffusion_facilitator/core/config/config_node.h"
@@ -42,13 +43,15 @@ ClosedLoopOptions ClosedLoopOptions::fromConfig(const ConfigNode& c) {
   return o;
 }
 
-ClosedLoopRollout::ClosedLoopRollout(FacilitatorPolicy& policy, RestPose rest, ClosedLoopOptions options)
+ClosedLoopRollout::ClosedLoopRollout(FacilitatorPolicy& policy, RestPose rest, ClosedLoopOptions options,
+                                     DecisionThread decisions)
     : policy_(policy),
       rest_(std::move(rest)),
       options_(options),
       execute_steps_(options.execute_steps > 0 ? options.execute_steps : policy.spec().execute_steps),
       history_(policy.spec()),
-      horizon_(execute_steps_) {
+      scheduler_([this](const PolicyObservation& observation) { return decide(observation); },
+                 std::max(1, execute_steps_), decisions) {
   const std::string reason = closedLoopUnsupportedReason(policy.conditioning());
   if (!reason.empty()) throw ConfigError(reason);
   if (rest_.empty()) throw ConfigError("closed loop: the rest pose has no joints");
@@ -63,7 +66,7 @@ ClosedLoopRollout::ClosedLoopRollout(FacilitatorPolicy& policy, RestPose rest, C
 void ClosedLoopRollout::reset() {
   if (skeleton_) skeleton_->reset();
   history_.reset();
-  horizon_.reset();
+  scheduler_.reset();
 }
 
 std::optional<Person> ClosedLoopRollout::facilitator() const {
@@ -75,19 +78,26 @@ std::optional<Person> ClosedLoopRollout::facilitator() const {
   return p;
 }
 
+// Runs on the scheduler's thread: it touches only the policy and the (fixed) options.
 PolicyPrediction ClosedLoopRollout::decide(const PolicyObservation& observation) {
-  if (options_.samples <= 1) return policy_.predict(observation);
-  // The mean of K samples: one sample of a diffusion policy carries its sampling noise into every step the
-  // robot executes; their mean is the smoother conditional mean (at the price of blending distinct modes).
-  const std::vector<PolicyPrediction> samples = policy_.predictSamples(observation, options_.samples);
-  PolicyPrediction mean = samples.at(0);
-  for (std::size_t k = 1; k < samples.size(); ++k) {
-    mean.dx += samples[k].dx;
-    mean.dy += samples[k].dy;
+  const PeopleFrame& now = observation.current().people;
+  PolicyPrediction chunk;
+  if (options_.samples <= 1) {
+    chunk = policy_.predict(observation);
+  } else {
+    // The mean of K samples: one sample of a diffusion policy carries its sampling noise into every step the
+    // robot executes; their mean is the smoother conditional mean (at the price of blending distinct modes).
+    const std::vector<PolicyPrediction> samples = policy_.predictSamples(observation, options_.samples);
+    chunk = samples.at(0);
+    for (std::size_t k = 1; k < samples.size(); ++k) {
+      chunk.dx += samples[k].dx;
+      chunk.dy += samples[k].dy;
+    }
+    chunk.dx /= static_cast<float>(samples.size());
+    chunk.dy /= static_cast<float>(samples.size());
   }
-  mean.dx /= static_cast<float>(samples.size());
-  mean.dy /= static_cast<float>(samples.size());
-  return mean;
+  rescale(chunk, policy_.spec(), now.image_width, now.image_height);
+  return chunk;
 }
 
 PeopleFrame ClosedLoopRollout::compose(const PeopleFrame& camera, const Person& generated, int& dropped) const {
@@ -122,21 +132,18 @@ ClosedLoopStep ClosedLoopRollout::step(const PeopleFrame& camera) {
     skeleton_ = std::make_unique<GeneratedSkeleton>(rest_, EquirectGeometry(camera.image_width, camera.image_height),
                                                     options_.seat_azimuth, policy_.spec().fps, options_.bounds);
     history_.reset();
-    horizon_.reset();
+    scheduler_.reset();
   }
   ClosedLoopStep out;
   out.facilitator = *facilitator();
   out.observation = compose(camera, out.facilitator, out.dropped);
   history_.push(ObservedFrame{cv::Mat(), out.observation});
-  if (horizon_.needsDecision()) {
-    PolicyPrediction chunk = decide(history_.observation());
-    rescale(chunk, policy_.spec(), camera.image_width, camera.image_height);
-    horizon_.start(std::move(chunk));
-    out.decided = true;
-  }
-  out.remaining = horizon_.remaining();
+  ScheduledStep scheduled = scheduler_.step([this] { return history_.observation(); });
+  out.remaining = std::move(scheduled.remaining);
+  out.decided = scheduled.decided;
+  out.lag_frames = scheduled.lag_frames;
+  out.decision_ms = scheduled.decision_ms;
   skeleton_->step(out.remaining.joints, out.remaining.dx.row(0).transpose(), out.remaining.dy.row(0).transpose());
-  horizon_.advance();
   return out;
 }
 

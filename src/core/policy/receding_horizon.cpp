@@ -1,5 +1,8 @@
 #include "diffusion_facilitator/core/policy/receding_horizon.h"
 
+#include <algorithm>
+#include <string>
+
 #include "diffusion_facilitator/core/errors.h"
 
 namespace diffusion_facilitator {
@@ -12,11 +15,14 @@ bool RecedingHorizon::needsDecision() const {
   return !chunk_ || executed_ >= execute_steps_ || executed_ >= chunk_->steps();
 }
 
-void RecedingHorizon::start(PolicyPrediction chunk) {
+void RecedingHorizon::start(PolicyPrediction chunk, int passed) {
   if (chunk.steps() < 1) throw InputError("a chunk needs at least one step");
+  if (passed < 0) throw InputError("a chunk cannot start " + std::to_string(-passed) + " steps in the future");
+  executed_ = std::min(passed, chunk.steps());
   chunk_ = std::move(chunk);
-  executed_ = 0;
 }
+
+int RecedingHorizon::stepsLeft() const { return chunk_ ? chunk_->steps() - executed_ : 0; }
 
 PolicyPrediction RecedingHorizon::remaining() const {
   if (!chunk_) throw InputError("no chunk is being executed");

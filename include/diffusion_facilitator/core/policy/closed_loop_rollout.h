@@ -6,7 +6,8 @@
 //      pose tracker called the facilitator becomes a participant;
 //   2. the generated facilitator (generated_skeleton.h) is added at the seat, with role facilitator;
 //   3. every execute_steps frames the policy decides a chunk from the history of such observations
-//      (receding horizon); each frame the skeleton executes the chunk's next step.
+//      (receding horizon, chunk_scheduler.h: inline, or on a worker thread); each frame the skeleton
+//      executes the chunk's next step.
 // Plotted and keypoints conditioning close the loop; raw conditioning would need the robot rendered into
 // the camera frame and is refused. No ROS here: policy_node and the rollout_policy tool drive it.
 #pragma once
@@ -16,10 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "diffusion_facilitator/core/policy/chunk_scheduler.h"
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
 #include "diffusion_facilitator/core/policy/generated_skeleton.h"
 #include "diffusion_facilitator/core/policy/observation_history.h"
-#include "diffusion_facilitator/core/policy/receding_horizon.h"
 #include "diffusion_facilitator/core/policy/rest_pose.h"
 
 namespace diffusion_facilitator {
@@ -46,15 +47,18 @@ struct ClosedLoopStep {
   PeopleFrame observation;     // what the policy saw: the camera's people without the robot, plus `facilitator`
   Person facilitator;          // the generated facilitator at this frame, before this frame's step
   PolicyPrediction remaining;  // the rest of the current chunk, cumulative from `facilitator` (pixels)
-  bool decided = false;        // the policy predicted a new chunk at this frame
+  bool decided = false;        // a new chunk was entered at this frame (inline: predicted at this frame)
+  int lag_frames = 0;          // for a new chunk: frames since the observation it was decided from
+  double decision_ms = 0.0;    // for a new chunk: how long its decision took
   int dropped = 0;             // detections dropped as the robot itself
 };
 
 class ClosedLoopRollout {
  public:
-  // `policy` must outlive the rollout. Throws ConfigError for raw conditioning, an empty rest pose or
-  // invalid options.
-  ClosedLoopRollout(FacilitatorPolicy& policy, RestPose rest, ClosedLoopOptions options);
+  // `policy` must outlive the rollout; with DecisionThread::kWorker nothing else may call it meanwhile.
+  // Throws ConfigError for raw conditioning, an empty rest pose or invalid options.
+  ClosedLoopRollout(FacilitatorPolicy& policy, RestPose rest, ClosedLoopOptions options,
+                    DecisionThread decisions = DecisionThread::kInline);
 
   // One camera frame (its people, possibly none). Throws InputError for a frame without a positive image
   // size; what the policy throws passes through (the frame stays in the history; the skeleton does not move). A change
@@ -67,6 +71,7 @@ class ClosedLoopRollout {
   std::optional<Person> facilitator() const;
   const ClosedLoopOptions& options() const { return options_; }
   int executeSteps() const { return execute_steps_; }
+  DecisionThread decisions() const { return scheduler_.thread(); }
 
  private:
   PeopleFrame compose(const PeopleFrame& camera, const Person& generated, int& dropped) const;
@@ -78,7 +83,7 @@ class ClosedLoopRollout {
   int execute_steps_ = 1;
   std::unique_ptr<GeneratedSkeleton> skeleton_;  // made at the first frame, for its size
   ObservationHistory history_;
-  RecedingHorizon horizon_;
+  ChunkScheduler scheduler_;  // last: its worker stops before the members its decisions use go
 };
 
 // Why the policy of `conditioning` cannot close the loop, or "" when it can.

@@ -15,8 +15,12 @@ class RecedingHorizon {
   explicit RecedingHorizon(int execute_steps);
   // No chunk yet, or execute_steps of the current one are done (or it has no steps left).
   bool needsDecision() const;
-  // Starts executing `chunk` from its first step.
-  void start(PolicyPrediction chunk);
+  // Starts executing `chunk` from its first step, or from step `passed` when the frames of its first `passed`
+  // steps are already over (a decision made on a worker thread while the previous chunk went on). Throws
+  // InputError for a chunk without steps or a negative `passed`; `passed` >= its steps leaves nothing to execute.
+  void start(PolicyPrediction chunk, int passed = 0);
+  // Steps of the current chunk not executed yet (0 without a chunk).
+  int stepsLeft() const;
   // The rest of the current chunk from where execution stands, re-based to the pose the plan expected
   // now: row s is the displacement from now to s + 1 frames ahead. Throws InputError without a chunk.
   PolicyPrediction remaining() const;
