@@ -53,12 +53,14 @@ std::vector<int> intList(const nlohmann::json& attr, const char* key) {
 std::string decodeBase64(const std::string& in) {
   static const std::string alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
-  int buffer = 0, bits = 0;
+  // Only the bits not yet emitted are kept (at most 14), so the buffer never overflows.
+  unsigned buffer = 0;
+  int bits = 0;
   for (char c : in) {
     if (c == '=') break;
     const auto pos = alphabet.find(c);
     if (pos == std::string::npos) continue;
-    buffer = (buffer << 6) | static_cast<int>(pos);
+    buffer = ((buffer << 6) | static_cast<unsigned>(pos)) & 0x3fffu;
     bits += 6;
     if (bits >= 8) {
       bits -= 8;
