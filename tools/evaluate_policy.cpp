@@ -1,7 +1,8 @@
-// evaluate_policy: trained policies on a dataset's held-out samples, beside predict-no-motion, with 95%
-// block-bootstrap confidence intervals.
+// evaluate_policy: trained policies on a dataset's held-out samples, beside predict-no-motion and the simple
+// baselines (core/evaluation/baseline_policies.h), with 95% block-bootstrap confidence intervals.
 //   evaluate_policy --dataset FILE.h5 --checkpoint DIR [--baseline DIR] [--session DIR] --output PREFIX
-//                   [--config config/learning.yaml] [--set evaluation.key=value]... [--overwrite]
+//                   [--baselines LIST] [--config config/learning.yaml] [--set evaluation.key=value]...
+//                   [--overwrite]
 // Every policy gets the observation history as a node would (the session's frames, or its keypoints), so
 // the time per decision covers pre-processing (resize or plotting) through the chunk; all policies are
 // scored on the same samples (core/evaluation/policy_evaluation.h lists the metrics).
@@ -22,6 +23,7 @@
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/evaluation/baseline_policies.h"
 #include "diffusion_facilitator/core/evaluation/block_bootstrap.h"
 #include "diffusion_facilitator/core/evaluation/policy_evaluation.h"
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
@@ -39,16 +41,31 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// "a,b,c" -> {a, b, c}; "none" or "" -> {}.
+std::vector<std::string> baselineNames(const std::string& list) {
+  std::vector<std::string> names;
+  if (list == "none") return names;
+  std::stringstream in(list);
+  for (std::string name; std::getline(in, name, ',');)
+    if (!name.empty()) names.push_back(name);
+  return names;
+}
+
 int evaluatePolicy(int argc, char** argv) {
   CommandLine cli(
       "evaluate_policy",
-      "Trained policies on a dataset's held-out samples beside predict-no-motion: next-frame MPJPE,\n"
+      "Trained policies on a dataset's held-out samples beside predict-no-motion and --baselines: next-frame MPJPE,\n"
       "average and final displacement error at 0.5 s and 1 s (one sample, the mean of K, the best of K),\n"
       "the samples' diversity, and the time per decision, each metric with a 95% block-bootstrap\n"
       "interval over the held-out time blocks. Writes PREFIX.csv, PREFIX_samples.csv and PREFIX.md.",
       {{"dataset", "dataset file (.h5) made by build_dataset", ""},
        {"checkpoint", "checkpoint folder of the policy to evaluate", ""},
        {"baseline", "checkpoint folder of a second policy to evaluate beside it (e.g. the MSE baseline)", ""},
+       {"baselines",
+        "simple baselines beside no_motion, comma-separated: constant_velocity, nearest_chunk (retrieval of "
+        "the training chunk with the nearest keypoint features), random_chunk (a random training chunk); "
+        "or none",
+        "constant_velocity,nearest_chunk,random_chunk"},
        {"session", "session folder the dataset was built from (default: the one the dataset names)", ""},
        {"output", "PREFIX of the result files", ""},
        {"config",
@@ -105,6 +122,8 @@ int evaluatePolicy(int argc, char** argv) {
     owned.push_back(std::move(p));
   }
   owned.push_back(std::make_unique<NoMotionPolicy>(dataset.spec()));
+  for (auto& p : makeBaselinePolicies(baselineNames(cli.get("baselines")), dataset, load.seed))
+    owned.push_back(std::move(p));
   std::vector<FacilitatorPolicy*> policies;
   for (auto& p : owned) policies.push_back(p.get());
 

@@ -1,0 +1,175 @@
+// The simple baselines: constant velocity (least squares over the history, seam-aware, in the spec's
+// pixels), retrieval of the nearest training chunk and the random-chunk control, and the training chunks
+// read from a dataset's training split.
+#include <filesystem>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "diffusion_facilitator/core/dataset/dataset_builder.h"
+#include "diffusion_facilitator/core/dataset/facilitator_track.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/evaluation/baseline_policies.h"
+#include "diffusion_facilitator/core/observation/keypoint_features.h"
+#include "diffusion_facilitator/core/pose/keypoint_formats.h"
+#include "learning_test_session.h"
+
+using namespace diffusion_facilitator;
+namespace fs = std::filesystem;
+
+namespace {
+
+ObservationSpec wristSpec() {
+  ObservationSpec spec;
+  spec.joints = {kRWrist};
+  spec.history = 3;
+  spec.history_stride = 2;
+  spec.horizon = 4;
+  spec.frame_width = 960;
+  spec.frame_height = 480;
+  return spec;
+}
+
+// A history (newest first) in which the facilitator's right wrist is at columns xs and rows ys.
+PolicyObservation wristHistory(const std::vector<double>& xs, const std::vector<double>& ys, int width = 960) {
+  PolicyObservation o;
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    ObservedFrame f;
+    f.people.image_width = width;
+    f.people.image_height = width / 2;
+    Person p;
+    p.role = Role::kFacilitator;
+    p.keypoints[kRWrist] = {xs[k], ys[k], 0.9};
+    f.people.people.push_back(p);
+    o.frames.push_back(f);
+  }
+  return o;
+}
+
+// Three frames of a seated facilitator (a whole upper body) centred at row cy, in the test session's frame.
+PolicyObservation seatedAt(double cx, double cy) {
+  PolicyObservation o;
+  for (int k = 0; k < 3; ++k) {
+    ObservedFrame f;
+    f.people.image_width = test_session::kWidth;
+    f.people.image_height = test_session::kHeight;
+    f.people.people.push_back(test_session::makePerson(0, Role::kFacilitator, cx, cy + 0.5 * k));
+    o.frames.push_back(f);
+  }
+  return o;
+}
+
+PolicyPrediction constantChunk(const ObservationSpec& spec, float step_x) {
+  PolicyPrediction p = zeroPrediction(spec.joints, spec.horizon);
+  for (int s = 0; s < spec.horizon; ++s) p.dx(s, 0) = step_x * static_cast<float>(s + 1);
+  return p;
+}
+
+}  // namespace
+
+TEST(ConstantVelocityPolicy, ExtrapolatesTheLeastSquaresVelocity) {
+  ConstantVelocityPolicy cv(wristSpec());
+  // x = 100, 96, 92 at t = 0, -2, -4: 2 px per frame; y steady apart from noise that averages out.
+  PolicyPrediction p = cv.predict(wristHistory({100, 96, 92}, {50, 51, 50}));
+  ASSERT_EQ(p.steps(), 4);
+  EXPECT_NEAR(p.dx(0, 0), 2.0, 1e-5);
+  EXPECT_NEAR(p.dx(3, 0), 8.0, 1e-5);
+  EXPECT_NEAR(p.dy(3, 0), 0.0, 1e-5);
+  // Across the seam: 958 -> 2 over 2 frames is +4 px, not -956.
+  p = cv.predict(wristHistory({2, 958}, {50, 50}));
+  EXPECT_NEAR(p.dx(0, 0), 2.0, 1e-5);
+  // A 480-wide observation of a 960-wide spec: the velocity comes back in the spec's pixels.
+  p = cv.predict(wristHistory({50, 48}, {20, 20}, 480));
+  EXPECT_NEAR(p.dx(0, 0), 2.0, 1e-5);
+  // One frame (or nobody) in view: no motion.
+  EXPECT_TRUE(cv.predict(wristHistory({100}, {50})).dx.isZero());
+  PolicyObservation nobody = wristHistory({100, 90}, {50, 50});
+  for (ObservedFrame& f : nobody.frames) f.people.people.clear();
+  EXPECT_TRUE(cv.predict(nobody).dx.isZero());
+  nobody.frames[0].people.image_width = 0;
+  EXPECT_THROW(cv.predict(nobody), InputError);
+}
+
+TEST(TrainingChunkPolicy, NearestRetrievesByFeaturesAndRandomIsSeeded) {
+  const ObservationSpec spec = wristSpec();
+  auto chunks = std::make_shared<TrainingChunks>();
+  // Three training rows, their features made from three observations (the features are relative to the
+  // facilitator's own direction, so the rows differ in elevation); chunk i moves i + 1 px per step.
+  const std::vector<PolicyObservation> seen = {seatedAt(100, 60), seatedAt(300, 120), seatedAt(400, 180)};
+  for (int i = 0; i < 3; ++i) {
+    chunks->chunks.push_back(constantChunk(spec, static_cast<float>(i + 1)));
+    std::vector<float> f;
+    for (const ObservedFrame& frame : seen[static_cast<std::size_t>(i)].frames) {
+      const std::vector<float> one = keypointFrameFeatures(frame.people, spec);
+      f.insert(f.end(), one.begin(), one.end());
+    }
+    chunks->features.push_back(f);
+  }
+  TrainingChunkPolicy nearest(spec, chunks, TrainingChunkPolicy::Pick::kNearest);
+  EXPECT_EQ(nearest.name(), "nearest_chunk");
+  // A slightly moved copy of row 1's observation retrieves row 1; the K nearest start with it.
+  const PolicyObservation query = seatedAt(10, 123);
+  EXPECT_FLOAT_EQ(nearest.predict(query).dx(0, 0), 2.f);
+  const std::vector<PolicyPrediction> three = nearest.predictSamples(query, 5);
+  ASSERT_EQ(three.size(), 5u);
+  EXPECT_FLOAT_EQ(three[0].dx(0, 0), 2.f);
+  EXPECT_FLOAT_EQ(three[3].dx(0, 0), 2.f);  // only 3 rows: the nearest repeat
+
+  TrainingChunkPolicy a(spec, chunks, TrainingChunkPolicy::Pick::kRandom, 7);
+  TrainingChunkPolicy b(spec, chunks, TrainingChunkPolicy::Pick::kRandom, 7);
+  std::set<float> drawn;
+  for (int i = 0; i < 30; ++i) {
+    const float x = a.predict(query).dx(0, 0);
+    EXPECT_FLOAT_EQ(x, b.predict(query).dx(0, 0));  // same seed, same draws
+    drawn.insert(x);
+  }
+  EXPECT_EQ(drawn.size(), 3u);  // it ignores the observation and covers the rows
+
+  auto no_features = std::make_shared<TrainingChunks>();
+  no_features->chunks = chunks->chunks;
+  EXPECT_THROW(TrainingChunkPolicy(spec, no_features, TrainingChunkPolicy::Pick::kNearest), ConfigError);
+  EXPECT_THROW(TrainingChunkPolicy(spec, std::make_shared<TrainingChunks>(), TrainingChunkPolicy::Pick::kRandom),
+               ConfigError);
+}
+
+TEST(TrainingChunks, ComeFromTheTrainingSplitAndRetrieveThemselves) {
+  const fs::path dir = fs::temp_directory_path() / "df_baselines_test";
+  fs::remove_all(dir);
+  test_session::Options so;
+  so.frames = 60;
+  so.images = false;
+  const Session session = Session::open(test_session::writeSession((dir / "session").string(), so));
+  DatasetBuildOptions o;
+  o.spec.history = 2;
+  o.spec.history_stride = 2;
+  o.spec.horizon = 5;
+  o.spec.execute_steps = 3;
+  o.block_frames = 10;
+  buildDataset(session, (dir / "keypoints.h5").string(), o);
+  const DatasetReader reader((dir / "keypoints.h5").string());
+  const TrainingChunks chunks = TrainingChunks::load(reader, true);
+  const std::vector<std::int64_t> train = reader.samples(DatasetSplit::kTrain);
+  ASSERT_EQ(chunks.chunks.size(), train.size());
+  ASSERT_EQ(chunks.features.size(), train.size());
+  EXPECT_EQ(static_cast<int>(chunks.features[0].size()), keypointFeatureDim(reader.spec()));
+  // A training sample's chunk is its dataset target.
+  std::vector<float> values;
+  std::vector<std::uint8_t> valid;
+  const std::size_t i = train.size() / 2;
+  chunkTarget(reader.frames().track, train[i], reader.spec().horizon, reader.spec().frame_width, values, valid);
+  const int joints = static_cast<int>(reader.spec().joints.size());
+  for (int s = 0; s < reader.spec().horizon; ++s)
+    for (int j = 0; j < joints; ++j)
+      if (valid[static_cast<std::size_t>(s * joints + j)]) {
+        EXPECT_FLOAT_EQ(chunks.chunks[i].dx(s, j), values[2 * static_cast<std::size_t>(s * joints + j)]);
+      }
+  // The baselines by name; retrieval with a training sample's own history returns its own chunk.
+  auto policies = makeBaselinePolicies(baselinePolicyNames(), reader, 3);
+  ASSERT_EQ(policies.size(), 3u);
+  EXPECT_EQ(policies[1]->name(), "nearest_chunk");
+  PolicyObservation own;
+  for (const std::int64_t f : reader.historyOf(train[i])) own.frames.push_back({cv::Mat(), reader.frames().people(f)});
+  EXPECT_TRUE(policies[1]->predict(own).dx.isApprox(chunks.chunks[i].dx));
+  EXPECT_THROW(makeBaselinePolicies({"oracle"}, reader, 0), ConfigError);
+  fs::remove_all(dir);
+}
