@@ -35,7 +35,8 @@ PolicyPrediction chunkFromTarget(const std::vector<float>& values, const std::ve
   for (int j = 0; j < joints; ++j) {
     float x = 0.f, y = 0.f;
     for (int s = 0; s < spec.horizon; ++s) {
-      const std::size_t e = static_cast<std::size_t>(s * joints + j);
+      const std::size_t e =
+          static_cast<std::size_t>(s) * static_cast<std::size_t>(joints) + static_cast<std::size_t>(j);
       if (valid[e]) {
         x = values[2 * e];
         y = values[2 * e + 1];
@@ -110,6 +111,7 @@ TrainingChunks TrainingChunks::load(const DatasetReader& dataset, bool with_feat
     std::vector<PeopleFrame> history;
     for (const std::int64_t f : dataset.historyOf(t)) history.push_back(dataset.frames().people(f));
     std::vector<const PeopleFrame*> frames;
+    frames.reserve(history.size());
     for (const PeopleFrame& f : history) frames.push_back(&f);
     out.features.push_back(observationFeatures(frames, spec));
   }

@@ -46,7 +46,7 @@ ClosedLoopOptions ClosedLoopOptions::fromConfig(const ConfigNode& c) {
 ClosedLoopRollout::ClosedLoopRollout(FacilitatorPolicy& policy, RestPose rest, ClosedLoopOptions options,
                                      DecisionThread decisions)
     : policy_(policy),
-      rest_(std::move(rest)),
+      rest_(rest),
       options_(options),
       execute_steps_(options.execute_steps > 0 ? options.execute_steps : policy.spec().execute_steps),
       history_(policy.spec()),
@@ -119,7 +119,7 @@ PeopleFrame ClosedLoopRollout::compose(const PeopleFrame& camera, const Person& 
       }
     }
     if (p.role == Role::kFacilitator) p.role = Role::kParticipant;
-    out.people.push_back(std::move(p));
+    out.people.push_back(p);
   }
   return out;
 }
