@@ -2,14 +2,17 @@
 # End to end, frame in to joint command out: replays a simulated session bag at 1x through replay.launch
 # (JPEG frames on image_raw/compressed, pose_node, policy_node, retarget_node) and prints the sustained
 # output rate, the share of frames acted on, the image -> joint_states latency (median, p95) and each
-# stage's own time as the nodes report it (decode, pose, plot in pose_node; the decision in policy_node).
+# stage's own time as the nodes report it (decode, pose, plot in pose_node; the decision in policy_node;
+# retargeting in retarget_node).
 #   scripts/benchmark-e2e.sh [CHECKPOINT|no_motion] [POSE]      (on a built tree)
 #     CHECKPOINT  a trained checkpoint folder (default: runs/main/policy_keypoints if the main job ran,
 #                 else no_motion)
 #     POSE        posenet (the default backend, poses from the frames) or recorded (the session's keypoints)
 # Settings by environment: DF_E2E_SECONDS (30, length of the simulated session), DF_E2E_DIR (a work folder,
 # default build/e2e; the session and bag are reused when present), DF_E2E_DECISIONS (worker or inline:
-# where policy_node makes a chunked policy's decisions).
+# where policy_node makes a chunked policy's decisions), DF_E2E_START_DELAY (5: seconds between launching and
+# playing; with replay.launch's 2 s, frames of the first second can be lost while the nodes load their
+# models and connect, which measures start-up, not the pipeline's rate).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 checkpoint="${1:-}"
@@ -21,6 +24,7 @@ fi
 case "$pose" in posenet | recorded) ;; *) echo "benchmark-e2e: POSE must be posenet or recorded, got '$pose'" >&2; exit 2 ;; esac
 seconds="${DF_E2E_SECONDS:-30}"
 decisions="${DF_E2E_DECISIONS:-worker}"
+start_delay="${DF_E2E_START_DELAY:-5}"
 work="${DF_E2E_DIR:-$DF_WS_DIR/e2e}"
 mkdir -p "$work"
 session="$work/session_${seconds}s"
@@ -35,7 +39,7 @@ if [ "$pose" = recorded ]; then pose_args=(pose_backend:=recorded "keypoints:=$s
 
 echo "[e2e] $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg); checkpoint $checkpoint, pose $pose, decisions $decisions, ${seconds} s bag"
 "$DF_SOURCE_DIR/scripts/with-devel-env.sh" "$DF_WS_DIR" roslaunch diffusion_facilitator replay.launch \
-  "bag:=$bag" "checkpoint:=$checkpoint" "policy_decisions:=$decisions" measure_latency:=true "${pose_args[@]}" >"$log" 2>&1 &
+  "bag:=$bag" "start_delay:=$start_delay" "checkpoint:=$checkpoint" "policy_decisions:=$decisions" measure_latency:=true "${pose_args[@]}" >"$log" 2>&1 &
 launch_pid=$!
 # The latency monitor prints its line once the bag has ended (and shuts itself down); then stop the rest.
 deadline=$((SECONDS + seconds * 3 + 120))
@@ -72,6 +76,7 @@ if pose:
     n, dec, dec95, est, est95, plot, plotted = pose[-1]
     plot_text = f"plot {plot} ms" if int(plotted) else "no plot (nobody subscribed)"
     print(f"pose_node per frame: decode {dec} ms (p95 {dec95}), pose {est} ms (p95 {est95}), {plot_text}")
+retarget = re.findall(r"retarget_node: (\d+) actions, retarget median ([\d.]+) ms \(p95 ([\d.]+)\)", text)
 decided = re.findall(r"policy_node: (\d+) decisions, median ([\d.]+) ms, p95 ([\d.]+) ms; chunks entered (\d+) frames "
                      r"late \(median, max (\d+)\); (\d+) frames waited", text)
 if policy:
@@ -81,5 +86,8 @@ if decided:
     n, med, p, lag, lag_max, waited = decided[-1]
     print(f"policy decisions ({decisions}): {med} ms median (p95 {p}); chunks entered {lag} frames late "
           f"(median, max {lag_max}); {waited} frames waited for a decision")
+if retarget:
+    n, med, p = retarget[-1]
+    print(f"retarget_node per action: {med} ms median (p95 {p}), action in to joint targets out")
 print(f"(log: {log})")
 EOF

@@ -8,6 +8,7 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/ros/action_conversions.h"
+#include "diffusion_facilitator/ros/latency_stats.h"
 #include "ros/transform_stamped.h"
 
 namespace diffusion_facilitator {
@@ -69,6 +70,9 @@ RetargetNode::RetargetNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   diagnostics_ = std::make_unique<NodeDiagnostics>(nh, private_nh, retargeter_->limits().robotName());
   commands_out_ = &diagnostics_->addRate("commands out", 0.95 * expected_rate, 1.05 * expected_rate);
   diagnostics_->add("robot", [this](diagnostic_updater::DiagnosticStatusWrapper& st) { status(st); });
+  const double report_period = private_nh.param("report_period", 10.0);
+  if (report_period > 0.0)
+    report_timer_ = nh.createWallTimer(ros::WallDuration(report_period), &RetargetNode::report, this);
   ROS_INFO("retarget_node: robot '%s', %zu movable joints, config %s, %s", retargeter_->limits().robotName().c_str(),
            joint_names_.size(), config_file.empty() ? "(defaults)" : config_file.c_str(),
            simulate_robot_ ? "simulated robot (joint_states published)" : "commands only (joint_command)");
@@ -116,9 +120,18 @@ void RetargetNode::status(diagnostic_updater::DiagnosticStatusWrapper& st) {
   st.add("actions dropped before retarget_node (header.seq gaps)", action_gaps_.missing());
   st.add("actions skipped here (not retargetable)", skipped_);
   lag_ms_.report(st, "lag behind the clock");
+  retarget_recent_ms_.report(st, "retarget time");
+}
+
+void RetargetNode::report(const ros::WallTimerEvent&) {
+  if (retarget_ms_.empty()) return;
+  const LatencySummary s = summarizeLatencies(retarget_ms_);
+  ROS_INFO("retarget_node: %zu actions, retarget median %.3f ms (p95 %.3f)", s.count, s.median, s.p95);
+  retarget_ms_.clear();
 }
 
 void RetargetNode::onAction(const FacilitatorActionConstPtr& msg) {
+  const ros::WallTime received = ros::WallTime::now();
   action_gaps_.observe(msg->header.seq);
   ++actions_;
   const ros::Time now = ros::Time::now();
@@ -135,6 +148,9 @@ void RetargetNode::onAction(const FacilitatorActionConstPtr& msg) {
       ROS_WARN_THROTTLE(5.0, "retarget_node: %s facilitator not seen at %.3f: holding the last pose",
                         msg->source == "generated" ? "generated" : "observed", msg->header.stamp.toSec());
     publish(msg->header.stamp, out.positions, true);
+    const double ms = (ros::WallTime::now() - received).toSec() * 1e3;
+    retarget_ms_.push_back(ms);
+    retarget_recent_ms_.add(ms);
   } catch (const Error& e) {
     ++skipped_;
     ROS_WARN_THROTTLE(2.0, "retarget_node: action %u skipped: %s", msg->header.seq, e.what());

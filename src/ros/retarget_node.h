@@ -9,12 +9,14 @@
 // sensor_msgs/JointState on `joint_states`, stamped with the action's (= the frame's) stamp, for
 // robot_state_publisher: on a real robot its driver owns `joint_states`.
 // Also broadcasts the camera's static tf frame in the robot's base frame (people_view_node places people).
-// Diagnostics: commands per second, the lag of each action behind the clock, whether the facilitator is in
-// view, and actions dropped (header.seq gaps, actions that could not be retargeted).
+// Diagnostics: commands per second, the lag of each action behind the clock, the time to retarget and
+// publish an action, whether the facilitator is in view, and actions dropped (header.seq gaps, actions that
+// could not be retargeted). Every ~report_period seconds the log gets the retargeting time's median / p95.
 #pragma once
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <diffusion_facilitator/FacilitatorAction.h>
 #include <ros/ros.h>
@@ -42,6 +44,7 @@ class RetargetNode {
   //   ~hold_rate       Hz at which the last pose is republished, stamped now, once actions have stopped
   //                    for ~hold_timeout seconds (10 Hz, 0.5 s; hold_rate 0 = never). Nothing is published
   //                    before the first action.
+  //   ~report_period   seconds between log summaries of the retargeting time (10; 0 = none).
   // Throws diffusion_facilitator::Error when the URDF or the configuration is missing or invalid.
   RetargetNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
 
@@ -49,6 +52,7 @@ class RetargetNode {
   void onAction(const FacilitatorActionConstPtr& msg);
   void status(diagnostic_updater::DiagnosticStatusWrapper& status);
   void onHoldTimer(const ros::TimerEvent& event);
+  void report(const ros::WallTimerEvent& event);
   void publish(const ros::Time& stamp, const std::vector<double>& positions, bool from_action);
 
   std::unique_ptr<FacilitatorRetargeter> retargeter_;
@@ -69,6 +73,9 @@ class RetargetNode {
   diagnostic_updater::HeaderlessTopicDiagnostic* commands_out_ = nullptr;
   SequenceGaps action_gaps_;
   RecentLatencies lag_ms_;
+  RecentLatencies retarget_recent_ms_;
+  std::vector<double> retarget_ms_;  // since the last report: action received to joint targets published
+  ros::WallTimer report_timer_;
   std::uint64_t actions_ = 0;
   std::uint64_t facilitator_seen_ = 0;
   std::uint64_t skipped_ = 0;
