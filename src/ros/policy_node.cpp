@@ -167,7 +167,7 @@ void PolicyNode::predictAndPublish(const People& people_msg, const cv::Mat& imag
       // Closed loop: the generated facilitator takes the seat in the observation and executes the chunk.
       if (frame.people.facilitator()) ++seat_detections_;
       const ClosedLoopStep step = rollout_->step(frame.people);
-      noteDecision(step.decided, step.decision_ms, step.lag_frames, false);
+      noteDecision(step.decided, step.decision_ms, step.lag_frames, step.waited);
       action = toActionMsg(step.remaining, step.observation, people_msg.header, step_period_);
       action.source = "generated";
     } else {

@@ -358,6 +358,7 @@ TEST(ClosedLoopRollout, DecisionsOnAWorkerThreadKeepTheMotionContinuous) {
     EXPECT_EQ(rollout.decisions(), DecisionThread::kWorker);
     const ClosedLoopStep first = rollout.step(cameraFrame(0, {}));
     EXPECT_TRUE(first.decided);
+    EXPECT_TRUE(first.waited);  // nothing to execute before the first chunk
     const double wrist0 = first.facilitator.keypoints[kRWrist].x;
     for (int i = 1; i <= 12; ++i) {  // within the bone bounds of a 12 px reach
       const ClosedLoopStep s = rollout.step(cameraFrame(i, {}));

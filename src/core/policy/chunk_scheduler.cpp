@@ -18,7 +18,7 @@ std::string decisionThreadName(DecisionThread thread) {
 }
 
 ChunkScheduler::ChunkScheduler(Decide decide, int execute_steps, DecisionThread thread)
-    : decide_(std::move(decide)), execute_steps_(execute_steps), thread_(thread), horizon_(execute_steps) {
+    : decide_(std::move(decide)), thread_(thread), horizon_(execute_steps) {
   if (!decide_) throw ConfigError("ChunkScheduler needs a decision function");
   if (thread_ == DecisionThread::kWorker) worker_ = std::thread([this] { workerLoop(); });
 }

@@ -143,6 +143,7 @@ ClosedLoopStep ClosedLoopRollout::step(const PeopleFrame& camera) {
   out.decided = scheduled.decided;
   out.lag_frames = scheduled.lag_frames;
   out.decision_ms = scheduled.decision_ms;
+  out.waited = scheduled.waited;
   skeleton_->step(out.remaining.joints, out.remaining.dx.row(0).transpose(), out.remaining.dy.row(0).transpose());
   return out;
 }

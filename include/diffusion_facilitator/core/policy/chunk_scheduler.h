@@ -60,7 +60,6 @@ class ChunkScheduler {
   void reset();
 
   DecisionThread thread() const { return thread_; }
-  int executeSteps() const { return execute_steps_; }
 
  private:
   struct Result {
@@ -84,7 +83,6 @@ class ChunkScheduler {
   void workerLoop();
 
   Decide decide_;
-  int execute_steps_;
   DecisionThread thread_;
   RecedingHorizon horizon_;
   std::int64_t frame_ = 0;  // frames stepped since the last reset

@@ -50,6 +50,7 @@ struct ClosedLoopStep {
   bool decided = false;        // a new chunk was entered at this frame (inline: predicted at this frame)
   int lag_frames = 0;          // for a new chunk: frames since the observation it was decided from
   double decision_ms = 0.0;    // for a new chunk: how long its decision took
+  bool waited = false;         // this frame waited for a decision (no step of a chunk was left)
   int dropped = 0;             // detections dropped as the robot itself
 };
 
