@@ -1,6 +1,7 @@
-// One 1920x960 equirectangular frame through the default pose pipeline (config/pose.yaml: PoseNet on
-// perspective sub-views, batched, mapping back, merging, tracking), on 2 threads. The frame is the
-// accuracy test's panorama of opencv-doc photos when that package is installed, else a noise frame.
+// One 1920x960 equirectangular frame through the pose pipeline of config/pose.yaml (the default: MoveNet on
+// the whole frame's horizon band, wrap-padded at the seam; or PoseNet on six perspective sub-views), with
+// decoding, mapping back, merging and tracking, on 2 threads. The frame is the accuracy test's panorama of
+// opencv-doc photos when that package is installed, else a noise frame.
 //   build/devel/lib/diffusion_facilitator/pose_benchmark --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
@@ -13,6 +14,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/estimation/pose_estimator_factory.h"
+#include "diffusion_facilitator/core/pose/movenet_detector.h"
 #include "diffusion_facilitator/core/pose/perspective_view.h"
 #include "diffusion_facilitator/core/pose/posenet_detector.h"
 
@@ -44,24 +46,24 @@ cv::Mat benchmarkFrame() {
 
 ConfigNode defaultConfig() { return ConfigNode::loadFile(std::string(DF_SOURCE_DIR) + "/config/pose.yaml"); }
 
-bool modelMissing(benchmark::State& state) {
-  const PoseNetModelFiles files = defaultPoseNetFiles();
+bool modelMissing(benchmark::State& state, const ModelFiles& files) {
   if (std::ifstream(files.weights_path).good()) return false;
-  state.SkipWithError("PoseNet weights not installed: run scripts/install-models.sh");
+  state.SkipWithError("pose model not installed: run scripts/install-models.sh");
   return true;
 }
 
-// The whole frame: views + network + decoding + merging + tracking. Args: view count, view side (0 = the
-// configured values).
+// The whole frame. Args: backend (0: movenet, 1: posenet), the network input (0: the configured one; for
+// MoveNet the equirect input width and band height, for PoseNet the view side), threads (0: 2).
 void BM_PoseFrame(benchmark::State& state) {
-  if (modelMissing(state)) return;
+  const bool posenet = state.range(0) == 1;
+  if (modelMissing(state, posenet ? defaultPoseNetFiles() : defaultMoveNetFiles())) return;
   cv::setNumThreads(state.range(3) > 0 ? static_cast<int>(state.range(3)) : kThreads);
   ConfigNode config = defaultConfig();
-  if (state.range(0) > 0) {
-    config.set("views.count", std::to_string(state.range(0)));
-    config.set("views.horizontal_fov_deg", std::to_string(state.range(2)));
-    config.set("posenet.input_width", std::to_string(state.range(1)));
-    config.set("posenet.input_height", std::to_string(state.range(1)));
+  const std::string backend = posenet ? "posenet" : "movenet";
+  config.set("backend", backend);
+  if (state.range(1) > 0) {
+    config.set(backend + ".input_width", std::to_string(state.range(1)));
+    config.set(backend + ".input_height", std::to_string(state.range(2)));
   }
   auto estimator = makePoseEstimator(config);
   const cv::Mat frame = benchmarkFrame();
@@ -79,11 +81,13 @@ void BM_PoseFrame(benchmark::State& state) {
   state.counters["process_cpu_ms"] = 1e3 * (processCpuSeconds() - cpu0) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_PoseFrame)
-    ->ArgNames({"views", "side", "fov", "threads"})
-    ->Args({0, 0, 0, 0})     // config/pose.yaml: 6 views of 90 degrees at 289x289, 2 threads
-    ->Args({0, 0, 0, 1})     // the same on one thread (its time is the frame's whole CPU cost)
-    ->Args({6, 257, 90, 0})  // coarser views
-    ->Args({8, 257, 80, 0})  // more, narrower views
+    ->ArgNames({"posenet", "width", "height", "threads"})
+    ->Args({0, 0, 0, 0})      // config/pose.yaml: MoveNet, 512x128 (448 columns of frame + 2 x 32 wrap), 2 threads
+    ->Args({0, 0, 0, 1})      // the same on one thread (its time is the frame's whole CPU cost)
+    ->Args({0, 640, 160, 0})  // finer: 576 columns of frame
+    ->Args({0, 384, 96, 0})   // coarser: 320 columns of frame
+    ->Args({1, 0, 0, 0})      // PoseNet: 6 views of 90 degrees at 289x289 (the default before MoveNet)
+    ->Args({1, 0, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);

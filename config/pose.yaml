@@ -1,6 +1,16 @@
 # Pose extraction on 360-degree frames (docs/pose.md explains every key).
-backend: posenet          # posenet (default, weights from scripts/install-models.sh) | openpose | recorded
-model_dir: ""             # PoseNet cache; empty: ${DF_MODEL_DIR} or ${XDG_CACHE_HOME:-~/.cache}/diffusion_facilitator/models
+backend: movenet          # movenet (default) | posenet (both from scripts/install-models.sh) | openpose | recorded
+model_dir: ""             # MoveNet/PoseNet cache; empty: ${DF_MODEL_DIR} or ${XDG_CACHE_HOME:-~/.cache}/diffusion_facilitator/models
+
+movenet:                  # MoveNet MultiPose Lightning
+  layout: equirect        # equirect: the whole frame in one network call; views: the perspective views below
+  input_width: 512        # multiples of 32. equirect: the frame's width in the network + 2 x wrap_pad
+  input_height: 128       # equirect: the band of rows around band_elevation_deg; views: each view's size
+  wrap_pad: 32            # equirect: network columns copied from across the seam onto each side
+  band_elevation_deg: 0   # equirect: elevation of the band's centre (0: the horizon)
+  min_pose_score: 0.2
+  max_poses: 10
+  keypoint_threshold: 0.15
 
 posenet:
   input_width: 289        # each side k*16+1; the views are rendered at this size

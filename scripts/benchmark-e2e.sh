@@ -7,7 +7,8 @@
 #   scripts/benchmark-e2e.sh [CHECKPOINT|no_motion] [POSE]      (on a built tree)
 #     CHECKPOINT  a trained checkpoint folder (default: runs/main/policy_keypoints if the main job ran,
 #                 else no_motion)
-#     POSE        posenet (the default backend, poses from the frames) or recorded (the session's keypoints)
+#     POSE        movenet (the default backend) or posenet (both extract the poses from the frames), or
+#                 recorded (the session's keypoints)
 # Settings by environment: DF_E2E_SECONDS (30, length of the simulated session), DF_E2E_DIR (a work folder,
 # default build/e2e; the session and bag are reused when present), DF_E2E_DECISIONS (worker or inline:
 # where policy_node makes a chunked policy's decisions), DF_E2E_START_DELAY (5: seconds between launching and
@@ -16,12 +17,12 @@
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 checkpoint="${1:-}"
-pose="${2:-posenet}"
+pose="${2:-movenet}"
 if [ -z "$checkpoint" ]; then
   checkpoint="$DF_SOURCE_DIR/runs/main/policy_keypoints"
   [ -f "$checkpoint/checkpoint.yaml" ] || checkpoint=no_motion
 fi
-case "$pose" in posenet | recorded) ;; *) echo "benchmark-e2e: POSE must be posenet or recorded, got '$pose'" >&2; exit 2 ;; esac
+case "$pose" in movenet | posenet | recorded) ;; *) echo "benchmark-e2e: POSE must be movenet, posenet or recorded, got '$pose'" >&2; exit 2 ;; esac
 seconds="${DF_E2E_SECONDS:-30}"
 decisions="${DF_E2E_DECISIONS:-worker}"
 start_delay="${DF_E2E_START_DELAY:-5}"
@@ -34,8 +35,8 @@ if [ ! -f "$session/session.yaml" ]; then
 fi
 [ -f "$bag" ] || "$DF_BIN_DIR/session_to_bag" "$session" "$bag" >/dev/null
 log="$work/replay_$(basename "$checkpoint")_${pose}_$decisions.log"
-pose_args=()
-if [ "$pose" = recorded ]; then pose_args=(pose_backend:=recorded "keypoints:=$session"); fi
+pose_args=(pose_backend:="$pose")
+if [ "$pose" = recorded ]; then pose_args+=("keypoints:=$session"); fi
 
 echo "[e2e] $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg); checkpoint $checkpoint, pose $pose, decisions $decisions, ${seconds} s bag"
 "$DF_SOURCE_DIR/scripts/with-devel-env.sh" "$DF_WS_DIR" roslaunch diffusion_facilitator replay.launch \

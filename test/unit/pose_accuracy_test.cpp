@@ -1,9 +1,11 @@
-// Accuracy of the default pose pipeline (PoseNet on perspective sub-views of a 360-degree frame) on real
-// photographs: opencv-doc's photos of people are pasted into a 1920x960 equirectangular panorama, one of
-// them across the seam, and the detections are compared with hand-labelled keypoints.
+// Accuracy of the pose pipelines on real photographs: opencv-doc's photos of people are pasted into a
+// 1920x960 equirectangular panorama, one of them across the seam, and the detections are compared with
+// hand-labelled keypoints. Both network backends are held to the same tolerances: MoveNet (the default, the
+// whole frame's horizon band in one call) and PoseNet (perspective sub-views at three yaw offsets).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -25,6 +27,7 @@ constexpr int kWidth = 1920, kHeight = 960;
 //  - head and torso keypoints (nose, eyes, ears, shoulders, hips) are each within 25 px;
 //  - at least 70 % of all labelled keypoints are within 30 px. (PoseNet misses the footballer's stretched
 //    right arm against the crowd, in this pipeline and on the whole photo alike; see docs/pose.md.)
+// MoveNet runs once: its layout has no views, so a yaw offset changes nothing.
 constexpr double kFoundPx = 20.0;
 constexpr double kHeadTorsoPx = 25.0;
 constexpr double kLimbPx = 30.0;
@@ -53,16 +56,26 @@ cv::Mat composePanorama(const std::vector<LabelledPhoto>& photos) {
   return panorama;
 }
 
-// The views' yaw offsets the test runs at: the people land in different places of the views each time.
-class PoseAccuracy : public ::testing::TestWithParam<double> {};
+// The backend and, for PoseNet, the views' yaw offset: the people land in different places of the views.
+struct AccuracyCase {
+  std::string backend;
+  double yaw_offset_deg;
+};
+class PoseAccuracy : public ::testing::TestWithParam<AccuracyCase> {};
+
+ConfigNode configFor(const std::string& backend) {
+  ConfigNode config = ConfigNode::loadFile(std::string(DF_SOURCE_DIR) + "/config/pose.yaml");
+  config.set("backend", backend);
+  return config;
+}
 
 TEST_P(PoseAccuracy, EveryLabelledPersonFoundWithinToleranceOnPanoramaAcrossTheSeam) {
-  DF_SKIP_WITHOUT_POSENET();
+  DF_SKIP_WITHOUT_POSE_MODELS();
   DF_SKIP_WITHOUT_OPENCV_DOC();
   const std::vector<LabelledPhoto> photos = test::loadLabels();
   const cv::Mat panorama = composePanorama(photos);
-  ConfigNode config = ConfigNode::loadFile(std::string(DF_SOURCE_DIR) + "/config/pose.yaml");
-  config.set("views.yaw_offset_deg", std::to_string(GetParam()));
+  ConfigNode config = configFor(GetParam().backend);
+  config.set("views.yaw_offset_deg", std::to_string(GetParam().yaw_offset_deg));
   std::unique_ptr<PoseEstimator> estimator = makePoseEstimator(config);
   const PeopleFrame frame = estimator->estimate(panorama, 0.0);
   ASSERT_EQ(frame.image_width, kWidth);
@@ -120,25 +133,33 @@ TEST_P(PoseAccuracy, EveryLabelledPersonFoundWithinToleranceOnPanoramaAcrossTheS
         if (e <= kLimbPx) ++within;
         sum += std::min(e, 1e3);
       }
-      std::printf("%s (views at yaw offset %.0f deg): %d/%zu keypoints within %.0f px; median error %.1f px\n",
-                  person.name.c_str(), GetParam(), within, labels.size(), kLimbPx, best_median);
+      std::printf("%s (%s, views at yaw offset %.0f deg): %d/%zu keypoints within %.0f px; median error %.1f px\n",
+                  person.name.c_str(), GetParam().backend.c_str(), GetParam().yaw_offset_deg, within, labels.size(),
+                  kLimbPx, best_median);
       EXPECT_GE(double(within) / labels.size(), kMinFractionWithin) << person.name;
     }
   }
   EXPECT_TRUE(straddles_seam) << "the test data should put one person across the seam";
 }
 
-INSTANTIATE_TEST_SUITE_P(YawOffsets, PoseAccuracy, ::testing::Values(0.0, 20.0, 40.0));
+INSTANTIATE_TEST_SUITE_P(Backends, PoseAccuracy,
+                         ::testing::Values(AccuracyCase{"movenet", 0.0}, AccuracyCase{"posenet", 0.0},
+                                           AccuracyCase{"posenet", 20.0}, AccuracyCase{"posenet", 40.0}),
+                         [](const ::testing::TestParamInfo<AccuracyCase>& info) {
+                           return info.param.backend + "_yaw" + std::to_string(int(info.param.yaw_offset_deg));
+                         });
 
 // The real pipeline over a short clip: the panorama turning slowly (the camera rotating 3 px per frame),
 // then a gap of 5 frames where the camera sees nothing, then the scene again. The footballer's seat is the
-// facilitator's; ids and the role must survive the motion, the seam and the gap.
-TEST(PoseTrackingOnRealPhotos, IdsAndFacilitatorSurviveMotionAndAGap) {
-  DF_SKIP_WITHOUT_POSENET();
+// facilitator's; ids and the role must survive the motion, the seam and the gap. With each backend.
+class PoseTrackingOnRealPhotos : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PoseTrackingOnRealPhotos, IdsAndFacilitatorSurviveMotionAndAGap) {
+  DF_SKIP_WITHOUT_POSE_MODELS();
   DF_SKIP_WITHOUT_OPENCV_DOC();
   const std::vector<LabelledPhoto> photos = test::loadLabels();
   const cv::Mat panorama = composePanorama(photos);
-  ConfigNode config = ConfigNode::loadFile(std::string(DF_SOURCE_DIR) + "/config/pose.yaml");
+  ConfigNode config = configFor(GetParam());
   config.set("tracking.facilitator.seat_azimuth_deg", "9");  // the footballer, at x = 1006
   config.set("tracking.facilitator.seat_tolerance_deg", "15");
   config.set("tracking.max_gap_s", "1.0");
@@ -187,6 +208,8 @@ TEST(PoseTrackingOnRealPhotos, IdsAndFacilitatorSurviveMotionAndAGap) {
     EXPECT_EQ(out.facilitator()->id, footballer) << "frame " << i;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, PoseTrackingOnRealPhotos, ::testing::Values("movenet", "posenet"));
 
 }  // namespace
 }  // namespace diffusion_facilitator

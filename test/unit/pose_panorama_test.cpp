@@ -194,7 +194,7 @@ TEST(PanoramaPose, RejectsViewLayoutsWithGaps) {
 }
 
 TEST(PanoramaPose, RealNetworkFindsNobodyInAnEmptyRoom) {
-  DF_SKIP_WITHOUT_POSENET();
+  DF_SKIP_WITHOUT_POSE_MODELS();
   PanoramaPoseEstimator estimator(std::make_unique<PoseNetDetector>(defaultPoseNetFiles(), PoseNetDetectorOptions{}),
                                   PanoramaPoseOptions{});
   cv::Mat frame(kH, kW, CV_8UC3);

@@ -38,7 +38,7 @@ class PoseNetFilesTest : public ::testing::Test {
 };
 
 TEST_F(PoseNetFilesTest, MissingFileErrorNamesFileAndExpectedChecksum) {
-  const PoseNetModelFiles files = defaultPoseNetFiles(dir_.string());
+  const ModelFiles files = defaultPoseNetFiles(dir_.string());
   try {
     PoseNetModel model(files);
     FAIL() << "expected FormatError";
@@ -51,8 +51,8 @@ TEST_F(PoseNetFilesTest, MissingFileErrorNamesFileAndExpectedChecksum) {
 }
 
 TEST_F(PoseNetFilesTest, CorruptFileErrorNamesFileAndExpectedChecksum) {
-  DF_SKIP_WITHOUT_POSENET();
-  const PoseNetModelFiles installed = defaultPoseNetFiles();
+  DF_SKIP_WITHOUT_POSE_MODELS();
+  const ModelFiles installed = defaultPoseNetFiles();
   fs::copy_file(installed.topology_path, dir_ / "posenet.json");
   fs::copy_file(installed.weights_path, dir_ / "posenet.bin");
   {  // flip one byte in the middle of the weights
@@ -60,7 +60,7 @@ TEST_F(PoseNetFilesTest, CorruptFileErrorNamesFileAndExpectedChecksum) {
     f.seekp(1000000);
     f.put('\x7f');
   }
-  const PoseNetModelFiles files = defaultPoseNetFiles(dir_.string());
+  const ModelFiles files = defaultPoseNetFiles(dir_.string());
   try {
     PoseNetModel model(files);
     FAIL() << "expected FormatError";
@@ -72,18 +72,18 @@ TEST_F(PoseNetFilesTest, CorruptFileErrorNamesFileAndExpectedChecksum) {
 }
 
 TEST_F(PoseNetFilesTest, TruncatedWeightsWithoutChecksumAreRefused) {
-  DF_SKIP_WITHOUT_POSENET();
-  const PoseNetModelFiles installed = defaultPoseNetFiles();
+  DF_SKIP_WITHOUT_POSE_MODELS();
+  const ModelFiles installed = defaultPoseNetFiles();
   fs::copy_file(installed.topology_path, dir_ / "posenet.json");
   fs::copy_file(installed.weights_path, dir_ / "posenet.bin");
   fs::resize_file(dir_ / "posenet.bin", 4000000);
-  PoseNetModelFiles files = defaultPoseNetFiles(dir_.string());
+  ModelFiles files = defaultPoseNetFiles(dir_.string());
   files.weights_sha256.clear();  // a user's own conversion: no pinned checksum, the size check still holds
   EXPECT_THROW(PoseNetModel model(files), FormatError);
 }
 
 TEST(PoseNetModelTest, BuildsAndRunsABatch) {
-  DF_SKIP_WITHOUT_POSENET();
+  DF_SKIP_WITHOUT_POSE_MODELS();
   PoseNetModel model(defaultPoseNetFiles());
   EXPECT_EQ(model.outputStride(), 16);
   EXPECT_GT(model.layerCount(), 50);
@@ -103,7 +103,7 @@ TEST(PoseNetModelTest, BuildsAndRunsABatch) {
 }
 
 TEST(PoseNetDetectorTest, RejectsInputSizeTheNetworkCannotTake) {
-  DF_SKIP_WITHOUT_POSENET();
+  DF_SKIP_WITHOUT_POSE_MODELS();
   PoseNetDetectorOptions o;
   o.input_width = 256;
   EXPECT_THROW(PoseNetDetector(defaultPoseNetFiles(), o), ConfigError);
@@ -200,7 +200,7 @@ TEST(PoseNetDecoder, NobodyInEmptyMapsAndBadMapsAreRefused) {
 // ---- a real photograph ------------------------------------------------------------------------------
 
 TEST(PoseNetDetectorTest, FindsThePersonInARealPhotoWithinTolerance) {
-  DF_SKIP_WITHOUT_POSENET();
+  DF_SKIP_WITHOUT_POSE_MODELS();
   DF_SKIP_WITHOUT_OPENCV_DOC();
   // The thrower of basketball1.png (hand labels in test/data/pose), in a single 513x385 run.
   const auto photos = test::loadLabels();
@@ -230,7 +230,7 @@ TEST(PoseNetDetectorTest, FindsThePersonInARealPhotoWithinTolerance) {
 }
 
 TEST(PoseNetDetectorTest, NobodyInAnEmptyScene) {
-  DF_SKIP_WITHOUT_POSENET();
+  DF_SKIP_WITHOUT_POSE_MODELS();
   PoseNetDetector detector(defaultPoseNetFiles(), PoseNetDetectorOptions{});
   cv::Mat wall(300, 400, CV_8UC3, cv::Scalar(180, 170, 160));
   cv::randn(wall, cv::Scalar(180, 170, 160), cv::Scalar(3, 3, 3));
@@ -240,7 +240,7 @@ TEST(PoseNetDetectorTest, NobodyInAnEmptyScene) {
 }
 
 TEST(PoseNetDetectorTest, RejectsWrongImageTypes) {
-  DF_SKIP_WITHOUT_POSENET();
+  DF_SKIP_WITHOUT_POSE_MODELS();
   PoseNetDetector detector(defaultPoseNetFiles(), PoseNetDetectorOptions{});
   EXPECT_THROW(detector.detect({cv::Mat()}), InputError);
   EXPECT_THROW(detector.detect({cv::Mat(100, 100, CV_8UC1, cv::Scalar(0))}), InputError);

@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
+#include "diffusion_facilitator/core/pose/movenet_detector.h"
 #include "diffusion_facilitator/core/pose/posenet_model.h"
 
 namespace diffusion_facilitator::test {
@@ -54,14 +55,16 @@ inline std::vector<LabelledPhoto> loadLabels() {
 
 inline bool fileExists(const std::string& path) { return std::ifstream(path).good(); }
 
-inline bool poseNetInstalled() {
-  const PoseNetModelFiles files = defaultPoseNetFiles();
-  return fileExists(files.topology_path) && fileExists(files.weights_path);
+// Both pose models scripts/install-models.sh installs (MoveNet, the default, and PoseNet).
+inline bool poseModelsInstalled() {
+  for (const ModelFiles& files : {defaultMoveNetFiles(), defaultPoseNetFiles()})
+    if (!fileExists(files.topology_path) || !fileExists(files.weights_path)) return false;
+  return true;
 }
 
-#define DF_SKIP_WITHOUT_POSENET()                                                                   \
-  if (!::diffusion_facilitator::test::poseNetInstalled())                                           \
-  GTEST_SKIP() << "PoseNet weights not installed in " << ::diffusion_facilitator::defaultModelDir() \
+#define DF_SKIP_WITHOUT_POSE_MODELS()                                                                       \
+  if (!::diffusion_facilitator::test::poseModelsInstalled())                                                \
+  GTEST_SKIP() << "MoveNet/PoseNet weights not installed in " << ::diffusion_facilitator::defaultModelDir() \
                << "; run scripts/install-models.sh"
 
 #define DF_SKIP_WITHOUT_OPENCV_DOC()                                                                              \

@@ -226,15 +226,22 @@ TEST(PoseFactory, ConfigErrorsNameTheKey) {
   expectError("backend: openpose\nopenpose: {model: x.onnx, format: COCO-17}\n", "format");
   expectError("backend: recorded\nrecorded: {source: /tmp}\ntracking: {facilitator: {seat_azimuth_deg: 0, id: 1}}\n",
               "facilitator");
-  expectError("model_dir: /no/such/models\n", "/no/such/models/posenet.json");
+  expectError("model_dir: /no/such/models\n", "/no/such/models/movenet-multipose.json");
+  expectError("backend: posenet\nmodel_dir: /no/such/models\n", "/no/such/models/posenet.json");
+  expectError("movenet: {layout: panorama}\n", "layout");
 }
 
 TEST(PoseFactory, ShippedConfigBuildsTheDefaultBackend) {
-  DF_SKIP_WITHOUT_POSENET();
+  DF_SKIP_WITHOUT_POSE_MODELS();
   auto estimator = makePoseEstimator(ConfigNode::loadFile(std::string(DF_SOURCE_DIR) + "/config/pose.yaml"));
   ASSERT_NE(estimator, nullptr);
-  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("views: {count: 3, horizontal_fov_deg: 90}\n")), ConfigError);
-  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("posenet: {input_width: 300}\n")), ConfigError);
+  EXPECT_THROW(
+      makePoseEstimator(ConfigNode::fromString("backend: posenet\nviews: {count: 3, horizontal_fov_deg: 90}\n")),
+      ConfigError);
+  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("backend: posenet\nposenet: {input_width: 300}\n")),
+               ConfigError);
+  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("movenet: {input_width: 300}\n")), ConfigError);
+  EXPECT_THROW(makePoseEstimator(ConfigNode::fromString("movenet: {input_width: 96, wrap_pad: 40}\n")), ConfigError);
 }
 
 TEST(RecordedPeopleFilter, PassesGoodFramesThroughUnchanged) {

@@ -5,11 +5,16 @@
 #include "diffusion_facilitator/core/config/field_table.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/estimation/recorded_pose_estimator.h"
+#include "diffusion_facilitator/core/pose/equirect_pose_estimator.h"
+#include "diffusion_facilitator/core/pose/movenet_detector.h"
 #include "diffusion_facilitator/core/pose/openpose_detector.h"
 #include "diffusion_facilitator/core/pose/posenet_detector.h"
 
 namespace diffusion_facilitator {
 namespace {
+
+// The backend when the configuration names none.
+constexpr char kDefaultPoseBackend[] = "movenet";
 
 std::string resolve(const std::string& path, const std::string& base_dir) {
   if (path.empty() || path[0] == '/' || base_dir.empty()) return path;
@@ -78,6 +83,50 @@ const FieldTable<PoseNetDetectorOptions>& poseNetFields() {
   return table;
 }
 
+// The whole frame's default network input: 448 frame columns (people about 50 px tall) between two 32-column
+// wrap paddings, 128 rows of band (about 100 degrees of elevation).
+MoveNetDetectorOptions wholeFrameInput() {
+  MoveNetDetectorOptions o;
+  o.input_width = 512;
+  o.input_height = 128;
+  return o;
+}
+
+// MoveNet's settings: the detector's, and how the frame reaches it (whole, or as the perspective views).
+struct MoveNetSettings {
+  enum class Layout { kEquirect, kViews };
+  Layout layout = Layout::kEquirect;
+  MoveNetDetectorOptions detector = wholeFrameInput();
+  int wrap_pad = 32;
+  double band_elevation = 0.0;
+};
+
+const EnumNames<MoveNetSettings::Layout>& moveNetLayoutNames() {
+  static const EnumNames<MoveNetSettings::Layout> names = {{"equirect", MoveNetSettings::Layout::kEquirect},
+                                                           {"views", MoveNetSettings::Layout::kViews}};
+  return names;
+}
+
+const FieldTable<MoveNetSettings>& moveNetFields() {
+  using S = MoveNetSettings;
+  static const auto table =
+      FieldTable<S>()
+          .choice("layout", &S::layout, moveNetLayoutNames())
+          .integer<int>(
+              "input_width", [](S& s) -> int& { return s.detector.input_width; }, 32, 4096)
+          .integer<int>(
+              "input_height", [](S& s) -> int& { return s.detector.input_height; }, 32, 4096)
+          .integer<int>("wrap_pad", &S::wrap_pad, 0, 1024)
+          .angleDegrees("band_elevation_deg", &S::band_elevation, -89.0, 89.0)
+          .number(
+              "min_pose_score", [](S& s) -> double& { return s.detector.min_pose_score; }, 0.0, 1.0)
+          .integer<int>(
+              "max_poses", [](S& s) -> int& { return s.detector.decoder.max_poses; }, 1, 100)
+          .number(
+              "keypoint_threshold", [](S& s) -> double& { return s.detector.keypoint_threshold; }, 0.0, 1.0);
+  return table;
+}
+
 const EnumNames<KeypointFormat>& openPoseFormatNames() {
   static const EnumNames<KeypointFormat> names = {{"BODY_25", KeypointFormat::kBody25},
                                                   {"COCO-18", KeypointFormat::kCoco18}};
@@ -106,7 +155,7 @@ const FieldTable<OpenPoseDetectorOptions>& openPoseFields() {
 }
 
 std::vector<std::string> poseRootKeys() {
-  std::vector<std::string> keys = {"backend", "model_dir", "posenet", "openpose", "recorded", "tracking"};
+  std::vector<std::string> keys = {"backend", "model_dir", "movenet", "posenet", "openpose", "recorded", "tracking"};
   for (const std::string& key : panoramaFields().keys()) keys.push_back(key);
   return keys;
 }
@@ -121,7 +170,8 @@ PanoramaPoseOptions panoramaOptionsFromConfig(const ConfigNode& config) {
 
 std::unique_ptr<PoseEstimator> makePoseEstimator(const ConfigNode& config, const std::string& base_dir) {
   config.rejectUnknownKeys(poseRootKeys());
-  const std::string backend = config.getChoice("backend", {"posenet", "openpose", "recorded"}, "posenet");
+  const std::string backend =
+      config.getChoice("backend", {"movenet", "posenet", "openpose", "recorded"}, kDefaultPoseBackend);
   // Settings first, so that a typo is reported before a model is loaded.
   const ConfigNode tracking = config.child("tracking");
   // Recorded keypoints arrive with their ids and roles (a session's), so they are not re-tracked by default.
@@ -132,21 +182,35 @@ std::unique_ptr<PoseEstimator> makePoseEstimator(const ConfigNode& config, const
     RecordedPoseOptions options = RecordedPoseOptions::fromConfig(config.child("recorded"));
     options.source = resolve(options.source, base_dir);
     estimator = std::make_unique<RecordedPoseEstimator>(options);
-  } else {
-    const PanoramaPoseOptions panorama_options = panoramaOptionsFromConfig(config);
-    std::unique_ptr<ImagePoseDetector> detector;
-    if (backend == "posenet") {
-      const PoseNetDetectorOptions o = poseNetFields().read(config.child("posenet"));
-      detector = std::make_unique<PoseNetDetector>(
-          defaultPoseNetFiles(resolve(config.getString("model_dir", ""), base_dir)), o);
-    } else {
-      OpenPoseDetectorOptions o = openPoseFields().read(config.child("openpose"));
-      o.model_path = resolve(o.model_path, base_dir);
-      o.config_path = resolve(o.config_path, base_dir);
-      detector = std::make_unique<OpenPoseDetector>(o);
-    }
-    estimator = std::make_unique<PanoramaPoseEstimator>(std::move(detector), panorama_options);
+    if (!track) return estimator;
+    return std::make_unique<TrackedPoseEstimator>(std::move(estimator), tracker_options);
   }
+  const PanoramaPoseOptions panorama_options = panoramaOptionsFromConfig(config);
+  const std::string model_dir = resolve(config.getString("model_dir", ""), base_dir);
+  std::unique_ptr<ImagePoseDetector> detector;
+  bool whole_frame = false;
+  EquirectPoseOptions equirect_options;
+  if (backend == "movenet") {
+    const MoveNetSettings s = moveNetFields().read(config.child("movenet"));
+    detector = std::make_unique<MoveNetDetector>(defaultMoveNetFiles(model_dir), s.detector);
+    whole_frame = s.layout == MoveNetSettings::Layout::kEquirect;
+    equirect_options.wrap_pad = s.wrap_pad;
+    equirect_options.band_elevation = s.band_elevation;
+    equirect_options.min_pose_score = panorama_options.min_pose_score;
+    equirect_options.min_keypoints = panorama_options.min_keypoints;
+  } else if (backend == "posenet") {
+    detector = std::make_unique<PoseNetDetector>(defaultPoseNetFiles(model_dir),
+                                                 poseNetFields().read(config.child("posenet")));
+  } else {
+    OpenPoseDetectorOptions o = openPoseFields().read(config.child("openpose"));
+    o.model_path = resolve(o.model_path, base_dir);
+    o.config_path = resolve(o.config_path, base_dir);
+    detector = std::make_unique<OpenPoseDetector>(o);
+  }
+  if (whole_frame)
+    estimator = std::make_unique<EquirectPoseEstimator>(std::move(detector), equirect_options);
+  else
+    estimator = std::make_unique<PanoramaPoseEstimator>(std::move(detector), panorama_options);
   if (!track) return estimator;
   return std::make_unique<TrackedPoseEstimator>(std::move(estimator), tracker_options);
 }

@@ -1,5 +1,11 @@
 #include "diffusion_facilitator/core/pose/image_pose_detector.h"
 
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/dnn.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "diffusion_facilitator/core/errors.h"
 
 namespace diffusion_facilitator {
@@ -16,6 +22,43 @@ void checkImageBatch(const std::vector<cv::Mat>& images, const std::string& who)
                        std::to_string(images.front().cols) + "x" + std::to_string(images.front().rows) + ", image " +
                        std::to_string(i) + " is " + std::to_string(image.cols) + "x" + std::to_string(image.rows));
   }
+}
+
+NetworkInputBatch fitBatchToInput(const std::vector<cv::Mat>& images, const cv::Size& input) {
+  NetworkInputBatch batch;
+  if (images.empty()) return batch;
+  const cv::Size size = images.front().size();
+  batch.image_size = size;
+  const double scale = std::min(double(input.width) / size.width, double(input.height) / size.height);
+  std::vector<cv::Mat> fitted(images.size());
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    if (size == input) {
+      fitted[i] = images[i];
+      continue;
+    }
+    cv::Mat resized;
+    cv::resize(
+        images[i], resized,
+        cv::Size(std::max(1, int(std::lround(size.width * scale))), std::max(1, int(std::lround(size.height * scale)))),
+        0, 0, scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    // Mid-grey is 0 after scaling.
+    cv::copyMakeBorder(resized, fitted[i], 0, input.height - resized.rows, 0, input.width - resized.cols,
+                       cv::BORDER_CONSTANT, cv::Scalar(127.5, 127.5, 127.5));
+  }
+  batch.to_image = size == input ? 1.0 : 1.0 / scale;
+  batch.blob = cv::dnn::blobFromImages(fitted, 1.0 / 127.5, cv::Size(), cv::Scalar(127.5, 127.5, 127.5),
+                                       /*swapRB=*/true, /*crop=*/false, CV_32F);
+  return batch;
+}
+
+Keypoint keypointInImage(const Keypoint& in_input, const NetworkInputBatch& batch, double threshold) {
+  Keypoint k = in_input;
+  k.x *= batch.to_image;
+  k.y *= batch.to_image;
+  if (k.confidence < threshold || k.x < -0.5 || k.y < -0.5 || k.x > batch.image_size.width - 0.5 ||
+      k.y > batch.image_size.height - 0.5)
+    return Keypoint{};
+  return k;
 }
 
 }  // namespace diffusion_facilitator

@@ -55,13 +55,7 @@ void PanoramaPoseEstimator::prepare(const cv::Size& frame_size) {
 }
 
 PeopleFrame PanoramaPoseEstimator::estimate(const cv::Mat& frame, double stamp) {
-  if (frame.empty()) throw InputError("pose estimator: the frame is empty");
-  if (frame.type() != CV_8UC3)
-    throw InputError("pose estimator: the frame must be 8-bit BGR (CV_8UC3), got type " + std::to_string(frame.type()) +
-                     " with " + std::to_string(frame.channels()) + " channels");
-  if (frame.cols != 2 * frame.rows)
-    throw InputError("pose estimator: an equirectangular frame is twice as wide as high (e.g. 1920x960), got " +
-                     std::to_string(frame.cols) + "x" + std::to_string(frame.rows));
+  checkEquirectFrame(frame);
   prepare(frame.size());
   const EquirectGeometry geometry(frame.cols, frame.rows);
 

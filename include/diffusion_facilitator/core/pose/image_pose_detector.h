@@ -30,4 +30,18 @@ class ImagePoseDetector {
 // Checks a batch as detect() requires; `who` names the caller in the message.
 void checkImageBatch(const std::vector<cv::Mat>& images, const std::string& who);
 
+// A checked batch as a TensorFlow-style network input: each image fitted into `input` with its aspect
+// kept (the rest padded with mid-grey at the right and bottom), as an N x 3 x H x W float blob, RGB scaled
+// to [-1, 1]. `to_image` maps the input's pixels back to the images'.
+struct NetworkInputBatch {
+  cv::Mat blob;
+  double to_image = 1.0;
+  cv::Size image_size;
+};
+NetworkInputBatch fitBatchToInput(const std::vector<cv::Mat>& images, const cv::Size& input);
+
+// A COCO-17 keypoint found in the network input, in the image's pixels; missing (confidence 0) if it is too
+// weak or lies outside the image (in the padding).
+Keypoint keypointInImage(const Keypoint& in_input, const NetworkInputBatch& batch, double threshold);
+
 }  // namespace diffusion_facilitator

@@ -22,7 +22,7 @@ struct PoseNetDetectorOptions {
 class PoseNetDetector : public ImagePoseDetector {
  public:
   // Throws FormatError (model files) or ConfigError (an input size the network cannot take).
-  PoseNetDetector(const PoseNetModelFiles& files, const PoseNetDetectorOptions& options);
+  PoseNetDetector(const ModelFiles& files, const PoseNetDetectorOptions& options);
 
   std::vector<std::vector<DetectedPose>> detect(const std::vector<cv::Mat>& images) override;
   cv::Size preferredInputSize() const override { return {options_.input_width, options_.input_height}; }

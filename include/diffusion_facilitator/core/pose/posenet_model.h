@@ -1,39 +1,27 @@
-// PoseNet (MobileNetV1, TFJS graph model) as an OpenCV dnn network, built layer by layer from the model's
-// JSON topology and its weights manifest (OpenCV 4.6 cannot read TFJS itself). The graph is only 2D
-// convolutions, depthwise convolutions, bias and ReLU6, which map one to one onto cv::dnn layers.
+// PoseNet (MobileNetV1 0.75, stride 16, TFJS graph model) as an OpenCV dnn network (tfjs_graph_model.h):
+// its graph is only 2D convolutions, depthwise convolutions, bias and ReLU6.
 #pragma once
 
+#include <memory>
 #include <string>
-#include <vector>
 
-#include <opencv2/dnn.hpp>
+#include "diffusion_facilitator/core/pose/tfjs_graph_model.h"
 
 namespace diffusion_facilitator {
 
-// The model scripts/install-models.sh installs (shared/REFERENCE.md section 5).
-struct PoseNetModelFiles {
-  std::string topology_path;  // posenet.json
-  std::string weights_path;   // posenet.bin
-  // Expected sha256 of each; empty skips the check (a user's own conversion of another PoseNet).
-  std::string topology_sha256;
-  std::string weights_sha256;
-};
-
-// ${DF_MODEL_DIR}, else ${XDG_CACHE_HOME:-$HOME/.cache}/diffusion_facilitator/models.
-std::string defaultModelDir();
 // posenet.json/.bin in `model_dir` (defaultModelDir() when empty) with the pinned checksums.
-PoseNetModelFiles defaultPoseNetFiles(const std::string& model_dir = "");
+ModelFiles defaultPoseNetFiles(const std::string& model_dir = "");
 
 class PoseNetModel {
  public:
   // Verifies the checksums, parses the topology and reads the weights. Throws FormatError naming the file
   // (and for a checksum mismatch the expected value and how to reinstall) if anything is missing or wrong.
-  explicit PoseNetModel(const PoseNetModelFiles& files);
+  explicit PoseNetModel(const ModelFiles& files);
 
-  int outputStride() const { return output_stride_; }
+  int outputStride() const { return graph_.outputStride(); }
   // An input side is valid if it is k * stride + 1: TensorFlow's SAME padding is then symmetric at every
-  // strided layer, which is what cv::dnn's explicit padding can express.
-  bool validInputSide(int side) const { return side > output_stride_ && (side - 1) % output_stride_ == 0; }
+  // strided layer, so the output cells sit where the decoder expects them (cell i at i * stride).
+  bool validInputSide(int side) const { return side > outputStride() && (side - 1) % outputStride() == 0; }
 
   // Forward pass of a batch: blob NCHW float, RGB in [-1, 1]. Returns heatmaps (N,17,h,w; logits),
   // offsets (N,34,h,w), displacement_fwd and displacement_bwd (N,32,h,w).
@@ -42,13 +30,10 @@ class PoseNetModel {
   };
   Outputs forward(const cv::Mat& blob);
 
-  int layerCount() const { return layer_count_; }
+  int layerCount() const { return graph_.layerCount(); }
 
  private:
-  cv::dnn::Net net_;
-  std::vector<cv::String> output_names_;  // heatmaps, offsets, fwd, bwd
-  int output_stride_ = 1;
-  int layer_count_ = 0;
+  TfjsGraphModel graph_;
 };
 
 }  // namespace diffusion_facilitator
