@@ -43,7 +43,7 @@ endif()
 find_package(catkin REQUIRED COMPONENTS
   cv_bridge diagnostic_updater geometry_msgs image_transport message_generation rosbag roscpp sensor_msgs std_msgs
   tf2 tf2_ros trajectory_msgs urdf visualization_msgs)
-find_package(OpenCV 4 REQUIRED COMPONENTS core dnn highgui imgcodecs imgproc videoio)
+find_package(OpenCV 4 REQUIRED COMPONENTS core dnn highgui imgcodecs imgproc video videoio)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

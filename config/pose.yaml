@@ -4,7 +4,7 @@ model_dir: ""             # MoveNet/PoseNet cache; empty: ${DF_MODEL_DIR} or ${X
 
 movenet:                  # MoveNet MultiPose Lightning
   layout: equirect        # equirect: the whole frame in one network call; views: the perspective views below
-  input_width: 512        # multiples of 32. equirect: the frame's width in the network + 2 x wrap_pad
+  input_width: 480        # multiples of 32. equirect: the frame's width in the network + 2 x wrap_pad
   input_height: 128       # equirect: the band of rows around band_elevation_deg; views: each view's size
   wrap_pad: 32            # equirect: network columns copied from across the seam onto each side
   band_elevation_deg: 0   # equirect: elevation of the band's centre (0: the horizon)
@@ -40,7 +40,15 @@ recorded:                 # keypoints extracted offline, served frame by frame (
   keypoint_width: 0       # pixel space of the JSON (0: the session's, else 1920 x 960); scaled to each frame
   keypoint_height: 0
 
-views:                    # perspective sub-views around the horizon
+detection:                # network backends: detect on every n-th frame, optical flow in between
+  every_n_frames: 2       # 1: every frame
+  flow_width: 960         # the grey copy the flow runs on (pixels wide; half as high)
+  flow_window: 15         # Lucas-Kanade window, pixels of the grey copy
+  flow_pyramid_levels: 2
+  flow_max_error: 30      # a point whose flow residual is larger is lost until the next detection
+  flow_max_round_trip: 1  # ... and one that, followed back, misses its start by more (grey-copy pixels)
+
+views:                    # perspective sub-views around the horizon (posenet, openpose, movenet with layout views)
   count: 6
   horizontal_fov_deg: 90
   pitch_deg: -10

@@ -6,6 +6,7 @@
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/estimation/recorded_pose_estimator.h"
 #include "diffusion_facilitator/core/pose/equirect_pose_estimator.h"
+#include "diffusion_facilitator/core/pose/interval_pose_estimator.h"
 #include "diffusion_facilitator/core/pose/movenet_detector.h"
 #include "diffusion_facilitator/core/pose/openpose_detector.h"
 #include "diffusion_facilitator/core/pose/posenet_detector.h"
@@ -83,11 +84,11 @@ const FieldTable<PoseNetDetectorOptions>& poseNetFields() {
   return table;
 }
 
-// The whole frame's default network input: 448 frame columns (people about 50 px tall) between two 32-column
-// wrap paddings, 128 rows of band (about 100 degrees of elevation).
+// The whole frame's default network input: 416 frame columns (people of 220-370 px in the frame become 48-80 px)
+// between two 32-column wrap paddings, 128 rows of band (about 110 degrees of elevation).
 MoveNetDetectorOptions wholeFrameInput() {
   MoveNetDetectorOptions o;
-  o.input_width = 512;
+  o.input_width = 480;
   o.input_height = 128;
   return o;
 }
@@ -127,6 +128,18 @@ const FieldTable<MoveNetSettings>& moveNetFields() {
   return table;
 }
 
+const FieldTable<DetectionIntervalOptions>& detectionFields() {
+  using D = DetectionIntervalOptions;
+  static const auto table = FieldTable<D>()
+                                .integer<int>("every_n_frames", &D::every_n_frames, 1, 100)
+                                .integer<int>("flow_width", &D::flow_width, 64, 3840)
+                                .integer<int>("flow_window", &D::window, 3, 63)
+                                .integer<int>("flow_pyramid_levels", &D::pyramid_levels, 0, 6)
+                                .number("flow_max_error", &D::max_error, 0.0, 255.0)
+                                .number("flow_max_round_trip", &D::max_round_trip, 0.0, 100.0);
+  return table;
+}
+
 const EnumNames<KeypointFormat>& openPoseFormatNames() {
   static const EnumNames<KeypointFormat> names = {{"BODY_25", KeypointFormat::kBody25},
                                                   {"COCO-18", KeypointFormat::kCoco18}};
@@ -155,7 +168,8 @@ const FieldTable<OpenPoseDetectorOptions>& openPoseFields() {
 }
 
 std::vector<std::string> poseRootKeys() {
-  std::vector<std::string> keys = {"backend", "model_dir", "movenet", "posenet", "openpose", "recorded", "tracking"};
+  std::vector<std::string> keys = {"backend",  "model_dir", "movenet",  "posenet",
+                                   "openpose", "recorded",  "tracking", "detection"};
   for (const std::string& key : panoramaFields().keys()) keys.push_back(key);
   return keys;
 }
@@ -186,6 +200,7 @@ std::unique_ptr<PoseEstimator> makePoseEstimator(const ConfigNode& config, const
     return std::make_unique<TrackedPoseEstimator>(std::move(estimator), tracker_options);
   }
   const PanoramaPoseOptions panorama_options = panoramaOptionsFromConfig(config);
+  const DetectionIntervalOptions interval = detectionFields().read(config.child("detection"));
   const std::string model_dir = resolve(config.getString("model_dir", ""), base_dir);
   std::unique_ptr<ImagePoseDetector> detector;
   bool whole_frame = false;
@@ -211,6 +226,7 @@ std::unique_ptr<PoseEstimator> makePoseEstimator(const ConfigNode& config, const
     estimator = std::make_unique<EquirectPoseEstimator>(std::move(detector), equirect_options);
   else
     estimator = std::make_unique<PanoramaPoseEstimator>(std::move(detector), panorama_options);
+  if (interval.every_n_frames > 1) estimator = std::make_unique<IntervalPoseEstimator>(std::move(estimator), interval);
   if (!track) return estimator;
   return std::make_unique<TrackedPoseEstimator>(std::move(estimator), tracker_options);
 }
