@@ -41,8 +41,8 @@ if(DIFFUSION_FACILITATOR_SANITIZE)
 endif()
 
 find_package(catkin REQUIRED COMPONENTS
-  cv_bridge diagnostic_updater geometry_msgs image_transport message_generation rosbag roscpp sensor_msgs std_msgs
-  tf2 tf2_ros trajectory_msgs urdf visualization_msgs)
+  cv_bridge diagnostic_updater geometry_msgs image_transport message_generation nodelet pluginlib rosbag roscpp
+  sensor_msgs std_msgs tf2 tf2_ros trajectory_msgs urdf visualization_msgs)
 find_package(OpenCV 4 REQUIRED COMPONENTS core dnn highgui imgcodecs imgproc video videoio)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -155,6 +155,16 @@ foreach(src ${DF_NODE_SOURCES})
   target_include_directories(${PROJECT_NAME}_${name} PRIVATE src)
   add_dependencies(${PROJECT_NAME}_${name} ${DF_LAST_INCLUDE_CHECK})
 endforeach()
+
+# Nodelets: capture and pose loadable into one process (src/nodelets; nodelet_plugins.xml names them).
+file(GLOB DF_NODELET_SOURCES CONFIGURE_DEPENDS src/nodelets/*.cpp)
+df_check_includes(nodelets FILES ${DF_NODELET_SOURCES} MODULES ros PRIVATE ros)
+add_library(${PROJECT_NAME}_nodelets SHARED ${DF_NODELET_SOURCES})
+target_link_libraries(${PROJECT_NAME}_nodelets ${DF_ROS_LIB} ${catkin_LIBRARIES})
+target_include_directories(${PROJECT_NAME}_nodelets PRIVATE src)
+add_dependencies(${PROJECT_NAME}_nodelets ${DF_LAST_INCLUDE_CHECK})
+install(TARGETS ${PROJECT_NAME}_nodelets LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # Offline tools: tools/<name>.cpp -> executable <name>; they link only the core.
 file(GLOB DF_TOOL_SOURCES CONFIGURE_DEPENDS tools/*.cpp)

@@ -16,6 +16,8 @@
   <depend>diagnostic_updater</depend>
   <depend>geometry_msgs</depend>
   <depend>image_transport</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
   <depend>rosbag</depend>
   <depend>roscpp</depend>
   <depend>sensor_msgs</depend>
@@ -47,4 +49,9 @@
   <test_depend>gtest</test_depend>
   <test_depend>libgmock-dev</test_depend>
   <test_depend>rostest</test_depend>
+
+  <export>
+    <!-- capture_node and pose_node as nodelets (src/nodelets) -->
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -24,19 +24,26 @@
   <arg name="policy_threads" default="1" doc="libtorch threads of a trained policy; 1 is fastest on a 2-core machine that also runs pose extraction (0: libtorch's default)"/>
   <arg name="policy_inference" default="auto" doc="auto: a trained denoiser runs on the Eigen path where the checkpoint allows it (about twice as fast as libtorch at the compact size); eigen; libtorch"/>
   <arg name="policy_decisions" default="worker" doc="worker: a chunked policy decides on a worker thread while the frames execute the current chunk; inline: the due frame waits for the decision"/>
+  <arg name="nodelet_manager" default="" doc="a nodelet manager to load pose_node into (robot.launch starts one with capture_node, so frames pass without a copy); empty: pose_node runs as its own process"/>
   <arg name="rviz" default="false"/>
 
   <param name="robot_description" textfile="$(arg urdf)"/>
   <param name="facilitator_seat_azimuth" value="$(arg facilitator_azimuth)"/>
 
-  <node pkg="diffusion_facilitator" type="pose_node" name="pose_node" output="screen" required="true">
+  <!-- pose_node's parameters, the same whether it runs as a process or as a nodelet named pose_node -->
+  <group ns="pose_node">
     <param name="input" value="$(arg pose_input)"/>
     <param name="image_transport" value="$(arg image_transport)"/>
-    <remap from="image_raw" to="$(arg image)"/>
     <param name="config" value="$(arg pose_config)"/>
     <param name="backend" value="$(arg pose_backend)"/>
     <param name="keypoints" value="$(arg keypoints)"/>
     <param name="queue_size" value="$(arg queue_size)"/>
+  </group>
+  <node if="$(eval nodelet_manager == '')" pkg="diffusion_facilitator" type="pose_node" name="pose_node" output="screen" required="true">
+    <remap from="image_raw" to="$(arg image)"/>
+  </node>
+  <node unless="$(eval nodelet_manager == '')" pkg="nodelet" type="nodelet" name="pose_node" args="load diffusion_facilitator/pose $(arg nodelet_manager)" output="screen" required="true">
+    <remap from="image_raw" to="$(arg image)"/>
   </node>
 
   <node pkg="diffusion_facilitator" type="policy_node" name="policy_node" output="screen" required="true">

@@ -30,13 +30,19 @@
   <arg name="queue_size" default="2" doc="frames pose_node queues (small: a live camera's stale frames are dropped)"/>
   <arg name="rviz" default="false"/>
 
-  <node if="$(arg camera)" pkg="diffusion_facilitator" type="capture_node" name="capture_node" output="screen" required="true">
+  <arg name="nodelets" default="true" doc="true: capture_node and pose_node run as nodelets in one manager (perception_manager), frames pass as shared pointers; false: separate processes (each frame serialised and copied between them)"/>
+  <arg name="in_manager" value="$(eval camera and nodelets)"/>
+
+  <group if="$(arg camera)" ns="capture_node">
     <param name="source" value="$(arg device)"/>
     <param name="rate" value="$(arg rate)"/>
     <param name="loop" value="$(arg loop)"/>
     <param name="width" value="$(arg width)"/>
     <param name="height" value="$(arg height)"/>
-  </node>
+  </group>
+  <node if="$(eval camera and not nodelets)" pkg="diffusion_facilitator" type="capture_node" name="capture_node" output="screen" required="true"/>
+  <node if="$(arg in_manager)" pkg="nodelet" type="nodelet" name="perception_manager" args="manager" output="screen" required="true"/>
+  <node if="$(arg in_manager)" pkg="nodelet" type="nodelet" name="capture_node" args="load diffusion_facilitator/capture perception_manager" output="screen" required="true"/>
 
   <arg name="policy_decisions" default="worker" doc="worker: a chunked policy decides on a worker thread while frames execute the current chunk; inline: the due frame waits"/>
 
@@ -57,5 +63,6 @@
     <arg name="hold_rate" value="$(arg hold_rate)"/>
     <arg name="queue_size" value="$(arg queue_size)"/>
     <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="nodelet_manager" value="$(eval 'perception_manager' if in_manager else '')"/>
   </include>
 </launch>

@@ -12,7 +12,10 @@ namespace diffusion_facilitator {
 
 const char* const kJpegFormat = "bgr8; jpeg compressed bgr8";
 
-cv::Mat decodeImage(const sensor_msgs::Image& msg) {
+namespace {
+
+// Throws InputError unless the message's size, step and data agree.
+void checkImageLayout(const sensor_msgs::Image& msg) {
   namespace enc = sensor_msgs::image_encodings;
   if (msg.width == 0 || msg.height == 0) throw InputError("image is empty (0 width or height)");
   int channels = 0, depth_bytes = 0;
@@ -30,6 +33,13 @@ cv::Mat decodeImage(const sensor_msgs::Image& msg) {
     throw InputError("image data has " + std::to_string(msg.data.size()) + " bytes, " + std::to_string(msg.height) +
                      " rows of step " + std::to_string(msg.step) + " need " +
                      std::to_string(static_cast<std::size_t>(msg.step) * msg.height));
+}
+
+}  // namespace
+
+cv::Mat decodeImage(const sensor_msgs::Image& msg) {
+  namespace enc = sensor_msgs::image_encodings;
+  checkImageLayout(msg);
   try {
     cv_bridge::CvImageConstPtr cv = cv_bridge::toCvCopy(msg, enc::BGR8);
     return cv->image;
@@ -40,7 +50,15 @@ cv::Mat decodeImage(const sensor_msgs::Image& msg) {
   }
 }
 
-cv::Mat decodeCompressedImage(const sensor_msgs::CompressedImage& msg) {
+int jpegReductionFor(int width, int height, int min_side) {
+  int reduce = 1;
+  while (reduce < 8 && width / (2 * reduce) >= min_side && height / (2 * reduce) >= min_side) reduce *= 2;
+  return reduce;
+}
+
+cv::Mat decodeCompressedImage(const sensor_msgs::CompressedImage& msg, int reduce) {
+  if (reduce != 1 && reduce != 2 && reduce != 4 && reduce != 8)
+    throw InputError("JPEG reduction must be 1, 2, 4 or 8, got " + std::to_string(reduce));
   if (msg.data.empty()) throw InputError("compressed image has no data");
   // libjpeg decodes a cut-off JPEG without an error (grey rows, a warning on stderr), so look at its end.
   if (isJpegData(msg.data.data(), msg.data.size()) && !jpegIsComplete(msg.data.data(), msg.data.size()))
@@ -50,7 +68,10 @@ cv::Mat decodeCompressedImage(const sensor_msgs::CompressedImage& msg) {
   try {
     out = cv::imdecode(
         cv::Mat(1, static_cast<int>(msg.data.size()), CV_8UC1, const_cast<unsigned char*>(msg.data.data())),
-        cv::IMREAD_COLOR);
+        reduce == 8   ? cv::IMREAD_REDUCED_COLOR_8
+        : reduce == 4 ? cv::IMREAD_REDUCED_COLOR_4
+        : reduce == 2 ? cv::IMREAD_REDUCED_COLOR_2
+                      : cv::IMREAD_COLOR);
   } catch (const cv::Exception& e) {
     throw InputError(std::string("compressed image cannot be decoded: ") + e.what());
   }
@@ -60,9 +81,18 @@ cv::Mat decodeCompressedImage(const sensor_msgs::CompressedImage& msg) {
   return out;
 }
 
-sensor_msgs::Image toImageMsg(const cv::Mat& bgr, const std_msgs::Header& header) {
+sensor_msgs::ImagePtr toImageMsg(const cv::Mat& bgr, const std_msgs::Header& header) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw InputError("toImageMsg needs a non-empty BGR uint8 image");
-  return *cv_bridge::CvImage(header, sensor_msgs::image_encodings::BGR8, bgr).toImageMsg();
+  return cv_bridge::CvImage(header, sensor_msgs::image_encodings::BGR8, bgr).toImageMsg();
+}
+
+cv::Mat decodeImage(const sensor_msgs::ImageConstPtr& msg) {
+  if (!msg) throw InputError("no image message");
+  if (msg->encoding != sensor_msgs::image_encodings::BGR8) return decodeImage(*msg);
+  checkImageLayout(*msg);
+  // Read only by the caller while it holds the message, so the const_cast writes nothing.
+  return cv::Mat(static_cast<int>(msg->height), static_cast<int>(msg->width), CV_8UC3,
+                 const_cast<std::uint8_t*>(msg->data.data()), msg->step);
 }
 
 sensor_msgs::CompressedImage toCompressedMsg(const cv::Mat& bgr, const std_msgs::Header& header, int quality) {

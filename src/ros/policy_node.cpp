@@ -144,7 +144,12 @@ void PolicyNode::tryPending() {
     }
     cv::Mat image;
     try {
-      image = it->raw ? decodeImage(*it->raw) : decodeCompressedImage(*it->compressed);
+      // The observation is image_size square: a JPEG is decoded at the smallest DCT scale that keeps that
+      // (1/4 of 1920x960 for 128), not whole; pose_node decodes the full frame.
+      image = it->raw ? decodeImage(*it->raw)
+                      : decodeCompressedImage(*it->compressed, jpegReductionFor(static_cast<int>(people->image_width),
+                                                                                static_cast<int>(people->image_height),
+                                                                                policy_->spec().image_size));
     } catch (const Error& e) {
       ROS_WARN_THROTTLE(2.0, "policy_node: frame skipped: %s", e.what());
       ++dropped_;

@@ -129,7 +129,7 @@ void PoseNode::onImage(const sensor_msgs::ImageConstPtr& msg) {
   cv::Mat frame;
   const auto start = std::chrono::steady_clock::now();
   try {
-    frame = decodeImage(*msg);
+    frame = decodeImage(msg);  // a view of the message's pixels, no copy (bgr8)
   } catch (const Error& e) {
     skipped(msg->header, e.what());
     return;

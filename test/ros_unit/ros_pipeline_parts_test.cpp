@@ -45,7 +45,7 @@ fs::path recordedFolder() {
 
 TEST(RosImageCodec, RawRoundTripAndBadSizes) {
   const cv::Mat frame = testFrame();
-  sensor_msgs::Image msg = toImageMsg(frame, std_msgs::Header());
+  sensor_msgs::Image msg = *toImageMsg(frame, std_msgs::Header());
   EXPECT_EQ(cv::norm(decodeImage(msg), frame, cv::NORM_INF), 0.0);
   sensor_msgs::Image short_data = msg;
   short_data.data.resize(short_data.data.size() / 2);
@@ -95,6 +95,25 @@ TEST(RosImageCodec, JpegRoundTripAndCorruptData) {
   padded.data.insert(padded.data.end(), 16, 0);
   EXPECT_EQ(decodeCompressedImage(padded).size(), frame.size());
   EXPECT_THROW(toCompressedMsg(cv::Mat(), std_msgs::Header()), InputError);
+}
+
+TEST(RosImageCodec, ReducedJpegDecodeIsTheAreaAverageAtAQuarterOfTheCost) {
+  EXPECT_EQ(jpegReductionFor(1920, 960, 128), 4);  // 480x240: the raw observation's 128 fits
+  EXPECT_EQ(jpegReductionFor(1920, 960, 64), 8);
+  EXPECT_EQ(jpegReductionFor(1920, 960, 600), 1);
+  EXPECT_EQ(jpegReductionFor(0, 0, 128), 1);  // size unknown: decode whole
+  cv::Mat frame(960, 1920, CV_8UC3);
+  cv::randu(frame, cv::Scalar::all(0), cv::Scalar::all(255));
+  cv::GaussianBlur(frame, frame, cv::Size(0, 0), 3.0);
+  const sensor_msgs::CompressedImage msg = toCompressedMsg(frame, std_msgs::Header(), 90);
+  const cv::Mat quarter = decodeCompressedImage(msg, 4);
+  ASSERT_EQ(quarter.size(), cv::Size(480, 240));
+  // What the raw observation makes of either: the same 128x128 image within a grey level or two.
+  cv::Mat from_full, from_quarter;
+  cv::resize(decodeCompressedImage(msg), from_full, cv::Size(128, 128), 0, 0, cv::INTER_AREA);
+  cv::resize(quarter, from_quarter, cv::Size(128, 128), 0, 0, cv::INTER_AREA);
+  EXPECT_LT(cv::norm(from_full, from_quarter, cv::NORM_L1) / (128.0 * 128 * 3), 2.0);
+  EXPECT_THROW(decodeCompressedImage(msg, 3), InputError);
 }
 
 TEST(RosActionConversions, RoundTripKeepsStepsJointsAndCurrentPose) {
