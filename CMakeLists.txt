@@ -71,8 +71,8 @@ endforeach()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${DF_MODULE_LIBRARIES}
-  CATKIN_DEPENDS cv_bridge diagnostic_updater geometry_msgs image_transport message_runtime rosbag roscpp
-                 sensor_msgs std_msgs tf2 tf2_ros trajectory_msgs urdf visualization_msgs
+  CATKIN_DEPENDS cv_bridge diagnostic_updater geometry_msgs image_transport message_runtime nodelet pluginlib
+                 rosbag roscpp sensor_msgs std_msgs tf2 tf2_ros trajectory_msgs urdf visualization_msgs
   DEPENDS OpenCV)
 
 # Software version recorded in sessions, datasets and checkpoints.
@@ -161,7 +161,7 @@ file(GLOB DF_NODELET_SOURCES CONFIGURE_DEPENDS src/nodelets/*.cpp)
 df_check_includes(nodelets FILES ${DF_NODELET_SOURCES} MODULES ros PRIVATE ros)
 add_library(${PROJECT_NAME}_nodelets SHARED ${DF_NODELET_SOURCES})
 target_link_libraries(${PROJECT_NAME}_nodelets ${DF_ROS_LIB} ${catkin_LIBRARIES})
-target_include_directories(${PROJECT_NAME}_nodelets PRIVATE src)
+target_include_directories(${PROJECT_NAME}_nodelets PRIVATE include src)
 add_dependencies(${PROJECT_NAME}_nodelets ${DF_LAST_INCLUDE_CHECK})
 install(TARGETS ${PROJECT_NAME}_nodelets LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
