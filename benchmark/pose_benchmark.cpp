@@ -53,7 +53,9 @@ bool modelMissing(benchmark::State& state, const ModelFiles& files) {
 }
 
 // The whole frame. Args: backend (0: movenet, 1: posenet), the network input (0: the configured one; for
-// MoveNet the equirect input width and band height, for PoseNet the view side), threads (0: 2).
+// MoveNet the equirect input width and band height, for PoseNet the view side), threads (0: 2), detection on
+// every n-th frame (0: the configured one, 2, whose frames between run the optical flow: the time is then the
+// mean over detected and flow frames).
 void BM_PoseFrame(benchmark::State& state) {
   const bool posenet = state.range(0) == 1;
   if (modelMissing(state, posenet ? defaultPoseNetFiles() : defaultMoveNetFiles())) return;
@@ -65,6 +67,7 @@ void BM_PoseFrame(benchmark::State& state) {
     config.set(backend + ".input_width", std::to_string(state.range(1)));
     config.set(backend + ".input_height", std::to_string(state.range(2)));
   }
+  if (state.range(4) > 0) config.set("detection.every_n_frames", std::to_string(state.range(4)));
   auto estimator = makePoseEstimator(config);
   const cv::Mat frame = benchmarkFrame();
   double stamp = 0.0;
@@ -81,13 +84,15 @@ void BM_PoseFrame(benchmark::State& state) {
   state.counters["process_cpu_ms"] = 1e3 * (processCpuSeconds() - cpu0) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_PoseFrame)
-    ->ArgNames({"posenet", "width", "height", "threads"})
-    ->Args({0, 0, 0, 0})      // config/pose.yaml: MoveNet, 512x128 (448 columns of frame + 2 x 32 wrap), 2 threads
-    ->Args({0, 0, 0, 1})      // the same on one thread (its time is the frame's whole CPU cost)
-    ->Args({0, 640, 160, 0})  // finer: 576 columns of frame
-    ->Args({0, 384, 96, 0})   // coarser: 320 columns of frame
-    ->Args({1, 0, 0, 0})      // PoseNet: 6 views of 90 degrees at 289x289 (the default before MoveNet)
-    ->Args({1, 0, 0, 1})
+    ->ArgNames({"posenet", "width", "height", "threads", "every"})
+    ->Args({0, 0, 0, 0, 1})      // MoveNet, 480x128 (416 frame columns + 2 x 32 wrap), every frame, 2 threads
+    ->Args({0, 0, 0, 1, 1})      // the same on one thread (its time is the frame's whole CPU cost)
+    ->Args({0, 0, 0, 0, 0})      // config/pose.yaml: MoveNet on every second frame, flow between
+    ->Args({0, 512, 128, 0, 1})  // 448 frame columns
+    ->Args({0, 640, 160, 0, 1})  // finer: 576 frame columns
+    ->Args({0, 384, 96, 0, 1})   // coarser: 320 frame columns
+    ->Args({1, 0, 0, 0, 1})      // PoseNet: 6 views of 90 degrees at 289x289 (the default before MoveNet)
+    ->Args({1, 0, 0, 1, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(2.0);
@@ -112,6 +117,17 @@ void BM_RenderViews(benchmark::State& state) {
     for (int i = 0; i < 6; ++i) cv::remap(frame, views[i], xy[i], frac[i], cv::INTER_LINEAR, cv::BORDER_WRAP);
 }
 BENCHMARK(BM_RenderViews)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One 1920x960 JPEG (quality 90) decoded whole (pose_node) and at 1/4 by libjpeg's DCT scaling (what a
+// raw-conditioned policy_node now decodes for its 128x128 observation). Arg: the reduction.
+void BM_DecodeJpeg(benchmark::State& state) {
+  cv::setNumThreads(kThreads);
+  std::vector<unsigned char> jpeg;
+  cv::imencode(".jpg", benchmarkFrame(), jpeg, {cv::IMWRITE_JPEG_QUALITY, 90});
+  const int flags = state.range(0) == 4 ? cv::IMREAD_REDUCED_COLOR_4 : cv::IMREAD_COLOR;
+  for (auto _ : state) benchmark::DoNotOptimize(cv::imdecode(jpeg, flags));
+}
+BENCHMARK(BM_DecodeJpeg)->ArgName("reduce")->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace diffusion_facilitator
