@@ -8,7 +8,9 @@
 //                  [--overwrite]
 // It prints the generated right wrist's Table II statistics and the robot's joint travel (the generated
 // pose through the retargeter onto the URDF), and, with --reference (the same session with its human
-// facilitator), the same of the human beside them.
+// facilitator), the same of the human beside them and the Wasserstein-1 distance of the robot's and of no
+// motion's wrist displacements to the human's.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,6 +27,7 @@
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/config/shipped_files.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/evaluation/distribution_distance.h"
 #include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/retarget/facilitator_retargeter.h"
@@ -95,6 +98,24 @@ void printMotion(const std::string& who, const RobotMotion& m) {
   for (std::size_t j = 0; j < m.travel.jointNames().size(); ++j)
     std::printf(" %s %.2f/%.2f", m.travel.jointNames()[j].c_str(), m.travel.travel(j), m.travel.range(j));
   std::printf("  (rad travelled / range, over %zu commands)\n", m.travel.commands());
+}
+
+// Wasserstein-1 distance of the right wrist's per-frame displacements to the human's, with a 95% interval
+// from 1 s blocks, for the robot and for no motion (every displacement 0, as many as the robot's).
+void printDistanceToReference(const DisplacementAccumulator& robot, const DisplacementAccumulator& human, int fps) {
+  const auto blocksOf = [fps](const std::vector<std::int64_t>& frames) {
+    std::vector<std::int64_t> blocks;
+    for (std::int64_t f : frames) blocks.push_back(f / std::max(1, fps));
+    return blocks;
+  };
+  const std::vector<std::int64_t> robot_blocks = blocksOf(robot.displacementFrames()),
+                                  human_blocks = blocksOf(human.displacementFrames());
+  const Interval moved = wasserstein1Interval(robot.displacements(), robot_blocks, human.displacements(), human_blocks);
+  const Interval still = wasserstein1Interval(std::vector<double>(robot.displacements().size(), 0.0), robot_blocks,
+                                              human.displacements(), human_blocks);
+  std::printf(
+      "right wrist px/frame, Wasserstein-1 to the human's (95%% interval, 1 s blocks): robot %s, no motion %s\n",
+      formatInterval(moved, 3).c_str(), formatInterval(still, 3).c_str());
 }
 
 // The human facilitator of `session` through the same retargeter: what the robot would do if it copied them.
@@ -247,10 +268,14 @@ int rolloutPolicy(int argc, char** argv) {
       "%s: %lld frames, %d decisions (%.1f ms each, mean), detections at the robot's seat dropped in %d frames\n",
       folder.c_str(), static_cast<long long>(session.frameCount()), decisions,
       decisions > 0 ? decision_ms / decisions : 0.0, dropped_frames);
-  printMotion("robot (generated, closed loop)",
-              RobotMotion{robot_travel, facilitatorDisplacementStats(written, kRWrist, false)});
-  if (!cli.get("reference").empty())
-    printMotion("human facilitator (reference)", humanMotion(Session::open(cli.get("reference")), retargeter));
+  const DisplacementAccumulator generated = facilitatorDisplacements(written, kRWrist, false);
+  printMotion("robot (generated, closed loop)", RobotMotion{robot_travel, generated.stats()});
+  if (!cli.get("reference").empty()) {
+    const Session reference = Session::open(cli.get("reference"));
+    printMotion("human facilitator (reference)", humanMotion(reference, retargeter));
+    printDistanceToReference(generated, facilitatorDisplacements(reference, kRWrist, false),
+                             static_cast<int>(std::lround(reference.info().fps)));
+  }
   if (!video_path.empty()) std::printf("video: %s\n", video_path.c_str());
   return 0;
 }

@@ -65,7 +65,7 @@ PoseNode::PoseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
     const std::string base_dir = file.empty() ? "" : std::filesystem::path(file).parent_path().string();
     estimator_ = makePoseEstimator(pose, base_dir);
   }
-  advertise(nh);
+  advertise(nh, private_nh);
 }
 
 PoseNode::PoseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, std::unique_ptr<PoseEstimator> estimator)
@@ -73,7 +73,7 @@ PoseNode::PoseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, std::unique
   if (!estimator_) throw ConfigError("PoseNode needs an estimator");
   readParams(private_nh);
   input_ = "image";
-  advertise(nh);
+  advertise(nh, private_nh);
 }
 
 void PoseNode::readParams(ros::NodeHandle& private_nh) {
@@ -99,21 +99,13 @@ void PoseNode::readParams(ros::NodeHandle& private_nh) {
   report_period_ = private_nh.param("report_period", 10.0);
 }
 
-void PoseNode::advertise(ros::NodeHandle& nh) {
+void PoseNode::advertise(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   people_pub_ = nh.advertise<People>("people", 10);
   if (publish_plotted_) plotted_pub_ = nh.advertise<sensor_msgs::Image>("plotted", 2);
-  if (input_ == "people") {
-    subscriber_ = nh.subscribe("recorded_people", queue_size_, &PoseNode::onPeople, this);
-  } else {
-    annotated_pub_ = nh.advertise<sensor_msgs::Image>("annotated_image", 1);
-    ImageCallbacks callbacks;
-    callbacks.raw = [this](const sensor_msgs::ImageConstPtr& m) { onImage(m); };
-    callbacks.compressed = [this](const sensor_msgs::CompressedImageConstPtr& m) { onCompressed(m); };
-    subscriber_ = subscribeImage(nh, "image_raw", transport_, queue_size_, callbacks);
-  }
-  ROS_INFO("pose_node: reading %s", subscriber_.getTopic().c_str());
-  ros::NodeHandle private_nh("~");
-  diagnostics_ = std::make_unique<NodeDiagnostics>(nh, private_nh, subscriber_.getTopic());
+  if (input_ != "people") annotated_pub_ = nh.advertise<sensor_msgs::Image>("annotated_image", 1);
+  const std::string topic =
+      input_ == "people" ? nh.resolveName("recorded_people") : imageTopic(nh, "image_raw", transport_);
+  diagnostics_ = std::make_unique<NodeDiagnostics>(nh, private_nh, topic);
   frames_in_ = &diagnostics_->addRate(input_ == "people" ? "recorded people in" : "frames in", 0.95 * expected_rate_,
                                       1.05 * expected_rate_);
   people_out_ = &diagnostics_->addRate("people out", 0.95 * expected_rate_, 1.05 * expected_rate_);
@@ -121,6 +113,17 @@ void PoseNode::advertise(ros::NodeHandle& nh) {
                     [this](diagnostic_updater::DiagnosticStatusWrapper& st) { inViewStatus(st); });
   if (report_period_ > 0.0)
     report_timer_ = nh.createWallTimer(ros::WallDuration(report_period_), &PoseNode::report, this);
+  // Subscribed last: as a nodelet, the manager's threads deliver frames as soon as the subscription exists,
+  // while this constructor may still be running.
+  if (input_ == "people") {
+    subscriber_ = nh.subscribe("recorded_people", queue_size_, &PoseNode::onPeople, this);
+  } else {
+    ImageCallbacks callbacks;
+    callbacks.raw = [this](const sensor_msgs::ImageConstPtr& m) { onImage(m); };
+    callbacks.compressed = [this](const sensor_msgs::CompressedImageConstPtr& m) { onCompressed(m); };
+    subscriber_ = subscribeImage(nh, "image_raw", transport_, queue_size_, callbacks);
+  }
+  ROS_INFO("pose_node: reading %s", subscriber_.getTopic().c_str());
 }
 
 void PoseNode::onImage(const sensor_msgs::ImageConstPtr& msg) {

@@ -57,7 +57,7 @@ class PoseNode {
 
  private:
   void readParams(ros::NodeHandle& private_nh);
-  void advertise(ros::NodeHandle& nh);
+  void advertise(ros::NodeHandle& nh, ros::NodeHandle& private_nh);
   void onImage(const sensor_msgs::ImageConstPtr& msg);
   void onCompressed(const sensor_msgs::CompressedImageConstPtr& msg);
   void onPeople(const PeopleConstPtr& msg);

@@ -7,35 +7,15 @@
 #include <random>
 #include <sstream>
 
+#include "core/evaluation/bootstrap_sampling.h"
 #include "diffusion_facilitator/core/errors.h"
 
 namespace diffusion_facilitator {
 namespace {
 
-// Uniform integer in [0, n), n >= 1, unbiased, identical on every platform: rejects the lowest
-// 2^64 mod n outputs so that the remaining range is a whole multiple of n, then reduces modulo n.
-std::uint64_t uniformIndex(std::mt19937_64& rng, std::uint64_t n) {
-  const std::uint64_t threshold = (0 - n) % n;  // = 2^64 mod n
-  for (;;) {
-    const std::uint64_t x = rng();
-    if (x >= threshold) return x % n;
-  }
-}
-
-// Quantile of sorted values by linear interpolation between order statistics (R's type 7).
-double quantile(const std::vector<double>& sorted, double q) {
-  const double position = q * static_cast<double>(sorted.size() - 1);
-  const std::size_t below = static_cast<std::size_t>(std::floor(position));
-  const std::size_t above = std::min(below + 1, sorted.size() - 1);
-  const double weight = position - static_cast<double>(below);
-  return sorted[below] + weight * (sorted[above] - sorted[below]);
-}
-
-void checkOptions(int resamples, double level) {
-  if (resamples < 1) throw ConfigError("bootstrap resamples must be >= 1, got " + std::to_string(resamples));
-  if (!(level > 0.0 && level < 1.0))
-    throw ConfigError("bootstrap confidence level must be in (0, 1), got " + std::to_string(level));
-}
+using bootstrap::checkOptions;
+using bootstrap::quantile;
+using bootstrap::uniformIndex;
 
 // The bootstrap proper, on values already known to be finite.
 Interval bootstrapFinite(const std::vector<double>& values, const std::vector<std::int64_t>& blocks, int resamples,

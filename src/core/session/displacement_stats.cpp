@@ -35,6 +35,8 @@ void DisplacementAccumulator::add(const PeopleFrame& frame) {
     m2_ += delta * (d - mean_);
     min_ = n_ == 1 ? d : std::min(min_, d);
     max_ = n_ == 1 ? d : std::max(max_, d);
+    displacements_.push_back(d);
+    displacement_frames_.push_back(frames_ - 1);
   }
   have_previous_ = true;
   previous_id_ = f->id;
@@ -53,6 +55,10 @@ DisplacementStats DisplacementAccumulator::stats() const {
 }
 
 DisplacementStats facilitatorDisplacementStats(const Session& session, int joint, bool ground_truth) {
+  return facilitatorDisplacements(session, joint, ground_truth).stats();
+}
+
+DisplacementAccumulator facilitatorDisplacements(const Session& session, int joint, bool ground_truth) {
   DisplacementAccumulator acc(session.info().image_width, joint);
   bool any_facilitator = false;
   for (std::int64_t i = 0; i < session.frameCount(); ++i) {
@@ -71,7 +77,7 @@ DisplacementStats facilitatorDisplacementStats(const Session& session, int joint
                      ": no facilitator in any frame (set facilitator_id in session.yaml, or "
                      "give the role in the keypoint files)");
   }
-  return acc.stats();
+  return acc;
 }
 
 }  // namespace diffusion_facilitator

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "diffusion_facilitator/core/pose/keypoint.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
@@ -28,6 +29,10 @@ class DisplacementAccumulator {
   explicit DisplacementAccumulator(int image_width, int joint = kRWrist);
   void add(const PeopleFrame& frame);
   DisplacementStats stats() const;
+  // Every displacement counted, in order, and the index (0, 1, ... in the order added) of the frame that
+  // ended it: the sample behind the statistics, for distribution distances with a block bootstrap.
+  const std::vector<double>& displacements() const { return displacements_; }
+  const std::vector<std::int64_t>& displacementFrames() const { return displacement_frames_; }
 
  private:
   int image_width_;
@@ -37,10 +42,15 @@ class DisplacementAccumulator {
   Keypoint previous_{};
   std::int64_t frames_ = 0, n_ = 0;
   double mean_ = 0.0, m2_ = 0.0, min_ = 0.0, max_ = 0.0;
+  std::vector<double> displacements_;
+  std::vector<std::int64_t> displacement_frames_;
 };
 
 // Over a whole session: the estimator-like keypoints, or the ground truth when `ground_truth` is set.
 // Throws InputError if the session has no facilitator (facilitator_id unknown and no role in the files).
 DisplacementStats facilitatorDisplacementStats(const Session& session, int joint = kRWrist, bool ground_truth = false);
+// The same, with the sample (displacements()) kept.
+DisplacementAccumulator facilitatorDisplacements(const Session& session, int joint = kRWrist,
+                                                 bool ground_truth = false);
 
 }  // namespace diffusion_facilitator
