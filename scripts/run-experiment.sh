@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job, on a built tree: simulate -> dataset (keypoints, plotted, raw) -> train -> evaluate, then one
 # table of displacement errors and processing time per decision beside predict-no-motion; then the closed
-# loop: the same session with a robot in the facilitator's seat, the keypoints and plotted policies driving
-# its generated pose (rollout_policy), beside the human facilitator. Settings: config/pipeline.yaml
+# loop: the same session with a robot in the facilitator's seat, and a held-out session of another seed, the
+# keypoints and plotted policies driving its generated pose (rollout_policy), beside the human facilitator. Settings: config/pipeline.yaml
 # (or DF_PIPELINE_CONFIG). Output: ${DF_RUN_DIR:-runs/main}; an existing run folder is reused step by step
 # (a finished step is skipped), so an interrupted run continues where it stopped.
 set -euo pipefail
@@ -58,15 +58,40 @@ if [ ! -f "$robot_session/session.yaml" ]; then
   "$bin/simulate_session" --out "$robot_session" --set "style=$style" --set "duration_s=$seconds" --set "seed=$seed" \
     --set facilitator=robot --keypoints-only
 fi
+# A held-out pair too: a session of another seed (participants and facilitator the policies never saw), with
+# its human facilitator as the reference and the same session with the robot in the seat.
+heldout_seed=$((seed + 1000))
+heldout_session="$run_dir/session_heldout"
+heldout_robot="$run_dir/session_heldout_robot"
+for pair in "$heldout_session:human" "$heldout_robot:robot"; do
+  folder="${pair%%:*}"
+  if [ ! -f "$folder/session.yaml" ]; then
+    echo "[main] 6/6 a held-out $style session (seed $heldout_seed, facilitator: ${pair##*:}) -> $folder"
+    facilitator_set=()
+    [ "${pair##*:}" = robot ] && facilitator_set=(--set facilitator=robot)
+    "$bin/simulate_session" --out "$folder" --set "style=$style" --set "duration_s=$seconds" \
+      --set "seed=$heldout_seed" "${facilitator_set[@]}" --keypoints-only
+  fi
+done
 for conditioning in keypoints plotted; do
-  echo "[main] 6/6 closed loop: the $conditioning policy drives the robot's own pose -> $run_dir/rollout_${conditioning}"
-  "$bin/rollout_policy" --checkpoint "$run_dir/policy_${conditioning}" --session "$robot_session" \
-    --output "$run_dir/rollout_${conditioning}" --reference "$session" --config "$DF_SOURCE_DIR/config/closed_loop.yaml" \
-    --threads "$threads" --overwrite | tee "$run_dir/rollout_${conditioning}.txt"
+  for split in training heldout; do
+    if [ "$split" = training ]; then
+      input="$robot_session" reference="$session" name="rollout_${conditioning}"
+    else
+      input="$heldout_robot" reference="$heldout_session" name="rollout_${conditioning}_heldout"
+    fi
+    echo "[main] 6/6 closed loop ($split session): the $conditioning policy drives the robot's own pose -> $run_dir/$name"
+    "$bin/rollout_policy" --checkpoint "$run_dir/policy_${conditioning}" --session "$input" \
+      --output "$run_dir/$name" --reference "$reference" --config "$DF_SOURCE_DIR/config/closed_loop.yaml" \
+      --threads "$threads" --overwrite | tee "$run_dir/$name.txt"
+  done
 done
 
 echo
 echo "[main] results ($run_dir/eval_*.md): displacement errors in pixels of the 1920x960 frame, time per decision"
 for conditioning in keypoints plotted raw; do cat "$run_dir/eval_${conditioning}.md"; echo; done
-echo "[main] closed loop ($run_dir/rollout_*.txt): the robot's generated facilitator beside the human's"
-for conditioning in keypoints plotted; do cat "$run_dir/rollout_${conditioning}.txt"; echo; done
+echo "[main] closed loop ($run_dir/rollout_*.txt): the robot's generated facilitator beside the human's, on the"
+echo "       training session's participants and on a held-out session's (seed $heldout_seed)"
+for conditioning in keypoints plotted; do
+  for name in "rollout_${conditioning}" "rollout_${conditioning}_heldout"; do cat "$run_dir/$name.txt"; echo; done
+done
