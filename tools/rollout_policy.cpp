@@ -35,6 +35,7 @@
 #include "diffusion_facilitator/core/session/displacement_stats.h"
 #include "diffusion_facilitator/core/session/session.h"
 #include "diffusion_facilitator/core/session/session_writer.h"
+#include "diffusion_facilitator/core/session/speaking_timeline.h"
 #include "diffusion_facilitator/learning/policy/policy_factory.h"
 
 using namespace diffusion_facilitator;
@@ -100,22 +101,46 @@ void printMotion(const std::string& who, const RobotMotion& m) {
   std::printf("  (rad travelled / range, over %zu commands)\n", m.travel.commands());
 }
 
+// A sample of per-frame displacements with the 1 s block of each, optionally only the frames in one state.
+struct WristSample {
+  std::vector<double> values;
+  std::vector<std::int64_t> blocks;
+};
+WristSample wristSample(const DisplacementAccumulator& acc, int fps, const std::vector<bool>& speaking = {},
+                        bool state = true) {
+  WristSample out;
+  for (std::size_t i = 0; i < acc.displacements().size(); ++i) {
+    const std::int64_t frame = acc.displacementFrames()[i];
+    if (!speaking.empty() && speaking[static_cast<std::size_t>(frame)] != state) continue;
+    out.values.push_back(acc.displacements()[i]);
+    out.blocks.push_back(frame / std::max(1, fps));
+  }
+  return out;
+}
+
 // Wasserstein-1 distance of the right wrist's per-frame displacements to the human's, with a 95% interval
-// from 1 s blocks, for the robot and for no motion (every displacement 0, as many as the robot's).
-void printDistanceToReference(const DisplacementAccumulator& robot, const DisplacementAccumulator& human, int fps) {
-  const auto blocksOf = [fps](const std::vector<std::int64_t>& frames) {
-    std::vector<std::int64_t> blocks;
-    for (std::int64_t f : frames) blocks.push_back(f / std::max(1, fps));
-    return blocks;
+// from 1 s blocks, for the robot and for no motion (every displacement 0, as many as the robot's); then the
+// same split by state (someone speaking, silence) where both sessions have a speaking timeline.
+void printDistanceToReference(const Session& robot_session, const DisplacementAccumulator& robot,
+                              const Session& human_session, const DisplacementAccumulator& human) {
+  const int fps = static_cast<int>(std::lround(human_session.info().fps));
+  const auto print = [](const char* what, const WristSample& r, const WristSample& h) {
+    if (r.values.empty() || h.values.empty()) return;
+    const Interval moved = wasserstein1Interval(r.values, r.blocks, h.values, h.blocks);
+    const Interval still =
+        wasserstein1Interval(std::vector<double>(r.values.size(), 0.0), r.blocks, h.values, h.blocks);
+    std::printf(
+        "right wrist px/frame, Wasserstein-1 to the human's (95%% interval, 1 s blocks)%s: robot %s, "
+        "no motion %s\n",
+        what, formatInterval(moved, 3).c_str(), formatInterval(still, 3).c_str());
   };
-  const std::vector<std::int64_t> robot_blocks = blocksOf(robot.displacementFrames()),
-                                  human_blocks = blocksOf(human.displacementFrames());
-  const Interval moved = wasserstein1Interval(robot.displacements(), robot_blocks, human.displacements(), human_blocks);
-  const Interval still = wasserstein1Interval(std::vector<double>(robot.displacements().size(), 0.0), robot_blocks,
-                                              human.displacements(), human_blocks);
-  std::printf(
-      "right wrist px/frame, Wasserstein-1 to the human's (95%% interval, 1 s blocks): robot %s, no motion %s\n",
-      formatInterval(moved, 3).c_str(), formatInterval(still, 3).c_str());
+  print("", wristSample(robot, fps), wristSample(human, fps));
+  const std::vector<bool> robot_speaking = speakingFrames(robot_session),
+                          human_speaking = speakingFrames(human_session);
+  if (robot_speaking.empty() || human_speaking.empty()) return;
+  print(", while someone speaks", wristSample(robot, fps, robot_speaking, true),
+        wristSample(human, fps, human_speaking, true));
+  print(", in silence", wristSample(robot, fps, robot_speaking, false), wristSample(human, fps, human_speaking, false));
 }
 
 // The human facilitator of `session` through the same retargeter: what the robot would do if it copied them.
@@ -273,8 +298,7 @@ int rolloutPolicy(int argc, char** argv) {
   if (!cli.get("reference").empty()) {
     const Session reference = Session::open(cli.get("reference"));
     printMotion("human facilitator (reference)", humanMotion(reference, retargeter));
-    printDistanceToReference(generated, facilitatorDisplacements(reference, kRWrist, false),
-                             static_cast<int>(std::lround(reference.info().fps)));
+    printDistanceToReference(written, generated, reference, facilitatorDisplacements(reference, kRWrist, false));
   }
   if (!video_path.empty()) std::printf("video: %s\n", video_path.c_str());
   return 0;

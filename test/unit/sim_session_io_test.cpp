@@ -1,6 +1,8 @@
 // Writing simulated sessions to disk and reading them back in the session form.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "diffusion_facilitator/core/config/config_node.h"
@@ -9,6 +11,7 @@
 #include "diffusion_facilitator/core/session/displacement_stats.h"
 #include "diffusion_facilitator/core/session/session.h"
 #include "diffusion_facilitator/core/session/session_writer.h"
+#include "diffusion_facilitator/core/session/speaking_timeline.h"
 #include "diffusion_facilitator/core/sim/scene_renderer.h"
 #include "diffusion_facilitator/core/sim/simulator.h"
 
@@ -62,6 +65,35 @@ TEST(SessionWriter, SimulatedSessionRoundTrips) {
   EXPECT_NEAR(a.max, b.max, 0.01);
   // A second writer does not overwrite the finished session by accident.
   EXPECT_THROW(SessionWriter(dir.string(), o), InputError);
+  fs::remove_all(dir);
+}
+
+TEST(SpeakingTimeline, FramesDuringTurnsAreSpeakingTheRestSilence) {
+  const fs::path dir = tempDir("timeline");
+  ConfigNode cfg;
+  cfg.set("duration_s", "20");
+  const SimulatorConfig c = loadSimulatorConfig(cfg);
+  Simulator sim(c);
+  SessionWriter w(dir.string(), SessionWriterOptions{});
+  while (!sim.done()) {
+    const SimFrame& f = sim.step();
+    w.writeFrame(f.keypoints, &f.truth, nullptr);
+  }
+  w.finish(sim.sessionInfo("timeline"));
+  const Session s = Session::open(dir.string());
+  const std::vector<bool> speaking = speakingFrames(s);
+  ASSERT_EQ(speaking.size(), static_cast<std::size_t>(s.frameCount()));
+  const YAML::Node turns = s.info().extra["speaking_timeline"];
+  ASSERT_GT(turns.size(), 0u);
+  // A frame in the middle of the first turn speaks; one before it (the session starts in silence) does not.
+  const double start = turns[0]["start_s"].as<double>(), end = turns[0]["end_s"].as<double>();
+  EXPECT_TRUE(speaking[static_cast<std::size_t>(std::lround((start + end) / 2 * s.info().fps))]);
+  if (start > 0.1) {
+    EXPECT_FALSE(speaking[0]);
+  }
+  const auto talking = std::count(speaking.begin(), speaking.end(), true);
+  EXPECT_GT(talking, 0);
+  EXPECT_LT(talking, s.frameCount());
   fs::remove_all(dir);
 }
 
