@@ -124,3 +124,21 @@ expect_error checkpoint_without_rest_pose "rest pose|retrain" \
 expect_error checkpoint_missing_folder "checkpoint" "$bin/evaluate_policy" --dataset "$dataset" --checkpoint "$bad/none" --output "$bad/e8"
 expect_error checkpoint_resume_other_dataset "but dataset .*raw.h5" \
   "$bin/train_policy" --dataset "$raw_dataset" --checkpoint "$(damaged resume)" --resume --epochs 3 "${tiny_model[@]}"
+
+# extract_poses over a folder of frames with one corrupt: the readable frames get their JSON, the corrupt one
+# a warning naming it and exit 1; after the frame is repaired, a second run estimates only what is missing.
+frames_dir="$bad/xp_frames"
+mkdir -p "$frames_dir"
+for name in $(ls "$session/frames" | head -4); do cp "$session/frames/$name" "$frames_dir/"; done
+second="$(ls "$frames_dir" | sed -n 2p)"
+printf 'not a jpeg' >"$frames_dir/$second"
+expect_error extract_poses_corrupt_frame "frame 1 skipped" "$bin/extract_poses" --input "$frames_dir" --out "$bad/xp_json"
+expect_true extract_poses_readable_frames_written "the readable frames did not all get their JSON" \
+  test "$(ls "$bad/xp_json" | wc -l)" -eq 3
+cp "$session/frames/$second" "$frames_dir/$second"
+expect_success extract_poses_resumes "$bin/extract_poses" --input "$frames_dir" --out "$bad/xp_json"
+expect_true extract_poses_resumed_only_the_missing "the second run estimated frames already done" \
+  grep -q "1 estimated, 3 already" "$log_dir/extract_poses_resumes.out"
+expect_error extract_poses_missing_input "no such" "$bin/extract_poses" --input "$bad/none" --out "$bad/xp_json2"
+expect_error extract_poses_recorded_backend "recorded" \
+  "$bin/extract_poses" --input "$frames_dir" --out "$bad/xp_json3" --set backend=recorded
