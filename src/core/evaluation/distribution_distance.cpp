@@ -47,6 +47,7 @@ std::vector<std::vector<double>> byBlock(const std::vector<double>& values, cons
   for (std::size_t i = 0; i < values.size(); ++i)
     if (std::isfinite(values[i])) grouped[blocks[i]].push_back(values[i]);
   std::vector<std::vector<double>> out;
+  out.reserve(grouped.size());
   for (auto& entry : grouped) out.push_back(std::move(entry.second));
   if (out.empty()) throw InputError(std::string("Wasserstein interval: sample ") + which + " has no finite value");
   return out;

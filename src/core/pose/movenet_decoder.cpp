@@ -80,6 +80,7 @@ std::vector<MoveNetPose> decodeMoveNetPoses(const MoveNetMaps& m, const MoveNetD
   const double sigma = std::min(m.height, m.width) * kGaussianShare;
   const std::vector<Center> centers = findCenters(m, options.max_poses);
   std::vector<Candidate> candidates;
+  candidates.reserve(centers.size());
   for (const Center& c : centers) candidates.push_back(candidateAt(m, c));
 
   // The keypoint heatmaps' scores, computed once per cell a box covers.

@@ -102,6 +102,15 @@ std::vector<NodeInput> dataInputs(const nlohmann::json& node) {
   return out;
 }
 
+// Built outside the loops that throw it (a message, not a hot path).
+FormatError unsupportedWeight(const std::string& model, const std::string& topology, const std::string& weight,
+                              const std::string& dtype, const std::string& quantized) {
+  std::string what = model + " topology '" + topology + "': weight '" + weight + "' is " + dtype;
+  if (!quantized.empty()) what += " quantized to " + quantized;
+  what += "; only float32, float16-quantized float32 and int32 are supported";
+  return FormatError(what);
+}
+
 // The weights by name, float32 (float16-quantized ones dequantized); int32 constants (shapes, indices)
 // kept apart. The file must hold exactly what the manifest describes.
 struct Weights {
@@ -130,16 +139,12 @@ Weights readWeights(const nlohmann::json& model, const std::string& bytes, const
         count *= d.get<std::size_t>();
       }
       std::size_t element = 0;
-      if (dtype == "float32" && quantized.empty()) {
+      if ((dtype == "float32" || dtype == "int32") && quantized.empty()) {
         element = 4;
       } else if (dtype == "float32" && quantized == "float16") {
         element = 2;
-      } else if (dtype == "int32" && quantized.empty()) {
-        element = 4;
       } else {
-        throw FormatError(name + " topology '" + files.topology_path + "': weight '" + weight + "' is " + dtype +
-                          (quantized.empty() ? "" : " quantized to " + quantized) +
-                          "; only float32, float16-quantized float32 and int32 are supported");
+        throw unsupportedWeight(name, files.topology_path, weight, dtype, quantized);
       }
       if (offset + count * element > bytes.size())
         throw FormatError(name + " weights '" + files.weights_path + "' are truncated: the manifest needs more than " +
@@ -227,7 +232,7 @@ class GraphBuilder {
       } else if (op == "ResizeBilinear") {
         addResize(node, name);
       } else {
-        throw fail("node '" + name + "' has op " + op + ", which this builder does not support");
+        throw unsupportedOp(name, op);
       }
     }
     std::vector<cv::String> outputs;
@@ -253,6 +258,9 @@ class GraphBuilder {
 
   FormatError fail(const std::string& what) const {
     return FormatError(spec_.model_name + " topology '" + topology_path_ + "': " + what);
+  }
+  FormatError unsupportedOp(const std::string& node, const std::string& op) const {
+    return fail("node '" + node + "' has op " + op + ", which this builder does not support");
   }
 
   std::string inputNode() const {
