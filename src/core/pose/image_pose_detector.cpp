@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/keypoint_formats.h"
 
 namespace diffusion_facilitator {
 
@@ -51,14 +52,21 @@ NetworkInputBatch fitBatchToInput(const std::vector<cv::Mat>& images, const cv::
   return batch;
 }
 
-Keypoint keypointInImage(const Keypoint& in_input, const NetworkInputBatch& batch, double threshold) {
-  Keypoint k = in_input;
-  k.x *= batch.to_image;
-  k.y *= batch.to_image;
-  if (k.confidence < threshold || k.x < -0.5 || k.y < -0.5 || k.x > batch.image_size.width - 0.5 ||
-      k.y > batch.image_size.height - 0.5)
-    return Keypoint{};
-  return k;
+DetectedPose cocoPoseInImage(const std::array<Keypoint, 17>& coco17, double score, const NetworkInputBatch& batch,
+                             double keypoint_threshold) {
+  std::vector<Keypoint> coco;
+  coco.reserve(coco17.size());
+  for (Keypoint k : coco17) {
+    k.x *= batch.to_image;
+    k.y *= batch.to_image;
+    const bool outside =
+        k.x < -0.5 || k.y < -0.5 || k.x > batch.image_size.width - 0.5 || k.y > batch.image_size.height - 0.5;
+    coco.push_back(k.confidence < keypoint_threshold || outside ? Keypoint{} : k);
+  }
+  DetectedPose detected;
+  detected.keypoints = toBody25(KeypointFormat::kCoco17, coco);
+  detected.score = score;
+  return detected;
 }
 
 }  // namespace diffusion_facilitator

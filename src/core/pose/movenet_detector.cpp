@@ -1,7 +1,6 @@
 #include "diffusion_facilitator/core/pose/movenet_detector.h"
 
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/pose/keypoint_formats.h"
 
 namespace diffusion_facilitator {
 namespace {
@@ -62,12 +61,7 @@ std::vector<std::vector<DetectedPose>> MoveNetDetector::detect(const std::vector
     maps.box_offset = head(5, 2, i);
     for (const MoveNetPose& pose : decodeMoveNetPoses(maps, options_.decoder)) {
       if (pose.score < options_.min_pose_score) continue;
-      std::vector<Keypoint> coco;
-      for (const Keypoint& k : pose.keypoints) coco.push_back(keypointInImage(k, batch, options_.keypoint_threshold));
-      DetectedPose detected;
-      detected.keypoints = toBody25(KeypointFormat::kCoco17, coco);
-      detected.score = pose.score;
-      result[i].push_back(detected);
+      result[i].push_back(cocoPoseInImage(pose.keypoints, pose.score, batch, options_.keypoint_threshold));
     }
   }
   return result;

@@ -1,7 +1,6 @@
 #include "diffusion_facilitator/core/pose/posenet_detector.h"
 
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/pose/keypoint_formats.h"
 
 namespace diffusion_facilitator {
 
@@ -32,12 +31,7 @@ std::vector<std::vector<DetectedPose>> PoseNetDetector::detect(const std::vector
     maps.displacement_fwd = out.displacement_fwd.ptr<float>() + i * plane * 2 * kPoseNetEdges;
     maps.displacement_bwd = out.displacement_bwd.ptr<float>() + i * plane * 2 * kPoseNetEdges;
     for (const PoseNetPose& pose : decodePoseNetPoses(maps, options_.decoder)) {
-      std::vector<Keypoint> coco;
-      for (const Keypoint& k : pose.keypoints) coco.push_back(keypointInImage(k, batch, options_.keypoint_threshold));
-      DetectedPose detected;
-      detected.keypoints = toBody25(KeypointFormat::kCoco17, coco);
-      detected.score = pose.score;
-      result[i].push_back(detected);
+      result[i].push_back(cocoPoseInImage(pose.keypoints, pose.score, batch, options_.keypoint_threshold));
     }
   }
   return result;

@@ -2,6 +2,7 @@
 // sub-view. PoseNet and OpenPose implement it; keypoints come back in BODY_25, in the image's pixels.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -40,8 +41,9 @@ struct NetworkInputBatch {
 };
 NetworkInputBatch fitBatchToInput(const std::vector<cv::Mat>& images, const cv::Size& input);
 
-// A COCO-17 keypoint found in the network input, in the image's pixels; missing (confidence 0) if it is too
-// weak or lies outside the image (in the padding).
-Keypoint keypointInImage(const Keypoint& in_input, const NetworkInputBatch& batch, double threshold);
+// A COCO-17 pose found in the network input as a BODY_25 pose in the image's pixels: a keypoint scoring below
+// `keypoint_threshold` or lying outside the image (in the padding) is missing (confidence 0).
+DetectedPose cocoPoseInImage(const std::array<Keypoint, 17>& coco17, double score, const NetworkInputBatch& batch,
+                             double keypoint_threshold);
 
 }  // namespace diffusion_facilitator
