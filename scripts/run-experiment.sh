@@ -45,8 +45,23 @@ for conditioning in keypoints plotted raw; do
       --epochs "$(setting train epochs)" --set "training.max_steps_per_epoch=$(setting train max_steps_per_epoch)" \
       --set "training.learning_rate=$(setting train learning_rate)" --set "training.threads=$threads" "${model_sets[@]}"
   fi
+  # The regression model on the same backbone (model.kind mse), for the keypoints conditioning: beside the
+  # diffusion policy in the evaluation and in the closed loop.
+  baseline_args=()
+  if [ "$conditioning" = keypoints ]; then
+    mse_checkpoint="$run_dir/policy_keypoints_mse"
+    if [ ! -f "$mse_checkpoint/checkpoint.yaml" ]; then
+      echo "[main] 4/6 training the keypoints MSE regression model -> $mse_checkpoint"
+      "$bin/train_policy" --dataset "$dataset" --checkpoint "$mse_checkpoint" \
+        --config "$DF_SOURCE_DIR/config/learning.yaml" --epochs "$(setting train epochs)" \
+        --set "training.max_steps_per_epoch=$(setting train max_steps_per_epoch)" \
+        --set "training.learning_rate=$(setting train learning_rate)" --set "training.threads=$threads" \
+        --set model.kind=mse "${model_sets[@]}"
+    fi
+    baseline_args=(--baseline "$mse_checkpoint")
+  fi
   echo "[main] 5/6 evaluating the $conditioning policy on the held-out blocks"
-  "$bin/evaluate_policy" --dataset "$dataset" --checkpoint "$checkpoint" --session "$session" \
+  "$bin/evaluate_policy" --dataset "$dataset" --checkpoint "$checkpoint" "${baseline_args[@]}" --session "$session" \
     --output "$run_dir/eval_${conditioning}" --overwrite --config "$DF_SOURCE_DIR/config/learning.yaml" \
     --set "evaluation.max_samples=$(setting evaluate max_samples)" \
     --set "evaluation.samples=$(setting evaluate samples)" --set "evaluation.threads=$threads"
@@ -73,15 +88,15 @@ for pair in "$heldout_session:human" "$heldout_robot:robot"; do
       --set "seed=$heldout_seed" "${facilitator_set[@]}" --keypoints-only
   fi
 done
-for conditioning in keypoints plotted; do
+for policy in keypoints plotted keypoints_mse; do
   for split in training heldout; do
     if [ "$split" = training ]; then
-      input="$robot_session" reference="$session" name="rollout_${conditioning}"
+      input="$robot_session" reference="$session" name="rollout_${policy}"
     else
-      input="$heldout_robot" reference="$heldout_session" name="rollout_${conditioning}_heldout"
+      input="$heldout_robot" reference="$heldout_session" name="rollout_${policy}_heldout"
     fi
-    echo "[main] 6/6 closed loop ($split session): the $conditioning policy drives the robot's own pose -> $run_dir/$name"
-    "$bin/rollout_policy" --checkpoint "$run_dir/policy_${conditioning}" --session "$input" \
+    echo "[main] 6/6 closed loop ($split session): the $policy policy drives the robot's own pose -> $run_dir/$name"
+    "$bin/rollout_policy" --checkpoint "$run_dir/policy_${policy}" --session "$input" \
       --output "$run_dir/$name" --reference "$reference" --config "$DF_SOURCE_DIR/config/closed_loop.yaml" \
       --threads "$threads" --overwrite | tee "$run_dir/$name.txt"
   done
@@ -92,6 +107,6 @@ echo "[main] results ($run_dir/eval_*.md): displacement errors in pixels of the 
 for conditioning in keypoints plotted raw; do cat "$run_dir/eval_${conditioning}.md"; echo; done
 echo "[main] closed loop ($run_dir/rollout_*.txt): the robot's generated facilitator beside the human's, on the"
 echo "       training session's participants and on a held-out session's (seed $heldout_seed)"
-for conditioning in keypoints plotted; do
-  for name in "rollout_${conditioning}" "rollout_${conditioning}_heldout"; do cat "$run_dir/$name.txt"; echo; done
+for policy in keypoints plotted keypoints_mse; do
+  for name in "rollout_${policy}" "rollout_${policy}_heldout"; do cat "$run_dir/$name.txt"; echo; done
 done
