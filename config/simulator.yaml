@@ -30,6 +30,12 @@ discussion:
   long_pause_s: 3.0     # the facilitator invites a quiet participant after this silence
   invite_pause_prob: 0.2
   long_turn_s: 6.0      # the facilitator nods in turns longer than this
+  # Counterfactual copies (evaluate_modes): invitation number force_invite_index (0-based; -1: none) goes to
+  # candidate force_invite_candidate (0: the quietest, 1: the second) with hand force_invite_hand (0 right,
+  # 1 left); the coin flips are still drawn, so the rest of the session is unchanged.
+  force_invite_index: -1
+  force_invite_candidate: 0
+  force_invite_hand: 0
 
 estimator:              # how the simulated pose estimator errs (all people)
   jitter_px: 0.7

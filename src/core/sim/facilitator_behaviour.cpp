@@ -30,6 +30,10 @@ void FacilitatorBehaviour::act(double t, Discussion& discussion, const SceneView
     e.candidates[1] = ids.size() > 1 ? ids[1] : ids[0];
     e.target = chance(0.5) ? e.candidates[0] : e.candidates[1];
     e.hand = chance(0.5) ? 0 : 1;
+    if (static_cast<int>(invites_.size()) == discussion_.force_invite_index) {
+      e.target = e.candidates[discussion_.force_invite_candidate];
+      e.hand = discussion_.force_invite_hand;
+    }
     // Reach from the shoulder toward the invited person's seat, palm up at chest height.
     const Eigen::Vector3d to = view.seatOf(e.target) - seat_.origin;
     Eigen::Vector3d dir(to.dot(seat_.forward), to.dot(seat_.right), 0.0);
@@ -52,7 +56,12 @@ void FacilitatorBehaviour::act(double t, Discussion& discussion, const SceneView
 BodyState FacilitatorBehaviour::update(double t, double dt, const SceneView& view) {
   const DiscussionState& d = view.discussion->state();
   const bool speaking = d.speaker == id_;
-  // Gaze follows the speaker; while speaking, the facilitator looks around the group.
+  // Gaze follows the speaker; while speaking, the facilitator looks around the group. A participant who
+  // takes the floor draws the eyes within a reaction time, whatever the facilitator was looking at (without
+  // this a look-around hold kept them looking elsewhere for up to 3.5 s into the turn).
+  if (d.speaker >= 0 && !speaking && d.speaker != last_turn_speaker_)
+    gaze_until_ = std::min(gaze_until_, t + kGazeReactionS);
+  last_turn_speaker_ = d.speaker;
   if (t >= gaze_until_) {
     if (d.speaker >= 0 && !speaking) {
       gaze_id_ = d.speaker;

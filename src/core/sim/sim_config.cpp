@@ -118,7 +118,10 @@ const FieldTable<DiscussionParams>& discussionFields() {
                                 .number("pause_mean_s", &D::pause_mean_s, 0.05, 60.0)
                                 .number("long_pause_s", &D::long_pause_s, 0.5, 120.0)
                                 .number("invite_pause_prob", &D::invite_pause_prob, 0.0, 1.0)
-                                .number("long_turn_s", &D::long_turn_s, 0.5, 600.0);
+                                .number("long_turn_s", &D::long_turn_s, 0.5, 600.0)
+                                .integer<int>("force_invite_index", &D::force_invite_index, -1, 100000)
+                                .integer<int>("force_invite_candidate", &D::force_invite_candidate, 0, 1)
+                                .integer<int>("force_invite_hand", &D::force_invite_hand, 0, 1);
   return table;
 }
 

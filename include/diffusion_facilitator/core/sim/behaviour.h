@@ -96,7 +96,8 @@ class FacilitatorBehaviour : public PersonBehaviour {
   int gaze_id_ = -1;
   double gaze_until_ = 0.0;
   double next_nod_ = 0.0;
-  int last_turn_speaker_ = -2;
+  int last_turn_speaker_ = -2;                   // the speaker at the previous frame (-1: silence)
+  static constexpr double kGazeReactionS = 0.3;  // from a new speaker's first frame to the facilitator's look
 };
 
 }  // namespace diffusion_facilitator

@@ -87,6 +87,13 @@ struct DiscussionParams {
   double long_pause_s = 3.0;       // the facilitator invites a quiet participant after this silence
   double invite_pause_prob = 0.2;  // share of pauses that grow long (nobody takes the floor)
   double long_turn_s = 6.0;        // the facilitator nods in turns longer than this
+  // Counterfactual copies of a session (the experiment's mode coverage): invitation number
+  // force_invite_index (0-based; -1: none) goes to candidate force_invite_candidate (0: the quietest
+  // participant, 1: the second quietest) with hand force_invite_hand (0 right, 1 left) instead of the coin
+  // flips. The flips are still drawn, so everything else in the session follows the same random stream.
+  int force_invite_index = -1;
+  int force_invite_candidate = 0;
+  int force_invite_hand = 0;
 };
 
 struct SimulatorConfig {
