@@ -122,7 +122,7 @@ df_module(policy src/core/policy DEPENDS observation)
 df_module(retarget src/core/retarget DEPENDS pose LIBRARIES PkgConfig::URDFDOM)
 df_module(dataset src/core/dataset DEPENDS observation session LIBRARIES ${HDF5_C_LIBRARIES})
 target_include_directories(${PROJECT_NAME}_dataset SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-df_module(evaluation src/core/evaluation DEPENDS dataset policy)
+df_module(evaluation src/core/evaluation DEPENDS dataset policy retarget)
 # The learning core (src/learning): torch modules, samplers, trainer, the trained policy; still no ROS.
 df_module(learning src/learning DEPENDS dataset policy LIBRARIES ${TORCH_LIBRARIES})
 # The ROS layer: one class per node, converting messages and calling the core.
@@ -275,6 +275,9 @@ if(CATKIN_ENABLE_TESTING)
           DEPENDENCIES ${DF_ROSTEST_TARGETS} ${DF_INSTALLED_EXECUTABLES})
   set_tests_properties(_ctest_${PROJECT_NAME}_fault_injection PROPERTIES RUN_SERIAL TRUE
                        ENVIRONMENT "${DF_TEST_ENVIRONMENT}")
+
+  # The experiment's report generator (scripts/make-report.py) on a fake run folder.
+  df_test(report make_report 120 "${CMAKE_CURRENT_SOURCE_DIR}/test/report/run_report_test.sh @RESULTS@")
 
   # The devel and the install space as a ROS user meets them: rospack, rosrun, roslaunch (test/ros_spaces/).
   df_test(spaces ros_spaces 300

@@ -4,12 +4,16 @@
 // folder like any other: the participants as recorded and the generated facilitator with role facilitator,
 // so session_stats, build_dataset and the experiment read it as they read a human-facilitated session.
 //   rollout_policy --checkpoint DIR --session DIR --output DIR [--video FILE.avi] [--seat-azimuth-deg A]
-//                  [--reference HUMAN_SESSION] [--config config/closed_loop.yaml] [--set closed_loop.key=value]
-//                  [--overwrite]
-// It prints the generated right wrist's Table II statistics and the robot's joint travel (the generated
-// pose through the retargeter onto the URDF), and, with --reference (the same session with its human
-// facilitator), the same of the human beside them and the Wasserstein-1 distance of the robot's and of no
-// motion's wrist displacements to the human's.
+//                  [--reference HUMAN_SESSION] [--metrics FILE.csv] [--baseline NAME --dataset FILE.h5]
+//                  [--config config/closed_loop.yaml] [--set closed_loop.key=value] [--overwrite]
+// It prints the generated right wrist's Table II statistics, the robot's joint travel (the generated pose
+// through the retargeter onto the URDF) and how its head follows who takes the floor (head_contingency.h);
+// with --reference (the same session with its human facilitator), the same of the human beside them and the
+// Wasserstein-1 distance of the robot's and of no motion's wrist displacements to the human's. --metrics
+// writes those figures as CSV (policy,who,metric,state,mean,low,high,count) for the experiment's report.
+// --baseline drives the robot with a simple policy instead (a random training chunk, constant velocity or
+// retrieval; core/evaluation/baseline_policies.h), starting from the checkpoint's rest pose: the controls
+// that a learned policy's closed loop is compared with.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,6 +21,7 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -26,8 +31,11 @@
 #include "diffusion_facilitator/core/config/command_line.h"
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/config/shipped_files.h"
+#include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/evaluation/baseline_policies.h"
 #include "diffusion_facilitator/core/evaluation/distribution_distance.h"
+#include "diffusion_facilitator/core/evaluation/head_contingency.h"
 #include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/retarget/facilitator_retargeter.h"
@@ -88,12 +96,39 @@ RetargetInput retargetInput(const Body25Pose& pose, const std::vector<int>& join
   return in;
 }
 
+// The figures printed, kept for --metrics: one CSV row each.
+class RolloutFigures {
+ public:
+  explicit RolloutFigures(std::string policy) : policy_(std::move(policy)) {}
+  void add(const std::string& who, const std::string& metric, const std::string& state, const Interval& v) {
+    rows_ << policy_ << ',' << who << ',' << metric << ',' << state << ',' << number(v.mean) << ',' << number(v.low)
+          << ',' << number(v.high) << ',' << v.count << '\n';
+  }
+  void addValue(const std::string& who, const std::string& metric, double value, std::int64_t count) {
+    rows_ << policy_ << ',' << who << ',' << metric << ",all," << number(value) << ",,," << count << '\n';
+  }
+  std::string csv() const { return "policy,who,metric,state,mean,low,high,count\n" + rows_.str(); }
+
+ private:
+  static std::string number(double v) {
+    if (!std::isfinite(v)) return "nan";
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.6g", v);
+    return buffer;
+  }
+  std::string policy_;
+  std::ostringstream rows_;
+};
+
 struct RobotMotion {
   JointTravel travel;
   DisplacementStats wrist;
 };
 
-void printMotion(const std::string& who, const RobotMotion& m) {
+void printMotion(const std::string& who, const RobotMotion& m, const std::string& figure_who, RolloutFigures& figures) {
+  figures.addValue(figure_who, "wrist_mean", m.wrist.mean, m.wrist.pairs);
+  figures.addValue(figure_who, "wrist_std", m.wrist.stddev, m.wrist.pairs);
+  figures.addValue(figure_who, "wrist_range", m.wrist.range(), m.wrist.pairs);
   std::printf("%-28s right wrist px/frame: mean %5.2f std %5.2f range %6.2f |", who.c_str(), m.wrist.mean,
               m.wrist.stddev, m.wrist.range());
   for (std::size_t j = 0; j < m.travel.jointNames().size(); ++j)
@@ -122,13 +157,18 @@ WristSample wristSample(const DisplacementAccumulator& acc, int fps, const std::
 // from 1 s blocks, for the robot and for no motion (every displacement 0, as many as the robot's); then the
 // same split by state (someone speaking, silence) where both sessions have a speaking timeline.
 void printDistanceToReference(const Session& robot_session, const DisplacementAccumulator& robot,
-                              const Session& human_session, const DisplacementAccumulator& human) {
+                              const Session& human_session, const DisplacementAccumulator& human,
+                              RolloutFigures& figures) {
   const int fps = static_cast<int>(std::lround(human_session.info().fps));
-  const auto print = [](const char* what, const WristSample& r, const WristSample& h) {
+  const auto print = [&figures](const char* what, const WristSample& r, const WristSample& h) {
     if (r.values.empty() || h.values.empty()) return;
     const Interval moved = wasserstein1Interval(r.values, r.blocks, h.values, h.blocks);
     const Interval still =
         wasserstein1Interval(std::vector<double>(r.values.size(), 0.0), r.blocks, h.values, h.blocks);
+    const std::string state =
+        what[0] == '\0' ? "all" : (std::string(what).find("speaks") != std::string::npos ? "speaking" : "silence");
+    figures.add("robot", "wrist_w1", state, moved);
+    figures.add("no_motion", "wrist_w1", state, still);
     std::printf(
         "right wrist px/frame, Wasserstein-1 to the human's (95%% interval, 1 s blocks)%s: robot %s, "
         "no motion %s\n",
@@ -141,6 +181,20 @@ void printDistanceToReference(const Session& robot_session, const DisplacementAc
   print(", while someone speaks", wristSample(robot, fps, robot_speaking, true),
         wristSample(human, fps, human_speaking, true));
   print(", in silence", wristSample(robot, fps, robot_speaking, false), wristSample(human, fps, human_speaking, false));
+}
+
+// The head's direction over the first second of each participant's turn (head_contingency.h).
+void printHeadContingency(const std::string& who, const std::string& figure_who,
+                          const std::vector<TurnOnsetHead>& turns, RolloutFigures& figures) {
+  if (turns.empty()) return;
+  const HeadContingency h = summarizeHeadContingency(turns);
+  std::printf(
+      "%-28s head at turn onsets (first 1 s, %lld turns): angle to the new speaker %s deg, turned toward them "
+      "in %s of turns\n",
+      who.c_str(), static_cast<long long>(h.angle_deg.count), formatInterval(h.angle_deg, 1).c_str(),
+      formatInterval(h.toward_share, 2).c_str());
+  figures.add(figure_who, "head_angle_deg", "turn_onset", h.angle_deg);
+  figures.add(figure_who, "head_toward_share", "turn_onset", h.toward_share);
 }
 
 // The human facilitator of `session` through the same retargeter: what the robot would do if it copied them.
@@ -181,6 +235,14 @@ int rolloutPolicy(int argc, char** argv) {
        {"seed", "seed of the sampling noise", "0"},
        {"threads", "libtorch threads (1 is fastest at batch 1)", "1"},
        {"inference", "auto (the Eigen denoiser where the checkpoint allows it), eigen or libtorch", "auto"},
+       {"metrics", "also write the printed figures to this CSV file (policy,who,metric,state,mean,low,high,count)", ""},
+       {"baseline",
+        "drive the robot with a simple policy instead of the checkpoint's: random_chunk, constant_velocity or "
+        "nearest_chunk (the rest pose still comes from --checkpoint)",
+        ""},
+       {"dataset", "training dataset whose chunks --baseline plays (its observation spec must be the checkpoint's)",
+        ""},
+       {"label", "the policy's name in --metrics (default: --baseline, else the checkpoint folder's name)", ""},
        {"overwrite", "replace a session already in --output", "", true},
        {"config", "closed-loop settings, e.g. config/closed_loop.yaml (default: built-in)", ""},
        {"set", "override a setting, e.g. --set closed_loop.rest_pull_time_s=3 (repeatable)", ""}});
@@ -188,11 +250,16 @@ int rolloutPolicy(int argc, char** argv) {
   const std::string checkpoint = cli.require("checkpoint");
   const std::string output = cli.require("output");
   const std::string video_path = cli.get("video");
+  const std::string metrics_path = cli.get("metrics");
+  const std::string baseline = cli.get("baseline");
+  if (!baseline.empty() && cli.get("dataset").empty()) throw ConfigError("--baseline needs --dataset (its chunks)");
   // Outputs checked before any work: the session folder holds none of the inputs (nor lies in one), and an
   // existing video is replaced only with --overwrite. The video is written beside it and renamed at the end.
   const std::vector<std::string> inputs = {cli.get("session"), cli.get("reference"), checkpoint,
-                                           cli.get("config"),  cli.get("urdf"),      cli.get("retarget-config")};
+                                           cli.get("config"),  cli.get("urdf"),      cli.get("retarget-config"),
+                                           cli.get("dataset")};
   checkOutputFolder(output, inputs, "--output");
+  if (!metrics_path.empty()) checkOutputPath(metrics_path, inputs, true, "--metrics");
   // The video is made under a temporary name (keeping its extension, which selects the container) and
   // moved into place at the end; a failure on the way (an exception) removes the partial video.
   std::optional<AtomicOutputFile> video_output;
@@ -218,12 +285,24 @@ int rolloutPolicy(int argc, char** argv) {
   load.seed = static_cast<std::uint64_t>(cli.getInt("seed"));
   load.threads = static_cast<int>(cli.getInt("threads"));
   load.inference = checkInferenceName(cli.get("inference"), "option --inference");
-  const auto policy = makeFacilitatorPolicy(checkpoint, load);
-  ClosedLoopRollout rollout(*policy, restPoseOf(checkpoint), options);
+  std::unique_ptr<FacilitatorPolicy> policy;
+  if (baseline.empty()) {
+    policy = makeFacilitatorPolicy(checkpoint, load);
+  } else {
+    const DatasetReader dataset(cli.get("dataset"));
+    auto made = makeBaselinePolicies({baseline}, dataset, load.seed);
+    policy = std::move(made.front());
+  }
+  const RestPose rest = restPoseOf(checkpoint);
+  ClosedLoopRollout rollout(*policy, rest, options);
+  std::string label = cli.get("label");
+  if (label.empty()) label = baseline.empty() ? fs::path(checkpoint).lexically_normal().filename().string() : baseline;
+  if (label.rfind("policy_", 0) == 0) label = label.substr(7);
+  RolloutFigures figures(label);
   std::cerr << "loaded " << describePolicy(*policy) << "\n";
 
-  const FacilitatorRetargeter retargeter(RetargetConfig::fromConfig(ConfigNode::loadFile(cli.get("retarget-config"))),
-                                         RobotJointLimits::fromUrdfFile(cli.get("urdf")));
+  const RetargetConfig retarget_config = RetargetConfig::fromConfig(ConfigNode::loadFile(cli.get("retarget-config")));
+  const FacilitatorRetargeter retargeter(retarget_config, RobotJointLimits::fromUrdfFile(cli.get("urdf")));
   FacilitatorRetargeter robot = retargeter;
   JointTravel robot_travel(retargeter.limits().jointNames());
 
@@ -294,11 +373,26 @@ int rolloutPolicy(int argc, char** argv) {
       folder.c_str(), static_cast<long long>(session.frameCount()), decisions,
       decisions > 0 ? decision_ms / decisions : 0.0, dropped_frames);
   const DisplacementAccumulator generated = facilitatorDisplacements(written, kRWrist, false);
-  printMotion("robot (generated, closed loop)", RobotMotion{robot_travel, generated.stats()});
+  printMotion("robot (generated, closed loop)", RobotMotion{robot_travel, generated.stats()}, "robot", figures);
+  const std::vector<TurnOnsetHead> robot_turns = headAtTurnOnsets(written, retarget_config.geometry);
+  printHeadContingency("robot (generated, closed loop)", "robot", robot_turns, figures);
+  const EquirectGeometry frame_geometry(info.image_width, info.image_height);
+  const double rest_head_pan =
+      headPanOf(rest.toPixels(frame_geometry, options.seat_azimuth), frame_geometry, retarget_config.geometry)
+          .value_or(0.0);
+  printHeadContingency("no motion (the rest pose)", "no_motion", stillHeadAtTurnOnsets(robot_turns, rest_head_pan),
+                       figures);
   if (!cli.get("reference").empty()) {
     const Session reference = Session::open(cli.get("reference"));
-    printMotion("human facilitator (reference)", humanMotion(reference, retargeter));
-    printDistanceToReference(written, generated, reference, facilitatorDisplacements(reference, kRWrist, false));
+    printMotion("human facilitator (reference)", humanMotion(reference, retargeter), "human", figures);
+    printHeadContingency("human facilitator (reference)", "human",
+                         headAtTurnOnsets(reference, retarget_config.geometry), figures);
+    printDistanceToReference(written, generated, reference, facilitatorDisplacements(reference, kRWrist, false),
+                             figures);
+  }
+  if (!metrics_path.empty()) {
+    writeFileAtomically(metrics_path, figures.csv());
+    std::printf("metrics: %s\n", metrics_path.c_str());
   }
   if (!video_path.empty()) std::printf("video: %s\n", video_path.c_str());
   return 0;

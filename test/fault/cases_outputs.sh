@@ -67,6 +67,25 @@ expect_error rollout_output_is_input "input|session|itself" \
   "$bin/rollout_policy" --checkpoint "$checkpoint" --session "$robot_session" --output "$robot_session" --overwrite
 expect_intact rollout_output_is_input_intact "$robot_session"
 
+# rollout_policy with a control policy, and its figures as CSV (the experiment's report reads them)
+expect_success rollout_baseline_metrics "$bin/rollout_policy" --checkpoint "$checkpoint" --session "$robot_session" \
+  --output "$out/rollout_random" --baseline random_chunk --dataset "$dataset" --reference "$session" \
+  --metrics "$out/rollout_random.csv"
+expect_true rollout_metrics_rows "the metrics CSV lacks its header or the robot's and the human's rows" \
+  bash -c "head -1 '$out/rollout_random.csv' | grep -qx 'policy,who,metric,state,mean,low,high,count' &&
+           grep -q '^random_chunk,robot,wrist_w1,all,' '$out/rollout_random.csv' &&
+           grep -q '^random_chunk,human,wrist_mean,all,' '$out/rollout_random.csv'"
+expect_error rollout_baseline_needs_dataset "needs --dataset" \
+  "$bin/rollout_policy" --checkpoint "$checkpoint" --session "$robot_session" --output "$out/rollout_r2" \
+  --baseline random_chunk
+expect_error rollout_metrics_onto_input "input|itself|same" \
+  "$bin/rollout_policy" --checkpoint "$checkpoint" --session "$robot_session" --output "$out/rollout_r3" \
+  --baseline random_chunk --dataset "$dataset" --metrics "$dataset"
+expect_intact rollout_metrics_onto_input_intact "$dataset"
+expect_error eval_train_dataset_other_spec "conditioning" \
+  "$bin/evaluate_policy" --dataset "$dataset" --checkpoint "$checkpoint" --output "$out/eval_other" \
+  --train-dataset "$raw_dataset" --set evaluation.max_samples=6
+
 # plot_keypoints
 expect_success plot_writes "$bin/plot_keypoints" --input "$session" --out "$out/plots" --max-frames 3
 remember "$out/plots"

@@ -1,30 +1,41 @@
 #include "diffusion_facilitator/core/session/speaking_timeline.h"
 
 #include <string>
-#include <utility>
 
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/session/session.h"
 
 namespace diffusion_facilitator {
 
+std::vector<SpeakingTurn> speakingTurns(const Session& session) {
+  const YAML::Node& extra = session.info().extra;
+  if (!extra || !extra["speaking_timeline"]) return {};
+  std::vector<SpeakingTurn> turns;
+  for (const YAML::Node& node : extra["speaking_timeline"]) {
+    if (!node["start_s"] || !node["end_s"])
+      throw FormatError(session.folder() + ": a speaking_timeline turn lacks start_s or end_s");
+    SpeakingTurn turn;
+    turn.start_s = node["start_s"].as<double>();
+    turn.end_s = node["end_s"].as<double>();
+    turn.speaker = node["speaker"] ? node["speaker"].as<int>() : -1;
+    turn.invited = node["invited"] && node["invited"].as<bool>();
+    if (!(turn.end_s >= turn.start_s))
+      throw FormatError(session.folder() + ": a speaking_timeline turn ends (" + std::to_string(turn.end_s) +
+                        " s) before it starts (" + std::to_string(turn.start_s) + " s)");
+    turns.push_back(turn);
+  }
+  return turns;
+}
+
 std::vector<bool> speakingFrames(const Session& session) {
   const YAML::Node& extra = session.info().extra;
   if (!extra || !extra["speaking_timeline"]) return {};
-  std::vector<std::pair<double, double>> turns;
-  for (const YAML::Node& turn : extra["speaking_timeline"]) {
-    if (!turn["start_s"] || !turn["end_s"])
-      throw FormatError(session.folder() + ": a speaking_timeline turn lacks start_s or end_s");
-    const double start = turn["start_s"].as<double>(), end = turn["end_s"].as<double>();
-    if (!(end >= start))
-      throw FormatError(session.folder() + ": a speaking_timeline turn ends (" + std::to_string(end) +
-                        " s) before it starts (" + std::to_string(start) + " s)");
-    turns.emplace_back(start, end);
-  }
+  const std::vector<SpeakingTurn> turns = speakingTurns(session);
   std::vector<bool> speaking(static_cast<std::size_t>(session.frameCount()), false);
   for (std::int64_t i = 0; i < session.frameCount(); ++i)
-    for (const auto& [start, end] : turns)
-      if (session.stamp(i) >= start && session.stamp(i) < end) speaking[static_cast<std::size_t>(i)] = true;
+    for (const SpeakingTurn& turn : turns)
+      if (session.stamp(i) >= turn.start_s && session.stamp(i) < turn.end_s)
+        speaking[static_cast<std::size_t>(i)] = true;
   return speaking;
 }
 

@@ -1,6 +1,7 @@
 // Who speaks when, from a session's `speaking_timeline` (written by the simulator; a real recording has
-// none): the frames during which some participant holds the turn, for splitting a session's statistics by
-// state (someone speaking, or silence between turns).
+// none): the turns, and the frames during which some participant holds the turn, for splitting a session's
+// statistics by state (someone speaking, or silence between turns) and for measuring how the facilitator
+// reacts to who has just taken the floor (head_contingency.h).
 #pragma once
 
 #include <vector>
@@ -9,8 +10,19 @@ namespace diffusion_facilitator {
 
 class Session;
 
+struct SpeakingTurn {
+  int speaker = -1;  // seat id
+  double start_s = 0.0;
+  double end_s = 0.0;
+  bool invited = false;  // began after the facilitator's invitation
+};
+
+// The timeline's turns in the order written; empty if the session has none. Throws FormatError for a turn
+// without start_s/end_s or with end_s before start_s.
+std::vector<SpeakingTurn> speakingTurns(const Session& session);
+
 // speaking[i]: frame i's time (Session::stamp) lies within a turn [start_s, end_s). Empty if the session has
-// no timeline. Throws FormatError for a turn without start_s/end_s or with end_s before start_s.
+// no timeline. Throws as speakingTurns.
 std::vector<bool> speakingFrames(const Session& session);
 
 }  // namespace diffusion_facilitator

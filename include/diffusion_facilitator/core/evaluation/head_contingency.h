@@ -1,0 +1,76 @@
+// Does the facilitator's head follow the discussion? Measured directly, from a session's keypoints and its
+// speaking timeline: over the first second of every participant's turn, the angle between the facilitator's
+// head direction and the direction of the participant who has just taken the floor, and whether the head
+// turned toward them at all. A policy that ignores what it sees (no motion, a random training chunk) cannot
+// do better than chance here, whatever its motion statistics.
+//
+// Geometry. The seats lie on a circle around the camera and everyone faces its centre, so from the
+// facilitator's seat the bearing of a seat whose azimuth differs by d (radians, in (-pi, pi]) is
+// sign(d) * (pi - |d|) / 2 from straight ahead (the inscribed angle; positive: toward the facilitator's left,
+// which is the image's +x side as the camera sees them). The head direction is the retargeter's head pan
+// (SkeletonMapper: the nose's sideways offset from the neck, in shoulder widths, through asin with the
+// retargeting's head_yaw_ratio; 0 is straight ahead). It saturates at +-90 degrees, which the simulated
+// bodies reach when they look at a neighbour, so the angle is an ordinal measure (smaller is nearer), and
+// whether the head is turned to the speaker's side at all is the robust one.
+//
+// Turns counted: participants' turns (not the facilitator's own) that start at least `window_s` before the
+// session ends, whose speaker is at least `min_bearing_rad` off straight ahead (a speaker straight across
+// cannot be looked "toward"), and in whose window the head was measurable in at least half the frames.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "diffusion_facilitator/core/evaluation/block_bootstrap.h"
+#include "diffusion_facilitator/core/pose/equirect_geometry.h"
+#include "diffusion_facilitator/core/pose/keypoint.h"
+#include "diffusion_facilitator/core/retarget/retarget_config.h"
+
+namespace diffusion_facilitator {
+
+class Session;
+
+// Bearing (radians, + toward the facilitator's left) of the seat at `speaker_azimuth` seen from the seat at
+// `facilitator_azimuth`, both in EquirectGeometry's convention.
+double seatBearing(double facilitator_azimuth, double speaker_azimuth);
+
+struct HeadContingencyOptions {
+  double window_s = 1.0;                // the first second of a turn
+  double min_bearing_rad = 0.26;        // 15 degrees
+  double toward_threshold_rad = 0.087;  // 5 degrees: a turn of the head smaller than this is no turn
+};
+
+// One counted turn.
+struct TurnOnsetHead {
+  int speaker = -1;
+  double start_s = 0.0;
+  double bearing = 0.0;        // radians
+  double mean_head_pan = 0.0;  // radians, over the window's measured frames
+  double angle_deg = 0.0;      // mean |head pan - bearing| over the window, degrees
+  bool toward = false;         // mean_head_pan * sign(bearing) >= toward_threshold_rad
+};
+
+// The counted turns of `session` for its facilitator (Session::keypoints' role kFacilitator). Empty when the
+// session has no speaking timeline or no seat list. Throws FormatError for a timeline speaker with no seat.
+std::vector<TurnOnsetHead> headAtTurnOnsets(const Session& session, const SkeletonGeometry& geometry,
+                                            const HeadContingencyOptions& options = {});
+
+// What a facilitator whose head never leaves `head_pan` (radians; e.g. its rest pose's) scores on the same
+// turns.
+std::vector<TurnOnsetHead> stillHeadAtTurnOnsets(std::vector<TurnOnsetHead> turns, double head_pan,
+                                                 const HeadContingencyOptions& options = {});
+
+// The head pan of one pose (radians), as headAtTurnOnsets reads it; empty where it cannot be measured.
+std::optional<double> headPanOf(const Body25Pose& pose, const EquirectGeometry& frame,
+                                const SkeletonGeometry& geometry);
+
+// Means over the turns with a 95% bootstrap interval (turns are resampled one by one: they lie seconds apart).
+struct HeadContingency {
+  Interval angle_deg;
+  Interval toward_share;
+};
+HeadContingency summarizeHeadContingency(const std::vector<TurnOnsetHead>& turns, int resamples = 2000,
+                                         std::uint64_t seed = 0);
+
+}  // namespace diffusion_facilitator

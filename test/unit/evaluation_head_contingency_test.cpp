@@ -1,0 +1,94 @@
+// The head-direction contingency metric: the seat geometry, and the simulated human facilitator (whose gaze
+// follows the speaker) against a head that never moves.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/evaluation/head_contingency.h"
+#include "diffusion_facilitator/core/session/session.h"
+#include "diffusion_facilitator/core/session/session_writer.h"
+#include "diffusion_facilitator/core/session/speaking_timeline.h"
+#include "diffusion_facilitator/core/sim/simulator.h"
+
+namespace diffusion_facilitator {
+namespace {
+namespace fs = std::filesystem;
+
+constexpr double kDeg = M_PI / 180.0;
+
+TEST(SeatBearing, InscribedAngleTowardTheFacilitatorsLeftIsPositive) {
+  EXPECT_NEAR(seatBearing(0.0, 60 * kDeg), 60 * kDeg, 1e-12);
+  EXPECT_NEAR(seatBearing(0.0, 120 * kDeg), 30 * kDeg, 1e-12);
+  EXPECT_NEAR(seatBearing(0.0, 180 * kDeg), 0.0, 1e-12);
+  EXPECT_NEAR(seatBearing(0.0, -60 * kDeg), -60 * kDeg, 1e-12);
+  // Across the seam: the facilitator at 170 degrees, a speaker at -130 (60 degrees further on).
+  EXPECT_NEAR(seatBearing(170 * kDeg, -130 * kDeg), 60 * kDeg, 1e-12);
+  EXPECT_EQ(seatBearing(1.0, 1.0), 0.0);
+}
+
+// A simulated session written and read back; `edit` may change its metadata before it is written.
+Session simulatedSession(const std::string& name, const std::string& style, double seconds,
+                         const std::function<void(SessionInfo&)>& edit = {}) {
+  const fs::path dir = fs::temp_directory_path() / ("df_head_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  ConfigNode cfg;
+  cfg.set("duration_s", std::to_string(seconds));
+  cfg.set("style", style);
+  cfg.set("seed", "5");
+  const SimulatorConfig c = loadSimulatorConfig(cfg);
+  Simulator sim(c);
+  SessionWriter w(dir.string(), SessionWriterOptions{});
+  while (!sim.done()) {
+    const SimFrame& f = sim.step();
+    w.writeFrame(f.keypoints, &f.truth, nullptr);
+  }
+  SessionInfo info = sim.sessionInfo(name);
+  if (edit) edit(info);
+  w.finish(info);
+  Session s = Session::open(dir.string());
+  fs::remove_all(dir);
+  return s;
+}
+
+TEST(HeadContingency, TheHumanFacilitatorLooksAtTheNewSpeakerAStillHeadDoesNot) {
+  const Session s = simulatedSession("human", "teacher", 240);
+  const std::vector<TurnOnsetHead> human = headAtTurnOnsets(s, SkeletonGeometry{});
+  // A 4-minute session has some 15-30 participant turns; those straight across are not counted.
+  ASSERT_GE(human.size(), 8u);
+  for (const TurnOnsetHead& t : human) {
+    EXPECT_GE(std::abs(t.bearing), HeadContingencyOptions{}.min_bearing_rad);
+    EXPECT_NE(t.speaker, s.info().facilitator_id);
+  }
+  const HeadContingency h = summarizeHeadContingency(human);
+  const HeadContingency still = summarizeHeadContingency(stillHeadAtTurnOnsets(human, 0.0));
+  EXPECT_EQ(h.toward_share.count, static_cast<std::int64_t>(human.size()));
+  // The simulated facilitator looks at a new speaker within 0.3 s (estimator noise on the keypoints).
+  EXPECT_GT(h.toward_share.mean, 0.8);
+  EXPECT_EQ(still.toward_share.mean, 0.0);
+  EXPECT_LT(h.angle_deg.mean, still.angle_deg.mean);
+  EXPECT_LE(h.angle_deg.low, h.angle_deg.mean);
+  EXPECT_GE(h.angle_deg.high, h.angle_deg.mean);
+}
+
+TEST(HeadContingency, NoTimelineNoTurnsAndAnUnknownSpeakerIsAnError) {
+  const Session without =
+      simulatedSession("notimeline", "teacher", 20, [](SessionInfo& info) { info.extra.remove("speaking_timeline"); });
+  EXPECT_TRUE(headAtTurnOnsets(without, SkeletonGeometry{}).empty());
+  const HeadContingency none = summarizeHeadContingency({});
+  EXPECT_EQ(none.toward_share.count, 0);
+  EXPECT_TRUE(std::isnan(none.angle_deg.mean));
+
+  const Session unknown = simulatedSession("unknown", "teacher", 20, [](SessionInfo& info) {
+    for (YAML::Node turn : info.extra["speaking_timeline"]) turn["speaker"] = 99;
+  });
+  EXPECT_THROW(headAtTurnOnsets(unknown, SkeletonGeometry{}), FormatError);
+}
+
+}  // namespace
+}  // namespace diffusion_facilitator
