@@ -66,6 +66,10 @@ int evaluatePolicy(int argc, char** argv) {
         "the training chunk with the nearest keypoint features), random_chunk (a random training chunk); "
         "or none",
         "constant_velocity,nearest_chunk,random_chunk"},
+       {"train-dataset",
+        "dataset whose training split gives the chunk baselines their chunks (default: --dataset; give the "
+        "training dataset when --dataset is a held-out session's, whose samples are all held out)",
+        ""},
        {"session", "session folder the dataset was built from (default: the one the dataset names)", ""},
        {"output", "PREFIX of the result files", ""},
        {"config",
@@ -84,10 +88,11 @@ int evaluatePolicy(int argc, char** argv) {
   // The result files, checked before minutes of evaluation: none replaced without --overwrite, none an input.
   const std::vector<std::string> outputs = {output + ".csv", output + ".md", output + "_samples.csv"};
   for (const std::string& file : outputs)
-    checkOutputPath(file,
-                    {dataset_path, checkpoint + "/checkpoint.yaml",
-                     baseline.empty() ? "" : baseline + "/checkpoint.yaml", session_dir, cli.get("config")},
-                    cli.flag("overwrite"), "--output");
+    checkOutputPath(
+        file,
+        {dataset_path, checkpoint + "/checkpoint.yaml", baseline.empty() ? "" : baseline + "/checkpoint.yaml",
+         session_dir, cli.get("config"), cli.get("train-dataset")},
+        cli.flag("overwrite"), "--output");
   const ConfigNode config = cli.config();
   config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
   const ConfigNode ev = config.child("evaluation");
@@ -122,8 +127,18 @@ int evaluatePolicy(int argc, char** argv) {
     owned.push_back(std::move(p));
   }
   owned.push_back(std::make_unique<NoMotionPolicy>(dataset.spec()));
-  for (auto& p : makeBaselinePolicies(baselineNames(cli.get("baselines")), dataset, load.seed))
-    owned.push_back(std::move(p));
+  {
+    // The chunk baselines' chunks: never a row scored here (a held-out session's dataset has no training
+    // split; its training session's dataset is given instead).
+    std::unique_ptr<DatasetReader> train_dataset;
+    if (!cli.get("train-dataset").empty()) {
+      train_dataset = std::make_unique<DatasetReader>(cli.get("train-dataset"));
+      dataset.spec().requireSame(train_dataset->spec(), dataset_path, cli.get("train-dataset"));
+    }
+    for (auto& p :
+         makeBaselinePolicies(baselineNames(cli.get("baselines")), train_dataset ? *train_dataset : dataset, load.seed))
+      owned.push_back(std::move(p));
+  }
   std::vector<FacilitatorPolicy*> policies;
   for (auto& p : owned) policies.push_back(p.get());
 
