@@ -113,6 +113,7 @@ int evaluateModes(int argc, char** argv) {
       owned.push_back(std::move(p));
   }
   std::vector<PolicyModes> scores;
+  scores.reserve(owned.size());
   for (const auto& p : owned) scores.push_back({p->name(), {}});
 
   std::ostringstream rows;

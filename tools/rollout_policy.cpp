@@ -338,7 +338,7 @@ int rolloutPolicy(int argc, char** argv) {
     if (video.isOpened())
       video.write(drawFrame(session.hasImages() ? session.image(i) : cv::Mat(), step.observation, video_w, video_h));
     if (i % 300 == 0 || i + 1 == session.frameCount())
-      std::fprintf(stderr, "\r%lld/%lld frames", static_cast<long long>(i + 1),
+      std::fprintf(stderr, "\r%lld/%lld frames", static_cast<long long>(i) + 1,
                    static_cast<long long>(session.frameCount()));
   }
   std::fprintf(stderr, "\n");
