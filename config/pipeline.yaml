@@ -1,8 +1,10 @@
-# The main job (scripts/main.sh -> scripts/run-experiment.sh): the paper's experiment in miniature.
-# Simulate a session, build a dataset per conditioning (keypoints, plotted keypoints, raw frames), train a
-# diffusion policy on each, and evaluate them beside predict-no-motion on the held-out blocks.
-# Sized to finish in about 10 minutes on 2 cores; raise the numbers for a real run (the paper used about
-# 90,000 frames and 100 epochs; see docs/learning.md).
+# The main job (scripts/main.sh -> scripts/run-experiment.sh): the paper's experiment at the default size,
+# about 25 minutes on 2 cores after the build (the measured time is in docs/experiment.md). Raise the numbers
+# for a larger run; config/pipeline_paper.yaml is the paper's size.
+#
+# Part 1, the conditionings: one session with rendered frames, a diffusion policy per conditioning
+# (keypoints, plotted, raw) and the MSE model on keypoints, scored on its held-out time blocks and in the
+# closed loop on a held-out session of seed + 1000.
 session:
   style: teacher          # teacher | musician | music_teacher
   seconds: 60
@@ -11,11 +13,12 @@ dataset:
   # 3 s blocks: the 60 s session then holds out 4 of 20 blocks, so the bootstrap intervals are not degenerate.
   block_frames: 90
 train:
-  epochs: 2
-  max_steps_per_epoch: 40
-  learning_rate: 0.001
-  # The compact denoiser (0.86 M parameters) that runs in real time on a CPU; the reference size is
-  # attention_dim 1024, heads 16, feedforward_dim 256 (config/learning.yaml).
+  epochs: 4
+  max_steps_per_epoch: 100
+  learning_rate: 0.002
+  # The compact denoiser (0.86 M parameters) that runs in real time on a CPU, for every model here; the
+  # reference size is attention_dim 1024, heads 16, feedforward_dim 256 (config/learning.yaml). The image
+  # conditionings use the small encoder of config/learning.yaml (64x64 images, 16-32-64 channels).
   attention_dim: 128
   heads: 4
   feedforward_dim: 128
@@ -23,3 +26,23 @@ train:
 evaluate:
   max_samples: 100
   samples: 5              # K, for mean- and best-of-K
+# Part 2, per style: a training session and a held-out session of seed + 1000 (another discussion, another
+# body), keypoints conditioning; the diffusion policy and the MSE model, evaluated on the held-out session
+# (open loop, K samples) and in the closed loop beside the random-chunk and constant-velocity controls.
+styles:
+  names: [teacher, musician, music_teacher]
+  train_seconds: 240
+  heldout_seconds: 240
+  seed: 11
+  epochs: 12
+  max_steps_per_epoch: 0  # 0: every batch of the training split
+  learning_rate: 0.002
+  eval_samples: 120
+  samples: 20             # K
+# Part 2's mode coverage at invitations (evaluate_modes): held-out sessions of seed + 2000 with a raised
+# invitation rate (the share of pauses that nobody breaks; 0.2 in the training sessions), each invitation
+# with its four counterfactual copies.
+modes:
+  sessions: 2
+  seconds: 240
+  invite_pause_prob: 0.8
