@@ -1,5 +1,5 @@
 # The main job (scripts/main.sh -> scripts/run-experiment.sh): the paper's experiment at the default size,
-# about 25 minutes on 2 cores after the build (the measured time is in docs/experiment.md). Raise the numbers
+# about 30 minutes on 2 cores after the build (the measured time is in docs/experiment.md). Raise the numbers
 # for a larger run; config/pipeline_paper.yaml is the paper's size.
 #
 # Part 1, the conditionings: one session with rendered frames, a diffusion policy per conditioning
@@ -7,14 +7,14 @@
 # closed loop on a held-out session of seed + 1000.
 session:
   style: teacher          # teacher | musician | music_teacher
-  seconds: 60
+  seconds: 120
   seed: 1
 dataset:
-  # 3 s blocks: the 60 s session then holds out 4 of 20 blocks, so the bootstrap intervals are not degenerate.
+  # 3 s blocks: the 120 s session then holds out 8 of 40 blocks, so the bootstrap intervals are not degenerate.
   block_frames: 90
 train:
-  epochs: 4
-  max_steps_per_epoch: 100
+  epochs: 12
+  max_steps_per_epoch: 0  # 0: every batch of the training split
   learning_rate: 0.002
   # The compact denoiser (0.86 M parameters) that runs in real time on a CPU, for every model here; the
   # reference size is attention_dim 1024, heads 16, feedforward_dim 256 (config/learning.yaml). The image
@@ -32,12 +32,12 @@ evaluate:
 styles:
   names: [teacher, musician, music_teacher]
   train_seconds: 240
-  heldout_seconds: 240
+  heldout_seconds: 180
   seed: 11
   epochs: 12
   max_steps_per_epoch: 0  # 0: every batch of the training split
   learning_rate: 0.002
-  eval_samples: 120
+  eval_samples: 100
   samples: 20             # K
 # Part 2's mode coverage at invitations (evaluate_modes): held-out sessions of seed + 2000 with a raised
 # invitation rate (the share of pauses that nobody breaks; 0.2 in the training sessions), each invitation

@@ -149,6 +149,10 @@ def load_run(run_dir):
                            for c in CONDITIONINGS)
     run["style_evals"] = present((s, optional_input(run_dir, f"styles/{s}/eval.csv", read_eval, missing,
                                                     "per-style offline rows")) for s in STYLES)
+    run["ablation_evals"] = present((s, optional_input(run_dir, f"styles/{s}/eval_ddpm.csv", read_eval, None, ""))
+                                    for s in STYLES)
+    run["ablation_modes"] = present((s, optional_input(run_dir, f"styles/{s}/modes_ddpm.csv", read_modes, None, ""))
+                                    for s in STYLES)
     run["style_modes"] = present((s, optional_input(run_dir, f"styles/{s}/modes.csv", read_modes, missing,
                                                     "mode coverage at invitations")) for s in STYLES)
     run["rollouts"] = load_rollouts(run_dir, missing)
@@ -368,6 +372,27 @@ def section_modes(run):
             rows.append([style, policy, count] + [fmt(c) for c in cells])
     header = ["style", "policy", "invitations"] + [label for _, label in MODE_METRICS]
     return lines + (table(header, rows) if rows else ["No `styles/*/modes.csv`: skipped.", ""])
+
+ABLATION_METRICS = ("next_frame", "fde@1.0s", "mean_fde@1.0s", "best_fde@1.0s", "apd@1.0s")
+
+def section_sampler_ablation(run):
+    """The same checkpoints sampled with Diffusion-X (T = 50, M = 8) and with plain DDPM (M = 0)."""
+    lines = ["## Sampler ablation: Diffusion-X (M = 8) against DDPM (M = 0)", "",
+             f"From evaluate_policy and evaluate_modes ({BY}) with `evaluation.sampler=ddpm`: the per-style "
+             "keypoints diffusion policy, same checkpoint, same held-out rows and invitations.", ""]
+    rows = []
+    for style, ddpm in run["ablation_evals"].items():
+        x = run["style_evals"].get(style, {})
+        modes_x, modes_d = run["style_modes"].get(style, {}), run["ablation_modes"].get(style, {})
+        for label, evaluation, modes in (("Diffusion-X M=8", x, modes_x), ("DDPM M=0", ddpm, modes_d)):
+            policy = learned_policy(evaluation, "diffusion")
+            if policy is None:
+                continue
+            cells = [fmt(evaluation.get((policy, m))) for m in ABLATION_METRICS]
+            cells += [fmt(modes.get((policy, m))) for m in ("coverage", "between_share")]
+            rows.append([style, label] + cells)
+    header = ["style", "sampler"] + list(ABLATION_METRICS) + ["modes reached", "between modes"]
+    return lines + (table(header, rows) if rows else ["No `styles/*/eval_ddpm.csv`: skipped.", ""])
 
 def modes_findings(style, modes):
     """Coverage of the diffusion policy against the MSE model and the random-chunk control."""
@@ -622,7 +647,7 @@ def main(argv=None):
                              "to report")
         lines = section_header(run, args.run_dir)
         for section in (section_table1, section_horizon, section_table2, section_distribution, section_contingency,
-                        section_modes, section_table3, section_findings):
+                        section_modes, section_sampler_ablation, section_table3, section_findings):
             lines += section(run)
         # The report is written last, so a malformed session JSON (read for the figures) leaves no report.
         lines += make_figures(run, args.run_dir, output.parent.resolve())

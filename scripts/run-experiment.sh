@@ -11,7 +11,9 @@
 #      on the first, evaluated on the held-out session beside the baselines (styles/<style>/eval.*), and the
 #      closed loop on the held-out session for the two and the random-chunk and constant-velocity controls
 #      (styles/<style>/rollout_*_heldout.*): motion statistics, distance to the human's, head contingency;
-#      and mode coverage at the invitations of further held-out sessions (styles/<style>/modes.*).
+#      mode coverage at the invitations of further held-out sessions (styles/<style>/modes.*); and the
+#      diffusion policy sampled by plain DDPM (M = 0) beside Diffusion-X (styles/<style>/*_ddpm.*).
+#   Steps that do not depend on each other run two at a time, one on each core.
 #   3. report.md and figures/ (scripts/make-report.py).
 # Every step writes its outputs whole (the tools write atomically) and is skipped when they exist, so an
 # interrupted run continues where it stopped; delete a file to recompute it.
@@ -55,14 +57,20 @@ dataset() {
   "$bin/build_dataset" --session "$session" --output "$file" --config "$learning" "$@"
 }
 
-# train DATASET CHECKPOINT EPOCHS STEPS_PER_EPOCH LEARNING_RATE [--set ...]
+# train DATASET CHECKPOINT EPOCHS STEPS_PER_EPOCH LEARNING_RATE [--set ...]. A checkpoint is saved after
+# every epoch, so an interrupted training is resumed (train_policy --resume returns at once when all epochs
+# are done).
 train() {
   local data="$1" checkpoint="$2" epochs="$3" steps="$4" rate="$5"; shift 5
-  [ -f "$checkpoint/checkpoint.yaml" ] && return 0
-  log "training $checkpoint"
+  local resume=()
+  if [ -f "$checkpoint/checkpoint.yaml" ]; then
+    resume=(--resume)
+  else
+    log "training $checkpoint"
+  fi
   "$bin/train_policy" --dataset "$data" --checkpoint "$checkpoint" --config "$learning" --epochs "$epochs" \
     --set "training.max_steps_per_epoch=$steps" --set "training.learning_rate=$rate" \
-    --set "training.threads=$threads" "${model_sets[@]}" "$@"
+    --set "training.threads=$threads" "${model_sets[@]}" "${resume[@]}" "$@"
 }
 
 # evaluate PREFIX DATASET CHECKPOINT [evaluate_policy arguments...]
@@ -84,6 +92,26 @@ rollout() {
   mv "$name.txt.tmp" "$name.txt"
 }
 
+# pair "COMMAND A..." "COMMAND B...": the two at once, one on each core (each tool runs one thread); fails
+# when either fails.
+pair() {
+  eval "$1" &
+  local first=$!
+  eval "$2"
+  wait "$first"
+}
+
+# modes DIR PREFIX STYLE [evaluate_modes arguments...]: mode coverage at invitations -> DIR/PREFIX.*
+modes() {
+  local dir="$1" prefix="$2" style="$3"; shift 3
+  [ -f "$dir/$prefix.csv" ] && return 0
+  log "mode coverage at invitations (counterfactual copies of held-out sessions) -> $dir/$prefix.*"
+  "$bin/evaluate_modes" --checkpoint "$dir/policy_keypoints" --output "$dir/$prefix" --overwrite \
+    --samples "$(setting styles samples)" --sessions "$(setting modes sessions)" --threads "$threads" \
+    --set "style=$style" --set "duration_s=$(setting modes seconds)" --set "seed=$((style_seed + 2000))" \
+    --set "discussion.invite_pause_prob=$(setting modes invite_pause_prob)" "$@" > /dev/null
+}
+
 # ---- 1. The conditionings -------------------------------------------------------------------------------
 style="$(setting session style)"; seconds="$(setting session seconds)"; seed="$(setting session seed)"
 heldout_seed=$((seed + 1000))
@@ -95,35 +123,37 @@ fi
 log "facilitator right-wrist displacement of $session (the paper's Table II statistics)"
 "$bin/session_stats" "$session"
 block_frames="$(setting dataset block_frames)"
-evaluate_sets=(--set "evaluation.max_samples=$(setting evaluate max_samples)"
-               --set "evaluation.samples=$(setting evaluate samples)")
 for conditioning in keypoints plotted raw; do
   dataset "$session" "$run_dir/${conditioning}.h5" --set "dataset.conditioning=$conditioning" \
     --set "dataset.block_frames=$block_frames"
   # The same rows with the simulator's clean poses as targets (Table I against the ground truth).
   dataset "$session" "$run_dir/${conditioning}_gt.h5" --set "dataset.conditioning=$conditioning" \
     --set "dataset.block_frames=$block_frames" --set dataset.action_source=ground_truth
-  train "$run_dir/${conditioning}.h5" "$run_dir/policy_${conditioning}" "$(setting train epochs)" \
-    "$(setting train max_steps_per_epoch)" "$(setting train learning_rate)"
+done
+training=("$(setting train epochs)" "$(setting train max_steps_per_epoch)" "$(setting train learning_rate)")
+pair 'train "$run_dir/keypoints.h5" "$run_dir/policy_keypoints" "${training[@]}"' \
+     'train "$run_dir/keypoints.h5" "$run_dir/policy_keypoints_mse" "${training[@]}" --set model.kind=mse'
+pair 'train "$run_dir/plotted.h5" "$run_dir/policy_plotted" "${training[@]}"' \
+     'train "$run_dir/raw.h5" "$run_dir/policy_raw" "${training[@]}"'
+evaluate_sets=(--set "evaluation.max_samples=$(setting evaluate max_samples)"
+               --set "evaluation.samples=$(setting evaluate samples)")
+for conditioning in keypoints plotted raw; do
   baseline_args=()
-  if [ "$conditioning" = keypoints ]; then
-    train "$run_dir/keypoints.h5" "$run_dir/policy_keypoints_mse" "$(setting train epochs)" \
-      "$(setting train max_steps_per_epoch)" "$(setting train learning_rate)" --set model.kind=mse
-    baseline_args=(--baseline "$run_dir/policy_keypoints_mse")
-  fi
-  for target in "" _gt; do
-    evaluate "$run_dir/eval_${conditioning}${target}" "$run_dir/${conditioning}${target}.h5" \
-      "$run_dir/policy_${conditioning}" "${baseline_args[@]}" --session "$session" \
-      --train-dataset "$run_dir/${conditioning}.h5" "${evaluate_sets[@]}"
-  done
+  [ "$conditioning" = keypoints ] && baseline_args=(--baseline "$run_dir/policy_keypoints_mse")
+  # eval_<c> against the estimator's keypoints and eval_<c>_gt against the clean poses, at once.
+  pair 'evaluate "$run_dir/eval_${conditioning}" "$run_dir/${conditioning}.h5" "$run_dir/policy_${conditioning}" \
+          "${baseline_args[@]}" --session "$session" --train-dataset "$run_dir/${conditioning}.h5" "${evaluate_sets[@]}"' \
+       'evaluate "$run_dir/eval_${conditioning}_gt" "$run_dir/${conditioning}_gt.h5" "$run_dir/policy_${conditioning}" \
+          "${baseline_args[@]}" --session "$session" --train-dataset "$run_dir/${conditioning}.h5" "${evaluate_sets[@]}"'
 done
 simulate "$run_dir/session_heldout" "$style" "$seconds" "$heldout_seed" human --keypoints-only
 simulate "$run_dir/session_heldout_robot" "$style" "$seconds" "$heldout_seed" robot --keypoints-only
-for policy in keypoints plotted keypoints_mse; do
-  rollout "$run_dir/rollout_${policy}_heldout" "$run_dir/session_heldout_robot" "$run_dir/session_heldout" \
-    "$run_dir/policy_${policy}"
-done
+heldout_pair=("$run_dir/session_heldout_robot" "$run_dir/session_heldout")
+pair 'rollout "$run_dir/rollout_keypoints_heldout" "${heldout_pair[@]}" "$run_dir/policy_keypoints"' \
+     'rollout "$run_dir/rollout_plotted_heldout" "${heldout_pair[@]}" "$run_dir/policy_plotted"'
+rollout "$run_dir/rollout_keypoints_mse_heldout" "${heldout_pair[@]}" "$run_dir/policy_keypoints_mse"
 if [ ! -f "$run_dir/timing.csv" ]; then
+  # Alone on the machine: nothing else of the run is running now.
   log "timing the stages from the frame to the observation (pose_benchmark, pose_plot_benchmark) -> timing.csv"
   "$DF_SOURCE_DIR/scripts/benchmark-stages.sh" "$run_dir/timing.csv"
 fi
@@ -140,31 +170,26 @@ for s in $(setting styles names); do
     --keypoints-only
   dataset "$dir/session_train" "$dir/train.h5"
   dataset "$dir/session_heldout" "$dir/heldout.h5" --set dataset.eval_fraction=1
-  # The two models train at once, one libtorch thread each on the two cores.
   style_training=("$(setting styles epochs)" "$(setting styles max_steps_per_epoch)" "$(setting styles learning_rate)")
-  train "$dir/train.h5" "$dir/policy_keypoints" "${style_training[@]}" --set model.kind=diffusion &
-  diffusion_training=$!
-  train "$dir/train.h5" "$dir/policy_keypoints_mse" "${style_training[@]}" --set model.kind=mse
-  wait "$diffusion_training"
-  evaluate "$dir/eval" "$dir/heldout.h5" "$dir/policy_keypoints" --baseline "$dir/policy_keypoints_mse" \
-    --session "$dir/session_heldout" --train-dataset "$dir/train.h5" --set evaluation.split=all \
-    --set "evaluation.max_samples=$(setting styles eval_samples)" --set "evaluation.samples=$(setting styles samples)"
-  for policy in keypoints keypoints_mse; do
-    rollout "$dir/rollout_${policy}_heldout" "$dir/session_heldout_robot" "$dir/session_heldout" \
-      "$dir/policy_${policy}"
-  done
-  for control in random_chunk constant_velocity; do
-    rollout "$dir/rollout_${control}_heldout" "$dir/session_heldout_robot" "$dir/session_heldout" \
-      "$dir/policy_keypoints" --baseline "$control" --dataset "$dir/train.h5"
-  done
-  if [ ! -f "$dir/modes.csv" ]; then
-    log "mode coverage at invitations (counterfactual copies of held-out sessions) -> $dir/modes.*"
-    "$bin/evaluate_modes" --checkpoint "$dir/policy_keypoints" --baseline "$dir/policy_keypoints_mse" \
-      --train-dataset "$dir/train.h5" --output "$dir/modes" --overwrite --samples "$(setting styles samples)" \
-      --sessions "$(setting modes sessions)" --threads "$threads" --set "style=$s" \
-      --set "duration_s=$(setting modes seconds)" --set "seed=$((style_seed + 2000))" \
-      --set "discussion.invite_pause_prob=$(setting modes invite_pause_prob)" > /dev/null
-  fi
+  pair 'train "$dir/train.h5" "$dir/policy_keypoints" "${style_training[@]}" --set model.kind=diffusion' \
+       'train "$dir/train.h5" "$dir/policy_keypoints_mse" "${style_training[@]}" --set model.kind=mse'
+  style_eval=(--session "$dir/session_heldout" --set evaluation.split=all
+              --set "evaluation.max_samples=$(setting styles eval_samples)"
+              --set "evaluation.samples=$(setting styles samples)")
+  heldout_pair=("$dir/session_heldout_robot" "$dir/session_heldout")
+  pair 'evaluate "$dir/eval" "$dir/heldout.h5" "$dir/policy_keypoints" --baseline "$dir/policy_keypoints_mse" \
+          --train-dataset "$dir/train.h5" "${style_eval[@]}"' \
+       'rollout "$dir/rollout_keypoints_heldout" "${heldout_pair[@]}" "$dir/policy_keypoints"'
+  pair 'modes "$dir" modes "$s" --baseline "$dir/policy_keypoints_mse" --train-dataset "$dir/train.h5"' \
+       'rollout "$dir/rollout_keypoints_mse_heldout" "${heldout_pair[@]}" "$dir/policy_keypoints_mse"
+        for control in random_chunk constant_velocity; do
+          rollout "$dir/rollout_${control}_heldout" "${heldout_pair[@]}" "$dir/policy_keypoints" \
+            --baseline "$control" --dataset "$dir/train.h5"
+        done'
+  # The sampler ablation: the same diffusion checkpoint sampled by plain DDPM (M = 0), no baselines again.
+  pair 'evaluate "$dir/eval_ddpm" "$dir/heldout.h5" "$dir/policy_keypoints" --baselines none "${style_eval[@]}" \
+          --set evaluation.sampler=ddpm' \
+       'modes "$dir" modes_ddpm "$s" --sampler ddpm'
 done
 
 # ---- 3. The report -----------------------------------------------------------------------------------------

@@ -68,6 +68,8 @@ int evaluateModes(int argc, char** argv) {
        {"samples", "K, samples per policy and invitation", "20"},
        {"threads", "libtorch threads", "1"},
        {"sampling-seed", "seed of the policies' sampling noise", "0"},
+       {"sampler", "diffusion_x, ddpm or ddim instead of the checkpoint's sampler (an ablation)", ""},
+       {"extra-steps", "Diffusion-X / DDIM extra steps M instead of the checkpoint's (-1: keep)", "-1"},
        {"config", "simulator settings", shipped},
        {"set",
         "override a simulator setting (repeatable), e.g. --set style=musician --set duration_s=240 "
@@ -95,6 +97,8 @@ int evaluateModes(int argc, char** argv) {
   PolicyLoadOptions load;
   load.seed = static_cast<std::uint64_t>(cli.getInt("sampling-seed"));
   load.threads = static_cast<int>(cli.getInt("threads"));
+  load.sampler = cli.get("sampler");
+  load.extra_steps = static_cast<int>(cli.getInt("extra-steps"));
   std::vector<std::unique_ptr<FacilitatorPolicy>> owned;
   for (const std::string& folder : {checkpoint, baseline}) {
     if (folder.empty()) continue;

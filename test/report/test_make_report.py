@@ -146,6 +146,9 @@ def full_run(run_dir):
               "diffusion:policy_keypoints,between_share,0.3,0.2,0.4,24\n"
               "mse:policy_keypoints_mse,coverage,0.1,0.0,0.2,24\nrandom_chunk,coverage,0.3,0.2,0.4,24\n")
         probes[f"styles/{style}/modes.csv"] = interval(modes, modes - 0.1, modes + 0.1)
+        if style == "musician":  # the sampler ablation of one style
+            probes["styles/musician/eval_ddpm.csv"] = eval_csv(run_dir / "styles" / style / "eval_ddpm.csv",
+                                                               "keypoints", 3.0, False)
         probes[f"styles/{style}/rollout"] = rollout_csv(run_dir / "styles" / style / "rollout_keypoints_heldout.csv",
                                                         "keypoints", 0.5 + 0.01 * k)
     write(run_dir / "timing.csv", "stage,median_ms,p95_ms,note\ndecode,3.2,4.0,jpeg\npose,12.4,15.0,\n"
@@ -185,7 +188,8 @@ class MakeReportTest(unittest.TestCase):
         for header in ("| policy | MPJPE px (estimator) |", "| policy | ade@0.5s | fde@0.5s |", "| best_fde@1.0s |",
                        "| robot mean | robot std |", "| robot W1 | no_motion W1 |", "| share robot |",
                        "| deciding frame ms (median) |", "## What the numbers say",
-                       "## Mode coverage at invitations", "modes reached: diffusion:policy_keypoints"):
+                       "## Mode coverage at invitations", "modes reached: diffusion:policy_keypoints",
+                       "## Sampler ablation", "| musician | DDPM M=0 |"):
             self.assertIn(header.strip("| "), report)
         for source, probe in probes.items():
             self.assertIn(probe, report, f"no number from {source}")
