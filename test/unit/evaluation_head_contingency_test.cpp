@@ -1,10 +1,8 @@
 // The head-direction contingency metric: the seat geometry, and the simulated human facilitator (whose gaze
 // follows the speaker) against a head that never moves.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <filesystem>
 #include <functional>
 #include <string>
 
@@ -12,13 +10,13 @@
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/evaluation/head_contingency.h"
 #include "diffusion_facilitator/core/session/session.h"
-#include "diffusion_facilitator/core/session/session_writer.h"
 #include "diffusion_facilitator/core/session/speaking_timeline.h"
 #include "diffusion_facilitator/core/sim/simulator.h"
+#include "simulated_session.h"
+#include "test_temp_dir.h"
 
 namespace diffusion_facilitator {
 namespace {
-namespace fs = std::filesystem;
 
 constexpr double kDeg = M_PI / 180.0;
 
@@ -32,28 +30,16 @@ TEST(SeatBearing, InscribedAngleTowardTheFacilitatorsLeftIsPositive) {
   EXPECT_EQ(seatBearing(1.0, 1.0), 0.0);
 }
 
-// A simulated session written and read back; `edit` may change its metadata before it is written.
+// A simulated session written to a temporary folder and read back (the folder goes at once; the keypoints
+// stay in memory).
 Session simulatedSession(const std::string& name, const std::string& style, double seconds,
                          const std::function<void(SessionInfo&)>& edit = {}) {
-  const fs::path dir = fs::temp_directory_path() / ("df_head_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
+  const TestTempDir dir;
   ConfigNode cfg;
   cfg.set("duration_s", std::to_string(seconds));
   cfg.set("style", style);
   cfg.set("seed", "5");
-  const SimulatorConfig c = loadSimulatorConfig(cfg);
-  Simulator sim(c);
-  SessionWriter w(dir.string(), SessionWriterOptions{});
-  while (!sim.done()) {
-    const SimFrame& f = sim.step();
-    w.writeFrame(f.keypoints, &f.truth, nullptr);
-  }
-  SessionInfo info = sim.sessionInfo(name);
-  if (edit) edit(info);
-  w.finish(info);
-  Session s = Session::open(dir.string());
-  fs::remove_all(dir);
-  return s;
+  return writeSimulatedSession((dir.path() / name).string(), cfg, edit);
 }
 
 TEST(HeadContingency, TheHumanFacilitatorLooksAtTheNewSpeakerAStillHeadDoesNot) {

@@ -14,6 +14,7 @@
 #include "diffusion_facilitator/core/session/speaking_timeline.h"
 #include "diffusion_facilitator/core/sim/scene_renderer.h"
 #include "diffusion_facilitator/core/sim/simulator.h"
+#include "simulated_session.h"
 
 namespace diffusion_facilitator {
 namespace {
@@ -72,15 +73,7 @@ TEST(SpeakingTimeline, FramesDuringTurnsAreSpeakingTheRestSilence) {
   const fs::path dir = tempDir("timeline");
   ConfigNode cfg;
   cfg.set("duration_s", "20");
-  const SimulatorConfig c = loadSimulatorConfig(cfg);
-  Simulator sim(c);
-  SessionWriter w(dir.string(), SessionWriterOptions{});
-  while (!sim.done()) {
-    const SimFrame& f = sim.step();
-    w.writeFrame(f.keypoints, &f.truth, nullptr);
-  }
-  w.finish(sim.sessionInfo("timeline"));
-  const Session s = Session::open(dir.string());
+  const Session s = writeSimulatedSession(dir.string(), cfg);
   const std::vector<bool> speaking = speakingFrames(s);
   ASSERT_EQ(speaking.size(), static_cast<std::size_t>(s.frameCount()));
   const YAML::Node turns = s.info().extra["speaking_timeline"];
