@@ -1,11 +1,13 @@
 // Per-frame costs of the foundation that sit on the live path: drawing the plotted observation (pose_node,
-// every frame) and sampling a perspective sub-view out of a 1920x960 frame (pose extraction, per view).
+// every frame), making the policy's 64x64 image observation, and sampling a perspective sub-view out of a
+// 1920x960 frame (pose extraction, per view).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
+#include "diffusion_facilitator/core/observation/image_observation.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/pose/perspective_view.h"
 #include "diffusion_facilitator/core/pose/pose_plot.h"
@@ -34,6 +36,20 @@ void BM_PlotPeople128(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(df::plotPeople(frame));
 }
 BENCHMARK(BM_PlotPeople128)->Unit(benchmark::kMicrosecond);
+
+// The policy's image observation at the experiment's 64x64 (config/learning.yaml image_size), from a
+// 1920x960 frame: the raw frame resized with area averaging (plotted:0) or everyone's keypoints drawn
+// (plotted:1), what build_dataset and policy_node make per frame.
+void BM_MakeObservation64(benchmark::State& state) {
+  df::ObservationOptions options;
+  options.conditioning = state.range(0) == 1 ? df::Conditioning::kPlotted : df::Conditioning::kRaw;
+  options.size = 64;
+  cv::Mat frame(960, 1920, CV_8UC3);
+  cv::randu(frame, cv::Scalar::all(0), cv::Scalar::all(255));
+  const df::PeopleFrame people = sixPeople();
+  for (auto _ : state) benchmark::DoNotOptimize(df::makeObservation(options, frame, people));
+}
+BENCHMARK(BM_MakeObservation64)->ArgName("plotted")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_PerspectiveViewRemap(benchmark::State& state) {
   const df::EquirectGeometry geometry(1920, 960);

@@ -129,8 +129,12 @@ def present(pairs):
 
 def load_rollouts(run_dir, missing):
     """The closed-loop CSVs: the main run's (both splits) and each style's held-out ones."""
+    # The runner rolls out part 1's three policies on the held-out session; other main-run rollouts (the
+    # training session's participants, the controls) are read where a run made them, unnoted otherwise.
+    expected = {(p, "_heldout") for p in ("keypoints", "plotted", "keypoints_mse")}
     found = [dict(run="main", policy=p, split=split, rows=optional_input(
-        run_dir, f"rollout_{p}{suffix}.csv", read_rollout, missing, "closed loop"))
+        run_dir, f"rollout_{p}{suffix}.csv", read_rollout, missing if (p, suffix) in expected else None,
+        "closed loop"))
         for p in ROLLOUT_POLICIES for suffix, split in SPLITS]
     # Not every policy is rolled out per style, so an absent per-style rollout goes unnoted.
     found += [dict(run=s, policy=p, split="held-out", rows=optional_input(

@@ -151,7 +151,7 @@ def full_run(run_dir):
                                                                "keypoints", 3.0, False)
         probes[f"styles/{style}/rollout"] = rollout_csv(run_dir / "styles" / style / "rollout_keypoints_heldout.csv",
                                                         "keypoints", 0.5 + 0.01 * k)
-    write(run_dir / "timing.csv", "stage,median_ms,p95_ms,note\ndecode,3.2,4.0,jpeg\npose,12.4,15.0,\n"
+    write(run_dir / "timing.csv", "stage,median_ms,p95_ms,note\ndecode,3.2,4.0,\"jpeg, whole\"\npose,12.4,15.0,\n"
                                   "plot,1.1,1.5,\nresize,0.6,0.9,\n")
     probes["timing.csv"] = "| 58.3 |"  # keypoints: decode 3.2 + pose 12.4 + decision median 42.7
     session_folder(run_dir / "session", 1, 0)
