@@ -160,13 +160,12 @@ void printDistanceToReference(const Session& robot_session, const DisplacementAc
                               const Session& human_session, const DisplacementAccumulator& human,
                               RolloutFigures& figures) {
   const int fps = static_cast<int>(std::lround(human_session.info().fps));
-  const auto print = [&figures](const char* what, const WristSample& r, const WristSample& h) {
+  // state: the figures' name of the split ("all", "speaking", "silence"); what: how the printed line says it.
+  const auto print = [&figures](const char* state, const char* what, const WristSample& r, const WristSample& h) {
     if (r.values.empty() || h.values.empty()) return;
     const Interval moved = wasserstein1Interval(r.values, r.blocks, h.values, h.blocks);
     const Interval still =
         wasserstein1Interval(std::vector<double>(r.values.size(), 0.0), r.blocks, h.values, h.blocks);
-    const std::string state =
-        what[0] == '\0' ? "all" : (std::string(what).find("speaks") != std::string::npos ? "speaking" : "silence");
     figures.add("robot", "wrist_w1", state, moved);
     figures.add("no_motion", "wrist_w1", state, still);
     std::printf(
@@ -174,13 +173,14 @@ void printDistanceToReference(const Session& robot_session, const DisplacementAc
         "no motion %s\n",
         what, formatInterval(moved, 3).c_str(), formatInterval(still, 3).c_str());
   };
-  print("", wristSample(robot, fps), wristSample(human, fps));
+  print("all", "", wristSample(robot, fps), wristSample(human, fps));
   const std::vector<bool> robot_speaking = speakingFrames(robot_session),
                           human_speaking = speakingFrames(human_session);
   if (robot_speaking.empty() || human_speaking.empty()) return;
-  print(", while someone speaks", wristSample(robot, fps, robot_speaking, true),
+  print("speaking", ", while someone speaks", wristSample(robot, fps, robot_speaking, true),
         wristSample(human, fps, human_speaking, true));
-  print(", in silence", wristSample(robot, fps, robot_speaking, false), wristSample(human, fps, human_speaking, false));
+  print("silence", ", in silence", wristSample(robot, fps, robot_speaking, false),
+        wristSample(human, fps, human_speaking, false));
 }
 
 // The head's direction over the first second of each participant's turn (head_contingency.h).
