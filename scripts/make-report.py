@@ -68,6 +68,9 @@ def read_csv(path, header, numeric, optional=(), header_is_prefix=False):
         if (first[:len(header)] if header_is_prefix else first) != header:
             wanted = "a header beginning" if header_is_prefix else "the header"
             raise InputError(f"{path}, line 1: expected {wanted} {','.join(header)}, found {','.join(first)!r}")
+        absent = [column for column in numeric if column not in first]
+        if absent:
+            raise InputError(f"{path}, line 1: no column {', '.join(absent)}")
         rows = []
         for fields in reader:
             if not any(field.strip() for field in fields):
@@ -93,12 +96,41 @@ def read_modes(path):
     """{(policy, metric): row} of an evaluate_modes CSV (mode coverage at invitations)."""
     return {(r["policy"], r["metric"]): r for r in read_csv(path, MODES_HEADER, MODES_HEADER[2:])}
 
+# The per-sample metrics the findings compare pairwise (the same rows for every policy).
+PAIRED_METRICS = ("best_fde@1.0s", "mean_fde@1.0s")
+
 def read_samples(path):
-    """{policy: array of decision wall times in ms} of an evaluate_policy per-sample CSV."""
-    times = {}
-    for row in read_csv(path, SAMPLES_HEADER_START, ("ms",), header_is_prefix=True):
-        times.setdefault(row["policy"], []).append(row["ms"])
-    return {policy: np.array(values) for policy, values in times.items()}
+    """{policy: {column: array}} of an evaluate_policy per-sample CSV: the decision wall times ('ms'), the
+    rows' frame and time block, and the PAIRED_METRICS, in the file's row order."""
+    columns = ("frame", "block", "ms") + PAIRED_METRICS
+    table = {}
+    for row in read_csv(path, SAMPLES_HEADER_START, columns, header_is_prefix=True):
+        policy = table.setdefault(row["policy"], {c: [] for c in columns})
+        for c in columns:
+            policy[c].append(row[c])
+    return {p: {c: np.array(v) for c, v in cols.items()} for p, cols in table.items()}
+
+def paired_difference(samples, a, b, metric, resamples=2000, seed=0):
+    """Mean of a - b over the rows both policies were scored on, with a 95% block-bootstrap interval that
+    redraws whole time blocks (the same resampling for both policies, so a row's difficulty cancels out);
+    None where either policy or the metric is absent."""
+    if a not in samples or b not in samples:
+        return None
+    rows_b = {frame: k for k, frame in enumerate(samples[b]["frame"])}
+    pairs = [(k, rows_b[f]) for k, f in enumerate(samples[a]["frame"]) if f in rows_b]
+    diff = np.array([samples[a][metric][i] - samples[b][metric][j] for i, j in pairs])
+    blocks = np.array([samples[a]["block"][i] for i, _ in pairs])
+    keep = np.isfinite(diff)
+    diff, blocks = diff[keep], blocks[keep]
+    if diff.size == 0:
+        return None
+    ids = np.unique(blocks)
+    members = [np.flatnonzero(blocks == i) for i in ids]
+    rng = np.random.default_rng(seed)
+    means = [diff[np.concatenate([members[i] for i in rng.integers(0, len(ids), len(ids))])].mean()
+             for _ in range(resamples)]
+    return {"mean": float(diff.mean()), "low": float(np.percentile(means, 2.5)),
+            "high": float(np.percentile(means, 97.5)), "count": int(diff.size)}
 
 def read_timing(path):
     """{stage: row} of the pose_benchmark timing CSV."""
@@ -157,6 +189,8 @@ def load_run(run_dir):
                                     for s in STYLES)
     run["ablation_modes"] = present((s, optional_input(run_dir, f"styles/{s}/modes_ddpm.csv", read_modes, None, ""))
                                     for s in STYLES)
+    run["style_samples"] = present((s, optional_input(run_dir, f"styles/{s}/eval_samples.csv", read_samples, None,
+                                                      "")) for s in STYLES)
     run["style_modes"] = present((s, optional_input(run_dir, f"styles/{s}/modes.csv", read_modes, missing,
                                                     "mode coverage at invitations")) for s in STYLES)
     run["rollouts"] = load_rollouts(run_dir, missing)
@@ -221,7 +255,7 @@ def plus(a, b):
 
 def frame_latency(run, cond, policy):
     """Decision and per-frame times (ms) of one policy; decisions from the samples CSV, else the eval CSV."""
-    times = run["samples"].get(cond, {}).get(policy)
+    times = run["samples"].get(cond, {}).get(policy, {}).get("ms")
     if times is not None and len(times):
         decision = {"median": float(np.median(times)), "p95": float(np.percentile(times, 95)),
                     "mean": float(np.mean(times))}
@@ -449,17 +483,29 @@ def compare(name_a, a, name_b, b, digits=2):
         verdict = "intervals overlap" if a["low"] <= b["high"] and b["low"] <= a["high"] else "intervals apart"
     return f"{name_a} {fmt(a, digits)} vs {name_b} {fmt(b, digits)}: {direction}, {verdict}"
 
-def offline_findings(name, evaluation):
-    """Diffusion against the regression model and the baselines on the held-out blocks."""
+def paired_verdict(samples, a, b, metric):
+    """'; paired difference d [low, high]: ...' from the per-sample rows, or '' without them."""
+    d = paired_difference(samples or {}, a, b, metric)
+    if d is None:
+        return ""
+    verdict = "a lower" if d["high"] < 0 else "a higher" if d["low"] > 0 else "no difference shown"
+    return f"; paired difference (a - b) {fmt(d)}: {verdict}"
+
+def offline_findings(name, evaluation, samples=None):
+    """Diffusion against the regression model and the baselines on the held-out blocks, per policy and, where
+    the per-sample rows are there, as a paired difference on the same rows."""
     diffusion = learned_policy(evaluation, "diffusion")
     if diffusion is None:
         return []
-    found = [compare(f"{diffusion} best_fde@1.0s", evaluation.get((diffusion, "best_fde@1.0s")), other,
-                     evaluation.get((other, "best_fde@1.0s")))
-             for other in filter(None, (learned_policy(evaluation, "mse"), "random_chunk"))]
-    found.append(compare(f"{diffusion} mean_fde@1.0s", evaluation.get((diffusion, "mean_fde@1.0s")), "no_motion",
-                         evaluation.get(("no_motion", "mean_fde@1.0s"))))
-    return [f"- `{name}`: {line}" for line in found if line]
+    pairs = [("best_fde@1.0s", other) for other in filter(None, (learned_policy(evaluation, "mse"), "random_chunk"))]
+    pairs.append(("mean_fde@1.0s", "no_motion"))
+    found = []
+    for metric, other in pairs:
+        line = compare(f"{diffusion} {metric}", evaluation.get((diffusion, metric)), other,
+                       evaluation.get((other, metric)))
+        if line:
+            found.append(line + paired_verdict(samples, diffusion, other, metric))
+    return [f"- `{name}`: {line}" for line in found]
 
 def within_20_percent(robot, human, what):
     """Whether the robot's Table II statistic is within 20% of the human's."""
@@ -490,8 +536,10 @@ def rollout_findings(r, by_key):
 
 def section_findings(run):
     """What the numbers say, computed from the tables above."""
-    found = [line for cond, e in run["evals"].items() for line in offline_findings(f"eval_{cond}.csv", e)]
-    found += [line for s, e in run["style_evals"].items() for line in offline_findings(f"styles/{s}/eval.csv", e)]
+    found = [line for cond, e in run["evals"].items()
+             for line in offline_findings(f"eval_{cond}.csv", e, run["samples"].get(cond))]
+    found += [line for s, e in run["style_evals"].items()
+              for line in offline_findings(f"styles/{s}/eval.csv", e, run["style_samples"].get(s))]
     by_key = {(r["run"], r["policy"], r["split"]): r for r in run["rollouts"]}
     found += [line for r in run["rollouts"] for line in rollout_findings(r, by_key)]
     found += [line for s, m in run["style_modes"].items() for line in modes_findings(s, m)]

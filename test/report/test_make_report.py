@@ -49,12 +49,16 @@ def eval_csv(path, cond, offset, with_mse):
 
 def samples_csv(path, cond, with_mse):
     """Per-sample decision times: the diffusion policy's median is 42.7 ms."""
-    lines = ["frame,block,policy,ms,next_frame,ade@0.5s"]
+    lines = ["frame,block,policy,ms,next_frame,best_fde@1.0s,mean_fde@1.0s"]
+    # Three rows in two time blocks; on every row the diffusion policy's best of K is 2 px above the MSE
+    # model's, so their paired difference is exactly 2 whatever blocks the bootstrap draws.
     for i, ms in enumerate((41.3, 42.7, 44.1)):
-        lines.append(f"{90 + 8 * i},1,diffusion:policy_{cond},{ms},6.1,17.0")
+        block = 1 + i // 2
+        lines.append(f"{90 + 8 * i},{block},diffusion:policy_{cond},{ms},6.1,{7.0 + i},9.0")
         if with_mse:
-            lines.append(f"{90 + 8 * i},1,mse:policy_keypoints_mse,0.8,1.5,3.2")
-        lines.append(f"{90 + 8 * i},1,no_motion,0.0,1.4,3.0")
+            lines.append(f"{90 + 8 * i},{block},mse:policy_keypoints_mse,0.8,1.5,{5.0 + i},8.0")
+        lines.append(f"{90 + 8 * i},{block},no_motion,0.0,1.4,6.0,6.0")
+        lines.append(f"{90 + 8 * i},{block},random_chunk,0.0,2.0,{6.5 + i},7.0")
     write(path, "\n".join(lines) + "\n")
 
 
@@ -128,6 +132,7 @@ def full_run(run_dir):
         checkpoint_yaml(run_dir / f"policy_{cond}" / "checkpoint.yaml", cond, "diffusion")
     checkpoint_yaml(run_dir / "policy_keypoints_mse" / "checkpoint.yaml", "keypoints", "mse")
     probes["eval_keypoints_samples.csv"] = "| 42.7 |"
+    probes["paired difference"] = "paired difference (a - b) 2.00 [2.00, 2.00]: a higher"
     probes["checkpoint.yaml"] = "| 123.4 | 80 | 46 |"
     for k, policy in enumerate(("keypoints", "plotted", "keypoints_mse", "random_chunk", "constant_velocity")):
         probes[f"rollout_{policy}.csv"] = rollout_csv(run_dir / f"rollout_{policy}.csv", policy, 0.01 * k)
