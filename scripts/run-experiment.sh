@@ -76,7 +76,7 @@ train() {
 # evaluate PREFIX DATASET CHECKPOINT [evaluate_policy arguments...]
 evaluate() {
   local prefix="$1" data="$2" checkpoint="$3"; shift 3
-  [ -f "$prefix.csv" ] && return 0
+  [ -f "${prefix}_samples.csv" ] && return 0  # evaluate_policy writes it last
   log "evaluating $checkpoint on $data -> $prefix.*"
   "$bin/evaluate_policy" --dataset "$data" --checkpoint "$checkpoint" --output "$prefix" --overwrite \
     --config "$learning" --set "evaluation.threads=$threads" "$@" > /dev/null
@@ -85,7 +85,7 @@ evaluate() {
 # rollout NAME ROBOT_SESSION HUMAN_SESSION CHECKPOINT [rollout_policy arguments...]: NAME.csv, NAME.txt, NAME/
 rollout() {
   local name="$1" robot="$2" human="$3" checkpoint="$4"; shift 4
-  [ -f "$name.csv" ] && return 0
+  [ -f "$name.txt" ] && return 0  # moved into place last
   log "closed loop -> $name"
   "$bin/rollout_policy" --checkpoint "$checkpoint" --session "$robot" --reference "$human" --output "$name" \
     --config "$closed_loop" --threads "$threads" --metrics "$name.csv" --overwrite "$@" > "$name.txt.tmp"
@@ -104,7 +104,7 @@ pair() {
 # modes DIR PREFIX STYLE [evaluate_modes arguments...]: mode coverage at invitations -> DIR/PREFIX.*
 modes() {
   local dir="$1" prefix="$2" style="$3"; shift 3
-  [ -f "$dir/$prefix.csv" ] && return 0
+  [ -f "$dir/$prefix.md" ] && return 0  # evaluate_modes writes it last
   log "mode coverage at invitations (counterfactual copies of held-out sessions) -> $dir/$prefix.*"
   "$bin/evaluate_modes" --checkpoint "$dir/policy_keypoints" --output "$dir/$prefix" --overwrite \
     --samples "$(setting styles samples)" --sessions "$(setting modes sessions)" --threads "$threads" \

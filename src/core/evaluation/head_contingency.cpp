@@ -12,6 +12,12 @@
 #include "diffusion_facilitator/core/session/speaking_timeline.h"
 
 namespace diffusion_facilitator {
+
+std::optional<double> headPanOf(const Body25Pose& pose, const EquirectGeometry& frame,
+                                const SkeletonGeometry& geometry) {
+  return SkeletonMapper(geometry).measure(pose, frame)[static_cast<int>(MappedQuantity::kHeadPan)];
+}
+
 namespace {
 
 double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
@@ -22,15 +28,13 @@ bool isToward(double head_pan, double bearing, const HeadContingencyOptions& opt
 
 // The facilitator's head pan in every frame (empty where it cannot be measured).
 std::vector<std::optional<double>> headPans(const Session& session, const SkeletonGeometry& geometry) {
-  const SkeletonMapper mapper(geometry);
   std::vector<std::optional<double>> pans(static_cast<std::size_t>(session.frameCount()));
   for (std::int64_t i = 0; i < session.frameCount(); ++i) {
     const PeopleFrame& frame = session.keypoints(i);
     const Person* facilitator = frame.facilitator();
-    if (!facilitator) continue;
-    pans[static_cast<std::size_t>(i)] = mapper.measure(
-        facilitator->keypoints,
-        EquirectGeometry(frame.image_width, frame.image_height))[static_cast<int>(MappedQuantity::kHeadPan)];
+    if (facilitator)
+      pans[static_cast<std::size_t>(i)] =
+          headPanOf(facilitator->keypoints, EquirectGeometry(frame.image_width, frame.image_height), geometry);
   }
   return pans;
 }
@@ -99,11 +103,6 @@ std::vector<TurnOnsetHead> stillHeadAtTurnOnsets(std::vector<TurnOnsetHead> turn
     t.toward = isToward(head_pan, t.bearing, options);
   }
   return turns;
-}
-
-std::optional<double> headPanOf(const Body25Pose& pose, const EquirectGeometry& frame,
-                                const SkeletonGeometry& geometry) {
-  return SkeletonMapper(geometry).measure(pose, frame)[static_cast<int>(MappedQuantity::kHeadPan)];
 }
 
 HeadContingency summarizeHeadContingency(const std::vector<TurnOnsetHead>& turns, int resamples, std::uint64_t seed) {
