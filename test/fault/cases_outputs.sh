@@ -30,6 +30,20 @@ expect_intact dataset_parent_is_file_intact "$out/plain_file"
 expect_error dataset_over_config "input|config" \
   "$bin/build_dataset" --session "$session" --output "$out/existing.csv" --config "$out/existing.csv" --overwrite
 expect_intact dataset_over_config_intact "$out/existing.csv"
+# build_dataset of several sessions: every session folder is an input, each is checked, and the dataset of
+# several serves training, not evaluate_policy (which replays one session)
+expect_error dataset_into_second_session "input|session" \
+  "$bin/build_dataset" --session "$session" --output "$robot_session/d.h5" "${small_sets[@]}" "$robot_session"
+expect_error dataset_second_session_robot "robot" \
+  "$bin/build_dataset" --session "$session" --output "$out/two.h5" "${small_sets[@]}" "$robot_session"
+expect_error dataset_second_session_missing "missing_session|does not exist|no session" \
+  "$bin/build_dataset" --session "$session" --output "$out/two.h5" "${small_sets[@]}" "$out/missing_session"
+expect_success dataset_two_sessions "$bin/build_dataset" --session "$session" --output "$out/two.h5" \
+  "${small_sets[@]}" "$session"
+expect_error eval_two_session_dataset "holds 2 sessions" \
+  "$bin/evaluate_policy" --dataset "$out/two.h5" --checkpoint "$checkpoint" --output "$out/eval_two"
+expect_success train_two_session_dataset "$bin/train_policy" --dataset "$out/two.h5" --checkpoint "$out/two_ckpt" \
+  --epochs 1 --set training.max_steps_per_epoch=2
 
 # train_policy
 expect_error train_checkpoint_exists "resume|exists|holds" "$bin/train_policy" --dataset "$dataset" --checkpoint "$checkpoint" --epochs 1

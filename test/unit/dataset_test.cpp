@@ -410,9 +410,96 @@ TEST(DatasetBuild, ErrorsLeaveExistingFilesAlone) {
     DatasetReader old(dir + "/old.h5");
     ADD_FAILURE() << "a format-1 dataset was read";
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("format version 1, but this software reads version 2"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("format version 1, but this software reads version 3"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(DatasetBuild, SeveralSessionsKeepTheirOwnSplitsAndNoSampleCrossesBetweenThem) {
+  const std::string dir = tempDir("sessions");
+  test_session::Options so;
+  so.images = false;
+  so.frames = 40;
+  const Session a = Session::open(test_session::writeSession(dir + "/a", so));
+  so.frames = 30;
+  so.missing_left_wrist_frame = 3;  // b differs from a's first frames
+  const Session b = Session::open(test_session::writeSession(dir + "/b", so));
+  DatasetBuildOptions o;
+  o.spec.history = 3;
+  o.spec.history_stride = 2;
+  o.spec.horizon = 5;
+  o.spec.execute_steps = 3;
+  o.block_frames = 10;
+  o.seed = 4;
+  std::int64_t last_progress = 0;
+  const DatasetBuildSummary summary =
+      buildDataset({&a, &b}, dir + "/both.h5", o, [&](std::int64_t done, std::int64_t total) {
+        EXPECT_EQ(total, 70);
+        last_progress = done;
+      });
+  EXPECT_EQ(summary.frames, 70);
+  EXPECT_EQ(last_progress, 70);
+  buildDataset(a, dir + "/a.h5", o);
+  DatasetBuildOptions b_alone = o;
+  b_alone.seed = o.seed + 1;  // the second session's split seed
+  buildDataset(b, dir + "/b.h5", b_alone);
+  const DatasetReader both(dir + "/both.h5"), ra(dir + "/a.h5"), rb(dir + "/b.h5");
+
+  EXPECT_EQ(both.metadata().session_name, "a + b");
+  ASSERT_EQ(both.metadata().session_folders.size(), 2u);
+  EXPECT_EQ(fs::path(both.metadata().session_folders[1]).filename(), "b");
+  EXPECT_EQ(ra.metadata().session_folders.size(), 1u);
+  const DatasetFrames& fr = both.frames();
+  for (std::int64_t t = 0; t < 70; ++t) {
+    const auto at = static_cast<std::size_t>(t);
+    EXPECT_EQ(fr.session[at], t < 40 ? 0 : 1) << "frame " << t;
+    // Each session splits as it would alone, and its blocks are numbered on from the previous session's.
+    const std::uint8_t alone = t < 40 ? ra.frames().split[at] : rb.frames().split[at - 40];
+    EXPECT_EQ(fr.split[at], alone) << "frame " << t;
+    EXPECT_EQ(fr.block[at], t < 40 ? t / 10 : 4 + (t - 40) / 10) << "frame " << t;
+  }
+  // The samples are the two sessions' own: the last frames of the first session are samples with the steps
+  // past its end masked, as at the end of a recording, and its very last frame (no next frame) is none.
+  std::vector<std::int64_t> expected = ra.samples(DatasetSplit::kAll);
+  for (std::int64_t t : rb.samples(DatasetSplit::kAll)) expected.push_back(t + 40);
+  EXPECT_EQ(both.samples(DatasetSplit::kAll), expected);
+  EXPECT_EQ(
+      both.metadata().train_count + both.metadata().eval_count,
+      ra.metadata().train_count + ra.metadata().eval_count + rb.metadata().train_count + rb.metadata().eval_count);
+  // Histories stop at the session's first frame; chunks are the session's own.
+  for (std::int64_t f : both.historyOf(42)) EXPECT_GE(f, 40);
+  EXPECT_EQ(both.historyOf(40), (std::vector<std::int64_t>{40, 40, 40}));
+  const DatasetBatch from_both = both.read({43});
+  const DatasetBatch from_b = rb.read({3});
+  EXPECT_EQ(from_both.actions, from_b.actions);
+  EXPECT_EQ(from_both.action_valid, from_b.action_valid);
+  EXPECT_EQ(from_both.features, from_b.features);
+  const DatasetBatch end_of_a = both.read({37});
+  const DatasetBatch end_alone = ra.read({37});
+  EXPECT_EQ(end_of_a.actions, end_alone.actions);
+  EXPECT_EQ(end_of_a.action_valid, end_alone.action_valid);
+  EXPECT_EQ(std::count(end_of_a.action_valid.begin(), end_of_a.action_valid.end(), 1),
+            2 * static_cast<long>(o.spec.joints.size()));  // steps to frames 38 and 39 only
+
+  // Another camera (here another frame rate) is refused before anything is written.
+  {
+    const std::string yaml = dir + "/b/session.yaml";
+    std::ifstream in(yaml);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::size_t at = text.find("fps:");
+    ASSERT_NE(at, std::string::npos) << text;
+    text.replace(at, text.find('\n', at) - at, "fps: 15");
+    std::ofstream(yaml) << text;
+  }
+  const Session slower = Session::open(dir + "/b");
+  try {
+    buildDataset({&a, &slower}, dir + "/mixed.h5", o);
+    ADD_FAILURE() << "sessions of two frame rates made one dataset";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("one dataset holds sessions of one camera"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir + "/mixed.h5"));
+  EXPECT_THROW(buildDataset(std::vector<const Session*>{}, dir + "/none.h5", o), InputError);
 }
 
 TEST(DatasetBuild, OptionsFromConfig) {

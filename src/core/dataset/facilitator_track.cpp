@@ -92,7 +92,8 @@ FacilitatorTrack facilitatorTrack(std::int64_t frames, const std::function<const
 }
 
 int chunkTarget(const FacilitatorTrack& track, std::int64_t t, int horizon, int frame_width, std::vector<float>& values,
-                std::vector<std::uint8_t>& mask) {
+                std::vector<std::uint8_t>& mask, std::int64_t end) {
+  if (end < 0 || end > track.frames) end = track.frames;
   const int J = track.joints;
   values.assign(static_cast<std::size_t>(2 * horizon * J), 0.f);
   mask.assign(static_cast<std::size_t>(horizon * J), 0);
@@ -104,7 +105,7 @@ int chunkTarget(const FacilitatorTrack& track, std::int64_t t, int horizon, int 
     const double x0 = track.x[track.at(t, j)], y0 = track.y[track.at(t, j)];
     for (int s = 0; s < horizon; ++s) {
       const std::int64_t u = t + s + 1;
-      if (u >= track.frames || !track.valid[track.at(u, j)]) continue;
+      if (u >= end || !track.valid[track.at(u, j)]) continue;
       const std::size_t e = static_cast<std::size_t>(s * J + j);
       values[2 * e] = static_cast<float>(g.wrappedDx(x0, track.x[track.at(u, j)]));
       values[2 * e + 1] = static_cast<float>(track.y[track.at(u, j)] - y0);

@@ -38,6 +38,14 @@ void forEachFrameColumn(Frames& fr, XY& xy, hsize_t F, hsize_t P, hsize_t J, Vis
   visit("facilitator_valid", H5T_STD_U8LE, H5T_NATIVE_UINT8, fr.track.valid, std::vector<hsize_t>{F, J});
   visit("split", H5T_STD_U8LE, H5T_NATIVE_UINT8, fr.split, std::vector<hsize_t>{F});
   visit("block", H5T_STD_I32LE, H5T_NATIVE_INT32, fr.block, std::vector<hsize_t>{F});
+  visit("session", H5T_STD_I32LE, H5T_NATIVE_INT32, fr.session, std::vector<hsize_t>{F});
+}
+
+// The session folders as one attribute, a YAML list (h5py reads it as a string; yaml.safe_load lists it).
+std::string folderList(const std::vector<std::string>& folders) {
+  YAML::Emitter out;
+  out << YAML::Flow << folders;
+  return out.c_str();
 }
 
 }  // namespace
@@ -68,10 +76,24 @@ PeopleFrame DatasetFrames::people(std::int64_t f) const {
   return frame;
 }
 
-std::vector<std::int64_t> segmentStarts(const std::vector<std::uint8_t>& split) {
+int DatasetFrames::chunk(std::int64_t t, int horizon, std::vector<float>& values,
+                         std::vector<std::uint8_t>& mask) const {
+  std::int64_t end = t + 1;
+  if (t >= 0 && t < count)
+    while (end < count && end <= t + horizon &&
+           session[static_cast<std::size_t>(end)] == session[static_cast<std::size_t>(t)])
+      ++end;
+  return chunkTarget(track, t, horizon, image_width, values, mask, end);
+}
+
+std::vector<std::int64_t> segmentStarts(const DatasetFrames& frames) {
+  const std::vector<std::uint8_t>& split = frames.split;
+  const std::vector<std::int32_t>& session = frames.session;
   std::vector<std::int64_t> start(split.size(), 0);
-  for (std::size_t f = 1; f < split.size(); ++f)
-    start[f] = split[f] == split[f - 1] ? start[f - 1] : static_cast<std::int64_t>(f);
+  for (std::size_t f = 1; f < split.size(); ++f) {
+    const bool same = split[f] == split[f - 1] && session[f] == session[f - 1];
+    start[f] = same ? start[f - 1] : static_cast<std::int64_t>(f);
+  }
   return start;
 }
 
@@ -88,15 +110,18 @@ std::vector<std::int64_t> sampleFrames(const DatasetFrames& frames, const Observ
   std::vector<std::uint8_t> mask;
   const std::int64_t H = spec.horizon;
   for (std::int64_t t = 0; t + 1 < frames.count; ++t) {
-    const std::uint8_t s = frames.split[static_cast<std::size_t>(t)];
-    if (split >= 0 && s != split) continue;
-    // The chunk must stay in t's segment: a training target never reaches into held-out frames. The last
-    // frames of a segment (fewer than H ahead) are samples with the missing steps masked.
+    const auto at = static_cast<std::size_t>(t);
+    if (split >= 0 && frames.split[at] != split) continue;
+    // The chunk must stay in t's split segment: a training target never reaches into held-out frames. The
+    // last frames of a session (fewer than H ahead) are samples with the missing steps masked, as the end of
+    // a recording is: chunk() never reaches into the next session.
     bool same = true;
-    for (std::int64_t u = t + 1; u <= std::min(t + H, frames.count - 1) && same; ++u)
-      same = frames.split[static_cast<std::size_t>(u)] == s;
+    for (std::int64_t u = t + 1; u <= std::min(t + H, frames.count - 1) &&
+                                 frames.session[static_cast<std::size_t>(u)] == frames.session[at] && same;
+         ++u)
+      same = frames.split[static_cast<std::size_t>(u)] == frames.split[at];
     if (!same) continue;
-    if (chunkTarget(frames.track, t, spec.horizon, frames.image_width, values, mask) == 0) continue;
+    if (frames.chunk(t, spec.horizon, values, mask) == 0) continue;
     out.push_back(t);
   }
   return out;
@@ -204,7 +229,7 @@ void DatasetWriter::finish(const DatasetFrames& fr, const ActionNormalization& n
   writeStringAttribute(f, "action_source", d.action_source);
   writeStringAttribute(f, "channel_order", "BGR");
   writeStringAttribute(f, "session_name", d.session_name);
-  writeStringAttribute(f, "session_folder", d.session_folder);
+  writeStringAttribute(f, "session_folders", folderList(d.session_folders));
   writeNumericAttribute<std::uint64_t>(f, "seed", H5T_NATIVE_UINT64, {d.seed}, true);
   writeStringAttribute(f, "build_config", d.build_config);
   writeNumericAttribute<std::int64_t>(f, "block_frames", H5T_NATIVE_INT64, {d.block_frames}, true);
@@ -285,7 +310,11 @@ DatasetReader::DatasetReader(const std::string& path) : impl_(std::make_unique<I
     d.spec = ObservationSpec::fromYaml(spec_node, path);
     d.action_source = readStringAttribute(f, path, "action_source");
     d.session_name = readStringAttribute(f, path, "session_name");
-    d.session_folder = readStringAttribute(f, path, "session_folder");
+    try {
+      d.session_folders = YAML::Load(readStringAttribute(f, path, "session_folders")).as<std::vector<std::string>>();
+    } catch (const YAML::Exception& e) {
+      throw FormatError(path + ": the session_folders attribute is not a YAML list (" + e.what() + ")");
+    }
     d.seed = readNumericAttribute<std::uint64_t>(f, path, "seed", H5T_NATIVE_UINT64).at(0);
     d.build_config = readStringAttribute(f, path, "build_config");
     d.block_frames = readNumericAttribute<std::int64_t>(f, path, "block_frames", H5T_NATIVE_INT64).at(0);
@@ -360,7 +389,11 @@ DatasetReader::DatasetReader(const std::string& path) : impl_(std::make_unique<I
       m.features.insert(m.features.end(), v.begin(), v.end());
     }
   }
-  m.segment_start = segmentStarts(fr.split);
+  for (std::int32_t k : fr.session)
+    if (k < 0 || static_cast<std::size_t>(k) >= d.session_folders.size())
+      throw FormatError(path + ": a frame's session index " + std::to_string(k) + " is not one of the " +
+                        std::to_string(d.session_folders.size()) + " session_folders (corrupt file?)");
+  m.segment_start = segmentStarts(fr);
 }
 
 DatasetReader::~DatasetReader() = default;
@@ -414,7 +447,7 @@ DatasetBatch DatasetReader::read(const std::vector<std::int64_t>& samples) const
         b.features.insert(b.features.end(), first, first + static_cast<std::ptrdiff_t>(frame_dim));
       }
     }
-    chunkTarget(m.frames.track, samples[k], spec.horizon, spec.frame_width, values, mask);
+    m.frames.chunk(samples[k], spec.horizon, values, mask);
     b.actions.insert(b.actions.end(), values.begin(), values.end());
     b.action_valid.insert(b.action_valid.end(), mask.begin(), mask.end());
   }

@@ -105,7 +105,7 @@ TrainingChunks TrainingChunks::load(const DatasetReader& dataset, bool with_feat
   std::vector<float> values;
   std::vector<std::uint8_t> valid;
   for (const std::int64_t t : samples) {
-    chunkTarget(dataset.frames().track, t, spec.horizon, spec.frame_width, values, valid);
+    dataset.frames().chunk(t, spec.horizon, values, valid);
     out.chunks.push_back(chunkFromTarget(values, valid, spec));
     if (!with_features) continue;
     std::vector<PeopleFrame> history;

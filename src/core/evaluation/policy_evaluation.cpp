@@ -32,6 +32,12 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
                                   const Session& session, const EvaluationOptions& options,
                                   const EvaluationProgress& progress) {
   const ObservationSpec& spec = dataset.spec();
+  // The observations are replayed from the session frame by frame, so the dataset's frames must be one
+  // session's; a dataset of several sessions serves training and the chunk baselines, not this.
+  if (dataset.metadata().session_folders.size() != 1)
+    throw InputError(dataset.path() + " holds " + std::to_string(dataset.metadata().session_folders.size()) +
+                     " sessions; evaluate a dataset of one session (e.g. a held-out session's, built with "
+                     "eval_fraction 1)");
   if (session.info().image_width != spec.frame_width || session.info().image_height != spec.frame_height)
     throw InputError("the session's frames are " + std::to_string(session.info().image_width) + "x" +
                      std::to_string(session.info().image_height) + " but the dataset was built from " +
@@ -81,7 +87,7 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
     r.frames.push_back(t);
     r.blocks.push_back(dataset.frames().block[static_cast<std::size_t>(t)]);
     // The target chunk straight from the track (dataset.read would also load the sample's images).
-    chunkTarget(dataset.frames().track, t, spec.horizon, spec.frame_width, values, valid);
+    dataset.frames().chunk(t, spec.horizon, values, valid);
     Chunk truth{Eigen::MatrixXf(spec.horizon, J), Eigen::MatrixXf(spec.horizon, J)};
     ChunkMask mask(spec.horizon, J);
     for (int st = 0; st < spec.horizon; ++st)

@@ -1,4 +1,5 @@
-// Builds the dataset of one session: the frames' everyone-keypoints, the facilitator's target track
+// Builds the dataset of one session, or of several (one behaviour, more discussions and bodies): the frames'
+// everyone-keypoints, the facilitator's target track
 // (estimator keypoints, ground truth or smoothed keypoints, failures masked), the time-block split, the
 // observation images for raw and plotted conditioning (streamed, one frame at a time), and the training
 // statistics of the action chunks. Writes HDF5 (hdf5_dataset.h).
@@ -7,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "diffusion_facilitator/core/dataset/facilitator_track.h"
 #include "diffusion_facilitator/core/observation/observation_spec.h"
@@ -58,6 +60,14 @@ using BuildProgress = std::function<void(std::int64_t done, std::int64_t total)>
 // conditioning, ConfigError for bad options, FormatError for unreadable frames. `output_path` is only
 // replaced once the new file is complete.
 DatasetBuildSummary buildDataset(const Session& session, const std::string& output_path,
+                                 const DatasetBuildOptions& options, const BuildProgress& progress = {});
+
+// Several sessions, one after the other in one dataset. Each session keeps its own time-block split
+// (session i is split with seed + i, so the first session splits as it would alone), its blocks are numbered
+// on from the previous session's, and no history or action chunk crosses from one session into the next.
+// The sessions must agree in frame size and fps (InputError otherwise); max_frames applies to each.
+// Progress counts the frames of all sessions.
+DatasetBuildSummary buildDataset(const std::vector<const Session*>& sessions, const std::string& output_path,
                                  const DatasetBuildOptions& options, const BuildProgress& progress = {});
 
 }  // namespace diffusion_facilitator

@@ -46,8 +46,8 @@ FacilitatorTrack facilitatorTrack(std::int64_t frames, const std::function<const
 // The action chunk at frame t: for s = 0..horizon-1 and each joint, the seam-aware displacement from the
 // position at t to the position at t + s + 1, laid out [(s * joints + j) * 2 + {0: dx, 1: dy}], and its
 // validity [s * joints + j] (valid at t and at t + s + 1). `values` and `mask` are resized. Frames past the
-// end are invalid. Returns the number of valid entries.
+// end of the track, or from `end` on (-1: the track's end), are invalid. Returns the number of valid entries.
 int chunkTarget(const FacilitatorTrack& track, std::int64_t t, int horizon, int frame_width, std::vector<float>& values,
-                std::vector<std::uint8_t>& mask);
+                std::vector<std::uint8_t>& mask, std::int64_t end = -1);
 
 }  // namespace diffusion_facilitator

@@ -7,12 +7,14 @@
 //   facilitator_xy     float32 [F, J, 2]      the action source's facilitator joints (pixels)
 //   facilitator_valid  uint8   [F, J]         0 where missing or an estimator failure
 //   split              uint8   [F]            0 train, 1 eval
-//   block              int32   [F]            time block of the frame
+//   block              int32   [F]            time block of the frame (numbered on across sessions)
+//   session            int32   [F]            index of the frame's session in session_folders
 //   observations       uint8   [F, S, S, 3]   raw / plotted conditioning only: BGR, one frame per chunk
 //   normalization/action_mean, normalization/action_std  float32 [H, J, 2] (training samples only)
-// Root attributes: format_version (2), software_version, observation_spec (YAML of the ObservationSpec),
-// action_source, session_name, session_folder, seed, build_config (YAML), block_frames, eval_fraction,
-// frames, train_count, eval_count (samples), failures (joint-frames masked as estimator failures).
+// Root attributes: format_version (3), software_version, observation_spec (YAML of the ObservationSpec),
+// action_source, session_name (the names joined by " + "), session_folders (a YAML list), seed, build_config (YAML),
+// block_frames, eval_fraction, frames, train_count, eval_count (samples), failures (joint-frames masked as estimator
+// failures).
 #pragma once
 
 #include <cstdint>
@@ -29,15 +31,16 @@
 
 namespace diffusion_facilitator {
 
-constexpr std::int64_t kDatasetFormatVersion = 2;
+// 3: several sessions per dataset (the session column, session_folders).
+constexpr std::int64_t kDatasetFormatVersion = 3;
 
 struct DatasetMetadata {
   std::int64_t format_version = kDatasetFormatVersion;
   std::string software_version;
   ObservationSpec spec;
   std::string action_source;
-  std::string session_name;
-  std::string session_folder;
+  std::string session_name;                  // the sessions' names, joined by " + "
+  std::vector<std::string> session_folders;  // absolute, one per session, in frame order
   std::uint64_t seed = 0;
   std::string build_config;  // the resolved building options, YAML
   std::int64_t block_frames = 0;
@@ -58,15 +61,20 @@ struct DatasetFrames {
   FacilitatorTrack track;                 // count x J
   std::vector<std::uint8_t> split;        // count
   std::vector<std::int32_t> block;        // count
+  std::vector<std::int32_t> session;      // count: index into DatasetMetadata::session_folders
   int image_width = 0, image_height = 0;
 
   // Frame f's people as a PeopleFrame (what the session had, in slot order).
   PeopleFrame people(std::int64_t f) const;
+  // The action chunk of frame t (chunkTarget) with the steps past the end of t's session masked, as at the
+  // end of a recording: a chunk never reaches into the next session. Returns the number of valid entries.
+  int chunk(std::int64_t t, int horizon, std::vector<float>& values, std::vector<std::uint8_t>& mask) const;
 };
 
 // The observation history of the sample at frame t, newest first, clamped to the first frame of the sample's
-// split segment: a training sample never sees held-out frames, and the start of a recording is padded by
-// repetition as ObservationHistory pads the start of a live stream.
+// segment (a run of frames of one session and one split): a training sample never sees held-out frames or
+// another session, and the start of a recording is padded by repetition as ObservationHistory pads the start
+// of a live stream.
 std::vector<std::int64_t> historyFrames(std::int64_t t, std::int64_t segment_start, const ObservationSpec& spec);
 
 // Streams the observation images into `<path>.tmp` (one per frame, in order) and writes the rest in
@@ -127,10 +135,11 @@ class DatasetReader {
   std::unique_ptr<Impl> impl_;
 };
 
-// The samples of a frame table: frames t whose chunk t+1..t+H lies in t's split segment and has a valid
-// entry. Shared by the builder (counts, statistics) and the reader, so both agree.
+// The samples of a frame table: frames t whose chunk t+1..t+H lies in t's segment and has a valid entry.
+// Shared by the builder (counts, statistics) and the reader, so both agree.
 std::vector<std::int64_t> sampleFrames(const DatasetFrames& frames, const ObservationSpec& spec,
                                        int split);  // split -1: all
-std::vector<std::int64_t> segmentStarts(const std::vector<std::uint8_t>& split);
+// The first frame of each frame's segment: a segment ends where the split or the session changes.
+std::vector<std::int64_t> segmentStarts(const DatasetFrames& frames);
 
 }  // namespace diffusion_facilitator
