@@ -2,6 +2,9 @@
 # about 30 minutes on 2 cores after the build (the measured time is in docs/experiment.md). Raise the numbers
 # for a larger run; config/pipeline_paper.yaml is the paper's size.
 #
+# The parts to run: conditionings (part 1) and styles (part 2).
+parts: [conditionings, styles]
+#
 # Part 1, the conditionings: one session with rendered frames, a diffusion policy per conditioning
 # (keypoints, plotted, raw) and the MSE model on keypoints, scored on its held-out time blocks and in the
 # closed loop on a held-out session of seed + 1000.
@@ -26,15 +29,17 @@ train:
 evaluate:
   max_samples: 100
   samples: 5              # K, for mean- and best-of-K
-# Part 2, per style: a training session and a held-out session of seed + 1000 (another discussion, another
-# body), keypoints conditioning; the diffusion policy and the MSE model, evaluated on the held-out session
-# (open loop, K samples) and in the closed loop beside the random-chunk and constant-velocity controls.
+# Part 2, per style: training sessions of seeds seed, seed + 1, ... (one dataset of them all) and a held-out
+# session of seed + 1000 (another discussion, other bodies), keypoints conditioning; the diffusion policy and
+# the MSE model, evaluated on the held-out session (open loop, K samples) and in the closed loop beside the
+# random-chunk and constant-velocity controls.
 styles:
   names: [teacher, musician, music_teacher]
-  train_seconds: 240
+  train_sessions: 3
+  train_seconds: 120      # each; 8 epochs of the three are as many steps as 12 of one 240 s session
   heldout_seconds: 180
   seed: 11
-  epochs: 12
+  epochs: 8
   max_steps_per_epoch: 0  # 0: every batch of the training split
   learning_rate: 0.002
   eval_samples: 100

@@ -1,7 +1,7 @@
 # The paper's size (about 90,000 frames, 100 epochs): scripts/run-experiment.sh with
 #   DF_PIPELINE_CONFIG=config/pipeline_paper.yaml DF_RUN_DIR=runs/paper bash scripts/run-experiment.sh
-# Part 2's three training sessions of 1000 s are 89,910 frames, as the paper's three styles of three
-# sessions were about 90,000. Not run on the 2-core VM: from the measured rates of the default run (about
+# Part 2's three styles of three training sessions of 334 s are 90,100 frames, as the paper's three styles of
+# three sessions were about 90,000. Not run on the 2-core VM: from the measured rates of the default run (about
 # 0.1 s a training step of 32 for every conditioning of the compact model, one thread), each model's
 # 100 epochs take about 2 h, so the whole run takes about 12 h there, two models at a time (docs/experiment.md).
 session:
@@ -23,7 +23,8 @@ evaluate:
   samples: 20
 styles:
   names: [teacher, musician, music_teacher]
-  train_seconds: 1000
+  train_sessions: 3
+  train_seconds: 334
   heldout_seconds: 600
   seed: 11
   epochs: 100

@@ -21,7 +21,9 @@ import yaml
 FRAME_WIDTH = 1920  # pixels of the equirectangular frame every px value is measured in
 CONDITIONINGS = ("keypoints", "plotted", "raw")
 STYLES = ("teacher", "musician", "music_teacher")
-ROLLOUT_POLICIES = ("keypoints", "plotted", "keypoints_mse", "random_chunk", "constant_velocity")
+# keypoints_ddpm: the keypoints diffusion policy sampled by plain DDPM (the sampler ablation, per style).
+ROLLOUT_POLICIES = ("keypoints", "keypoints_ddpm", "plotted", "keypoints_mse", "random_chunk", "constant_velocity")
+LEARNED_KEYPOINTS = ("keypoints", "keypoints_ddpm")  # the rollouts compared with the MSE model and the controls
 SPLITS = (("", "training"), ("_heldout", "held-out"))  # rollout file suffix, label
 HORIZONS = ("0.5s", "1.0s")
 HORIZON_METRICS = ("ade", "fde", "mean_ade", "mean_fde", "best_ade", "best_fde", "apd")
@@ -203,7 +205,9 @@ def load_run(run_dir):
     # The per-style runs' sessions, where that run made them (not every run folder has styles/).
     run["sessions"].update(present(
         (f"styles/{s}/{n}", optional_input(run_dir, f"styles/{s}/{n}/session.yaml", read_yaml, None, ""))
-        for s in STYLES for n in ("session_train", "session_heldout")))
+        for s in STYLES
+        for n in [p.parent.name for p in sorted((run_dir / "styles" / s).glob("session_train*/session.yaml"))]
+        + ["session_heldout"]))
     main_session = run["sessions"].get("session", {})  # its style picks the paper's column
     run["style"] = main_session.get("style") or nested(main_session, "simulator.style")
     return run
@@ -417,7 +421,9 @@ def section_sampler_ablation(run):
     """The same checkpoints sampled with Diffusion-X (T = 50, M = 8) and with plain DDPM (M = 0)."""
     lines = ["## Sampler ablation: Diffusion-X (M = 8) against DDPM (M = 0)", "",
              f"From evaluate_policy and evaluate_modes ({BY}) with `evaluation.sampler=ddpm`: the per-style "
-             "keypoints diffusion policy, same checkpoint, same held-out rows and invitations.", ""]
+             "keypoints diffusion policy, same checkpoint, same held-out rows and invitations. Its closed loop "
+             "with DDPM (rollout_policy --sampler ddpm) is the policy `keypoints_ddpm` of the closed-loop tables.",
+             ""]
     rows = []
     for style, ddpm in run["ablation_evals"].items():
         x = run["style_evals"].get(style, {})
@@ -520,12 +526,12 @@ def rollout_findings(r, by_key):
     w1 = stat(r, "robot", "wrist_w1")
     found = [compare("wrist_w1 robot", w1, "no_motion", stat(r, "no_motion", "wrist_w1"), 3)]
     partner = lambda policy: by_key.get((r["run"], policy, r["split"]))  # noqa: E731  (same run and split)
-    if r["policy"] == "keypoints" and partner("keypoints_mse"):
+    if r["policy"] in LEARNED_KEYPOINTS and partner("keypoints_mse"):
         found.append(compare("wrist_w1 robot", w1, "keypoints_mse rollout", stat(partner("keypoints_mse"),
                                                                                   "robot", "wrist_w1"), 3))
     found += [within_20_percent(stat(r, "robot", f"wrist_{s}"), stat(r, "human", f"wrist_{s}"), s)
               for s in ("mean", "std")]
-    if r["policy"] == "keypoints":
+    if r["policy"] in LEARNED_KEYPOINTS:
         share = stat(r, "robot", "head_toward_share", "turn_onset")
         found.append(compare("head_toward_share", share, "no_motion",
                              stat(r, "no_motion", "head_toward_share", "turn_onset")))

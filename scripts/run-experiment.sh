@@ -6,13 +6,15 @@
 #      model on keypoints; evaluated on the held-out time blocks against the estimator's keypoints and the
 #      clean ground truth beside the simple baselines (eval_<conditioning>[_gt].*); closed loop on a held-out
 #      session of another seed (rollout_*_heldout.*); the stages' times (timing.csv).
-#   2. Per style (`styles.names`): a training session and held-out sessions of other seeds (a human-facilitated
-#      one and the same with the robot in the seat); the keypoints diffusion policy and the MSE model trained
-#      on the first, evaluated on the held-out session beside the baselines (styles/<style>/eval.*), and the
+#   2. Per style (`styles.names`): several training sessions (`styles.train_sessions`, seeds styles.seed + k)
+#      and held-out sessions of other seeds (a human-facilitated one and the same with the robot in the seat);
+#      the keypoints diffusion policy and the MSE model trained on one dataset of the training sessions,
+#      evaluated on the held-out session beside the baselines (styles/<style>/eval.*), and the
 #      closed loop on the held-out session for the two and the random-chunk and constant-velocity controls
 #      (styles/<style>/rollout_*_heldout.*): motion statistics, distance to the human's, head contingency;
 #      mode coverage at the invitations of further held-out sessions (styles/<style>/modes.*); and the
-#      diffusion policy sampled by plain DDPM (M = 0) beside Diffusion-X (styles/<style>/*_ddpm.*).
+#      diffusion policy sampled by plain DDPM (M = 0) beside Diffusion-X, open loop, at invitations and in
+#      the closed loop (styles/<style>/*_ddpm.*, rollout_keypoints_ddpm_heldout.*).
 #   Steps that do not depend on each other run two at a time, one on each core.
 #   3. report.md and figures/ (scripts/make-report.py).
 # Every step writes its outputs whole (the tools write atomically) and is skipped when they exist, so an
@@ -34,6 +36,14 @@ import sys, yaml
 v = yaml.safe_load(open(sys.argv[1]))[sys.argv[2]][sys.argv[3]]
 print(' '.join(map(str, v)) if isinstance(v, list) else v)" "$config" "$1" "$2"
 }
+# The parts to run (`parts:`, default both): a larger run may repeat part 2 only.
+parts="$(/usr/bin/python3 -c "
+import sys, yaml
+parts = yaml.safe_load(open(sys.argv[1])).get('parts', ['conditionings', 'styles'])
+unknown = set(parts) - {'conditionings', 'styles'}
+if unknown: sys.exit(sys.argv[1] + ': parts: unknown ' + ', '.join(sorted(unknown)) + ' (conditionings, styles)')
+print(' '.join(parts))" "$config")"
+runs_part() { [[ " $parts " == *" $1 "* ]]; }
 log() { echo "[main] $*"; }
 model_sets=(--set "model.attention_dim=$(setting train attention_dim)" --set "model.heads=$(setting train heads)"
             --set "model.feedforward_dim=$(setting train feedforward_dim)")
@@ -49,12 +59,14 @@ simulate() {
     --set "facilitator=$seat" "$@"
 }
 
-# dataset SESSION FILE [--set ...]
+# dataset "SESSION [SESSION...]" FILE [--set ...]: one dataset of the sessions (a space-separated list)
 dataset() {
-  local session="$1" file="$2"; shift 2
+  local sessions file="$2"
+  read -r -a sessions <<< "$1"
+  shift 2
   [ -f "$file" ] && return 0
   log "building $file"
-  "$bin/build_dataset" --session "$session" --output "$file" --config "$learning" "$@"
+  "$bin/build_dataset" --session "${sessions[0]}" --output "$file" --config "$learning" "$@" "${sessions[@]:1}"
 }
 
 # train DATASET CHECKPOINT EPOCHS STEPS_PER_EPOCH LEARNING_RATE [--set ...]. A checkpoint is saved after
@@ -113,6 +125,7 @@ modes() {
 }
 
 # ---- 1. The conditionings -------------------------------------------------------------------------------
+if runs_part conditionings; then
 style="$(setting session style)"; seconds="$(setting session seconds)"; seed="$(setting session seed)"
 heldout_seed=$((seed + 1000))
 session="$run_dir/session"
@@ -157,18 +170,26 @@ if [ ! -f "$run_dir/timing.csv" ]; then
   log "timing the stages from the frame to the observation (pose_benchmark, pose_plot_benchmark) -> timing.csv"
   "$DF_SOURCE_DIR/scripts/benchmark-stages.sh" "$run_dir/timing.csv"
 fi
+fi  # conditionings
 
 # ---- 2. Per style ------------------------------------------------------------------------------------------
 style_seed="$(setting styles seed)"
-for s in $(setting styles names); do
+style_names="$(runs_part styles && setting styles names || true)"
+for s in $style_names; do
   dir="$run_dir/styles/$s"
   mkdir -p "$dir"
-  simulate "$dir/session_train" "$s" "$(setting styles train_seconds)" "$style_seed" human --keypoints-only
+  # Several discussions, each with its own bodies and seating, so that the held-out session's are new but
+  # not unlike anything trained on.
+  train_sessions=()
+  for ((k = 0; k < $(setting styles train_sessions); k++)); do
+    simulate "$dir/session_train_$k" "$s" "$(setting styles train_seconds)" $((style_seed + k)) human --keypoints-only
+    train_sessions+=("$dir/session_train_$k")
+  done
   simulate "$dir/session_heldout" "$s" "$(setting styles heldout_seconds)" $((style_seed + 1000)) human \
     --keypoints-only
   simulate "$dir/session_heldout_robot" "$s" "$(setting styles heldout_seconds)" $((style_seed + 1000)) robot \
     --keypoints-only
-  dataset "$dir/session_train" "$dir/train.h5"
+  dataset "${train_sessions[*]}" "$dir/train.h5"
   dataset "$dir/session_heldout" "$dir/heldout.h5" --set dataset.eval_fraction=1
   style_training=("$(setting styles epochs)" "$(setting styles max_steps_per_epoch)" "$(setting styles learning_rate)")
   pair 'train "$dir/train.h5" "$dir/policy_keypoints" "${style_training[@]}" --set model.kind=diffusion' \
@@ -186,9 +207,12 @@ for s in $(setting styles names); do
           rollout "$dir/rollout_${control}_heldout" "${heldout_pair[@]}" "$dir/policy_keypoints" \
             --baseline "$control" --dataset "$dir/train.h5"
         done'
-  # The sampler ablation: the same diffusion checkpoint sampled by plain DDPM (M = 0), no baselines again.
+  # The sampler ablation: the same diffusion checkpoint sampled by plain DDPM (M = 0), no baselines again,
+  # open loop, at invitations and in the closed loop.
   pair 'evaluate "$dir/eval_ddpm" "$dir/heldout.h5" "$dir/policy_keypoints" --baselines none "${style_eval[@]}" \
-          --set evaluation.sampler=ddpm' \
+          --set evaluation.sampler=ddpm
+        rollout "$dir/rollout_keypoints_ddpm_heldout" "${heldout_pair[@]}" "$dir/policy_keypoints" \
+          --sampler ddpm --label keypoints_ddpm' \
        'modes "$dir" modes_ddpm "$s" --sampler ddpm'
 done
 
@@ -196,10 +220,12 @@ done
 log "writing $run_dir/report.md and $run_dir/figures/"
 /usr/bin/python3 "$DF_SOURCE_DIR/scripts/make-report.py" "$run_dir"
 echo
-for conditioning in keypoints plotted raw; do cat "$run_dir/eval_${conditioning}.md"; echo; done
-for s in $(setting styles names); do
+if runs_part conditionings; then
+  for conditioning in keypoints plotted raw; do cat "$run_dir/eval_${conditioning}.md"; echo; done
+fi
+for s in $style_names; do
   echo "[main] $s, held-out session:"; cat "$run_dir/styles/$s/eval.md"; echo
-  for policy in keypoints keypoints_mse random_chunk constant_velocity; do
+  for policy in keypoints keypoints_ddpm keypoints_mse random_chunk constant_velocity; do
     grep -E "Wasserstein|head at turn" "$run_dir/styles/$s/rollout_${policy}_heldout.txt" | sed "s/^/  $policy: /"
   done
   cat "$run_dir/styles/$s/modes.md"

@@ -52,6 +52,7 @@ int buildDatasetTool(int argc, char** argv) {
   config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
   const DatasetBuildOptions options = DatasetBuildOptions::fromConfig(config.child("dataset"));
   std::vector<Session> sessions;
+  sessions.reserve(session_dirs.size());
   std::vector<const Session*> session_list;
   for (const std::string& dir : session_dirs) sessions.push_back(Session::open(dir));
   for (const Session& session : sessions) {

@@ -235,6 +235,7 @@ int rolloutPolicy(int argc, char** argv) {
        {"seed", "seed of the sampling noise", "0"},
        {"threads", "libtorch threads (1 is fastest at batch 1)", "1"},
        {"inference", "auto (the Eigen denoiser where the checkpoint allows it), eigen or libtorch", "auto"},
+       {"sampler", "diffusion_x, ddpm or ddim instead of the checkpoint's sampler (an ablation)", ""},
        {"metrics", "also write the printed figures to this CSV file (policy,who,metric,state,mean,low,high,count)", ""},
        {"baseline",
         "drive the robot with a simple policy instead of the checkpoint's: random_chunk, constant_velocity or "
@@ -285,6 +286,7 @@ int rolloutPolicy(int argc, char** argv) {
   load.seed = static_cast<std::uint64_t>(cli.getInt("seed"));
   load.threads = static_cast<int>(cli.getInt("threads"));
   load.inference = checkInferenceName(cli.get("inference"), "option --inference");
+  load.sampler = cli.get("sampler");
   std::unique_ptr<FacilitatorPolicy> policy;
   if (baseline.empty()) {
     policy = makeFacilitatorPolicy(checkpoint, load);

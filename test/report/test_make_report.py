@@ -143,6 +143,9 @@ def full_run(run_dir):
                                                       8.0 + 0.01 * k, True)
         session_folder(run_dir / "styles" / style / "session_heldout", 2001 + k, 0, frames=0, style=style)
         probes[f"styles/{style}/session_heldout/session.yaml"] = f"`styles/{style}/session_heldout` | {style} |"
+        for n in range(2):  # the training sessions
+            session_folder(run_dir / "styles" / style / f"session_train_{n}", 11 + n, 0, frames=0, style=style)
+        probes[f"styles/{style}/session_train_1/session.yaml"] = f"`styles/{style}/session_train_1` | {style} |"
         modes = 0.6 + 0.01 * k
         write(run_dir / "styles" / style / "modes.csv",
               "policy,metric,mean,low,high,count\n"
@@ -151,9 +154,11 @@ def full_run(run_dir):
               "diffusion:policy_keypoints,between_share,0.3,0.2,0.4,24\n"
               "mse:policy_keypoints_mse,coverage,0.1,0.0,0.2,24\nrandom_chunk,coverage,0.3,0.2,0.4,24\n")
         probes[f"styles/{style}/modes.csv"] = interval(modes, modes - 0.1, modes + 0.1)
-        if style == "musician":  # the sampler ablation of one style
+        if style == "musician":  # the sampler ablation of one style, open and closed loop
             probes["styles/musician/eval_ddpm.csv"] = eval_csv(run_dir / "styles" / style / "eval_ddpm.csv",
                                                                "keypoints", 3.0, False)
+            probes["styles/musician/rollout_keypoints_ddpm_heldout.csv"] = rollout_csv(
+                run_dir / "styles" / style / "rollout_keypoints_ddpm_heldout.csv", "keypoints_ddpm", 0.7)
         probes[f"styles/{style}/rollout"] = rollout_csv(run_dir / "styles" / style / "rollout_keypoints_heldout.csv",
                                                         "keypoints", 0.5 + 0.01 * k)
     write(run_dir / "timing.csv", "stage,median_ms,p95_ms,note\ndecode,3.2,4.0,\"jpeg, whole\"\npose,12.4,15.0,\n"
