@@ -304,7 +304,7 @@ def section_header(run, run_dir):
     if rows:
         lines += table(["session", "style", "duration (s)", "frames", "fps", "seed", "facilitator id"], rows)
     styles = ", ".join(run["style_evals"]) or "none"
-    lines += [f"Conditionings evaluated: {', '.join(run['evals'])}. Per-style runs (`styles/`): {styles}.", ""]
+    lines += [f"Conditionings evaluated: {', '.join(run['evals']) or 'none'}. Per-style runs (`styles/`): {styles}.", ""]
     if run["missing"]:
         lines += ["## Missing inputs (their rows are skipped)", ""] + [f"- {item}" for item in run["missing"]] + [""]
     return lines
@@ -583,7 +583,11 @@ def figure_time_vs_mpjpe(run, plt):
 
 def figure_error_vs_horizon(run, plt):
     """ADE and FDE against horizon per policy: one sample solid, best of K dashed."""
-    evaluation = run["evals"].get("keypoints") or next(iter(run["evals"].values()))
+    # Part 1's keypoints evaluation, else the first style's (a run of part 2 only).
+    evaluation = (run["evals"].get("keypoints") or next(iter(run["evals"].values()), None)
+                  or next(iter(run["style_evals"].values()), None))
+    if evaluation is None:
+        return None
     seconds = [float(h.rstrip("s")) for h in HORIZONS]
     figure, axes = plt.subplots(1, 2, figsize=(11, 4))
     for axis, error in zip(axes, ("ade", "fde")):
@@ -636,8 +640,12 @@ def displacements(indices, wrists):
 
 def figure_motion_strip(run_dir, plt):
     """Right-wrist x and y over the first 30 s, human vs generated facilitator, and displacement histograms."""
-    tracks = {"human (session_heldout)": read_wrist_track(run_dir / "session_heldout"),
-              "generated (rollout_keypoints_heldout)": read_wrist_track(run_dir / "rollout_keypoints_heldout")}
+    # Part 1's held-out session, else the first style's (a run of part 2 only).
+    folder = next((f for f in [run_dir] + [run_dir / "styles" / style for style in STYLES]
+                   if (f / "rollout_keypoints_heldout").is_dir()), run_dir)
+    where = "" if folder == run_dir else f"styles/{folder.name}/"
+    tracks = {f"human ({where}session_heldout)": read_wrist_track(folder / "session_heldout"),
+              f"generated ({where}rollout_keypoints_heldout)": read_wrist_track(folder / "rollout_keypoints_heldout")}
     tracks = {name: track for name, track in tracks.items() if track is not None}
     if not tracks:
         return None
@@ -675,7 +683,8 @@ def make_figures(run, run_dir, report_dir):
                  lambda: figure_time_vs_mpjpe(run, plt)),
                 ("error_vs_horizon.png", "ADE/FDE against horizon", lambda: figure_error_vs_horizon(run, plt)),
                 ("motion_strip.png", "Right wrist, human vs generated facilitator (session_heldout/ and "
-                 "rollout_keypoints_heldout/ keypoints)", lambda: figure_motion_strip(run_dir, plt)))
+                 "rollout_keypoints_heldout/ keypoints; part 1's, else the first style's)",
+                 lambda: figure_motion_strip(run_dir, plt)))
     for name, title, draw in drawings:
         figure = draw()
         if figure is None:
@@ -700,9 +709,10 @@ def main(argv=None):
     output = args.output or args.run_dir / "report.md"
     try:
         run = load_run(args.run_dir)
-        if not run["evals"]:
-            raise InputError(f"{args.run_dir}: no eval_<conditioning>.csv ({', '.join(CONDITIONINGS)}): nothing "
-                             "to report")
+        if not run["evals"] and not run["style_evals"]:
+            # A run of part 2 only (parts: [styles]) has no eval_<conditioning>.csv but its styles' evals.
+            raise InputError(f"{args.run_dir}: no eval_<conditioning>.csv ({', '.join(CONDITIONINGS)}) and no "
+                             "styles/<style>/eval.csv: nothing to report")
         lines = section_header(run, args.run_dir)
         for section in (section_table1, section_horizon, section_table2, section_distribution, section_contingency,
                         section_modes, section_sampler_ablation, section_table3, section_findings):

@@ -210,6 +210,21 @@ class MakeReportTest(unittest.TestCase):
         leftovers = list(self.run_dir.rglob("*.tmp"))
         self.assertEqual(leftovers, [], "temporary files left behind")
 
+    def test_styles_only_run(self):
+        """A run of part 2 only (parts: [styles]): no part 1 evaluation, the styles' tables still written."""
+        probes = full_run(self.run_dir)
+        for path in self.run_dir.glob("eval_*.csv"):
+            path.unlink()
+        result = run_script(self.run_dir)
+        self.assertEqual(result.returncode, 0, result.stderr)
+        report = (self.run_dir / "report.md").read_text()
+        self.assertIn("Conditionings evaluated: none.", report)
+        self.assertIn("`eval_keypoints.csv` (its Table I and horizon rows)", report)
+        for source in ("styles/teacher/eval.csv", "styles/musician/modes.csv",
+                       "styles/musician/rollout_keypoints_ddpm_heldout.csv"):
+            self.assertIn(probes[source], report, f"no number from {source}")
+        self.assert_png(self.run_dir / "figures" / "error_vs_horizon.png")
+
     def test_only_keypoints_evaluation(self):
         eval_csv(self.run_dir / "eval_keypoints.csv", "keypoints", 6.0, True)
         result = run_script(self.run_dir)
