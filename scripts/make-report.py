@@ -193,6 +193,11 @@ def load_run(run_dir):
                                     for s in STYLES)
     run["style_samples"] = present((s, optional_input(run_dir, f"styles/{s}/eval_samples.csv", read_samples, None,
                                                       "")) for s in STYLES)
+    # The shuffled-observation control (evaluation.shuffled_observations), where the run made it.
+    run["shuffled_evals"] = present((s, optional_input(run_dir, f"styles/{s}/eval_shuffled.csv", read_eval, None,
+                                                       "")) for s in STYLES)
+    run["shuffled_samples"] = present((s, optional_input(run_dir, f"styles/{s}/eval_shuffled_samples.csv",
+                                                         read_samples, None, "")) for s in STYLES)
     run["style_modes"] = present((s, optional_input(run_dir, f"styles/{s}/modes.csv", read_modes, missing,
                                                     "mode coverage at invitations")) for s in STYLES)
     run["rollouts"] = load_rollouts(run_dir, missing)
@@ -414,6 +419,31 @@ def section_modes(run):
             rows.append([style, policy, count] + [fmt(c) for c in cells])
     header = ["style", "policy", "invitations"] + [label for _, label in MODE_METRICS]
     return lines + (table(header, rows) if rows else ["No `styles/*/modes.csv`: skipped.", ""])
+
+SHUFFLED_METRICS = ("next_frame", "fde@1.0s", "mean_fde@1.0s", "best_fde@1.0s")
+
+def section_shuffled(run):
+    """Each learned policy on its own observation against another moment's, on the same rows and futures."""
+    lines = ["## Does the policy use what it sees? Own observation against another moment's", "",
+             f"From evaluate_policy ({BY}) with `evaluation.shuffled_observations=true`: every row is shown the "
+             "observation of the row half the held-out rows away (another time block) and scored against its own "
+             "future. A policy that uses what it sees is worse shuffled; paired = shuffled minus own on the same "
+             "rows (95% block bootstrap).", ""]
+    rows = []
+    for style, shuffled in run["shuffled_evals"].items():
+        own = run["style_evals"].get(style, {})
+        samples = {**run["style_samples"].get(style, {}), **run["shuffled_samples"].get(style, {})}
+        for kind in ("diffusion", "mse"):
+            policy = learned_policy(own, kind)
+            if policy is None or ("shuffled:" + policy, "next_frame") not in shuffled:
+                continue
+            cells = [f"{fmt(own.get((policy, m)))} / {fmt(shuffled.get(('shuffled:' + policy, m)))}"
+                     for m in SHUFFLED_METRICS]
+            paired = [paired_difference(samples, "shuffled:" + policy, policy, m) for m in PAIRED_METRICS]
+            rows.append([style, policy] + cells + [fmt(d) for d in paired])
+    header = (["style", "policy"] + [f"{m} own / shuffled" for m in SHUFFLED_METRICS]
+              + [f"paired {m}" for m in PAIRED_METRICS])
+    return lines + (table(header, rows) if rows else ["No `styles/*/eval_shuffled.csv`: skipped.", ""])
 
 ABLATION_METRICS = ("next_frame", "fde@1.0s", "mean_fde@1.0s", "best_fde@1.0s", "apd@1.0s")
 
@@ -715,7 +745,8 @@ def main(argv=None):
                              "styles/<style>/eval.csv: nothing to report")
         lines = section_header(run, args.run_dir)
         for section in (section_table1, section_horizon, section_table2, section_distribution, section_contingency,
-                        section_modes, section_sampler_ablation, section_table3, section_findings):
+                        section_modes, section_shuffled, section_sampler_ablation, section_table3,
+                        section_findings):
             lines += section(run)
         # The report is written last, so a malformed session JSON (read for the figures) leaves no report.
         lines += make_figures(run, args.run_dir, output.parent.resolve())

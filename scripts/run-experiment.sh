@@ -14,7 +14,8 @@
 #      (styles/<style>/rollout_*_heldout.*): motion statistics, distance to the human's, head contingency;
 #      mode coverage at the invitations of further held-out sessions (styles/<style>/modes.*); and the
 #      diffusion policy sampled by plain DDPM (M = 0) beside Diffusion-X, open loop, at invitations and in
-#      the closed loop (styles/<style>/*_ddpm.*, rollout_keypoints_ddpm_heldout.*).
+#      the closed loop (styles/<style>/*_ddpm.*, rollout_keypoints_ddpm_heldout.*); and the two models shown
+#      another moment's observation (styles/<style>/eval_shuffled.*): whether they use what they see.
 #   Steps that do not depend on each other run two at a time, one on each core.
 #   3. report.md and figures/ (scripts/make-report.py).
 # Every step writes its outputs whole (the tools write atomically) and is skipped when they exist, so an
@@ -213,7 +214,10 @@ for s in $style_names; do
           --set evaluation.sampler=ddpm
         rollout "$dir/rollout_keypoints_ddpm_heldout" "${heldout_pair[@]}" "$dir/policy_keypoints" \
           --sampler ddpm --label keypoints_ddpm' \
-       'modes "$dir" modes_ddpm "$s" --sampler ddpm'
+       'modes "$dir" modes_ddpm "$s" --sampler ddpm
+        evaluate "$dir/eval_shuffled" "$dir/heldout.h5" "$dir/policy_keypoints" \
+          --baseline "$dir/policy_keypoints_mse" --baselines none "${style_eval[@]}" \
+          --set evaluation.shuffled_observations=true'
 done
 
 # ---- 3. The report -----------------------------------------------------------------------------------------

@@ -97,12 +97,13 @@ int evaluatePolicy(int argc, char** argv) {
   config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
   const ConfigNode ev = config.child("evaluation");
   ev.rejectUnknownKeys({"split", "max_samples", "samples", "horizons_s", "bootstrap_resamples", "seed", "device",
-                        "threads", "sampler", "extra_steps", "ddim_steps", "inference"});
+                        "threads", "sampler", "extra_steps", "ddim_steps", "inference", "shuffled_observations"});
   EvaluationOptions options;
   options.split = ev.getChoice("split", {"eval", "all"}, "eval") == "all" ? DatasetSplit::kAll : DatasetSplit::kEval;
   options.max_samples = ev.getInt("max_samples", 0, 0);
   options.samples = static_cast<int>(ev.getInt("samples", 20, 1, 1000));
   options.horizons_s = ev.getDoubleList("horizons_s", {0.5, 1.0});
+  options.shuffled_observations = ev.getBool("shuffled_observations", false);
   const int resamples = static_cast<int>(ev.getInt("bootstrap_resamples", 2000, 1, 1000000));
 
   const DatasetReader dataset(dataset_path);

@@ -31,11 +31,13 @@ def write(path, text):
     path.write_text(text)
 
 
-def eval_csv(path, cond, offset, with_mse):
-    """An evaluate_policy CSV; every value differs per file (offset) so a probe names one file.
+def eval_csv(path, cond, offset, with_mse, prefix=""):
+    """An evaluate_policy CSV; every value differs per file (offset) so a probe names one file. `prefix`
+    names the policies as a shuffled-observation run does ("shuffled:").
 
     Returns the probe: the diffusion policy's next_frame 'mean [low, high]'."""
-    names = [f"diffusion:policy_{cond}"] + (["mse:policy_keypoints_mse"] if with_mse else []) + BASELINES
+    names = [prefix + name for name in
+             [f"diffusion:policy_{cond}"] + (["mse:policy_keypoints_mse"] if with_mse else []) + BASELINES]
     lines = [EVAL_HEADER]
     for p, policy in enumerate(names):
         calls, ms = (46, 42.0) if p == 0 else (1 if policy.startswith("mse") else 0, 0.8 if p == 1 else 0.0)
@@ -47,18 +49,19 @@ def eval_csv(path, cond, offset, with_mse):
     return interval(mean, mean - 0.4, mean + 0.4)
 
 
-def samples_csv(path, cond, with_mse):
-    """Per-sample decision times: the diffusion policy's median is 42.7 ms."""
+def samples_csv(path, cond, with_mse, prefix="", shift=0.0):
+    """Per-sample decision times: the diffusion policy's median is 42.7 ms; its best of K is `shift` higher
+    than otherwise, and `prefix` names the policies (as in eval_csv)."""
     lines = ["frame,block,policy,ms,next_frame,best_fde@1.0s,mean_fde@1.0s"]
     # Three rows in two time blocks; on every row the diffusion policy's best of K is 2 px above the MSE
     # model's, so their paired difference is exactly 2 whatever blocks the bootstrap draws.
     for i, ms in enumerate((41.3, 42.7, 44.1)):
         block = 1 + i // 2
-        lines.append(f"{90 + 8 * i},{block},diffusion:policy_{cond},{ms},6.1,{7.0 + i},9.0")
+        lines.append(f"{90 + 8 * i},{block},{prefix}diffusion:policy_{cond},{ms},6.1,{7.0 + i + shift},9.0")
         if with_mse:
-            lines.append(f"{90 + 8 * i},{block},mse:policy_keypoints_mse,0.8,1.5,{5.0 + i},8.0")
-        lines.append(f"{90 + 8 * i},{block},no_motion,0.0,1.4,6.0,6.0")
-        lines.append(f"{90 + 8 * i},{block},random_chunk,0.0,2.0,{6.5 + i},7.0")
+            lines.append(f"{90 + 8 * i},{block},{prefix}mse:policy_keypoints_mse,0.8,1.5,{5.0 + i},8.0")
+        lines.append(f"{90 + 8 * i},{block},{prefix}no_motion,0.0,1.4,6.0,6.0")
+        lines.append(f"{90 + 8 * i},{block},{prefix}random_chunk,0.0,2.0,{6.5 + i},7.0")
     write(path, "\n".join(lines) + "\n")
 
 
@@ -157,6 +160,12 @@ def full_run(run_dir):
         if style == "musician":  # the sampler ablation of one style, open and closed loop
             probes["styles/musician/eval_ddpm.csv"] = eval_csv(run_dir / "styles" / style / "eval_ddpm.csv",
                                                                "keypoints", 3.0, False)
+            probes["styles/musician/eval_shuffled.csv"] = eval_csv(run_dir / "styles" / style / "eval_shuffled.csv",
+                                                                   "keypoints", 4.5, True, prefix="shuffled:")
+            samples_csv(run_dir / "styles" / style / "eval_samples.csv", "keypoints", True)
+            samples_csv(run_dir / "styles" / style / "eval_shuffled_samples.csv", "keypoints", True,
+                        prefix="shuffled:", shift=1.5)
+            probes["shuffled paired difference"] = "| 1.50 [1.50, 1.50] |"
             probes["styles/musician/rollout_keypoints_ddpm_heldout.csv"] = rollout_csv(
                 run_dir / "styles" / style / "rollout_keypoints_ddpm_heldout.csv", "keypoints_ddpm", 0.7)
         probes[f"styles/{style}/rollout"] = rollout_csv(run_dir / "styles" / style / "rollout_keypoints_heldout.csv",
@@ -199,7 +208,8 @@ class MakeReportTest(unittest.TestCase):
                        "| robot mean | robot std |", "| robot W1 | no_motion W1 |", "| share robot |",
                        "| deciding frame ms (median) |", "## What the numbers say",
                        "## Mode coverage at invitations", "modes reached: diffusion:policy_keypoints",
-                       "## Sampler ablation", "| musician | DDPM M=0 |"):
+                       "## Sampler ablation", "| musician | DDPM M=0 |", "## Does the policy use what it sees?",
+                       "| musician | diffusion:policy_keypoints |"):
             self.assertIn(header.strip("| "), report)
         for source, probe in probes.items():
             self.assertIn(probe, report, f"no number from {source}")

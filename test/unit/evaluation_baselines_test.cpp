@@ -10,8 +10,10 @@
 #include "diffusion_facilitator/core/dataset/facilitator_track.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/evaluation/baseline_policies.h"
+#include "diffusion_facilitator/core/evaluation/policy_evaluation.h"
 #include "diffusion_facilitator/core/observation/keypoint_features.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
+#include "diffusion_facilitator/core/session/session.h"
 #include "learning_test_session.h"
 
 using namespace diffusion_facilitator;
@@ -171,5 +173,54 @@ TEST(TrainingChunks, ComeFromTheTrainingSplitAndRetrieveThemselves) {
   for (const std::int64_t f : reader.historyOf(train[i])) own.frames.push_back({cv::Mat(), reader.frames().people(f)});
   EXPECT_TRUE(policies[1]->predict(own).dx.isApprox(chunks.chunks[i].dx));
   EXPECT_THROW(makeBaselinePolicies({"oracle"}, reader, 0), ConfigError);
+  fs::remove_all(dir);
+}
+
+// The shuffled-observation control: a policy that uses what it sees (retrieval of its own training rows)
+// gets worse when each row is shown another row's observation; one that ignores it (no motion) does not.
+TEST(ShuffledObservations, HurtAPolicyThatUsesWhatItSeesAndNoOther) {
+  const fs::path dir = fs::temp_directory_path() / "df_shuffled_test";
+  fs::remove_all(dir);
+  test_session::Options so;
+  so.frames = 80;
+  so.images = false;
+  const Session session = Session::open(test_session::writeSession((dir / "session").string(), so));
+  DatasetBuildOptions o;
+  o.spec.history = 2;
+  o.spec.history_stride = 2;
+  o.spec.horizon = 5;
+  o.spec.execute_steps = 3;
+  o.block_frames = 10;
+  buildDataset(session, (dir / "keypoints.h5").string(), o);
+  const DatasetReader reader((dir / "keypoints.h5").string());
+  auto made = makeBaselinePolicies({"nearest_chunk"}, reader, 0);
+  NoMotionPolicy still(reader.spec());
+  EvaluationOptions eo;
+  eo.split = DatasetSplit::kTrain;  // rows the retrieval holds: with its own observation it finds itself
+  eo.samples = 2;
+  eo.horizons_s = {};
+  const EvaluationResult own = evaluatePolicies({made[0].get(), &still}, reader, session, eo);
+  eo.shuffled_observations = true;
+  const EvaluationResult shuffled = evaluatePolicies({made[0].get(), &still}, reader, session, eo);
+  ASSERT_EQ(shuffled.policies.size(), 2u);
+  EXPECT_EQ(shuffled.policies[0].name, "shuffled:nearest_chunk");
+  EXPECT_EQ(shuffled.frames, own.frames);  // the same rows, scored against their own futures
+  auto mean = [](const std::vector<double>& v) {
+    double sum = 0;
+    for (double x : v) sum += x;
+    return sum / static_cast<double>(v.size());
+  };
+  const int m = own.metricIndex("next_frame");
+  EXPECT_LT(2.0 * mean(own.policies[0].metrics[m]), mean(shuffled.policies[0].metrics[m]))
+      << "own " << mean(own.policies[0].metrics[m]) << ", shuffled " << mean(shuffled.policies[0].metrics[m]);
+  EXPECT_EQ(own.policies[1].metrics[m], shuffled.policies[1].metrics[m]);
+
+  // Rows of one time block have no other moment to borrow from.
+  o.block_frames = 1000;
+  o.eval_fraction = 1.0;
+  buildDataset(session, (dir / "one_block.h5").string(), o);
+  const DatasetReader one_block((dir / "one_block.h5").string());
+  eo.split = DatasetSplit::kAll;
+  EXPECT_THROW(evaluatePolicies({&still}, one_block, session, eo), InputError);
   fs::remove_all(dir);
 }

@@ -71,9 +71,20 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
   for (double h : horizon_seconds)
     for (const char* m : {"ade", "fde", "mean_ade", "mean_fde", "best_ade", "best_fde", "apd"})
       r.metric_names.push_back(horizonName(m, h));
+  // Where each row's observation comes from: the row itself, or (the control) the row half the rows away,
+  // which lies in another time block (the rows are in time order).
+  std::vector<std::int64_t> observed = samples;
+  if (options.shuffled_observations) {
+    std::rotate(observed.begin(), observed.begin() + static_cast<std::ptrdiff_t>(samples.size() / 2), observed.end());
+    const auto& block = dataset.frames().block;
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      if (block[static_cast<std::size_t>(samples[i])] == block[static_cast<std::size_t>(observed[i])])
+        throw InputError(dataset.path() +
+                         ": the evaluated rows lie in one time block; shuffled observations need two or more");
+  }
   for (FacilitatorPolicy* p : policies) {
     PolicyScores s;
-    s.name = p->name();
+    s.name = (options.shuffled_observations ? "shuffled:" : "") + p->name();
     s.network_calls = p->networkCallsPerDecision();
     s.metrics.assign(r.metric_names.size(), {});
     r.policies.push_back(std::move(s));
@@ -100,8 +111,9 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
     // What a node would have seen: the real history (reaching before a held-out block is fine: it is
     // observation, not target), padded at the start of the session.
     PolicyObservation observation;
+    const std::int64_t seen = observed[i];
     for (int k = 0; k < spec.history; ++k) {
-      const std::int64_t f = std::max<std::int64_t>(0, t - static_cast<std::int64_t>(k) * spec.history_stride);
+      const std::int64_t f = std::max<std::int64_t>(0, seen - static_cast<std::int64_t>(k) * spec.history_stride);
       ObservedFrame frame;
       frame.people = session.keypoints(f);
       if (spec.conditioning == Conditioning::kRaw) frame.image = session.image(f);

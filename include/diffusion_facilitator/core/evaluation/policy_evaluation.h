@@ -27,6 +27,11 @@ struct EvaluationOptions {
   std::int64_t max_samples = 0;                 // 0: all; else an even spread over the split
   int samples = 20;                             // K
   std::vector<double> horizons_s = {0.5, 1.0};  // horizons longer than the chunk are left out
+  // A control for whether a policy uses what it sees: every policy is given the observation of the sample
+  // half the evaluated rows away (another moment of the session, another time block) and scored against
+  // the row's own future. A policy that ignores its observation scores as it does on its own; the
+  // policies are named "shuffled:<name>". Needs two or more time blocks (InputError otherwise).
+  bool shuffled_observations = false;
 };
 
 struct PolicyScores {
