@@ -107,12 +107,8 @@ int evaluatePolicy(int argc, char** argv) {
   const int resamples = static_cast<int>(ev.getInt("bootstrap_resamples", 2000, 1, 1000000));
 
   const DatasetReader dataset(dataset_path);
-  const std::vector<std::string>& folders = dataset.metadata().session_folders;
-  if (folders.size() != 1)
-    throw InputError(dataset_path + " holds " + std::to_string(folders.size()) +
-                     " sessions; evaluate_policy scores a dataset of one session (build one from the held-out "
-                     "session with --set dataset.eval_fraction=1)");
-  const Session session = Session::open(session_dir.empty() ? folders[0] : session_dir);
+  // A dataset of several sessions is refused by evaluatePolicies, which replays one session's frames.
+  const Session session = Session::open(session_dir.empty() ? dataset.metadata().session_folders.front() : session_dir);
   if (!session.keypointWarning().empty())
     std::cerr << "evaluate_policy: warning: " << session.keypointWarning() << "\n";
   PolicyLoadOptions load;

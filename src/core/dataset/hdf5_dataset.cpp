@@ -389,6 +389,7 @@ DatasetReader::DatasetReader(const std::string& path) : impl_(std::make_unique<I
       m.features.insert(m.features.end(), v.begin(), v.end());
     }
   }
+  if (d.session_folders.empty()) throw FormatError(path + ": the session_folders attribute lists no session");
   for (std::int32_t k : fr.session)
     if (k < 0 || static_cast<std::size_t>(k) >= d.session_folders.size())
       throw FormatError(path + ": a frame's session index " + std::to_string(k) + " is not one of the " +
