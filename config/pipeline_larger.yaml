@@ -1,4 +1,4 @@
-# A larger run than the default, sized to finish in about 40 minutes on the 2-core VM: part 2 only (the
+# A larger run than the default, about 50 minutes on the 2-core VM (17 minutes a style): part 2 only (the
 # per-style comparison; part 1, the conditionings, is the default run's), with twice as many training
 # sessions, each 1.5 times as long (3 times the frames), and 3 times the training steps:
 #   DF_PIPELINE_CONFIG=config/pipeline_larger.yaml DF_RUN_DIR=runs/larger bash scripts/run-experiment.sh
