@@ -134,11 +134,13 @@ TEST(TrainingChunkPolicy, NearestRetrievesByFeaturesAndRandomIsSeeded) {
                ConfigError);
 }
 
-TEST(TrainingChunks, ComeFromTheTrainingSplitAndRetrieveThemselves) {
-  const fs::path dir = fs::temp_directory_path() / "df_baselines_test";
+namespace {
+// The small keypoints dataset of both tests below: a test session of `frames` frames in `dir`/session,
+// 10-frame blocks, history 2 x 2, horizon 5, written to `dir`/keypoints.h5.
+DatasetBuildOptions smallKeypointsDataset(const fs::path& dir, long long frames) {
   fs::remove_all(dir);
   test_session::Options so;
-  so.frames = 60;
+  so.frames = frames;
   so.images = false;
   const Session session = Session::open(test_session::writeSession((dir / "session").string(), so));
   DatasetBuildOptions o;
@@ -148,6 +150,13 @@ TEST(TrainingChunks, ComeFromTheTrainingSplitAndRetrieveThemselves) {
   o.spec.execute_steps = 3;
   o.block_frames = 10;
   buildDataset(session, (dir / "keypoints.h5").string(), o);
+  return o;
+}
+}  // namespace
+
+TEST(TrainingChunks, ComeFromTheTrainingSplitAndRetrieveThemselves) {
+  const fs::path dir = fs::temp_directory_path() / "df_baselines_test";
+  smallKeypointsDataset(dir, 60);
   const DatasetReader reader((dir / "keypoints.h5").string());
   const TrainingChunks chunks = TrainingChunks::load(reader, true);
   const std::vector<std::int64_t> train = reader.samples(DatasetSplit::kTrain);
@@ -180,18 +189,8 @@ TEST(TrainingChunks, ComeFromTheTrainingSplitAndRetrieveThemselves) {
 // gets worse when each row is shown another row's observation; one that ignores it (no motion) does not.
 TEST(ShuffledObservations, HurtAPolicyThatUsesWhatItSeesAndNoOther) {
   const fs::path dir = fs::temp_directory_path() / "df_shuffled_test";
-  fs::remove_all(dir);
-  test_session::Options so;
-  so.frames = 80;
-  so.images = false;
-  const Session session = Session::open(test_session::writeSession((dir / "session").string(), so));
-  DatasetBuildOptions o;
-  o.spec.history = 2;
-  o.spec.history_stride = 2;
-  o.spec.horizon = 5;
-  o.spec.execute_steps = 3;
-  o.block_frames = 10;
-  buildDataset(session, (dir / "keypoints.h5").string(), o);
+  DatasetBuildOptions o = smallKeypointsDataset(dir, 80);
+  const Session session = Session::open((dir / "session").string());
   const DatasetReader reader((dir / "keypoints.h5").string());
   auto made = makeBaselinePolicies({"nearest_chunk"}, reader, 0);
   NoMotionPolicy still(reader.spec());
