@@ -60,10 +60,10 @@ simulate() {
     --set "facilitator=$seat" "$@"
 }
 
-# dataset "SESSION [SESSION...]" FILE [--set ...]: one dataset of the sessions (a space-separated list)
+# dataset "SESSIONS" FILE [--set ...]: one dataset of the sessions, one folder a line (so a folder may hold spaces)
 dataset() {
   local sessions file="$2"
-  read -r -a sessions <<< "$1"
+  mapfile -t sessions <<< "$1"
   shift 2
   [ -f "$file" ] && return 0
   log "building $file"
@@ -190,7 +190,7 @@ for s in $style_names; do
     --keypoints-only
   simulate "$dir/session_heldout_robot" "$s" "$(setting styles heldout_seconds)" $((style_seed + 1000)) robot \
     --keypoints-only
-  dataset "${train_sessions[*]}" "$dir/train.h5"
+  dataset "$(printf '%s\n' "${train_sessions[@]}")" "$dir/train.h5"
   dataset "$dir/session_heldout" "$dir/heldout.h5" --set dataset.eval_fraction=1
   style_training=("$(setting styles epochs)" "$(setting styles max_steps_per_epoch)" "$(setting styles learning_rate)")
   pair 'train "$dir/train.h5" "$dir/policy_keypoints" "${style_training[@]}" --set model.kind=diffusion' \
