@@ -39,8 +39,10 @@ model:
   attention_dim: 1024
   feedforward_dim: 256
   # Denoising: the paper's is schedule linear, prediction epsilon, clip_sample 0. On action chunks a
-  # squared-cosine schedule (alpha-bar_T near 0, so sampling from N(0, I) starts where training ended),
-  # predicting the clean chunk, with x0 clipped, learned several times faster (docs/learning.md, section 2).
+  # squared-cosine schedule (alpha-bar_T near 0, so sampling from N(0, I) starts where training ended) with
+  # x0 clipped is kept. Predicting the noise, not the clean chunk: Diffusion-X's M extra steps at t = 1
+  # repeat the network's map there, which for a clean-chunk prediction compounds its error (samples twice as
+  # spread as the data's) and for a noise prediction is a small correction (docs/learning.md, section 2).
   schedule: squared_cosine     # linear (alpha-bar_T = 0.60) | squared_cosine
   diffusion_steps: 50          # T
   beta_first: 0.0001           # linear
@@ -51,7 +53,11 @@ model:
   ddim_steps: 10               # ddim: S
   ddim_eta: 0.0
   clip_sample: 3               # > 0: clip the predicted x0 to +-clip_sample (normalised units)
-  prediction: sample           # epsilon (the noise) | sample (the clean chunk)
+  prediction: epsilon          # epsilon (the noise) | sample (the clean chunk)
+  # Keypoints conditioning: raw (the stored features) | standardized_motion (the newest frame and the motion
+  # between history frames, standardised with the training split's statistics). Raw, the diffusion policy
+  # ignored what it saw (the shuffled-observation control did not change its error).
+  keypoint_inputs: standardized_motion
   blind: false                 # ablation: the observation replaced by zeros
 
 training:

@@ -115,6 +115,50 @@ TEST(LearningModel, SaveLoadGivesIdenticalOutputs) {
   EXPECT_TRUE(torch::equal(pa, pb));
 }
 
+TEST(LearningModel, StandardizedMotionInputsAreTheNewestFrameAndItsMotionStandardised) {
+  // Keypoints conditioning, history 3 of 2 features a frame (newest first): [f0, f0 - f1, f1 - f2], then
+  // (x - mean) / std with the statistics the trainer sets.
+  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 6);
+  c.keypoint_features = 6;
+  c.keypoint_history = 3;
+  c.keypoint_inputs = "standardized_motion";
+  PolicyNetwork net(c);
+  ASSERT_TRUE(net->standardizesInputs());
+  const torch::Tensor x = torch::tensor({1.0F, 2.0F, 0.5F, 1.0F, 0.0F, 4.0F}).reshape({1, 6});
+  const torch::Tensor motion = net->keypointMotion(x);
+  EXPECT_TRUE(torch::allclose(motion, torch::tensor({1.0F, 2.0F, 0.5F, 1.0F, 0.5F, -3.0F}).reshape({1, 6}))) << motion;
+  // Before statistics are set, mean 0 and std 1: the inputs are the motion itself.
+  EXPECT_TRUE(torch::allclose(net->encode(x), motion));
+  const torch::Tensor mean = torch::tensor({1.0F, 0.0F, 0.0F, 0.0F, 0.5F, 0.0F});
+  // A std below 1e-6 (a feature that never changes) becomes 1, so that the entry is only centred.
+  const torch::Tensor spread = torch::tensor({2.0F, 4.0F, 0.5F, 1e-9F, 1.0F, 3.0F});
+  net->setInputStatistics(mean, spread);
+  const torch::Tensor expected = torch::tensor({0.0F, 0.5F, 1.0F, 1.0F, 0.0F, -1.0F}).reshape({1, 6});
+  EXPECT_TRUE(torch::allclose(net->encode(x), expected)) << net->encode(x);
+  EXPECT_THROW(net->setInputStatistics(mean.slice(0, 0, 5), spread.slice(0, 0, 5)), InputError);
+  torch::Tensor not_finite = spread.clone();
+  not_finite[0] = NAN;
+  EXPECT_THROW(net->setInputStatistics(mean, not_finite), InputError);
+  // The statistics are buffers: they are saved and loaded with the weights.
+  const std::string path = (std::filesystem::temp_directory_path() / "df_learning_model_inputs_test.pt").string();
+  torch::save(net, path);
+  PolicyNetwork loaded(c);
+  torch::load(loaded, path);
+  std::remove(path.c_str());
+  EXPECT_TRUE(torch::allclose(loaded->encode(x), expected));
+  // raw (the default, and every checkpoint made before the option): no statistics, the features as given.
+  c.keypoint_inputs = "raw";
+  PolicyNetwork raw(c);
+  EXPECT_FALSE(raw->standardizesInputs());
+  EXPECT_TRUE(torch::equal(raw->encode(x), x));
+  EXPECT_THROW(raw->setInputStatistics(mean, spread), ConfigError);
+  EXPECT_EQ(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("{}")).keypoint_inputs, "raw");
+  EXPECT_EQ(
+      PolicyNetworkConfig::fromConfig(ConfigNode::fromString("keypoint_inputs: standardized_motion\n")).keypoint_inputs,
+      "standardized_motion");
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("keypoint_inputs: whitened\n")), ConfigError);
+}
+
 TEST(LearningModel, DiffusionKeepsTwoModesMseCollapsesToMean) {
   // The observation (random pixels) says nothing about the action, which is +(1, 1) or -(1, 1) with equal
   // probability. (Random rather than constant images: a constant image has zero variance in BatchNorm.)

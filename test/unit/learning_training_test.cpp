@@ -425,6 +425,68 @@ TEST(LearningTraining, MseBaselineTrainsThroughTheSamePath) {
   EXPECT_TRUE(p->predict(observationAt(Session::open(fixture().session), 3)).dy.allFinite());
 }
 
+TEST(LearningTraining, KeypointInputsAreStandardisedWithTheTrainingSplitsStatistics) {
+  // model.keypoint_inputs standardized_motion: the trainer sets the network's input statistics from the
+  // training rows (the newest frame's features and the motion to the older one); they travel in the
+  // checkpoint, and the Eigen path is given the standardised features as the libtorch path is.
+  const std::string dataset = fixture().dir + "/keypoints.h5";
+  if (!fs::exists(dataset)) {
+    DatasetBuildOptions o;
+    o.spec.horizon = 4;
+    o.spec.execute_steps = 2;
+    o.block_frames = 20;
+    buildDataset(Session::open(fixture().session), dataset, o);
+  }
+  const DatasetReader reader(dataset);
+  const std::string folder = fixture().dir + "/standardized";
+  fs::remove_all(folder);
+  PolicyNetworkConfig model = tinyModel();
+  model.keypoint_inputs = "standardized_motion";
+  Trainer(reader, model, quickOptions(1), folder, "model:\n  kind: test\n").run(false, nullptr);
+
+  // The statistics by hand, over the training rows only.
+  const std::vector<std::int64_t> rows = reader.samples(DatasetSplit::kTrain);
+  const DatasetBatch batch = reader.read(rows);
+  const auto n = static_cast<int64_t>(rows.size());
+  const torch::Tensor f = torch::tensor(batch.features).reshape({n, 2, -1}).to(torch::kDouble);
+  const torch::Tensor motion = torch::cat({f.select(1, 0), f.select(1, 0) - f.select(1, 1)}, 1);
+  const torch::Tensor mean = motion.mean(0);
+  torch::Tensor spread = motion.std(0, /*unbiased=*/false);
+  spread = torch::where(spread < 1e-6, torch::ones_like(spread), spread);
+
+  const CheckpointInfo info = readCheckpointInfo(folder);
+  EXPECT_EQ(info.model.keypoint_inputs, "standardized_motion");
+  PolicyNetworkConfig loaded_config = info.model;
+  loaded_config.configureFor(info.spec);
+  PolicyNetwork network(loaded_config);
+  loadCheckpointWeights(folder, info, network, nullptr);
+  torch::Tensor stored_mean, stored_std;
+  for (const auto& b : network->named_buffers()) {
+    if (b.key() == "input_mean") stored_mean = b.value();
+    if (b.key() == "input_std") stored_std = b.value();
+  }
+  ASSERT_TRUE(stored_mean.defined() && stored_std.defined());
+  EXPECT_TRUE(torch::allclose(stored_mean.to(torch::kDouble), mean, 1e-4, 1e-5));
+  EXPECT_TRUE(torch::allclose(stored_std.to(torch::kDouble), spread, 1e-4, 1e-5));
+  // Empty person slots never change: centred, not divided by zero.
+  EXPECT_GT((stored_std == 1.0).sum().item<int64_t>(), 0);
+
+  const Session session = Session::open(fixture().session);
+  PolicyLoadOptions options;
+  options.seed = 5;
+  options.inference = "libtorch";
+  auto torch_policy = DiffusionPolicy::load(folder, options);
+  options.inference = "eigen";
+  auto eigen_policy = DiffusionPolicy::load(folder, options);
+  const std::vector<PolicyPrediction> a = torch_policy->predictSamples(observationAt(session, 30), 2);
+  const std::vector<PolicyPrediction> b = eigen_policy->predictSamples(observationAt(session, 30), 2);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_LT((a[k].dx - b[k].dx).cwiseAbs().maxCoeff(), 1e-3) << "sample " << k;
+    EXPECT_LT((a[k].dy - b[k].dy).cwiseAbs().maxCoeff(), 1e-3) << "sample " << k;
+  }
+}
+
 TEST(LearningTraining, TooSmallDatasetIsAnError) {
   const std::string dir = fixture().dir + "/small";
   test_session::Options so;

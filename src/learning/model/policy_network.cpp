@@ -41,7 +41,8 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
                        "ddim_eta",
                        "clip_sample",
                        "blind",
-                       "prediction"});
+                       "prediction",
+                       "keypoint_inputs"});
   PolicyNetworkConfig c;
   c.kind = parsePolicyKind(m.getChoice("kind", {"diffusion", "mse"}, "diffusion"));
   c.encoder.stem_channels(m.getInt("encoder_stem_channels", 16, 1, 1024));
@@ -76,6 +77,7 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.sampler.clip_sample = m.getDouble("clip_sample", 0.0, 0.0, 1e6);
   c.blind = m.getBool("blind", false);
   c.prediction = m.getChoice("prediction", {"epsilon", "sample"}, "epsilon");
+  c.keypoint_inputs = m.getChoice("keypoint_inputs", {"raw", "standardized_motion"}, "raw");
   c.makeSchedule();  // validates the schedule
   return c;
 }
@@ -90,6 +92,7 @@ void PolicyNetworkConfig::configureFor(const ObservationSpec& spec) {
     encoder.in_channels(3 * spec.history);
   } else {
     keypoint_features = keypointFeatureDim(spec);
+    keypoint_history = spec.history;
   }
 }
 
@@ -123,6 +126,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "clip_sample" << YAML::Value << sampler.clip_sample;
   out << YAML::Key << "blind" << YAML::Value << blind;
   out << YAML::Key << "prediction" << YAML::Value << prediction;
+  out << YAML::Key << "keypoint_inputs" << YAML::Value << keypoint_inputs;
   out << YAML::EndMap;
   return out.c_str();
 }
@@ -134,6 +138,11 @@ PolicyNetworkImpl::PolicyNetworkImpl(const PolicyNetworkConfig& config)
   if (observation_dim == 0) {
     encoder_ = register_module("encoder", ImageEncoder(config.encoder));
     observation_dim = encoder_->featureDim();
+  } else if (config.keypoint_inputs == "standardized_motion") {
+    TORCH_CHECK(config.keypoint_history >= 1 && observation_dim % config.keypoint_history == 0, "keypoint features (",
+                observation_dim, ") are not a whole number of the ", config.keypoint_history, " history frames");
+    input_mean_ = register_buffer("input_mean", torch::zeros({observation_dim}));
+    input_std_ = register_buffer("input_std", torch::ones({observation_dim}));
   }
   denoiser_ =
       register_module("denoiser", TransformerDenoiser(TransformerDenoiserOptions(config.action_dim, observation_dim)
@@ -167,9 +176,33 @@ torch::Tensor PolicyNetworkImpl::encode(const torch::Tensor& observation) {
   } else {
     TORCH_CHECK(observation.dim() == 2 && observation.size(1) == config_.keypoint_features,
                 "keypoint features must be [batch, ", config_.keypoint_features, "], got ", observation.sizes());
-    features = observation;
+    features = standardizesInputs() ? (keypointMotion(observation) - input_mean_) / input_std_ : observation;
   }
   return config_.blind ? torch::zeros_like(features) : features;
+}
+
+torch::Tensor PolicyNetworkImpl::keypointMotion(const torch::Tensor& features) const {
+  TORCH_CHECK(features.dim() == 2 && features.size(1) == config_.keypoint_features,
+              "keypoint features must be [batch, ", config_.keypoint_features, "], got ", features.sizes());
+  const int64_t history = config_.keypoint_history;
+  if (history == 1) return features;
+  torch::Tensor frames = features.reshape({features.size(0), history, -1});  // newest first
+  torch::Tensor motion = frames.slice(1, 0, history - 1) - frames.slice(1, 1, history);
+  return torch::cat({frames.slice(1, 0, 1), motion}, 1).reshape({features.size(0), -1});
+}
+
+void PolicyNetworkImpl::setInputStatistics(const torch::Tensor& mean, const torch::Tensor& std) {
+  if (!standardizesInputs())
+    throw ConfigError(
+        "this network takes its keypoint features raw (model.keypoint_inputs); it has no input statistics");
+  const int64_t f = input_mean_.size(0);
+  if (mean.dim() != 1 || mean.size(0) != f || std.dim() != 1 || std.size(0) != f)
+    throw InputError("input statistics must have " + std::to_string(f) + " entries each");
+  if (!torch::isfinite(mean).all().item<bool>() || !torch::isfinite(std).all().item<bool>())
+    throw InputError("input statistics hold a non-finite entry");
+  torch::NoGradGuard no_grad;
+  input_mean_.copy_(mean.to(input_mean_.options()));
+  input_std_.copy_(torch::where(std < 1e-6, torch::ones_like(std), std).to(input_std_.options()));
 }
 
 namespace {

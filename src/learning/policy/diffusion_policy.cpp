@@ -41,8 +41,9 @@ struct DiffusionPolicy::Impl {
       const torch::Tensor c = t.to(torch::kFloat).contiguous();
       return Rows(Eigen::Map<const Rows>(c.data_ptr<float>(), c.size(0), c.numel() / c.size(0)));
     };
-    // Image conditionings: the CNN stays in libtorch, once per decision.
-    const torch::Tensor features = isImageConditioning(info.spec.conditioning) ? network->encode(input) : input;
+    // The encoder (the CNN of image conditionings, the keypoint inputs' standardisation) stays in libtorch,
+    // once per decision.
+    const torch::Tensor features = network->encode(input);
     const Rows out = fast->predict(rows(features), rows(noise()), [&](int) { return rows(noise()); });
     return torch::from_blob(const_cast<float*>(out.data()), {out.rows(), out.cols()}, torch::kFloat).clone();
   }

@@ -83,6 +83,27 @@ RestPose trainingRestPose(const DatasetReader& dataset) {
   }
 }
 
+// The keypoint inputs' mean and std over the training rows, for a network that standardises them.
+void setInputStatistics(PolicyNetwork& network, const DatasetReader& dataset, const std::vector<std::int64_t>& rows,
+                        const BatchNormalizer& normalizer) {
+  torch::NoGradGuard no_grad;
+  torch::Tensor sum, sum_squares;
+  constexpr std::size_t kRowsPerRead = 1024;
+  for (std::size_t begin = 0; begin < rows.size(); begin += kRowsPerRead) {
+    const std::vector<std::int64_t> part(
+        rows.begin() + static_cast<std::ptrdiff_t>(begin),
+        rows.begin() + static_cast<std::ptrdiff_t>(std::min(rows.size(), begin + kRowsPerRead)));
+    const torch::Tensor x =
+        network->keypointMotion(normalizer.toTensors(dataset.read(part), torch::kCPU).observation).to(torch::kDouble);
+    sum = sum.defined() ? sum + x.sum(0) : x.sum(0);
+    sum_squares = sum_squares.defined() ? sum_squares + x.pow(2).sum(0) : x.pow(2).sum(0);
+  }
+  const double n = static_cast<double>(rows.size());
+  const torch::Tensor mean = sum / n;
+  const torch::Tensor variance = (sum_squares / n - mean.pow(2)).clamp_min(0.0);
+  network->setInputStatistics(mean.to(torch::kFloat), variance.sqrt().to(torch::kFloat));
+}
+
 double cosineLearningRate(double base, int epoch, int epochs) {
   return base * (1.0 + std::cos(M_PI * static_cast<double>(epoch) / static_cast<double>(epochs))) / 2.0;
 }
@@ -156,8 +177,10 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
         *progress << "checkpoint already has " << info.epochs_done << " of " << options_.epochs << " epochs\n";
       return {info.epochs_done, info.steps, info.training_seconds, info.epoch_losses};
     }
-  } else if (resume && progress) {
-    *progress << "no checkpoint in " << folder_ << " yet; starting from scratch\n";
+  } else {
+    if (resume && progress) *progress << "no checkpoint in " << folder_ << " yet; starting from scratch\n";
+    if (network->standardizesInputs())
+      setInputStatistics(network, dataset_, train_rows, BatchNormalizer(dataset_.normalization(), meta.spec));
   }
   info.software_version = softwareVersion();
   info.spec = meta.spec;

@@ -38,11 +38,18 @@ struct PolicyNetworkConfig {
   // An ablation: the observation is replaced by zeros in training and at run time, so the model can only
   // learn the marginal distribution of the actions. A policy that beats it uses what it sees.
   bool blind = false;
+  // What the keypoints conditioning's observation MLP takes. raw: the feature vector as stored (its values
+  // differ in scale by orders of magnitude; a joint's motion over the history is a difference of a few
+  // hundredths between two nearly equal entries). standardized_motion: the newest frame's features, then
+  // each older frame's difference from the frame after it (the motion), every entry standardised with the
+  // training split's mean and std (the network's input_mean / input_std buffers, set by the trainer).
+  std::string keypoint_inputs = "raw";
 
   // Derived from the observation spec (configureFor), not configured.
   int64_t action_dim = 0;
   int64_t action_tokens = 1;      // one denoiser token per chunk step (the spec's horizon)
   int64_t keypoint_features = 0;  // > 0: keypoints conditioning, no image encoder
+  int64_t keypoint_history = 1;   // frames behind keypoint_features
 
   // Reads the `model:` section; unknown keys are errors. Call configureFor() before building a network.
   static PolicyNetworkConfig fromConfig(const ConfigNode& model);
@@ -58,8 +65,17 @@ class PolicyNetworkImpl : public torch::nn::Module {
 
   // uint8 [B, history, S, S, 3] BGR (as stored, newest first) -> float [B, 3 * history, S, S] in [-1, 1].
   static torch::Tensor prepareImages(const torch::Tensor& images_uint8);
-  // Observation features [B, F]: the CNN's for images [B, C, S, S], the vector itself for keypoints [B, F].
+  // Observation features [B, F]: the CNN's for images [B, C, S, S]; for keypoints [B, F], the vector as
+  // keypoint_inputs says (standardized_motion: keypointMotion, standardised).
   torch::Tensor encode(const torch::Tensor& observation);
+  // keypoint_inputs standardized_motion only. The newest frame's features, then the differences between
+  // consecutive frames of the history (newest first), before standardisation: [B, F] -> [B, F].
+  torch::Tensor keypointMotion(const torch::Tensor& features) const;
+  bool standardizesInputs() const { return input_mean_.defined(); }
+  // The statistics of keypointMotion over the training split, [F] each; an entry whose std is below 1e-6 (a
+  // feature that never changes, such as an empty person slot) gets std 1. Throws InputError on a wrong size
+  // or a non-finite entry, ConfigError when this network does not standardise its inputs.
+  void setInputStatistics(const torch::Tensor& mean, const torch::Tensor& std);
 
   // Training loss on a batch: observation (prepared images or keypoint features), actions [B, D]
   // normalised, mask [B, D] (1 = valid). Diffusion: masked MSE between drawn and predicted noise with t
@@ -80,6 +96,7 @@ class PolicyNetworkImpl : public torch::nn::Module {
   NoiseSchedule schedule_;
   ImageEncoder encoder_{nullptr};
   TransformerDenoiser denoiser_{nullptr};
+  torch::Tensor input_mean_, input_std_;  // standardized_motion only (saved with the weights)
 };
 TORCH_MODULE(PolicyNetwork);
 
