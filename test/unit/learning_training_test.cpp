@@ -308,23 +308,19 @@ TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
   EXPECT_NO_THROW(DiffusionPolicy::load(folder));
 }
 
-TEST(LearningTraining, EigenAndLibtorchInferenceGiveTheSameActions) {
-  // The same checkpoint and seed on both paths: the same noise, the same chunk up to float rounding, and
-  // "auto" picks the Eigen path on the CPU.
-  const std::string folder = fixture().dir + "/inference";
-  fs::remove_all(folder);
-  train(folder, 1, false);
+namespace {
+// The checkpoint in `folder` on the libtorch and the Eigen path with one seed: the same noise, so the same
+// samples up to float rounding, at frames `frames` of the fixture session.
+void expectBothInferencePathsAgree(const std::string& folder, const std::vector<int>& frames) {
   const Session session = Session::open(fixture().session);
   PolicyLoadOptions options;
   options.seed = 3;
   options.inference = "libtorch";
   auto torch_policy = DiffusionPolicy::load(folder, options);
+  EXPECT_EQ(torch_policy->inferenceName(), "libtorch");
   options.inference = "eigen";
   auto eigen_policy = DiffusionPolicy::load(folder, options);
-  options.inference = "auto";
-  EXPECT_EQ(DiffusionPolicy::load(folder, options)->inferenceName(), "eigen");
-  EXPECT_EQ(torch_policy->inferenceName(), "libtorch");
-  for (int t : {10, 20}) {
+  for (int t : frames) {
     const std::vector<PolicyPrediction> a = torch_policy->predictSamples(observationAt(session, t), 3);
     const std::vector<PolicyPrediction> b = eigen_policy->predictSamples(observationAt(session, t), 3);
     ASSERT_EQ(a.size(), b.size());
@@ -333,6 +329,18 @@ TEST(LearningTraining, EigenAndLibtorchInferenceGiveTheSameActions) {
       EXPECT_LT((a[k].dy - b[k].dy).cwiseAbs().maxCoeff(), 1e-3) << "frame " << t << " sample " << k;
     }
   }
+}
+}  // namespace
+
+TEST(LearningTraining, EigenAndLibtorchInferenceGiveTheSameActions) {
+  // The same checkpoint and seed on both paths give the same chunk, and "auto" picks the Eigen path on the CPU.
+  const std::string folder = fixture().dir + "/inference";
+  fs::remove_all(folder);
+  train(folder, 1, false);
+  expectBothInferencePathsAgree(folder, {10, 20});
+  PolicyLoadOptions options;
+  options.inference = "auto";
+  EXPECT_EQ(DiffusionPolicy::load(folder, options)->inferenceName(), "eigen");
   options.inference = "fast";
   EXPECT_THROW(DiffusionPolicy::load(folder, options), ConfigError);
 }
@@ -471,20 +479,7 @@ TEST(LearningTraining, KeypointInputsAreStandardisedWithTheTrainingSplitsStatist
   // Empty person slots never change: centred, not divided by zero.
   EXPECT_GT((stored_std == 1.0).sum().item<int64_t>(), 0);
 
-  const Session session = Session::open(fixture().session);
-  PolicyLoadOptions options;
-  options.seed = 5;
-  options.inference = "libtorch";
-  auto torch_policy = DiffusionPolicy::load(folder, options);
-  options.inference = "eigen";
-  auto eigen_policy = DiffusionPolicy::load(folder, options);
-  const std::vector<PolicyPrediction> a = torch_policy->predictSamples(observationAt(session, 30), 2);
-  const std::vector<PolicyPrediction> b = eigen_policy->predictSamples(observationAt(session, 30), 2);
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t k = 0; k < a.size(); ++k) {
-    EXPECT_LT((a[k].dx - b[k].dx).cwiseAbs().maxCoeff(), 1e-3) << "sample " << k;
-    EXPECT_LT((a[k].dy - b[k].dy).cwiseAbs().maxCoeff(), 1e-3) << "sample " << k;
-  }
+  expectBothInferencePathsAgree(folder, {30});
 }
 
 TEST(LearningTraining, TooSmallDatasetIsAnError) {
