@@ -70,6 +70,7 @@ training:
   threads: 0                   # 0 = OMP_NUM_THREADS
   max_steps_per_epoch: 0       # 0 = the whole training split
   epochs_this_run: 0           # stop after this many epochs (0 = all); continue with --resume
+  max_grad_norm: 0             # > 0: clip each step's gradient to this L2 norm (0 = off; docs/learning.md, section 3)
   progress_interval_s: 0.5
 
 evaluation:

@@ -127,6 +127,28 @@ TEST(LearningTraining, CosineScheduleByHand) {
   EXPECT_NEAR(cosineLearningRate(1e-4, 25, 100), 1e-4 * (1 + std::cos(M_PI / 4)) / 2, 1e-15);
 }
 
+TEST(LearningTraining, GradientClippingChangesTheStepsOnlyWhenOn) {
+  // training.max_grad_norm: read from the configuration, off by default. With a bound far below every
+  // gradient's norm, Adam's steps shrink (the gradient meets its epsilon), so the same seed trains another
+  // network; off, two runs are identical.
+  EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("{}")).max_grad_norm, 0.0);
+  EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("max_grad_norm: 1.5\n")).max_grad_norm, 1.5);
+  EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("max_grad_norm: -1\n")), ConfigError);
+  const DatasetReader reader(fixture().dataset);
+  auto run = [&](const std::string& name, double max_grad_norm) {
+    const std::string folder = fixture().dir + "/" + name;
+    fs::remove_all(folder);
+    TrainerOptions options = quickOptions(2);
+    options.max_grad_norm = max_grad_norm;
+    return Trainer(reader, tinyModel(), options, folder, "").run(false, nullptr).epoch_losses;
+  };
+  const std::vector<double> off = run("clip_off", 0.0);
+  EXPECT_EQ(run("clip_off_again", 0.0), off);
+  const std::vector<double> clipped = run("clip_tiny", 1e-12);
+  ASSERT_EQ(clipped.size(), off.size());
+  EXPECT_NE(clipped.back(), off.back());
+}
+
 TEST(LearningTraining, LossFallsAndCheckpointResumesIdentically) {
   const std::string a = fixture().dir + "/run_a";
   const std::string b = fixture().dir + "/run_b";

@@ -1,6 +1,7 @@
 #include "diffusion_facilitator/learning/training/trainer.h"
 #include "diffusion_facilitator/core/config/software_version.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -52,6 +53,7 @@ const FieldTable<TrainerOptions>& trainerFields() {
                                 .integer<int>("threads", &O::threads, 0, 256)
                                 .integer<std::int64_t>("max_steps_per_epoch", &O::max_steps_per_epoch, 0, INT64_MAX)
                                 .integer<int>("epochs_this_run", &O::epochs_this_run, 0, 100000)
+                                .number("max_grad_norm", &O::max_grad_norm, 0.0, 1e9)
                                 .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
   return table;
 }
@@ -234,6 +236,8 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
         throw InputError("training loss became " + std::to_string(value) + " at epoch " + std::to_string(epoch + 1) +
                          "; lower training.learning_rate (the last checkpoint is intact)");
       loss.backward();
+      if (options_.max_grad_norm > 0.0)
+        torch::nn::utils::clip_grad_norm_(network->parameters(), options_.max_grad_norm);
       optimizer.step();
       loss_sum += value;
       ++steps_this_run;
@@ -253,7 +257,18 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
       }
     }
     info.epochs_done = epoch + 1;
-    info.epoch_losses.push_back(loss_sum / static_cast<double>(steps_per_epoch));
+    const double epoch_loss = loss_sum / static_cast<double>(steps_per_epoch);
+    // A loss that more than doubles from its best epoch is a divergence, not noise: say so while the run
+    // can still be stopped (the checkpoint of this epoch replaces the previous one).
+    if (progress && !info.epoch_losses.empty()) {
+      const double best = *std::min_element(info.epoch_losses.begin(), info.epoch_losses.end());
+      if (epoch_loss > 2.0 * best)
+        *progress << "\nwarning: the loss of epoch " << epoch + 1 << " (" << epoch_loss
+                  << ") is more than twice its best (" << best
+                  << "): the training diverged; train again with a lower training.learning_rate or with "
+                     "training.max_grad_norm (e.g. 1)\n";
+    }
+    info.epoch_losses.push_back(epoch_loss);
     info.training_seconds = seconds_before + std::chrono::duration<double>(Clock::now() - run_start).count();
     network->to(torch::kCPU);  // checkpoints are device-independent
     writeCheckpoint(folder_, info, network, &optimizer);

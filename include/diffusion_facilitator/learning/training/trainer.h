@@ -25,6 +25,10 @@ struct TrainerOptions {
   int threads = 0;                       // 0: libtorch's default (OMP_NUM_THREADS)
   std::int64_t max_steps_per_epoch = 0;  // 0: the whole training split every epoch
   int epochs_this_run = 0;               // stop after this many epochs (0: run to `epochs`); resume later
+  // > 0: each step's gradient is scaled down to at most this L2 norm over all parameters (0: off). A rare
+  // huge gradient then cannot throw the network into a state it does not leave (measured: a diffusion
+  // policy whose loss rose from 0.25 to the trivial 1.0 in its fourth epoch and stayed there).
+  double max_grad_norm = 0.0;
   double progress_interval_s = 0.5;
 
   // Reads the `training:` section; unknown keys are errors.
