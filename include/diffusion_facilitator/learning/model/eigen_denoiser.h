@@ -14,8 +14,9 @@
 //    embeddings are constant biases, and the read-off's timestep and observation parts are computed once
 //    per sample instead of once per chunk step.
 // The result equals the libtorch network in eval mode up to float rounding (the unit test compares them).
-// Nothing here calls libtorch after construction; for image conditionings the CNN encoder stays in libtorch
-// (PolicyNetworkImpl::encode, once per decision) and its output is what predict() and embedObservation take.
+// Nothing here calls libtorch after construction; the encoder stays in libtorch (PolicyNetworkImpl::encode,
+// once per decision: the CNN of image conditionings, the standardisation of keypoint inputs) and its output
+// is what predict() and embedObservation take.
 #pragma once
 
 #include <cstdint>
