@@ -70,7 +70,12 @@ training:
   threads: 0                   # 0 = OMP_NUM_THREADS
   max_steps_per_epoch: 0       # 0 = the whole training split
   epochs_this_run: 0           # stop after this many epochs (0 = all); continue with --resume
-  max_grad_norm: 0             # > 0: clip each step's gradient to this L2 norm (0 = off; docs/learning.md, section 3)
+  # > 0: clip each step's gradient to this L2 norm (0 = off). On: the larger run's musician diffusion policy
+  # diverged without it in its fourth epoch (docs/learning.md, section 3).
+  max_grad_norm: 1
+  # > 0: a moving average of the weights (at most this decay) is what the checkpoint holds. Off: with the
+  # cosine decay to 0 it changed nothing measurable (docs/learning.md, section 3).
+  ema_decay: 0
   progress_interval_s: 0.5
 
 evaluation:

@@ -36,10 +36,11 @@ evaluate:
 styles:
   names: [teacher, musician, music_teacher]
   train_sessions: 3
-  train_seconds: 120      # each; 8 epochs of the three are as many steps as 12 of one 240 s session
+  train_seconds: 120      # each
   heldout_seconds: 180
   seed: 11
-  epochs: 8
+  # 16, not 8: twice the steps took best of 20 at 1 s from 5.87 to 5.47 px (teacher; docs/learning.md, section 2).
+  epochs: 16
   max_steps_per_epoch: 0  # 0: every batch of the training split
   learning_rate: 0.002
   eval_samples: 100

@@ -24,6 +24,7 @@
 #include "diffusion_facilitator/learning/training/batch_tensors.h"
 #include "diffusion_facilitator/learning/training/checkpoint.h"
 #include "diffusion_facilitator/learning/training/trainer.h"
+#include "diffusion_facilitator/learning/training/weight_average.h"
 #include "learning_test_session.h"
 
 using namespace diffusion_facilitator;
@@ -147,6 +148,104 @@ TEST(LearningTraining, GradientClippingChangesTheStepsOnlyWhenOn) {
   const std::vector<double> clipped = run("clip_tiny", 1e-12);
   ASSERT_EQ(clipped.size(), off.size());
   EXPECT_NE(clipped.back(), off.back());
+}
+
+// True when every parameter and buffer of the two networks is bitwise equal.
+bool sameWeights(const PolicyNetwork& a, const PolicyNetwork& b) {
+  const auto pa = a->named_parameters();
+  const auto pb = b->named_parameters();
+  const auto ba = a->named_buffers();
+  const auto bb = b->named_buffers();
+  if (pa.size() != pb.size() || ba.size() != bb.size()) return false;
+  for (const auto& p : pa)
+    if (!pb.find(p.key()) || !torch::equal(p.value(), *pb.find(p.key()))) return false;
+  for (const auto& q : ba)
+    if (!bb.find(q.key()) || !torch::equal(q.value(), *bb.find(q.key()))) return false;
+  return true;
+}
+
+TEST(LearningTraining, WeightAverageByHand) {
+  EXPECT_EQ(averageDecay(0, 0.999), 0.0);                  // the first update makes the average the network
+  EXPECT_DOUBLE_EQ(averageDecay(15, 0.999), 1.0 - 0.125);  // 1 - 16^-0.75
+  EXPECT_EQ(averageDecay(100000000, 0.999), 0.999);
+  EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("{}")).ema_decay, 0.0);
+  EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("ema_decay: 1\n")), ConfigError);
+
+  PolicyNetworkConfig model = tinyModel();
+  model.configureFor(DatasetReader(fixture().dataset).metadata().spec);
+  torch::manual_seed(1);
+  PolicyNetwork average(model);
+  torch::manual_seed(2);
+  PolicyNetwork network(model);
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& b : network->buffers()) b.add_(1);  // buffers that differ, to see them copied
+  }
+  PolicyNetwork before(model);
+  copyWeights(before, average);
+  ASSERT_TRUE(sameWeights(before, average));
+  updateAverage(average, network, 0.25);
+  const auto was = before->named_parameters();
+  const auto now = network->named_parameters();
+  for (const auto& p : average->named_parameters()) {
+    const torch::Tensor expected = 0.25 * *was.find(p.key()) + 0.75 * *now.find(p.key());
+    EXPECT_TRUE(torch::allclose(p.value(), expected, 1e-6, 1e-7)) << p.key();
+  }
+  const auto buffers = network->named_buffers();
+  for (const auto& b : average->named_buffers())
+    EXPECT_TRUE(torch::equal(b.value(), *buffers.find(b.key()))) << b.key();
+}
+
+TEST(LearningTraining, WeightAverageIsTheCheckpointsWeightsAndResumesIdentically) {
+  const DatasetReader reader(fixture().dataset);
+  auto run = [&](const std::string& name, double ema_decay, int epochs_this_run, bool resume) {
+    const std::string folder = fixture().dir + "/" + name;
+    if (!resume) fs::remove_all(folder);
+    TrainerOptions options = quickOptions(4);
+    options.ema_decay = ema_decay;
+    options.epochs_this_run = epochs_this_run;
+    Trainer(reader, tinyModel(), options, folder, "").run(resume, nullptr);
+    return folder;
+  };
+  const std::string plain = run("ema_off", 0.0, 0, false);
+  const std::string averaged = run("ema_on", 0.9, 0, false);
+  const std::string resumed = run("ema_resumed", 0.9, 2, false);
+  run("ema_resumed", 0.9, 0, true);
+
+  const CheckpointInfo info = readCheckpointInfo(averaged);
+  EXPECT_EQ(info.training_weights_file, "training_e0004.pt");
+  EXPECT_EQ(listing(averaged),
+            (std::vector<std::string>{"checkpoint.yaml", "model_e0004.pt", "optimizer_e0004.pt", "training_e0004.pt"}));
+  EXPECT_TRUE(readCheckpointInfo(plain).training_weights_file.empty());
+  auto load = [&](const std::string& folder, bool training) {
+    PolicyNetwork network(info.model);
+    if (training)
+      loadTrainingWeights(folder, readCheckpointInfo(folder), network);
+    else
+      loadCheckpointWeights(folder, readCheckpointInfo(folder), network);
+    return network;
+  };
+  // The average leaves the optimisation as it was: its training weights are those of the run without it.
+  EXPECT_TRUE(sameWeights(load(averaged, true), load(plain, false)));
+  EXPECT_FALSE(sameWeights(load(averaged, false), load(averaged, true)));
+  // Interrupted after 2 epochs and resumed: the same average and the same training weights.
+  EXPECT_TRUE(sameWeights(load(resumed, false), load(averaged, false)));
+  EXPECT_TRUE(sameWeights(load(resumed, true), load(averaged, true)));
+  // A damaged training-weights file is named, not loaded.
+  {
+    std::fstream f(fs::path(averaged) / info.training_weights_file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(100);
+    const char byte = static_cast<char>(f.get());
+    f.seekp(100);
+    f.put(static_cast<char>(~byte));
+  }
+  PolicyNetwork network(info.model);
+  try {
+    loadTrainingWeights(averaged, info, network);
+    ADD_FAILURE() << "a corrupt training-weights file loaded";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("training_e0004.pt"), std::string::npos) << e.what();
+  }
 }
 
 TEST(LearningTraining, LossFallsAndCheckpointResumesIdentically) {

@@ -34,9 +34,10 @@ std::string epochFile(const std::string& stem, int epoch) {
   return name;
 }
 
-// The files a save may create: model_eNNNN.pt, optimizer_eNNNN.pt, their .tmp, and the manifest's .tmp.
+// The files a save may create: model_eNNNN.pt, optimizer_eNNNN.pt, training_eNNNN.pt, their .tmp, and the
+// manifest's .tmp.
 bool isOurFile(const std::string& name) {
-  static const std::regex pattern(R"((model|optimizer)_e[0-9]+\.pt(\.tmp)?|checkpoint\.yaml\.tmp)");
+  static const std::regex pattern(R"((model|optimizer|training)_e[0-9]+\.pt(\.tmp)?|checkpoint\.yaml\.tmp)");
   return std::regex_match(name, pattern);
 }
 
@@ -127,6 +128,11 @@ CheckpointInfo readCheckpointInfo(const std::string& folder) {
   // truncation, and loadCheckpointWeights then checks what it can).
   c.weights_sha256 = f["weights_sha256"] ? field<std::string>(f, "weights_sha256", where) : "";
   c.optimizer_sha256 = f["optimizer_sha256"] ? field<std::string>(f, "optimizer_sha256", where) : "";
+  if (f["training_weights"]) {
+    c.training_weights_file = field<std::string>(f, "training_weights", where);
+    c.training_weights_bytes = field<std::uint64_t>(f, "training_weights_bytes", where);
+    c.training_weights_sha256 = field<std::string>(f, "training_weights_sha256", where);
+  }
   const fs::path weights = fs::path(folder) / c.weights_file;
   if (!fs::is_regular_file(weights))
     throw FormatError(weights.string() + ": weights file named by the manifest is missing");
@@ -137,7 +143,7 @@ CheckpointInfo readCheckpointInfo(const std::string& folder) {
 }
 
 void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetwork& network,
-                     torch::optim::Optimizer* optimizer) {
+                     torch::optim::Optimizer* optimizer, PolicyNetwork* training_network) {
   const fs::path root(folder);
   std::vector<std::string> old_files;
   std::vector<fs::path> made;  // temporaries and renamed files of this call, removed if it fails
@@ -157,7 +163,7 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
   if (hasCheckpoint(folder)) {
     try {
       const CheckpointInfo old = readCheckpointInfo(folder);
-      old_files = {old.weights_file, old.optimizer_file};
+      old_files = {old.weights_file, old.optimizer_file, old.training_weights_file};
     } catch (const FormatError&) {
       // An unreadable old manifest is simply replaced.
     }
@@ -202,6 +208,16 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
     info.optimizer_bytes = 0;
     info.optimizer_sha256.clear();
   }
+  if (training_network) {
+    info.training_weights_file = epochFile("training", info.epochs_done);
+    info.training_weights_bytes = saveAtomically(
+        info.training_weights_file, [&](std::ostream& out) { torch::save(*training_network, out); },
+        info.training_weights_sha256);
+  } else {
+    info.training_weights_file.clear();
+    info.training_weights_bytes = 0;
+    info.training_weights_sha256.clear();
+  }
 
   YAML::Emitter out;
   out << YAML::BeginMap;
@@ -236,6 +252,11 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
     out << YAML::Key << "optimizer_bytes" << YAML::Value << info.optimizer_bytes;
     out << YAML::Key << "optimizer_sha256" << YAML::Value << info.optimizer_sha256;
   }
+  if (!info.training_weights_file.empty()) {
+    out << YAML::Key << "training_weights" << YAML::Value << info.training_weights_file;
+    out << YAML::Key << "training_weights_bytes" << YAML::Value << info.training_weights_bytes;
+    out << YAML::Key << "training_weights_sha256" << YAML::Value << info.training_weights_sha256;
+  }
   out << YAML::EndMap;
   out << YAML::EndMap;
   try {
@@ -248,16 +269,25 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
   std::error_code ec;
   for (fs::directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    if (name == info.weights_file || name == info.optimizer_file || !(isOurFile(name) || isOld(name))) continue;
+    if (name == info.weights_file || name == info.optimizer_file || name == info.training_weights_file ||
+        !(isOurFile(name) || isOld(name)))
+      continue;
     std::error_code rm;
     if (fs::is_regular_file(it->symlink_status(rm))) fs::remove(it->path(), rm);
   }
 }
 
-void loadCheckpointWeights(const std::string& folder, const CheckpointInfo& info, PolicyNetwork& network,
-                           torch::optim::Optimizer* optimizer) {
-  const fs::path weights = fs::path(folder) / info.weights_file;
-  verifySha256(weights, info.weights_sha256, "weights");
+namespace {
+
+// Loads `file` of the checkpoint in `folder` into `network`, after checking its size and sha256; the stored
+// shapes must be those the network's settings make.
+void loadWeightsFile(const std::string& folder, const std::string& file, std::uint64_t bytes, const std::string& sha256,
+                     PolicyNetwork& network) {
+  const fs::path weights = fs::path(folder) / file;
+  if (!fs::is_regular_file(weights) || fs::file_size(weights) != bytes)
+    throw FormatError(weights.string() + ": weights file missing or truncated (the manifest says " +
+                      std::to_string(bytes) + " bytes)");
+  verifySha256(weights, sha256, "weights");
   // torch::load replaces each tensor with the stored one whatever its shape, so weights made with other
   // sizes (an edited model section in checkpoint.yaml) would load and fail later inside libtorch with an
   // internal assertion. The shapes the manifest's settings make are compared after loading.
@@ -288,6 +318,13 @@ void loadCheckpointWeights(const std::string& folder, const CheckpointInfo& info
                       (loaded ? shapeText(loaded->sizes().vec()) : std::string("missing")) + ", the settings make " +
                       shapeText(shape) + " (was the model section edited? restore it or retrain)");
   }
+}
+
+}  // namespace
+
+void loadCheckpointWeights(const std::string& folder, const CheckpointInfo& info, PolicyNetwork& network,
+                           torch::optim::Optimizer* optimizer) {
+  loadWeightsFile(folder, info.weights_file, info.weights_bytes, info.weights_sha256, network);
   if (!optimizer) return;
   if (info.optimizer_file.empty())
     throw FormatError(folder + ": the checkpoint holds no optimiser state to resume from");
@@ -300,6 +337,14 @@ void loadCheckpointWeights(const std::string& folder, const CheckpointInfo& info
   } catch (const c10::Error& e) {
     throw FormatError(opt.string() + ": cannot load the optimiser state: " + std::string(e.what_without_backtrace()));
   }
+}
+
+void loadTrainingWeights(const std::string& folder, const CheckpointInfo& info, PolicyNetwork& network) {
+  if (info.training_weights_file.empty())
+    loadWeightsFile(folder, info.weights_file, info.weights_bytes, info.weights_sha256, network);
+  else
+    loadWeightsFile(folder, info.training_weights_file, info.training_weights_bytes, info.training_weights_sha256,
+                    network);
 }
 
 }  // namespace diffusion_facilitator

@@ -17,6 +17,7 @@
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/learning/training/batch_tensors.h"
 #include "diffusion_facilitator/learning/training/checkpoint.h"
+#include "diffusion_facilitator/learning/training/weight_average.h"
 
 namespace diffusion_facilitator {
 namespace {
@@ -54,6 +55,7 @@ const FieldTable<TrainerOptions>& trainerFields() {
                                 .integer<std::int64_t>("max_steps_per_epoch", &O::max_steps_per_epoch, 0, INT64_MAX)
                                 .integer<int>("epochs_this_run", &O::epochs_this_run, 0, 100000)
                                 .number("max_grad_norm", &O::max_grad_norm, 0.0, 1e9)
+                                .number("ema_decay", &O::ema_decay, 0.0, 0.999999)
                                 .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
   return table;
 }
@@ -136,6 +138,12 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   PolicyNetwork network(model);
   network->to(device);
   torch::optim::Adam optimizer(network->parameters(), torch::optim::AdamOptions(options_.learning_rate));
+  // The weight average (training.ema_decay), saved as the checkpoint's weights; null when off.
+  PolicyNetwork average{nullptr};
+  if (options_.ema_decay > 0.0) {
+    average = PolicyNetwork(model);
+    average->to(device);
+  }
   if (hasCheckpoint(folder_)) {
     if (!resume)
       throw ConfigError(folder_ +
@@ -172,8 +180,11 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
                         ": the checkpoint's model section differs from the configured one; resume with the "
                         "same model settings:\n" +
                         info.model.toYaml());
+    // The weights file holds the average where one was kept; training continues from the optimised weights.
     loadCheckpointWeights(folder_, info, network, &optimizer);
     network->to(device);
+    if (average) copyWeights(average, network);
+    loadTrainingWeights(folder_, info, network);
     if (info.epochs_done >= options_.epochs) {
       if (progress)
         *progress << "checkpoint already has " << info.epochs_done << " of " << options_.epochs << " epochs\n";
@@ -183,6 +194,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     if (resume && progress) *progress << "no checkpoint in " << folder_ << " yet; starting from scratch\n";
     if (network->standardizesInputs())
       setInputStatistics(network, dataset_, train_rows, BatchNormalizer(dataset_.normalization(), meta.spec));
+    if (average) copyWeights(average, network);
   }
   info.software_version = softwareVersion();
   info.spec = meta.spec;
@@ -239,6 +251,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
       if (options_.max_grad_norm > 0.0)
         torch::nn::utils::clip_grad_norm_(network->parameters(), options_.max_grad_norm);
       optimizer.step();
+      if (average) updateAverage(average, network, averageDecay(info.steps, options_.ema_decay));
       loss_sum += value;
       ++steps_this_run;
       ++info.steps;
@@ -271,7 +284,13 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     info.epoch_losses.push_back(epoch_loss);
     info.training_seconds = seconds_before + std::chrono::duration<double>(Clock::now() - run_start).count();
     network->to(torch::kCPU);  // checkpoints are device-independent
-    writeCheckpoint(folder_, info, network, &optimizer);
+    if (average) {
+      average->to(torch::kCPU);
+      writeCheckpoint(folder_, info, average, &optimizer, &network);
+      average->to(device);
+    } else {
+      writeCheckpoint(folder_, info, network, &optimizer);
+    }
     network->to(device);
     if (progress) *progress << "\n";
   }

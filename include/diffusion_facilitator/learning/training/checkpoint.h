@@ -7,6 +7,8 @@
 //                            save, never read, and removed by the next successful save.
 //   model_e<epoch>.pt        weights (torch::save of the PolicyNetwork)
 //   optimizer_e<epoch>.pt    Adam state, for resuming
+//   training_e<epoch>.pt     with training.ema_decay only: the optimised weights, for resuming (model_e* then
+//                            holds their moving average, the weights a policy uses)
 // Files of older epochs are removed only after the new manifest is in place, so an interruption at any
 // moment leaves the previous checkpoint usable.
 #pragma once
@@ -58,19 +60,28 @@ struct CheckpointInfo {
   std::string optimizer_file;
   std::uint64_t optimizer_bytes = 0;
   std::string optimizer_sha256;
+  // With a weight average (training.ema_decay > 0) the weights file holds the average and this one the
+  // optimised weights that training continues from; empty otherwise (the weights file is both).
+  std::string training_weights_file;
+  std::uint64_t training_weights_bytes = 0;
+  std::string training_weights_sha256;
 };
 
 bool hasCheckpoint(const std::string& folder);
 // Throws FormatError naming the folder and what is wrong (missing, malformed, truncated files).
 CheckpointInfo readCheckpointInfo(const std::string& folder);
-// Saves weights and (if given) optimiser state, then the manifest; fills the file fields of `info`. A failure
+// Saves weights, (if given) optimiser state and (if given) the optimised weights of a run that keeps a weight
+// average in `network`, then the manifest; fills the file fields of `info`. A failure
 // (disk full, permissions, a failed rename) removes this call's temporaries and files, leaves the previous
 // checkpoint as it was, and throws FormatError naming the folder.
 void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetwork& network,
-                     torch::optim::Optimizer* optimizer);
+                     torch::optim::Optimizer* optimizer, PolicyNetwork* training_network = nullptr);
 // Loads the weights (and optimiser state, if given) named by `info`, after checking their sha256 against the
 // manifest. Throws FormatError naming the file for a corrupt file or weights that do not fit the network.
 void loadCheckpointWeights(const std::string& folder, const CheckpointInfo& info, PolicyNetwork& network,
                            torch::optim::Optimizer* optimizer = nullptr);
+// Loads the weights training continues from: the manifest's training weights where it names them, else the
+// weights file. Checked as loadCheckpointWeights checks.
+void loadTrainingWeights(const std::string& folder, const CheckpointInfo& info, PolicyNetwork& network);
 
 }  // namespace diffusion_facilitator

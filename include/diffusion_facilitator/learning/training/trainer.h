@@ -29,6 +29,9 @@ struct TrainerOptions {
   // huge gradient then cannot throw the network into a state it does not leave (measured: a diffusion
   // policy whose loss rose from 0.25 to the trivial 1.0 in its fourth epoch and stayed there).
   double max_grad_norm = 0.0;
+  // > 0: a moving average of the weights is kept, with this decay at most (weight_average.h), and saved as
+  // the checkpoint's weights; the optimised weights are saved beside it for resuming (0: off).
+  double ema_decay = 0.0;
   double progress_interval_s = 0.5;
 
   // Reads the `training:` section; unknown keys are errors.
