@@ -1,5 +1,5 @@
 # The main job (scripts/main.sh -> scripts/run-experiment.sh): the paper's experiment at the default size,
-# about 30 minutes on 2 cores after the build (the measured time is in docs/experiment.md). Raise the numbers
+# about 40 minutes on 2 cores after the build (the measured time is in docs/experiment.md). Raise the numbers
 # for a larger run; config/pipeline_paper.yaml is the paper's size.
 #
 # The parts to run: conditionings (part 1) and styles (part 2).
