@@ -180,11 +180,12 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
                         ": the checkpoint's model section differs from the configured one; resume with the "
                         "same model settings:\n" +
                         info.model.toYaml());
-    // The weights file holds the average where one was kept; training continues from the optimised weights.
+    // The weights file holds the average where one was kept; training continues from the optimised weights
+    // (the same file when none was kept, so it is not read twice).
     loadCheckpointWeights(folder_, info, network, &optimizer);
-    network->to(device);
     if (average) copyWeights(average, network);
-    loadTrainingWeights(folder_, info, network);
+    if (!info.training_weights_file.empty()) loadTrainingWeights(folder_, info, network);
+    network->to(device);
     if (info.epochs_done >= options_.epochs) {
       if (progress)
         *progress << "checkpoint already has " << info.epochs_done << " of " << options_.epochs << " epochs\n";
