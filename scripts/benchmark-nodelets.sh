@@ -44,6 +44,6 @@ for nodelets in true false; do
   report="$(grep -a "pose_node: [0-9]* frames, decode" "$log" | tail -2 | head -1 | sed 's/.*pose_node: //; s/\x1b\[0m//g')"
   posed="$(grep -ao "pose_node: [0-9]* frames, decode" "$log" | awk '{ n += $2 } END { print n + 0 }')"
   echo "nodelets:=$nodelets: $published frames captured, $posed through pose_node; capture + pose CPU ${last_cpu:-?} s," \
-    "$(awk -v c="${last_cpu:-0}" -v n="$published" 'BEGIN { printf "%.1f", (n > 0 ? 1000 * c / n : 0) }') ms per frame;" \
+    "$(awk -v c="${last_cpu:-0}" -v n="$published" 'BEGIN { ms = 0; if (n > 0) ms = 1000 * c / n; printf "%.1f", ms }') ms per frame;" \
     "pose_node: $report"
 done
