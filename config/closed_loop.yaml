@@ -5,8 +5,9 @@
 closed_loop:
   self_radius_deg: 20      # detections centred this close to the seat are the robot itself: dropped
   execute_steps: 0         # steps of each chunk executed before the next decision (0: the checkpoint's)
-  samples: 4               # chunks drawn per decision in one batch; the robot executes their mean (1: one
-                           # sample, whose sampling noise the robot then executes step by step)
+  samples: 4               # chunks drawn per decision in one batch (1: one sample, executed as drawn)
+  combine: mean            # how they become the executed chunk: mean (smooth, but it shrinks and blends
+                           # gestures) or coherent (one sample whole: the one that continues the plan under way)
   rest_pull_time_s: 5.0    # time constant of the soft pull toward the rest pose (0: none)
   max_root_offset_deg: 5.7 # the neck stays this close to its rest position (0.1 rad)
   bone_min_ratio: 0.5      # every bone keeps [min, max] x its rest length in the image

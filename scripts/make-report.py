@@ -404,6 +404,28 @@ def section_contingency(run):
     header = ["run", "policy", "split", "turns"] + [f"{what} {who}" for what in ("angle", "share") for who in whos]
     return lines + (table(header, rows) if rows else NO_ROLLOUTS)
 
+def section_invitation_reach(run):
+    """Whether the closed-loop robot reaches toward a quiet candidate where the session's facilitator invited."""
+    lines = ["## Contingency: reach toward the invited candidates", "",
+             f"From rollout_policy ({BY}); at each invitation of the session's (unseen) facilitator, whether a "
+             "wrist moved at least 1.5% of the image width within 1.5 s, to the side of one of the two quietest "
+             "participants (share of invitations, higher is better); beside it the share of control "
+             "moments (1.5 s windows at least 1.5 s away from any invitation) at which it reached at all (a policy that follows the "
+             "invitations reaches more at them than there).", ""]
+    rows = []
+    whos = ("robot", "human", "no_motion")
+    for r in run["rollouts"]:
+        toward = [stat(r, who, "invite_toward_share", "invitation") for who in whos]
+        control = [stat(r, who, "reach_share", "control") for who in whos]
+        if all(x is None for x in toward):
+            continue
+        count = lambda xs: next((int(x["count"]) for x in xs if x is not None), "–")  # noqa: E731
+        rows.append([r["run"], r["policy"], r["split"], count(toward), count(control)] +
+                    [fmt(x) for x in toward] + [fmt(x) for x in control])
+    header = ["run", "policy", "split", "invitations", "control moments"] + \
+        [f"{what} {who}" for what in ("toward", "control") for who in whos]
+    return lines + (table(header, rows) if rows else NO_ROLLOUTS)
+
 def section_modes(run):
     """Mode coverage at invitations (evaluate_modes): K samples against the four counterfactual futures."""
     lines = ["## Mode coverage at invitations", "",
@@ -568,6 +590,13 @@ def rollout_findings(r, by_key):
         found += [compare("head_toward_share", share, f"{other} rollout",
                           stat(partner(other), "robot", "head_toward_share", "turn_onset"))
                   for other in ("constant_velocity", "random_chunk") if partner(other)]
+        reach = stat(r, "robot", "invite_toward_share", "invitation")
+        if reach is not None:
+            found.append(compare("invite_toward_share", reach, "no_motion",
+                                 stat(r, "no_motion", "invite_toward_share", "invitation")))
+            found += [compare("invite_toward_share", reach, f"{other} rollout",
+                              stat(partner(other), "robot", "invite_toward_share", "invitation"))
+                      for other in ("constant_velocity", "random_chunk") if partner(other)]
     return [f"- {r['policy']} rollout ({r['run']}, {r['split']}): {line}" for line in found if line]
 
 def section_findings(run):
@@ -745,7 +774,7 @@ def main(argv=None):
                              "styles/<style>/eval.csv: nothing to report")
         lines = section_header(run, args.run_dir)
         for section in (section_table1, section_horizon, section_table2, section_distribution, section_contingency,
-                        section_modes, section_shuffled, section_sampler_ablation, section_table3,
+                        section_invitation_reach, section_modes, section_shuffled, section_sampler_ablation, section_table3,
                         section_findings):
             lines += section(run)
         # The report is written last, so a malformed session JSON (read for the figures) leaves no report.

@@ -7,7 +7,9 @@
 //                  [--reference HUMAN_SESSION] [--metrics FILE.csv] [--baseline NAME --dataset FILE.h5]
 //                  [--config config/closed_loop.yaml] [--set closed_loop.key=value] [--overwrite]
 // It prints the generated right wrist's Table II statistics, the robot's joint travel (the generated pose
-// through the retargeter onto the URDF) and how its head follows who takes the floor (head_contingency.h);
+// through the retargeter onto the URDF), how its head follows who takes the floor (head_contingency.h) and
+// whether it reaches toward a quiet participant where the session's facilitator invited one
+// (invitation_reach.h);
 // with --reference (the same session with its human facilitator), the same of the human beside them and the
 // Wasserstein-1 distance of the robot's and of no motion's wrist displacements to the human's. --metrics
 // writes those figures as CSV (policy,who,metric,state,mean,low,high,count) for the experiment's report.
@@ -36,6 +38,7 @@
 #include "diffusion_facilitator/core/evaluation/baseline_policies.h"
 #include "diffusion_facilitator/core/evaluation/distribution_distance.h"
 #include "diffusion_facilitator/core/evaluation/head_contingency.h"
+#include "diffusion_facilitator/core/evaluation/invitation_reach.h"
 #include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 #include "diffusion_facilitator/core/retarget/facilitator_retargeter.h"
@@ -195,6 +198,26 @@ void printHeadContingency(const std::string& who, const std::string& figure_who,
       formatInterval(h.toward_share, 2).c_str());
   figures.add(figure_who, "head_angle_deg", "turn_onset", h.angle_deg);
   figures.add(figure_who, "head_toward_share", "turn_onset", h.toward_share);
+}
+
+// The reach toward the invited candidates (invitation_reach.h); `still` scores a facilitator that never moves
+// on the same windows.
+void printInvitationReach(const std::string& who, const std::string& figure_who, const Session& session,
+                          RolloutFigures& figures, bool still = false) {
+  std::vector<WindowReach> at = reachAtInvitations(session), control = reachAtControlMoments(session);
+  if (at.empty()) return;
+  if (still)
+    for (std::vector<WindowReach>* windows : {&at, &control})
+      for (WindowReach& w : *windows) w = WindowReach{w.time_s};
+  const InvitationReach r = summarizeInvitationReach(at, control);
+  std::printf(
+      "%-28s reach at invitations (first %.1f s, %lld invitations): toward a candidate in %s; at %lld other "
+      "moments it reached in %s\n",
+      who.c_str(), InvitationReachOptions{}.window_s, static_cast<long long>(r.toward_share.count),
+      formatInterval(r.toward_share, 2).c_str(), static_cast<long long>(r.control_share.count),
+      formatInterval(r.control_share, 2).c_str());
+  figures.add(figure_who, "invite_toward_share", "invitation", r.toward_share);
+  figures.add(figure_who, "reach_share", "control", r.control_share);
 }
 
 // The human facilitator of `session` through the same retargeter: what the robot would do if it copied them.
@@ -384,11 +407,14 @@ int rolloutPolicy(int argc, char** argv) {
           .value_or(0.0);
   printHeadContingency("no motion (the rest pose)", "no_motion", stillHeadAtTurnOnsets(robot_turns, rest_head_pan),
                        figures);
+  printInvitationReach("robot (generated, closed loop)", "robot", written, figures);
+  printInvitationReach("no motion (the rest pose)", "no_motion", written, figures, true);
   if (!cli.get("reference").empty()) {
     const Session reference = Session::open(cli.get("reference"));
     printMotion("human facilitator (reference)", humanMotion(reference, retargeter), "human", figures);
     printHeadContingency("human facilitator (reference)", "human",
                          headAtTurnOnsets(reference, retarget_config.geometry), figures);
+    printInvitationReach("human facilitator (reference)", "human", reference, figures);
     printDistanceToReference(written, generated, reference, facilitatorDisplacements(reference, kRWrist, false),
                              figures);
   }

@@ -96,6 +96,10 @@ def rollout_csv(path, policy, offset):
     for who, angle, share in (("robot", 35.5, 0.62), ("human", 20.1, 0.88), ("no_motion", 70.2, 0.10)):
         rows.append(f"{policy},{who},head_angle_deg,turn_onset,{angle},{angle - 5},{angle + 5},8")
         rows.append(f"{policy},{who},head_toward_share,turn_onset,{share},{share - 0.1},{share + 0.1},8")
+    for who, toward, control in (("robot", 0.57, 0.21), ("human", 0.94, 0.12), ("no_motion", 0.0, 0.0)):
+        rows.append(f"{policy},{who},invite_toward_share,invitation,{toward},{max(0, toward - 0.2)},"
+                    f"{min(1, toward + 0.2)},7")
+        rows.append(f"{policy},{who},reach_share,control,{control},{max(0, control - 0.1)},{control + 0.1},30")
     write(path, ROLLOUT_HEADER + "\n" + "\n".join(rows) + "\n")
     return interval(w1, w1 - 0.3, w1 + 0.33, 3)
 
@@ -206,6 +210,7 @@ class MakeReportTest(unittest.TestCase):
         report = (self.run_dir / "report.md").read_text()
         for header in ("| policy | MPJPE px (estimator) |", "| policy | ade@0.5s | fde@0.5s |", "| best_fde@1.0s |",
                        "| robot mean | robot std |", "| robot W1 | no_motion W1 |", "| share robot |",
+                       "| invitations | control moments | toward robot |", "invite_toward_share 0.57",
                        "| deciding frame ms (median) |", "## What the numbers say",
                        "## Mode coverage at invitations", "modes reached: diffusion:policy_keypoints",
                        "## Sampler ablation", "| musician | DDPM M=0 |", "## Does the policy use what it sees?",

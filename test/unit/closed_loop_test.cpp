@@ -8,6 +8,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/policy/chunk_combination.h"
 #include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
 #include "diffusion_facilitator/core/policy/generated_skeleton.h"
 #include "diffusion_facilitator/core/policy/rest_pose.h"
@@ -322,6 +323,75 @@ TEST(ClosedLoopRollout, ExecutesTheMeanOfTheDecisionsSamples) {
   EXPECT_EQ(policy.seen.size(), 3u);  // one batch of three
 }
 
+// A chunk of two joints that moves the first by `speed` px per step in x.
+PolicyPrediction movingChunk(float speed, int steps = 4) {
+  PolicyPrediction p = zeroPrediction({kRWrist, kLWrist}, steps);
+  for (int s = 0; s < steps; ++s) p.dx(s, 0) = speed * static_cast<float>(s + 1);
+  return p;
+}
+
+TEST(ChunkCombination, MeanMedoidAndNearestToThePreviousPlan) {
+  const std::vector<PolicyPrediction> samples = {movingChunk(1.0f), movingChunk(4.0f), movingChunk(-3.0f)};
+  // The mean moves 2/3 px per step: smaller than two of the three samples.
+  const PolicyPrediction mean = combineChunks(samples, ChunkCombination::kMean, nullptr);
+  EXPECT_FLOAT_EQ(mean.dx(3, 0), 8.0f / 3.0f);
+  // Without a plan: the sample nearest the mean (1 px per step), whole.
+  EXPECT_FLOAT_EQ(combineChunks(samples, ChunkCombination::kCoherent, nullptr).dx(3, 0), 4.0f);
+  // With a plan of 3.5 px per step over two rows: the 4 px sample, though the plan is shorter than the chunks.
+  const PolicyPrediction plan = movingChunk(3.5f, 2);
+  EXPECT_FLOAT_EQ(combineChunks(samples, ChunkCombination::kCoherent, &plan).dx(3, 0), 16.0f);
+  const PolicyPrediction backwards = movingChunk(-2.0f, 3);
+  EXPECT_FLOAT_EQ(combineChunks(samples, ChunkCombination::kCoherent, &backwards).dx(3, 0), -12.0f);
+  // One sample is itself, whatever the combination; an empty plan is no plan.
+  const PolicyPrediction empty_plan = movingChunk(1.0f, 0);
+  EXPECT_FLOAT_EQ(combineChunks({samples[1]}, ChunkCombination::kMean, nullptr).dx(3, 0), 16.0f);
+  EXPECT_FLOAT_EQ(combineChunks(samples, ChunkCombination::kCoherent, &empty_plan).dx(3, 0), 4.0f);
+  EXPECT_DOUBLE_EQ(chunkDistance(samples[0], samples[1], 2), 9.0 + 36.0);
+
+  EXPECT_THROW(combineChunks({}, ChunkCombination::kMean, nullptr), InputError);
+  EXPECT_THROW(combineChunks({movingChunk(1.0f), movingChunk(1.0f, 5)}, ChunkCombination::kMean, nullptr), InputError);
+  PolicyPrediction other_joints = movingChunk(1.0f, 2);
+  other_joints.joints = {kRElbow, kLWrist};
+  EXPECT_THROW(combineChunks(samples, ChunkCombination::kCoherent, &other_joints), InputError);
+}
+
+TEST(ClosedLoopRollout, CoherentCombinationKeepsExecutingOneSamplesMotion) {
+  // Each decision draws samples moving the wrist 0.5, 1 and 1.5 px per step, in an order that rotates from
+  // one decision to the next. Coherent executes one sample whole: the medoid (1 px) at the first decision,
+  // then always the sample that continues it, wherever in the batch it is drawn.
+  class RotatingPolicy : public ScriptedPolicy {
+   public:
+    RotatingPolicy() : ScriptedPolicy(Conditioning::kKeypoints, 0.5f) {}
+    std::vector<PolicyPrediction> predictSamples(const PolicyObservation& o, int count) override {
+      std::vector<PolicyPrediction> out;
+      for (int k = 0; k < count; ++k) {
+        PolicyPrediction p = predict(o);
+        p.dx *= static_cast<float>(1 + (k + decisions) % count);
+        out.push_back(p);
+      }
+      ++decisions;
+      return out;
+    }
+    int decisions = 0;
+  } policy;
+  ClosedLoopOptions options;
+  options.samples = 3;
+  options.combine = ChunkCombination::kCoherent;
+  options.bounds.rest_pull_time_s = 0.0;
+  ClosedLoopRollout rollout(policy, unboundedRestAt(0.0), options);
+  // The camera's frame is the policy's, so the chunks are not rescaled.
+  double previous_x = rollout.step(cameraFrame(0, {})).facilitator.keypoints[kRWrist].x;
+  for (int f = 1; f < 12; ++f) {
+    const ClosedLoopStep s = rollout.step(cameraFrame(f, {}));
+    EXPECT_NEAR(s.facilitator.keypoints[kRWrist].x - previous_x, 1.0, 1e-3) << "frame " << f;
+    EXPECT_FLOAT_EQ(s.remaining.dx(0, 4), 1.0f) << "frame " << f;
+    previous_x = s.facilitator.keypoints[kRWrist].x;
+  }
+  EXPECT_EQ(policy.decisions, 4);  // every 3 frames
+  rollout.reset();                 // no plan after a reset: the medoid again
+  EXPECT_FLOAT_EQ(rollout.step(cameraFrame(0, {})).remaining.dx(0, 4), 1.0f);
+}
+
 TEST(ClosedLoopRollout, RawConditioningAndBadOptionsAreConfigErrors) {
   ScriptedPolicy raw(Conditioning::kRaw);
   try {
@@ -338,6 +408,10 @@ TEST(ClosedLoopRollout, RawConditioningAndBadOptionsAreConfigErrors) {
   const ClosedLoopOptions read = ClosedLoopOptions::fromConfig(ConfigNode::fromString(
       "self_radius_deg: 10\nrest_pull_time_s: 2\nmax_root_offset_deg: 3\nexecute_steps: 4\nsamples: 6\n"));
   EXPECT_EQ(read.samples, 6);
+  EXPECT_EQ(read.combine, ChunkCombination::kMean);
+  EXPECT_EQ(ClosedLoopOptions::fromConfig(ConfigNode::fromString("combine: coherent\n")).combine,
+            ChunkCombination::kCoherent);
+  EXPECT_THROW(ClosedLoopOptions::fromConfig(ConfigNode::fromString("combine: median\n")), ConfigError);
   EXPECT_NEAR(read.self_radius, 10 * M_PI / 180, 1e-12);
   EXPECT_NEAR(read.bounds.max_root_offset, 3 * M_PI / 180, 1e-12);
   EXPECT_EQ(read.execute_steps, 4);

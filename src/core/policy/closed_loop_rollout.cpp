@@ -19,6 +19,18 @@ void rescale(PolicyPrediction& chunk, const ObservationSpec& spec, int width, in
   chunk.dy *= static_cast<float>(static_cast<double>(height) / spec.frame_height);
 }
 
+// What `remaining` (a chunk re-based to this frame) plans from the next frame on, re-based to it; nullopt
+// when this frame's step was its last.
+std::optional<PolicyPrediction> planFromNextFrame(const PolicyPrediction& remaining) {
+  const Eigen::Index rows = remaining.dx.rows() - 1;
+  if (rows < 1) return std::nullopt;
+  PolicyPrediction plan;
+  plan.joints = remaining.joints;
+  plan.dx = remaining.dx.bottomRows(rows).rowwise() - remaining.dx.row(0);
+  plan.dy = remaining.dy.bottomRows(rows).rowwise() - remaining.dy.row(0);
+  return plan;
+}
+
 }  // namespace
 
 std::string closedLoopUnsupportedReason(Conditioning conditioning) {
@@ -29,12 +41,13 @@ std::string closedLoopUnsupportedReason(Conditioning conditioning) {
 }
 
 ClosedLoopOptions ClosedLoopOptions::fromConfig(const ConfigNode& c) {
-  c.rejectUnknownKeys({"self_radius_deg", "execute_steps", "samples", "rest_pull_time_s", "max_root_offset_deg",
-                       "bone_min_ratio", "bone_max_ratio"});
+  c.rejectUnknownKeys({"self_radius_deg", "execute_steps", "samples", "combine", "rest_pull_time_s",
+                       "max_root_offset_deg", "bone_min_ratio", "bone_max_ratio"});
   ClosedLoopOptions o;
   o.self_radius = c.getDouble("self_radius_deg", o.self_radius / kDeg, 0.0, 90.0) * kDeg;
   o.execute_steps = static_cast<int>(c.getInt("execute_steps", o.execute_steps, 0, 600));
   o.samples = static_cast<int>(c.getInt("samples", o.samples, 1, 256));
+  o.combine = c.getEnum("combine", chunkCombinationNames(), o.combine);
   o.bounds.rest_pull_time_s = c.getDouble("rest_pull_time_s", o.bounds.rest_pull_time_s, 0.0, 1e6);
   o.bounds.max_root_offset = c.getDouble("max_root_offset_deg", o.bounds.max_root_offset / kDeg, 1e-3, 90.0) * kDeg;
   o.bounds.bone_min_ratio = c.getDouble("bone_min_ratio", o.bounds.bone_min_ratio, 1e-3, 1.0);
@@ -67,6 +80,8 @@ void ClosedLoopRollout::reset() {
   if (skeleton_) skeleton_->reset();
   history_.reset();
   scheduler_.reset();
+  executing_.reset();
+  plan_.reset();
 }
 
 std::optional<Person> ClosedLoopRollout::facilitator() const {
@@ -78,26 +93,17 @@ std::optional<Person> ClosedLoopRollout::facilitator() const {
   return p;
 }
 
-// Runs on the scheduler's thread: it touches only the policy and the (fixed) options.
+// Runs on the scheduler's thread: it touches only the policy, the (fixed) options and plan_ (see the header).
 PolicyPrediction ClosedLoopRollout::decide(const PolicyObservation& observation) {
   const PeopleFrame& now = observation.current().people;
-  PolicyPrediction chunk;
-  if (options_.samples <= 1) {
-    chunk = policy_.predict(observation);
-  } else {
-    // The mean of K samples: one sample of a diffusion policy carries its sampling noise into every step the
-    // robot executes; their mean is the smoother conditional mean (at the price of blending distinct modes).
-    const std::vector<PolicyPrediction> samples = policy_.predictSamples(observation, options_.samples);
-    chunk = samples.at(0);
-    for (std::size_t k = 1; k < samples.size(); ++k) {
-      chunk.dx += samples[k].dx;
-      chunk.dy += samples[k].dy;
-    }
-    chunk.dx /= static_cast<float>(samples.size());
-    chunk.dy /= static_cast<float>(samples.size());
-  }
-  rescale(chunk, policy_.spec(), now.image_width, now.image_height);
-  return chunk;
+  std::vector<PolicyPrediction> samples;
+  if (options_.samples <= 1)
+    samples.push_back(policy_.predict(observation));
+  else
+    samples = policy_.predictSamples(observation, options_.samples);
+  // In the camera's pixels, like the plan they are compared with.
+  for (PolicyPrediction& chunk : samples) rescale(chunk, policy_.spec(), now.image_width, now.image_height);
+  return combineChunks(samples, options_.combine, plan_ ? &*plan_ : nullptr);
 }
 
 PeopleFrame ClosedLoopRollout::compose(const PeopleFrame& camera, const Person& generated, int& dropped) const {
@@ -133,17 +139,22 @@ ClosedLoopStep ClosedLoopRollout::step(const PeopleFrame& camera) {
                                                     options_.seat_azimuth, policy_.spec().fps, options_.bounds);
     history_.reset();
     scheduler_.reset();
+    executing_.reset();
   }
   ClosedLoopStep out;
   out.facilitator = *facilitator();
   out.observation = compose(camera, out.facilitator, out.dropped);
   history_.push(ObservedFrame{cv::Mat(), out.observation});
-  ScheduledStep scheduled = scheduler_.step([this] { return history_.observation(); });
+  ScheduledStep scheduled = scheduler_.step([this] {
+    plan_ = executing_ ? planFromNextFrame(*executing_) : std::nullopt;
+    return history_.observation();
+  });
   out.remaining = std::move(scheduled.remaining);
   out.decided = scheduled.decided;
   out.lag_frames = scheduled.lag_frames;
   out.decision_ms = scheduled.decision_ms;
   out.waited = scheduled.waited;
+  executing_ = out.remaining;
   skeleton_->step(out.remaining.joints, out.remaining.dx.row(0).transpose(), out.remaining.dy.row(0).transpose());
   return out;
 }

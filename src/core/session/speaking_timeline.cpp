@@ -27,6 +27,23 @@ std::vector<SpeakingTurn> speakingTurns(const Session& session) {
   return turns;
 }
 
+std::vector<Invitation> sessionInvitations(const Session& session) {
+  const YAML::Node& extra = session.info().extra;
+  if (!extra || !extra["invitations"]) return {};
+  std::vector<Invitation> out;
+  for (const YAML::Node& node : extra["invitations"]) {
+    if (!node["time_s"] || !node["target"] || !node["candidates"] || !node["candidates"].IsSequence())
+      throw FormatError(session.folder() + ": an invitation lacks time_s, target or candidates");
+    Invitation invitation;
+    invitation.time_s = node["time_s"].as<double>();
+    invitation.target = node["target"].as<int>();
+    for (const YAML::Node& c : node["candidates"]) invitation.candidates.push_back(c.as<int>());
+    invitation.right_hand = !node["hand"] || node["hand"].as<std::string>() != "left";
+    out.push_back(invitation);
+  }
+  return out;
+}
+
 std::vector<bool> speakingFrames(const Session& session) {
   const YAML::Node& extra = session.info().extra;
   if (!extra || !extra["speaking_timeline"]) return {};

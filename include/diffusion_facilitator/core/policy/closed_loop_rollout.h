@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "diffusion_facilitator/core/policy/chunk_combination.h"
 #include "diffusion_facilitator/core/policy/chunk_scheduler.h"
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
 #include "diffusion_facilitator/core/policy/generated_skeleton.h"
@@ -31,14 +32,15 @@ struct ClosedLoopOptions {
   double seat_azimuth = 0.0;  // radians, camera convention: where the camera sees the robot's seat
   double self_radius = 0.35;  // radians (20 degrees): a detection centred this close to the seat is the robot
   int execute_steps = 0;      // steps of each chunk executed before the next decision; 0: the checkpoint's
-  int samples = 4;            // chunks drawn per decision (one batch); the robot executes their mean
-  int facilitator_id = 0;     // person id of the generated facilitator
+  int samples = 4;            // chunks drawn per decision (one batch)
+  ChunkCombination combine = ChunkCombination::kMean;  // how they become the executed chunk (chunk_combination.h)
+  int facilitator_id = 0;                              // person id of the generated facilitator
   SkeletonBounds bounds;
 
-  // The `closed_loop:` keys (config/closed_loop.yaml): self_radius_deg, execute_steps, samples, rest_pull_time_s,
-  // max_root_offset_deg, bone_min_ratio, bone_max_ratio. The seat azimuth and id are the caller's (one
-  // parameter shared with the pose tracker and the retargeter). Throws ConfigError for an unknown key or a
-  // value out of range.
+  // The `closed_loop:` keys (config/closed_loop.yaml): self_radius_deg, execute_steps, samples, combine,
+  // rest_pull_time_s, max_root_offset_deg, bone_min_ratio, bone_max_ratio. The seat azimuth and id are the caller's
+  // (one parameter shared with the pose tracker and the retargeter). Throws ConfigError for an unknown key or a value
+  // out of range.
   static ClosedLoopOptions fromConfig(const ConfigNode& section);
 };
 
@@ -84,6 +86,12 @@ class ClosedLoopRollout {
   int execute_steps_ = 1;
   std::unique_ptr<GeneratedSkeleton> skeleton_;  // made at the first frame, for its size
   ObservationHistory history_;
+  // What the chunk being executed still plans, for the coherent combination: `executing_` is this frame's
+  // remaining chunk (main thread); `plan_` is the plan from the frame of the decision in progress, written
+  // when the scheduler asks for an observation and read by that decision. The scheduler asks only when no
+  // decision is in flight and hands the job over under its mutex, so the two never touch it at once.
+  std::optional<PolicyPrediction> executing_;
+  std::optional<PolicyPrediction> plan_;
   ChunkScheduler scheduler_;  // last: its worker stops before the members its decisions use go
 };
 

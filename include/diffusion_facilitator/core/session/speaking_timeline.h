@@ -1,7 +1,8 @@
 // Who speaks when, from a session's `speaking_timeline` (written by the simulator; a real recording has
 // none): the turns, and the frames during which some participant holds the turn, for splitting a session's
 // statistics by state (someone speaking, or silence between turns) and for measuring how the facilitator
-// reacts to who has just taken the floor (head_contingency.h).
+// reacts to who has just taken the floor (head_contingency.h); and the facilitator's invitations of a quiet
+// participant (`invitations`, also the simulator's; invitation_reach.h).
 #pragma once
 
 #include <vector>
@@ -16,6 +17,20 @@ struct SpeakingTurn {
   double end_s = 0.0;
   bool invited = false;  // began after the facilitator's invitation
 };
+
+// An invitation: after a silence nobody broke, the facilitator reached toward one of the two quietest
+// participants (the candidates) and that one took the floor. In a robot-seat session these are the unseen
+// facilitator's, whose discussion the participants follow.
+struct Invitation {
+  double time_s = 0.0;
+  int target = -1;              // seat id of the invited participant
+  std::vector<int> candidates;  // seat ids of the two quietest participants, the target among them
+  bool right_hand = true;
+};
+
+// The session's invitations in the order written; empty if it has none. Throws FormatError for one without
+// time_s, target or candidates.
+std::vector<Invitation> sessionInvitations(const Session& session);
 
 // The timeline's turns in the order written; empty if the session has none. Throws FormatError for a turn
 // without start_s/end_s or with end_s before start_s.
