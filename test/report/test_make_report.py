@@ -188,6 +188,45 @@ def run_script(run_dir):
     return subprocess.run([sys.executable, str(SCRIPT), str(run_dir)], capture_output=True, text=True, timeout=60)
 
 
+class CompareSeedsTest(unittest.TestCase):
+    """scripts/compare-seeds.py: per seed and for the seeds' mean, the paired difference to one policy."""
+
+    def setUp(self):
+        self.folder = tempfile.TemporaryDirectory()
+        self.dir = Path(self.folder.name)
+
+    def tearDown(self):
+        self.folder.cleanup()
+
+    def compare(self, *args):
+        script = SCRIPT.with_name("compare-seeds.py")
+        return subprocess.run([sys.executable, str(script), *map(str, args)], capture_output=True, text=True,
+                              timeout=60)
+
+    def test_seeds_and_their_mean(self):
+        # Best of K is 7 + i + shift on row i against the random chunk's 6.5 + i: the differences are exact.
+        for seed, shift in ((0, 0.0), (1, 1.0)):
+            samples_csv(self.dir / f"seed{seed}.csv", "keypoints", False, shift=shift)
+        result = self.compare("--against", f"{self.dir / 'seed0.csv'}:random_chunk", self.dir / "seed0.csv",
+                              self.dir / "seed1.csv")
+        self.assertEqual(result.returncode, 0, result.stderr)
+        lines = result.stdout.splitlines()
+        self.assertIn("seed0.csv: 8.00; minus random_chunk: 0.50 [0.50, 0.50] on 3 rows (higher)", lines[1])
+        self.assertIn("seed1.csv: 9.00; minus random_chunk: 1.50 [1.50, 1.50] on 3 rows (higher)", lines[2])
+        self.assertEqual("mean over the seeds: 8.50; minus random_chunk: 1.00 [1.00, 1.00] on 3 rows (higher)",
+                         lines[3])
+
+    def test_missing_policy_is_an_error(self):
+        samples_csv(self.dir / "seed0.csv", "keypoints", False)
+        result = self.compare("--against", f"{self.dir / 'seed0.csv'}:mse", self.dir / "seed0.csv")
+        self.assertEqual(result.returncode, 2)
+        self.assertIn("no policy 'mse'", result.stderr)
+        result = self.compare("--against", f"{self.dir / 'seed0.csv'}:random_chunk", "--policy", "none",
+                              self.dir / "seed0.csv")
+        self.assertEqual(result.returncode, 2)
+        self.assertIn("0 policies start with 'none'", result.stderr)
+
+
 class MakeReportTest(unittest.TestCase):
     def setUp(self):
         self.folder = tempfile.TemporaryDirectory()
