@@ -365,15 +365,21 @@ def section_table2(run):
     """Right-wrist displacement statistics of the generated facilitator beside the human's and the paper's."""
     lines = ["## Table II analogue: right-wrist displacement (px/frame)", "",
              f"From rollout_policy ({BY}); whole-session statistics, no interval. training = the training "
-             "session's participants; held-out = a session of another seed.", ""]
+             "session's participants; held-out = a session of another seed. human = the human facilitator's "
+             "estimator keypoints (what the policy was trained on, with the estimator's jitter); truth = the "
+             "same facilitator's clean simulated pose, the like of the robot's generated one (a command "
+             "without estimator noise).", ""]
     rows = []
+    percent = lambda x: "–" if x is None else f"{100 * x:.0f}%"  # noqa: E731
     for r in run["rollouts"]:
-        robot, human = ([stat(r, who, f"wrist_{s}") for s in ("mean", "std", "range")] for who in ("robot", "human"))
-        shares = [ratio(robot[i], human[i]) for i in (0, 1)]
-        rows.append([r["run"], r["policy"], r["split"]] + [fmt(x) for x in robot + human]
-                    + ["–" if x is None else f"{100 * x:.0f}%" for x in shares])
+        robot, human, truth = ([stat(r, who, f"wrist_{s}") for s in ("mean", "std", "range")]
+                               for who in ("robot", "human", "human_gt"))
+        shares = [ratio(robot[i], ref[i]) for ref in (human, truth) for i in (0, 1)]
+        rows.append([r["run"], r["policy"], r["split"]] + [fmt(x) for x in robot + human + truth]
+                    + [percent(x) for x in shares])
     header = ["run", "policy", "split", "robot mean", "robot std", "robot range", "human mean", "human std",
-              "human range", "robot mean / human", "robot std / human"]
+              "human range", "truth mean", "truth std", "truth range", "robot mean / human", "robot std / human",
+              "robot mean / truth", "robot std / truth"]
     lines += table(header, rows) if rows else NO_ROLLOUTS
     return lines + ["Paper Table II (human facilitators):", ""] + table(
         ["style", "mean", "std", "range"], [[s, *v] for s, v in PAPER_TABLE2.items()])
@@ -381,11 +387,14 @@ def section_table2(run):
 def section_distribution(run):
     """Wasserstein-1 distance of the wrist displacement distribution to the human's, beside standing still."""
     lines = ["## Wrist displacement distribution: Wasserstein-1 to the human's (px/frame)", "",
-             f"From rollout_policy ({BY}); mean [95% interval over 1 s blocks]; lower is closer.", ""]
-    rows = [[r["run"], r["policy"], r["split"], state, fmt(stat(r, "robot", "wrist_w1", state), 3),
-             fmt(stat(r, "no_motion", "wrist_w1", state), 3)]
+             f"From rollout_policy ({BY}); mean [95% interval over 1 s blocks]; lower is closer. W1 is to the "
+             "human's estimator keypoints, \"to truth\" to their clean simulated motion.", ""]
+    rows = [[r["run"], r["policy"], r["split"], state] +
+            [fmt(stat(r, who, metric, state), 3) for metric in ("wrist_w1", "wrist_w1_gt") for who in
+             ("robot", "no_motion")]
             for r in run["rollouts"] for state in ("all", "speaking", "silence")]
-    header = ["run", "policy", "split", "state", "robot W1", "no_motion W1"]
+    header = ["run", "policy", "split", "state", "robot W1", "no_motion W1", "robot W1 to truth",
+              "no_motion W1 to truth"]
     return lines + (table(header, rows) if rows else NO_ROLLOUTS)
 
 def section_contingency(run):
@@ -565,13 +574,13 @@ def offline_findings(name, evaluation, samples=None):
             found.append(line + paired_verdict(samples, diffusion, other, metric))
     return [f"- `{name}`: {line}" for line in found]
 
-def within_20_percent(robot, human, what):
-    """Whether the robot's Table II statistic is within 20% of the human's."""
+def within_20_percent(robot, human, what, name="human"):
+    """Whether the robot's Table II statistic is within 20% of the human's (`name`: whose)."""
     share = ratio(robot, human)
     if share is None:
         return None
     verdict = "within 20%" if abs(share - 1) <= 0.2 else "not within 20%"
-    return f"wrist {what} {robot['mean']:.2f} vs human {human['mean']:.2f} ({100 * share:.0f}%): {verdict}"
+    return f"wrist {what} {robot['mean']:.2f} vs {name} {human['mean']:.2f} ({100 * share:.0f}%): {verdict}"
 
 def rollout_findings(r, by_key):
     """One rollout's comparisons: distribution distance, Table II closeness, and (keypoints) head contingency."""
@@ -581,8 +590,13 @@ def rollout_findings(r, by_key):
     if r["policy"] in LEARNED_KEYPOINTS and partner("keypoints_mse"):
         found.append(compare("wrist_w1 robot", w1, "keypoints_mse rollout", stat(partner("keypoints_mse"),
                                                                                   "robot", "wrist_w1"), 3))
-    found += [within_20_percent(stat(r, "robot", f"wrist_{s}"), stat(r, "human", f"wrist_{s}"), s)
-              for s in ("mean", "std")]
+    found += [within_20_percent(stat(r, "robot", f"wrist_{s}"), stat(r, who, f"wrist_{s}"), s, name)
+              for who, name in (("human", "human"), ("human_gt", "truth")) for s in ("mean", "std")]
+    w1_gt = stat(r, "robot", "wrist_w1_gt")
+    found.append(compare("wrist_w1_gt robot", w1_gt, "no_motion", stat(r, "no_motion", "wrist_w1_gt"), 3))
+    if r["policy"] in LEARNED_KEYPOINTS and partner("keypoints_mse"):
+        found.append(compare("wrist_w1_gt robot", w1_gt, "keypoints_mse rollout",
+                             stat(partner("keypoints_mse"), "robot", "wrist_w1_gt"), 3))
     if r["policy"] in LEARNED_KEYPOINTS:
         share = stat(r, "robot", "head_toward_share", "turn_onset")
         found.append(compare("head_toward_share", share, "no_motion",

@@ -11,7 +11,8 @@
 // whether it reaches toward a quiet participant where the session's facilitator invited one
 // (invitation_reach.h);
 // with --reference (the same session with its human facilitator), the same of the human beside them and the
-// Wasserstein-1 distance of the robot's and of no motion's wrist displacements to the human's. --metrics
+// Wasserstein-1 distance of the robot's and of no motion's wrist displacements to the human's, for a
+// simulated reference also to the human's clean (ground-truth) motion. --metrics
 // writes those figures as CSV (policy,who,metric,state,mean,low,high,count) for the experiment's report.
 // --baseline drives the robot with a simple policy instead (a random training chunk, constant velocity or
 // retrieval; core/evaluation/baseline_policies.h), starting from the checkpoint's rest pose: the controls
@@ -161,20 +162,20 @@ WristSample wristSample(const DisplacementAccumulator& acc, int fps, const std::
 // same split by state (someone speaking, silence) where both sessions have a speaking timeline.
 void printDistanceToReference(const Session& robot_session, const DisplacementAccumulator& robot,
                               const Session& human_session, const DisplacementAccumulator& human,
-                              RolloutFigures& figures) {
+                              const std::string& metric, const char* of_whom, RolloutFigures& figures) {
   const int fps = static_cast<int>(std::lround(human_session.info().fps));
   // state: the figures' name of the split ("all", "speaking", "silence"); what: how the printed line says it.
-  const auto print = [&figures](const char* state, const char* what, const WristSample& r, const WristSample& h) {
+  const auto print = [&](const char* state, const char* what, const WristSample& r, const WristSample& h) {
     if (r.values.empty() || h.values.empty()) return;
     const Interval moved = wasserstein1Interval(r.values, r.blocks, h.values, h.blocks);
     const Interval still =
         wasserstein1Interval(std::vector<double>(r.values.size(), 0.0), r.blocks, h.values, h.blocks);
-    figures.add("robot", "wrist_w1", state, moved);
-    figures.add("no_motion", "wrist_w1", state, still);
+    figures.add("robot", metric, state, moved);
+    figures.add("no_motion", metric, state, still);
     std::printf(
-        "right wrist px/frame, Wasserstein-1 to the human's (95%% interval, 1 s blocks)%s: robot %s, "
+        "right wrist px/frame, Wasserstein-1 to the human's %s (95%% interval, 1 s blocks)%s: robot %s, "
         "no motion %s\n",
-        what, formatInterval(moved, 3).c_str(), formatInterval(still, 3).c_str());
+        of_whom, what, formatInterval(moved, 3).c_str(), formatInterval(still, 3).c_str());
   };
   print("all", "", wristSample(robot, fps), wristSample(human, fps));
   const std::vector<bool> robot_speaking = speakingFrames(robot_session),
@@ -416,7 +417,20 @@ int rolloutPolicy(int argc, char** argv) {
                          headAtTurnOnsets(reference, retarget_config.geometry), figures);
     printInvitationReach("human facilitator (reference)", "human", reference, figures);
     printDistanceToReference(written, generated, reference, facilitatorDisplacements(reference, kRWrist, false),
-                             figures);
+                             "wrist_w1", "(estimator keypoints)", figures);
+    // A simulated reference also has the human's clean motion, which is what the robot's generated pose (a
+    // command, with no estimator noise) should be compared with; the estimator adds about 1 px/frame of
+    // jitter to the human's mean (docs/experiment.md).
+    if (reference.hasGroundTruth()) {
+      const DisplacementStats clean = facilitatorDisplacementStats(reference, kRWrist, true);
+      figures.addValue("human_gt", "wrist_mean", clean.mean, clean.pairs);
+      figures.addValue("human_gt", "wrist_std", clean.stddev, clean.pairs);
+      figures.addValue("human_gt", "wrist_range", clean.range(), clean.pairs);
+      std::printf("%-28s right wrist px/frame: mean %5.2f std %5.2f range %6.2f\n", "human facilitator (truth)",
+                  clean.mean, clean.stddev, clean.range());
+      printDistanceToReference(written, generated, reference, facilitatorDisplacements(reference, kRWrist, true),
+                               "wrist_w1_gt", "(ground truth)", figures);
+    }
   }
   if (!metrics_path.empty()) {
     writeFileAtomically(metrics_path, figures.csv());

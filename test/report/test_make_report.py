@@ -88,6 +88,10 @@ def rollout_csv(path, policy, offset):
             f"{policy},robot,wrist_std,all,3.00,,,1798", f"{policy},robot,wrist_range,all,150.0,,,1798",
             f"{policy},human,wrist_mean,all,1.86,,,1798", f"{policy},human,wrist_std,all,4.03,,,1798",
             f"{policy},human,wrist_range,all,141.03,,,1798",
+            f"{policy},human_gt,wrist_mean,all,1.61,,,1798", f"{policy},human_gt,wrist_std,all,2.35,,,1798",
+            f"{policy},human_gt,wrist_range,all,24.87,,,1798",
+            f"{policy},robot,wrist_w1_gt,all,0.512,0.401,0.634,1798",
+            f"{policy},no_motion,wrist_w1_gt,all,0.743,0.645,0.852,1798",
             f"{policy},robot,wrist_w1,all,{w1:.3f},{w1 - 0.3:.3f},{w1 + 0.33:.3f},1798"]
     for state, value in (("speaking", 0.924), ("silence", 1.345)):
         rows.append(f"{policy},robot,wrist_w1,{state},{value},{value - 0.3},{value + 0.3},900")
@@ -250,6 +254,8 @@ class MakeReportTest(unittest.TestCase):
         for header in ("| policy | MPJPE px (estimator) |", "| policy | ade@0.5s | fde@0.5s |", "| best_fde@1.0s |",
                        "| robot mean | robot std |", "| robot W1 | no_motion W1 |", "| share robot |",
                        "| invitations | control moments | toward robot |", "invite_toward_share 0.57",
+                       "| truth mean | truth std | truth range |", "| robot W1 to truth |",
+                       "wrist mean 1.70 vs truth 1.61 (106%): within 20%", "wrist_w1_gt robot 0.512 [0.401, 0.634]",
                        "| deciding frame ms (median) |", "## What the numbers say",
                        "## Mode coverage at invitations", "modes reached: diffusion:policy_keypoints",
                        "## Sampler ablation", "| musician | DDPM M=0 |", "## Does the policy use what it sees?",
