@@ -397,20 +397,34 @@ def section_distribution(run):
               "no_motion W1 to truth"]
     return lines + (table(header, rows) if rows else NO_ROLLOUTS)
 
+CONTINGENCY_WHOS = ("robot", "human", "no_motion")
+
+def contingency_stats(run, first, second):
+    """(rollout, [first of each of CONTINGENCY_WHOS], [second of each]) for every rollout that has either;
+    first and second are (metric, state)."""
+    out = []
+    for r in run["rollouts"]:
+        a, b = ([stat(r, who, *key) for who in CONTINGENCY_WHOS] for key in (first, second))
+        if any(x is not None for x in a + b):
+            out.append((r, a, b))
+    return out
+
+def count_of(stats):
+    """The count of the first statistic present, or '–'."""
+    return next((int(x["count"]) for x in stats if x is not None), "–")
+
 def section_contingency(run):
     """Whether the head turns toward the participant who has just taken the floor."""
     lines = ["## Contingency: head toward the new speaker at turn onsets", "",
              f"From rollout_policy ({BY}); angle = mean absolute angle (deg) between the head direction and the "
              "new speaker over the first second of each turn (lower is better); share = share of turns on which "
              "the head turned toward the new speaker (higher is better).", ""]
-    rows = []
-    whos = ("robot", "human", "no_motion")
-    for r in run["rollouts"]:
-        angle = [stat(r, who, "head_angle_deg", "turn_onset") for who in whos]
-        share = [stat(r, who, "head_toward_share", "turn_onset") for who in whos]
-        turns = next((int(x["count"]) for x in angle + share if x is not None), "–")
-        rows.append([r["run"], r["policy"], r["split"], turns] + [fmt(x, 1) for x in angle] + [fmt(x) for x in share])
-    header = ["run", "policy", "split", "turns"] + [f"{what} {who}" for what in ("angle", "share") for who in whos]
+    rows = [[r["run"], r["policy"], r["split"], count_of(angle + share)] + [fmt(x, 1) for x in angle] +
+            [fmt(x) for x in share]
+            for r, angle, share in contingency_stats(run, ("head_angle_deg", "turn_onset"),
+                                                     ("head_toward_share", "turn_onset"))]
+    header = ["run", "policy", "split", "turns"] + [f"{what} {who}" for what in ("angle", "share")
+                                                    for who in CONTINGENCY_WHOS]
     return lines + (table(header, rows) if rows else NO_ROLLOUTS)
 
 def section_invitation_reach(run):
@@ -418,21 +432,15 @@ def section_invitation_reach(run):
     lines = ["## Contingency: reach toward the invited candidates", "",
              f"From rollout_policy ({BY}); at each invitation of the session's (unseen) facilitator, whether a "
              "wrist moved at least 1.5% of the image width within 1.5 s, to the side of one of the two quietest "
-             "participants (share of invitations, higher is better); beside it the share of control "
-             "moments (1.5 s windows at least 1.5 s away from any invitation) at which it reached at all (a policy that follows the "
-             "invitations reaches more at them than there).", ""]
-    rows = []
-    whos = ("robot", "human", "no_motion")
-    for r in run["rollouts"]:
-        toward = [stat(r, who, "invite_toward_share", "invitation") for who in whos]
-        control = [stat(r, who, "reach_share", "control") for who in whos]
-        if all(x is None for x in toward):
-            continue
-        count = lambda xs: next((int(x["count"]) for x in xs if x is not None), "–")  # noqa: E731
-        rows.append([r["run"], r["policy"], r["split"], count(toward), count(control)] +
-                    [fmt(x) for x in toward] + [fmt(x) for x in control])
+             "participants (share of invitations, higher is better); beside it the share of control moments "
+             "(1.5 s windows at least 1.5 s away from any invitation) at which it reached at all (a policy that "
+             "follows the invitations reaches more at them than there).", ""]
+    rows = [[r["run"], r["policy"], r["split"], count_of(toward), count_of(control)] + [fmt(x) for x in toward] +
+            [fmt(x) for x in control]
+            for r, toward, control in contingency_stats(run, ("invite_toward_share", "invitation"),
+                                                        ("reach_share", "control"))]
     header = ["run", "policy", "split", "invitations", "control moments"] + \
-        [f"{what} {who}" for what in ("toward", "control") for who in whos]
+        [f"{what} {who}" for what in ("toward", "control") for who in CONTINGENCY_WHOS]
     return lines + (table(header, rows) if rows else NO_ROLLOUTS)
 
 def section_modes(run):
