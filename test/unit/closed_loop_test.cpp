@@ -356,9 +356,10 @@ TEST(ChunkCombination, MeanMedoidAndNearestToThePreviousPlan) {
 }
 
 TEST(ClosedLoopRollout, CoherentCombinationKeepsExecutingOneSamplesMotion) {
-  // Each decision draws samples moving the wrist 0.5, 1 and 1.5 px per step, in an order that rotates from
-  // one decision to the next. Coherent executes one sample whole: the medoid (1 px) at the first decision,
-  // then always the sample that continues it, wherever in the batch it is drawn.
+  // Each decision draws samples moving the wrist 0.5, 1 and 3 px per step, in an order that rotates from
+  // one decision to the next. Coherent executes one sample whole: the medoid (1 px, nearest to the mean of
+  // 1.5 px) at the first decision, then always the sample that continues it, wherever in the batch it is
+  // drawn. The mean would move 1.5 px per step, and taking the batch's first sample would change speed.
   class RotatingPolicy : public ScriptedPolicy {
    public:
     RotatingPolicy() : ScriptedPolicy(Conditioning::kKeypoints, 0.5f) {}
@@ -366,7 +367,8 @@ TEST(ClosedLoopRollout, CoherentCombinationKeepsExecutingOneSamplesMotion) {
       std::vector<PolicyPrediction> out;
       for (int k = 0; k < count; ++k) {
         PolicyPrediction p = predict(o);
-        p.dx *= static_cast<float>(1 + (k + decisions) % count);
+        const float scale[] = {1.0f, 2.0f, 6.0f};
+        p.dx *= scale[(k + decisions) % 3];
         out.push_back(p);
       }
       ++decisions;
