@@ -81,6 +81,7 @@ void ClosedLoopRollout::reset() {
   history_.reset();
   scheduler_.reset();
   executing_.reset();
+  const std::lock_guard<std::mutex> lock(plan_mutex_);
   plan_.reset();
 }
 
@@ -93,7 +94,7 @@ std::optional<Person> ClosedLoopRollout::facilitator() const {
   return p;
 }
 
-// Runs on the scheduler's thread: it touches only the policy, the (fixed) options and plan_ (see the header).
+// Runs on the scheduler's thread: it touches only the policy, the (fixed) options and plan_ (under its mutex).
 PolicyPrediction ClosedLoopRollout::decide(const PolicyObservation& observation) {
   const PeopleFrame& now = observation.current().people;
   std::vector<PolicyPrediction> samples;
@@ -103,7 +104,12 @@ PolicyPrediction ClosedLoopRollout::decide(const PolicyObservation& observation)
     samples = policy_.predictSamples(observation, options_.samples);
   // In the camera's pixels, like the plan they are compared with.
   for (PolicyPrediction& chunk : samples) rescale(chunk, policy_.spec(), now.image_width, now.image_height);
-  return combineChunks(samples, options_.combine, plan_ ? &*plan_ : nullptr);
+  std::optional<PolicyPrediction> plan;
+  if (options_.combine == ChunkCombination::kCoherent) {
+    const std::lock_guard<std::mutex> lock(plan_mutex_);
+    plan = plan_;
+  }
+  return combineChunks(samples, options_.combine, plan ? &*plan : nullptr);
 }
 
 PeopleFrame ClosedLoopRollout::compose(const PeopleFrame& camera, const Person& generated, int& dropped) const {
@@ -146,7 +152,9 @@ ClosedLoopStep ClosedLoopRollout::step(const PeopleFrame& camera) {
   out.observation = compose(camera, out.facilitator, out.dropped);
   history_.push(ObservedFrame{cv::Mat(), out.observation});
   ScheduledStep scheduled = scheduler_.step([this] {
-    plan_ = executing_ ? planFromNextFrame(*executing_) : std::nullopt;
+    std::optional<PolicyPrediction> plan = executing_ ? planFromNextFrame(*executing_) : std::nullopt;
+    const std::lock_guard<std::mutex> lock(plan_mutex_);
+    plan_ = std::move(plan);
     return history_.observation();
   });
   out.remaining = std::move(scheduled.remaining);

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -87,10 +88,12 @@ class ClosedLoopRollout {
   std::unique_ptr<GeneratedSkeleton> skeleton_;  // made at the first frame, for its size
   ObservationHistory history_;
   // What the chunk being executed still plans, for the coherent combination: `executing_` is this frame's
-  // remaining chunk (main thread); `plan_` is the plan from the frame of the decision in progress, written
-  // when the scheduler asks for an observation and read by that decision. The scheduler asks only when no
-  // decision is in flight and hands the job over under its mutex, so the two never touch it at once.
+  // remaining chunk (main thread only); `plan_` is the plan from the frame of the latest observation the
+  // scheduler asked for, written then and copied by the decision made from it. A decision left running on
+  // the worker by a reset may still read it when the next one is asked for, hence the mutex (what such a
+  // stale decision returns is discarded).
   std::optional<PolicyPrediction> executing_;
+  std::mutex plan_mutex_;
   std::optional<PolicyPrediction> plan_;
   ChunkScheduler scheduler_;  // last: its worker stops before the members its decisions use go
 };
