@@ -6,7 +6,16 @@
 //   ~actions       actions in the burst (200)
 //   ~stamp_step    seconds between their stamps (0.1)
 //   ~publish_gap   wall seconds between their publications (0.005: 20 x faster than the stamps)
-//   ~jitter        wall seconds of delivery jitter the wall-clock check allows (0.02)
+//   ~block         consecutive actions asking for the same pose before the arms swing (20)
+//   ~jitter        wall seconds of delivery jitter the wall-clock check allows (0.1)
+//
+// Why blocks and a 0.1 s allowance: the node limits its speed by its own clock, the checker only sees when
+// a command arrived, and on a loaded 2-core CI machine a process can be descheduled for tens of
+// milliseconds, so that queued commands arrive bunched (an earlier version swung every action and allowed
+// 0.02 s; it failed once in CI with the node moving at its limit). Holding each pose for a block of 20
+// actions (0.1 s of wall time, 2 s of stamps) keeps the check sharp with the larger allowance: a node that
+// limited by stamp time would cover the whole swing (about 2 rad) within a block, where the wall-clock limit
+// allows 2.5 rad/s x (0.1 + 0.1) s = 0.5 rad.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -30,13 +39,13 @@ namespace {
 
 struct Sample {
   ros::Time stamp;
-  ros::WallTime arrival;
+  ros::WallTime arrival;          // when the subscription received it (before the callback queue)
   std::vector<double> positions;  // in limits order
 };
 
 struct Observed {
   RobotJointLimits limits;
-  double jitter = 0.02;
+  double jitter = 0.1;
   double stamp_step = 0.1;
   ros::WallTime burst_start, burst_end;
   std::vector<Sample> samples;  // the commands that answered the burst's actions
@@ -151,16 +160,22 @@ int main(int argc, char** argv) {
   const int count = pnh.param("actions", 200);
   g->stamp_step = pnh.param("stamp_step", 0.1);
   const double publish_gap = pnh.param("publish_gap", 0.005);
-  g->jitter = pnh.param("jitter", 0.02);
+  const int block = std::max(1, pnh.param("block", 20));
+  g->jitter = pnh.param("jitter", 0.1);
 
   std::mutex mutex;
   std::vector<Sample> received;
-  ros::Subscriber joints =
-      nh.subscribe<sensor_msgs::JointState>("joint_states", 1000, [&](const sensor_msgs::JointStateConstPtr& m) {
-        Sample s{m->header.stamp, ros::WallTime::now(), test::positionsInLimitsOrder(*m, g->limits)};
+  // The receipt time is taken by the transport thread, so a busy callback queue does not bunch arrivals;
+  // without simulated time it is the wall clock.
+  const boost::function<void(const ros::MessageEvent<sensor_msgs::JointState const>&)> on_joints =
+      [&](const ros::MessageEvent<sensor_msgs::JointState const>& event) {
+        const sensor_msgs::JointState& m = *event.getConstMessage();
+        const ros::Time receipt = event.getReceiptTime();
+        Sample s{m.header.stamp, ros::WallTime(receipt.sec, receipt.nsec), test::positionsInLimitsOrder(m, g->limits)};
         std::lock_guard<std::mutex> lock(mutex);
         received.push_back(std::move(s));
-      });
+      };
+  ros::Subscriber joints = nh.subscribe<sensor_msgs::JointState>("joint_states", 1000, on_joints);
   ros::Publisher pub = nh.advertise<diffusion_facilitator::FacilitatorAction>("facilitator_action", 1000);
   ros::AsyncSpinner spinner(1);
   spinner.start();
@@ -177,7 +192,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i <= count; ++i) {
     const ros::Time stamp = origin + ros::Duration(g->stamp_step * i);
     burst_stamps.push_back(stamp);
-    pub.publish(action(i % 2 == 1, stamp));
+    pub.publish(action(((i - 1) / block) % 2 == 0, stamp));
     ros::WallDuration(publish_gap).sleep();
   }
   ros::WallDuration(1.5).sleep();
