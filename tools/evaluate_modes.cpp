@@ -143,9 +143,9 @@ int evaluateModes(int argc, char** argv) {
           tracks.push_back(wristTrack(p));
         const ModeCoverage mc = modeCoverage(tracks, modes);
         scores[i].at.push_back(mc);
-        rows << config.seed << ',' << c.index << ',' << c.frame << ',' << c.drawn.target << ',' << c.drawn.hand << ','
-             << number(mc.separation) << ',' << scores[i].name << ',' << number(mc.coverage) << ','
-             << number(mc.right_hand_share) << ',' << number(mc.between_share);
+        rows << config.seed << ',' << c.index << ',' << c.frame << ',' << c.drawn.target << ','
+             << (c.drawn.right_hand ? 0 : 1) << ',' << number(mc.separation) << ',' << scores[i].name << ','
+             << number(mc.coverage) << ',' << number(mc.right_hand_share) << ',' << number(mc.between_share);
         for (int r : mc.reached) rows << ',' << r;
         rows << '\n';
       }

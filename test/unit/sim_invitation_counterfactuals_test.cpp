@@ -44,7 +44,7 @@ TEST(InvitationCounterfactuals, TheDrawnChoiceReproducesTheSessionAndTheHandsDif
     EXPECT_EQ(c.observed.size(), 4u);
     EXPECT_EQ(c.observed.back().frame_index, c.frame);
     const int drawn_candidate = c.drawn.target == c.drawn.candidates[0] ? 0 : 1;
-    const auto& same = c.futures[static_cast<std::size_t>(drawn_candidate * 2 + c.drawn.hand)];
+    const auto& same = c.futures[static_cast<std::size_t>(drawn_candidate * 2 + (c.drawn.right_hand ? 0 : 1))];
     ASSERT_EQ(same.size(), 30u);
     for (std::size_t s = 0; s < same.size(); ++s)
       EXPECT_EQ(same[s][kRWrist].x, truth[static_cast<std::size_t>(c.frame) + 1 + s][kRWrist].x);

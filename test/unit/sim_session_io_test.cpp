@@ -90,6 +90,43 @@ TEST(SpeakingTimeline, FramesDuringTurnsAreSpeakingTheRestSilence) {
   fs::remove_all(dir);
 }
 
+TEST(SpeakingTimeline, TheSimulatorsTurnsAndInvitationsReadBackAsWritten) {
+  // The simulator writes its records through the readers' own format (speakingTimelineYaml,
+  // invitationsYaml): what a session says is exactly what the simulator drew.
+  const fs::path dir = tempDir("records");
+  ConfigNode cfg;
+  cfg.set("duration_s", "90");
+  cfg.set("discussion.invite_pause_prob", "0.8");
+  const SimulatorConfig c = loadSimulatorConfig(cfg);
+  Simulator sim(c);
+  SessionWriter w(dir.string(), SessionWriterOptions{});
+  while (!sim.done()) {
+    const SimFrame& f = sim.step();
+    w.writeFrame(f.keypoints, &f.truth, nullptr);
+  }
+  w.finish(sim.sessionInfo("records"));
+  const Session s = Session::open(dir.string());
+  const std::vector<SpeakingTurn> drawn_turns = sim.timeline(), turns = speakingTurns(s);
+  ASSERT_EQ(turns.size(), drawn_turns.size());
+  for (std::size_t i = 0; i < turns.size(); ++i) {
+    EXPECT_EQ(turns[i].speaker, drawn_turns[i].speaker);
+    EXPECT_DOUBLE_EQ(turns[i].start_s, drawn_turns[i].start_s);
+    EXPECT_DOUBLE_EQ(turns[i].end_s, drawn_turns[i].end_s);
+    EXPECT_EQ(turns[i].invited, drawn_turns[i].invited);
+  }
+  const std::vector<Invitation>& drawn = sim.invites();
+  const std::vector<Invitation> invitations = sessionInvitations(s);
+  ASSERT_GE(drawn.size(), 2u);
+  ASSERT_EQ(invitations.size(), drawn.size());
+  for (std::size_t i = 0; i < drawn.size(); ++i) {
+    EXPECT_DOUBLE_EQ(invitations[i].time_s, drawn[i].time_s);
+    EXPECT_EQ(invitations[i].target, drawn[i].target);
+    EXPECT_EQ(invitations[i].candidates, drawn[i].candidates);
+    EXPECT_EQ(invitations[i].right_hand, drawn[i].right_hand);
+  }
+  fs::remove_all(dir);
+}
+
 TEST(SessionWriter, FramesMustComeInOrderWithWhatWasAnnounced) {
   const fs::path dir = tempDir("order");
   SessionWriterOptions o;

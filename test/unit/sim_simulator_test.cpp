@@ -206,10 +206,10 @@ TEST(Simulator, FacilitatorLooksAtTheSpeakerNodsAndInvites) {
   // Invitations happen, go to one of the two quietest, and both choices are used.
   const auto& invites = sim.invites();
   ASSERT_GE(invites.size(), 6u);
-  std::set<int> hands;
+  std::set<bool> hands;
   int first = 0, second = 0;
-  for (const InviteEvent& e : invites) {
-    hands.insert(e.hand);
+  for (const Invitation& e : invites) {
+    hands.insert(e.right_hand);
     EXPECT_TRUE(e.target == e.candidates[0] || e.target == e.candidates[1]);
     (e.target == e.candidates[0] ? first : second)++;
   }
@@ -218,7 +218,7 @@ TEST(Simulator, FacilitatorLooksAtTheSpeakerNodsAndInvites) {
   EXPECT_GT(second, 0);
   // Invited turns are in the timeline.
   int invited_turns = 0;
-  for (const Turn& t : sim.timeline()) invited_turns += t.invited ? 1 : 0;
+  for (const SpeakingTurn& t : sim.timeline()) invited_turns += t.invited ? 1 : 0;
   EXPECT_GT(invited_turns, 0);
 }
 

@@ -7,6 +7,35 @@
 
 namespace diffusion_facilitator {
 
+YAML::Node speakingTimelineYaml(const std::vector<SpeakingTurn>& turns) {
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (const SpeakingTurn& turn : turns) {
+    YAML::Node n(YAML::NodeType::Map);
+    n["speaker"] = turn.speaker;
+    n["start_s"] = turn.start_s;
+    n["end_s"] = turn.end_s;
+    n["invited"] = turn.invited;
+    n.SetStyle(YAML::EmitterStyle::Flow);
+    list.push_back(n);
+  }
+  return list;
+}
+
+YAML::Node invitationsYaml(const std::vector<Invitation>& invitations) {
+  YAML::Node list(YAML::NodeType::Sequence);
+  for (const Invitation& invitation : invitations) {
+    YAML::Node n(YAML::NodeType::Map);
+    n["time_s"] = invitation.time_s;
+    n["target"] = invitation.target;
+    n["candidates"] = YAML::Node(YAML::NodeType::Sequence);
+    for (const int c : invitation.candidates) n["candidates"].push_back(c);
+    n["hand"] = invitation.right_hand ? "right" : "left";
+    n.SetStyle(YAML::EmitterStyle::Flow);
+    list.push_back(n);
+  }
+  return list;
+}
+
 std::vector<SpeakingTurn> speakingTurns(const Session& session) {
   const YAML::Node& extra = session.info().extra;
   if (!extra || !extra["speaking_timeline"]) return {};

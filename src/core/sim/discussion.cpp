@@ -104,8 +104,8 @@ void Discussion::step(double t, double dt) {
   }
 }
 
-std::vector<Turn> Discussion::timeline(double now) const {
-  std::vector<Turn> out = turns_;
+std::vector<SpeakingTurn> Discussion::timeline(double now) const {
+  std::vector<SpeakingTurn> out = turns_;
   if (!out.empty() && state_.speaker >= 0) out.back().end_s = std::min(out.back().end_s, now);
   return out;
 }

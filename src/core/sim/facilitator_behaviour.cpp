@@ -24,28 +24,28 @@ void FacilitatorBehaviour::act(double t, Discussion& discussion, const SceneView
       const double sa = discussion.spokenSeconds(a), sb = discussion.spokenSeconds(b);
       return sa != sb ? sa < sb : a < b;
     });
-    InviteEvent e;
+    Invitation e;
     e.time_s = t;
-    e.candidates[0] = ids[0];
-    e.candidates[1] = ids.size() > 1 ? ids[1] : ids[0];
+    e.candidates = {ids[0], ids.size() > 1 ? ids[1] : ids[0]};
     e.target = chance(0.5) ? e.candidates[0] : e.candidates[1];
-    e.hand = chance(0.5) ? 0 : 1;
+    int hand = chance(0.5) ? 0 : 1;  // the arm's index: 0 right, 1 left
     if (static_cast<int>(invites_.size()) == discussion_.force_invite_index) {
-      e.target = e.candidates[discussion_.force_invite_candidate];
-      e.hand = discussion_.force_invite_hand;
+      e.target = e.candidates[static_cast<std::size_t>(discussion_.force_invite_candidate)];
+      hand = discussion_.force_invite_hand;
     }
+    e.right_hand = hand == 0;
     // Reach from the shoulder toward the invited person's seat, palm up at chest height.
     const Eigen::Vector3d to = view.seatOf(e.target) - seat_.origin;
     Eigen::Vector3d dir(to.dot(seat_.forward), to.dot(seat_.right), 0.0);
     dir.normalize();
-    const Eigen::Vector3d shoulder = shoulderLocal(e.hand, shape_);
+    const Eigen::Vector3d shoulder = shoulderLocal(hand, shape_);
     const double reach = style_.invite_reach_m * uniform(0.85, 1.1);
     Eigen::Vector3d target = shoulder + dir * reach;
     target.x() = std::max(target.x(), 0.22);
     target.z() = shape_.torso_length - uniform(0.12, 0.22);
     const double move = uniform(0.45, 0.7);
-    arms_[e.hand].push({target, move, uniform(0.8, 1.4)});
-    arms_[e.hand].pushReturn(uniform(0.6, 0.9));
+    arms_[hand].push({target, move, uniform(0.8, 1.4)});
+    arms_[hand].pushReturn(uniform(0.6, 0.9));
     discussion.invite(e.target, t + move + uniform(0.2, 0.6));
     invites_.push_back(e);
     gaze_id_ = e.target;

@@ -53,8 +53,8 @@ Simulator::Simulator(const SimulatorConfig& config)
 }
 
 int Simulator::facilitatorId() const { return discussion_->facilitatorId(); }
-const std::vector<InviteEvent>& Simulator::invites() const { return facilitator_->invites(); }
-std::vector<Turn> Simulator::timeline() const {
+const std::vector<Invitation>& Simulator::invites() const { return facilitator_->invites(); }
+std::vector<SpeakingTurn> Simulator::timeline() const {
   return discussion_->timeline(static_cast<double>(next_index_) / config_.fps);
 }
 
@@ -115,29 +115,8 @@ SessionInfo Simulator::sessionInfo(const std::string& name) const {
   info.extra = YAML::Node(YAML::NodeType::Map);
   // Readers tell a robot-facilitated session (no facilitator in the keypoint files) from a human one.
   info.extra["facilitator"] = facilitatorSeatName(config_.facilitator);
-  YAML::Node turns(YAML::NodeType::Sequence);
-  for (const Turn& turn : timeline()) {
-    YAML::Node n(YAML::NodeType::Map);
-    n["speaker"] = turn.speaker;
-    n["start_s"] = turn.start_s;
-    n["end_s"] = turn.end_s;
-    n["invited"] = turn.invited;
-    n.SetStyle(YAML::EmitterStyle::Flow);
-    turns.push_back(n);
-  }
-  info.extra["speaking_timeline"] = turns;
-  YAML::Node invite_list(YAML::NodeType::Sequence);
-  for (const InviteEvent& e : facilitator_->invites()) {
-    YAML::Node n(YAML::NodeType::Map);
-    n["time_s"] = e.time_s;
-    n["target"] = e.target;
-    n["candidates"].push_back(e.candidates[0]);
-    n["candidates"].push_back(e.candidates[1]);
-    n["hand"] = e.hand == 0 ? "right" : "left";
-    n.SetStyle(YAML::EmitterStyle::Flow);
-    invite_list.push_back(n);
-  }
-  info.extra["invitations"] = invite_list;
+  info.extra["speaking_timeline"] = speakingTimelineYaml(timeline());
+  info.extra["invitations"] = invitationsYaml(facilitator_->invites());
   info.extra["simulator"] = YAML::Clone(config_.resolved);
   return info;
 }

@@ -7,6 +7,8 @@
 
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 namespace diffusion_facilitator {
 
 class Session;
@@ -27,6 +29,11 @@ struct Invitation {
   std::vector<int> candidates;  // seat ids of the two quietest participants, the target among them
   bool right_hand = true;
 };
+
+// The `speaking_timeline` and `invitations` entries of session.yaml as the readers below read them (the
+// simulator writes them; one place names the keys).
+YAML::Node speakingTimelineYaml(const std::vector<SpeakingTurn>& turns);
+YAML::Node invitationsYaml(const std::vector<Invitation>& invitations);
 
 // The session's invitations in the order written; empty if it has none. Throws FormatError for one without
 // time_s, target or candidates.

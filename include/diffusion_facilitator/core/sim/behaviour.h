@@ -25,15 +25,6 @@ struct SceneView {
   Eigen::Vector3d seatOf(int id) const;
 };
 
-// The facilitator's invitation of a quiet participant: a multimodal choice (which of the two quietest,
-// which hand), recorded in session.yaml.
-struct InviteEvent {
-  double time_s = 0.0;
-  int target = -1;
-  int candidates[2] = {-1, -1};
-  int hand = 0;  // 0 right, 1 left
-};
-
 // Shared machinery: two arms, a head that turns toward a gaze target, nods.
 class PersonBehaviour {
  public:
@@ -87,12 +78,12 @@ class FacilitatorBehaviour : public PersonBehaviour {
   // Non-const view: the facilitator's invitations change the discussion.
   BodyState update(double t, double dt, const SceneView& view) override;
   void act(double t, Discussion& discussion, const SceneView& view);
-  const std::vector<InviteEvent>& invites() const { return invites_; }
+  const std::vector<Invitation>& invites() const { return invites_; }
 
  private:
   StyleParams style_;
   DiscussionParams discussion_;
-  std::vector<InviteEvent> invites_;
+  std::vector<Invitation> invites_;  // a multimodal choice each (which of the two quietest, which hand)
   int gaze_id_ = -1;
   double gaze_until_ = 0.0;
   double next_nod_ = 0.0;

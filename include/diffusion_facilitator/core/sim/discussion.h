@@ -6,16 +6,10 @@
 #include <random>
 #include <vector>
 
+#include "diffusion_facilitator/core/session/speaking_timeline.h"
 #include "diffusion_facilitator/core/sim/sim_config.h"
 
 namespace diffusion_facilitator {
-
-struct Turn {
-  int speaker = -1;  // seat id
-  double start_s = 0.0;
-  double end_s = 0.0;
-  bool invited = false;  // began after the facilitator's invitation
-};
 
 struct DiscussionState {
   int speaker = -1;           // seat id of who has the floor, -1 in a silence
@@ -38,7 +32,7 @@ class Discussion {
   // Seat `id` takes the floor at `start_s` (the facilitator's invitation).
   void invite(int id, double start_s);
   // Completed turns and the current one (end = now).
-  std::vector<Turn> timeline(double now) const;
+  std::vector<SpeakingTurn> timeline(double now) const;
   int facilitatorId() const { return facilitator_id_; }
   const std::vector<int>& participantIds() const { return participant_ids_; }
 
@@ -54,7 +48,7 @@ class Discussion {
   std::vector<double> talkativeness_;  // per participant index
   std::vector<int> all_ids_;
   std::vector<double> last_spoke_, spoken_;  // by position in all_ids_
-  std::vector<Turn> turns_;
+  std::vector<SpeakingTurn> turns_;
   DiscussionState state_;
   double turn_end_ = 0.0;
   double next_start_ = 0.0;  // start of the next turn in a silence; +inf when nobody will take the floor

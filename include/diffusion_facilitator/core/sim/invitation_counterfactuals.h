@@ -23,7 +23,7 @@ constexpr int kInvitationModes = 4;
 struct InvitationCounterfactual {
   int index = -1;           // the invitation's number in the session
   std::int64_t frame = -1;  // the last frame before the decision: the observation's current frame
-  InviteEvent drawn;        // what the session itself drew
+  Invitation drawn;         // what the session itself drew
   // Estimator keypoints of frames frame - lookback .. frame (oldest first): what a policy observes. The same
   // in all four copies.
   std::vector<PeopleFrame> observed;

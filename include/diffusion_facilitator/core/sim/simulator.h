@@ -49,8 +49,8 @@ class Simulator {
   const std::vector<BodyShape>& shapes() const { return shapes_; }
   const std::vector<SeatFrame>& seatFrames() const { return seat_frames_; }
   int facilitatorId() const;
-  const std::vector<InviteEvent>& invites() const;
-  std::vector<Turn> timeline() const;
+  const std::vector<Invitation>& invites() const;
+  std::vector<SpeakingTurn> timeline() const;
 
   // The metadata of the session made so far (frame_count = frames stepped); `extra` holds the speaking
   // timeline, the invitations, who took the facilitator's seat (`facilitator`: human or robot) and the
