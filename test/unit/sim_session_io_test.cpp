@@ -97,15 +97,9 @@ TEST(SpeakingTimeline, TheSimulatorsTurnsAndInvitationsReadBackAsWritten) {
   ConfigNode cfg;
   cfg.set("duration_s", "90");
   cfg.set("discussion.invite_pause_prob", "0.8");
-  const SimulatorConfig c = loadSimulatorConfig(cfg);
-  Simulator sim(c);
-  SessionWriter w(dir.string(), SessionWriterOptions{});
-  while (!sim.done()) {
-    const SimFrame& f = sim.step();
-    w.writeFrame(f.keypoints, &f.truth, nullptr);
-  }
-  w.finish(sim.sessionInfo("records"));
-  const Session s = Session::open(dir.string());
+  const Session s = writeSimulatedSession(dir.string(), cfg);
+  Simulator sim(loadSimulatorConfig(cfg));  // the same draws again (the simulator is deterministic)
+  while (!sim.done()) sim.step();
   const std::vector<SpeakingTurn> drawn_turns = sim.timeline(), turns = speakingTurns(s);
   ASSERT_EQ(turns.size(), drawn_turns.size());
   for (std::size_t i = 0; i < turns.size(); ++i) {
@@ -118,6 +112,10 @@ TEST(SpeakingTimeline, TheSimulatorsTurnsAndInvitationsReadBackAsWritten) {
   const std::vector<Invitation> invitations = sessionInvitations(s);
   ASSERT_GE(drawn.size(), 2u);
   ASSERT_EQ(invitations.size(), drawn.size());
+  // Both hands drawn, so that a writer dropping the hand (the reader's default is right) fails the test.
+  const auto right = std::count_if(drawn.begin(), drawn.end(), [](const Invitation& e) { return e.right_hand; });
+  ASSERT_GT(right, 0);
+  ASSERT_LT(right, static_cast<std::ptrdiff_t>(drawn.size()));
   for (std::size_t i = 0; i < drawn.size(); ++i) {
     EXPECT_DOUBLE_EQ(invitations[i].time_s, drawn[i].time_s);
     EXPECT_EQ(invitations[i].target, drawn[i].target);
