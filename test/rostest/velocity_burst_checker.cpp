@@ -11,11 +11,11 @@
 //
 // Why blocks and a 0.1 s allowance: the node limits its speed by its own clock, the checker only sees when
 // a command arrived, and on a loaded 2-core CI machine a process can be descheduled for tens of
-// milliseconds, so that queued commands arrive bunched (an earlier version swung every action and allowed
-// 0.02 s; it failed once in CI with the node moving at its limit). Holding each pose for a block of 20
-// actions (0.1 s of wall time, 2 s of stamps) keeps the check sharp with the larger allowance: a node that
-// limited by stamp time would cover the whole swing (about 2 rad) within a block, where the wall-clock limit
-// allows 2.5 rad/s x (0.1 + 0.1) s = 0.5 rad.
+// milliseconds, so that queued commands arrive bunched (an earlier version swung every action, with the
+// arms at their limit throughout, and allowed 0.02 s; it failed once in CI, most likely so). Holding each
+// pose for a block of 20 actions (0.1 s of wall time, 2 s of stamps) keeps the check sharp with the larger
+// allowance: a node that limited by stamp time only fails it (measured: left_elbow moved 0.42 rad in 0.010 s
+// of wall time, where 0.33 rad is allowed).
 #include <gtest/gtest.h>
 
 #include <algorithm>
