@@ -76,6 +76,10 @@ training:
   # > 0: a moving average of the weights (at most this decay) is what the checkpoint holds. Off: with the
   # cosine decay to 0 it changed nothing measurable (docs/learning.md, section 3).
   ema_decay: 0
+  # > 0: this fraction of the training rows, those whose 1 s chunk travels farthest (the rare reaches), is
+  # listed oversample_moving_repeats times an epoch (0 = off; docs/experiment.md, "Oversampling the reaches").
+  oversample_moving_fraction: 0
+  oversample_moving_repeats: 4
   progress_interval_s: 0.5
 
 evaluation:

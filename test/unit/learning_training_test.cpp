@@ -150,6 +150,36 @@ TEST(LearningTraining, GradientClippingChangesTheStepsOnlyWhenOn) {
   EXPECT_NE(clipped.back(), off.back());
 }
 
+TEST(LearningTraining, OversamplingTheMovingRowsLengthensEachEpochByTheirRepeats) {
+  // training.oversample_moving_*: off by default; on, a quarter of the rows listed 3 times makes each epoch
+  // half as long again, the progress says so, and a resumed run draws the same epochs as an uninterrupted one.
+  const TrainerOptions defaults = TrainerOptions::fromConfig(ConfigNode::fromString("{}"));
+  EXPECT_EQ(defaults.oversample_moving_fraction, 0.0);
+  EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("oversample_moving_fraction: 2\n")), ConfigError);
+  EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("oversample_moving_repeats: 0\n")), ConfigError);
+  const DatasetReader reader(fixture().dataset);
+  const std::size_t rows = reader.samples(DatasetSplit::kTrain).size();
+  const std::size_t listed = rows + 2 * ((rows + 3) / 4);
+  const std::int64_t steps = static_cast<std::int64_t>(listed / 16 + (listed % 16 >= 2 ? 1 : 0));
+  auto run = [&](const std::string& name, int epochs_this_run, bool resume, std::ostream* log) {
+    const std::string folder = fixture().dir + "/" + name;
+    if (!resume) fs::remove_all(folder);
+    TrainerOptions options = quickOptions(3);
+    options.oversample_moving_fraction = 0.25;
+    options.oversample_moving_repeats = 3;
+    options.epochs_this_run = epochs_this_run;
+    return Trainer(reader, tinyModel(), options, folder, "").run(resume, log);
+  };
+  std::ostringstream log;
+  const TrainingResult full = run("oversampled", 0, false, &log);
+  EXPECT_EQ(full.steps, 3 * steps);
+  EXPECT_NE(log.str().find("oversampling " + std::to_string((rows + 3) / 4) + " of " + std::to_string(rows)),
+            std::string::npos)
+      << log.str();
+  run("oversampled_resumed", 1, false, nullptr);
+  EXPECT_EQ(run("oversampled_resumed", 0, true, nullptr).epoch_losses, full.epoch_losses);
+}
+
 // True when every parameter and buffer of the two networks is bitwise equal.
 bool sameWeights(const PolicyNetwork& a, const PolicyNetwork& b) {
   const auto pa = a->named_parameters();

@@ -14,6 +14,7 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/config/field_table.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
+#include "diffusion_facilitator/core/dataset/motion_oversampling.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/learning/training/batch_tensors.h"
 #include "diffusion_facilitator/learning/training/checkpoint.h"
@@ -56,6 +57,8 @@ const FieldTable<TrainerOptions>& trainerFields() {
                                 .integer<int>("epochs_this_run", &O::epochs_this_run, 0, 100000)
                                 .number("max_grad_norm", &O::max_grad_norm, 0.0, 1e9)
                                 .number("ema_decay", &O::ema_decay, 0.0, 0.999999)
+                                .number("oversample_moving_fraction", &O::oversample_moving_fraction, 0.0, 1.0)
+                                .integer<int>("oversample_moving_repeats", &O::oversample_moving_repeats, 1, 1000)
                                 .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
   return table;
 }
@@ -211,9 +214,17 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   info.resolved_config = resolved_config_;
 
   const BatchNormalizer normalizer(dataset_.normalization(), meta.spec);
+  const MotionOversampling drawn = oversampleMovingRows(dataset_.frames(), train_rows, meta.spec.horizon,
+                                                        options_.oversample_moving_fraction,
+                                                        options_.oversample_moving_repeats);
+  if (progress && drawn.oversampled > 0)
+    *progress << "oversampling " << drawn.oversampled << " of " << train_rows.size()
+              << " training rows (chunk travel >= " << drawn.threshold_px << " px) x"
+              << options_.oversample_moving_repeats << ": " << drawn.rows.size() << " rows an epoch\n";
+  const std::vector<std::int64_t>& epoch_source = drawn.rows;
   const std::size_t batch = static_cast<std::size_t>(options_.batch_size);
-  std::int64_t steps_per_epoch = static_cast<std::int64_t>(train_rows.size() / batch);
-  if (train_rows.size() % batch >= 2) ++steps_per_epoch;  // a last partial batch of 2+ rows is kept
+  std::int64_t steps_per_epoch = static_cast<std::int64_t>(epoch_source.size() / batch);
+  if (epoch_source.size() % batch >= 2) ++steps_per_epoch;  // a last partial batch of 2+ rows is kept
   if (steps_per_epoch == 0) steps_per_epoch = 1;          // fewer rows than a batch: one small batch
   if (options_.max_steps_per_epoch > 0) steps_per_epoch = std::min(steps_per_epoch, options_.max_steps_per_epoch);
   const int last_epoch = options_.epochs_this_run > 0
@@ -228,7 +239,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     // Seeding per epoch makes a resumed run draw the same batches and noise as an uninterrupted one.
     torch::manual_seed(options_.seed * 1000003ull + static_cast<std::uint64_t>(epoch));
     // A fresh permutation of the sorted rows (not of the previous epoch's order), so it depends on the epoch only.
-    std::vector<std::int64_t> epoch_rows = train_rows;
+    std::vector<std::int64_t> epoch_rows = epoch_source;
     shuffleRows(epoch_rows, options_.seed * 7919ull + static_cast<std::uint64_t>(epoch));
     const double lr = options_.cosine_decay ? cosineLearningRate(options_.learning_rate, epoch, options_.epochs)
                                             : options_.learning_rate;
@@ -238,7 +249,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     auto last_print = Clock::now();
     for (std::int64_t step = 0; step < steps_per_epoch; ++step) {
       const std::size_t begin = static_cast<std::size_t>(step) * batch;
-      const std::size_t end = std::min(train_rows.size(), begin + batch);
+      const std::size_t end = std::min(epoch_rows.size(), begin + batch);
       const std::vector<std::int64_t> rows(epoch_rows.begin() + static_cast<std::ptrdiff_t>(begin),
                                            epoch_rows.begin() + static_cast<std::ptrdiff_t>(end));
       const BatchTensors t = normalizer.toTensors(dataset_.read(rows), device);

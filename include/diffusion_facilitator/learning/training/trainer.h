@@ -32,6 +32,11 @@ struct TrainerOptions {
   // > 0: a moving average of the weights is kept, with this decay at most (weight_average.h), and saved as
   // the checkpoint's weights; the optimised weights are saved beside it for resuming (0: off).
   double ema_decay = 0.0;
+  // > 0: this fraction of the training rows, those whose action chunk travels farthest (motion_oversampling.h),
+  // is listed `oversample_moving_repeats` times in every epoch (0: off). The rare fast strokes (a reach)
+  // then weigh more in the loss; the policy's motion distribution is biased toward them by as much.
+  double oversample_moving_fraction = 0.0;
+  int oversample_moving_repeats = 4;
   double progress_interval_s = 0.5;
 
   // Reads the `training:` section; unknown keys are errors.

@@ -1,0 +1,31 @@
+// Oversampling of the training rows whose action chunk moves far: the rare, fast strokes (an invitation's
+// reach starts about once in 500 frames of the simulated teacher) would otherwise be a few percent of the
+// batches, and a policy trained on the plain rows never starts one in closed loop (docs/experiment.md,
+// "Why the policy never starts a reach"). It uses the stored track only, so a real recording without
+// invitation labels is oversampled the same way.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace diffusion_facilitator {
+
+struct DatasetFrames;
+
+// How far the facilitator moves within the chunk of frame t: the largest displacement of any valid joint
+// from its position at t over the chunk's steps, in pixels (0 for a chunk with no valid entry).
+double chunkTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon);
+
+struct MotionOversampling {
+  std::vector<std::int64_t> rows;  // the input rows, then the repeated ones (each repeat `repeats - 1` times)
+  std::int64_t oversampled = 0;    // distinct rows repeated
+  double threshold_px = 0.0;       // the smallest travel among them
+};
+
+// The rows with the largest chunkTravelPx, `top_fraction` of them (rounded up; ties broken by row order),
+// each listed `repeats` times in all. top_fraction 0 or repeats 1 returns the rows unchanged. The result
+// depends on its arguments only, so a resumed training draws the same epochs.
+MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::vector<std::int64_t>& rows,
+                                        int horizon, double top_fraction, int repeats);
+
+}  // namespace diffusion_facilitator

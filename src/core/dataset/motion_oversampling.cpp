@@ -1,0 +1,48 @@
+#include "diffusion_facilitator/core/dataset/motion_oversampling.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
+#include "diffusion_facilitator/core/errors.h"
+
+namespace diffusion_facilitator {
+
+double chunkTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon) {
+  std::vector<float> values;
+  std::vector<std::uint8_t> mask;
+  frames.chunk(t, horizon, values, mask);
+  double travel = 0.0;
+  for (std::size_t e = 0; e < mask.size(); ++e)
+    if (mask[e]) travel = std::max(travel, std::hypot(static_cast<double>(values[2 * e]),
+                                                      static_cast<double>(values[2 * e + 1])));
+  return travel;
+}
+
+MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::vector<std::int64_t>& rows,
+                                        int horizon, double top_fraction, int repeats) {
+  if (!(top_fraction >= 0.0 && top_fraction <= 1.0))
+    throw ConfigError("motion oversampling: the fraction of rows must lie in [0, 1]; got " +
+                      std::to_string(top_fraction));
+  if (repeats < 1)
+    throw ConfigError("motion oversampling: repeats must be 1 or more; got " + std::to_string(repeats));
+  MotionOversampling out;
+  out.rows = rows;
+  const auto count = static_cast<std::size_t>(std::ceil(top_fraction * static_cast<double>(rows.size()) - 1e-9));
+  if (count == 0 || repeats == 1) return out;
+  std::vector<double> travel(rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) travel[i] = chunkTravelPx(frames, rows[i], horizon);
+  std::vector<std::size_t> order(rows.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return travel[a] > travel[b]; });
+  order.resize(count);
+  out.threshold_px = travel[order.back()];
+  std::sort(order.begin(), order.end());  // listed in row order, so the shuffle alone decides the batches
+  for (int r = 1; r < repeats; ++r)
+    for (std::size_t i : order) out.rows.push_back(rows[i]);
+  out.oversampled = static_cast<std::int64_t>(count);
+  return out;
+}
+
+}  // namespace diffusion_facilitator
