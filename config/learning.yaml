@@ -80,6 +80,7 @@ training:
   # listed oversample_moving_repeats times an epoch (0 = off; docs/experiment.md, "Oversampling the reaches").
   oversample_moving_fraction: 0
   oversample_moving_repeats: 4
+  oversample_moving_by: travel  # travel | unexplained_travel (beyond constant velocity: the onsets)
   progress_interval_s: 0.5
 
 evaluation:

@@ -20,8 +20,26 @@ double chunkTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon) {
   return travel;
 }
 
+double chunkUnexplainedTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon) {
+  std::vector<float> values, last;
+  std::vector<std::uint8_t> mask, last_mask;
+  frames.chunk(t, horizon, values, mask);
+  if (t > 0) frames.chunk(t - 1, 1, last, last_mask);  // t - 1 -> t; invalid across a session's start
+  const std::size_t joints = static_cast<std::size_t>(frames.track.joints);
+  double unexplained = 0.0;
+  for (std::size_t e = 0; e < mask.size(); ++e) {
+    if (!mask[e]) continue;
+    const std::size_t j = e % joints;
+    const double steps = static_cast<double>(e / joints + 1);
+    const bool moving = j < last_mask.size() && last_mask[j];
+    const double vx = moving ? last[2 * j] : 0.0, vy = moving ? last[2 * j + 1] : 0.0;
+    unexplained = std::max(unexplained, std::hypot(values[2 * e] - steps * vx, values[2 * e + 1] - steps * vy));
+  }
+  return unexplained;
+}
+
 MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::vector<std::int64_t>& rows,
-                                        int horizon, double top_fraction, int repeats) {
+                                        int horizon, double top_fraction, int repeats, ChunkScore score) {
   if (!(top_fraction >= 0.0 && top_fraction <= 1.0))
     throw ConfigError("motion oversampling: the fraction of rows must lie in [0, 1]; got " +
                       std::to_string(top_fraction));
@@ -32,7 +50,9 @@ MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::
   const auto count = static_cast<std::size_t>(std::ceil(top_fraction * static_cast<double>(rows.size()) - 1e-9));
   if (count == 0 || repeats == 1) return out;
   std::vector<double> travel(rows.size());
-  for (std::size_t i = 0; i < rows.size(); ++i) travel[i] = chunkTravelPx(frames, rows[i], horizon);
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    travel[i] = score == ChunkScore::kTravel ? chunkTravelPx(frames, rows[i], horizon)
+                                             : chunkUnexplainedTravelPx(frames, rows[i], horizon);
   std::vector<std::size_t> order(rows.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return travel[a] > travel[b]; });

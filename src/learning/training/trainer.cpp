@@ -59,6 +59,7 @@ const FieldTable<TrainerOptions>& trainerFields() {
                                 .number("ema_decay", &O::ema_decay, 0.0, 0.999999)
                                 .number("oversample_moving_fraction", &O::oversample_moving_fraction, 0.0, 1.0)
                                 .integer<int>("oversample_moving_repeats", &O::oversample_moving_repeats, 1, 1000)
+                                .text("oversample_moving_by", &O::oversample_moving_by, {"travel", "unexplained_travel"})
                                 .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
   return table;
 }
@@ -216,10 +217,13 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   const BatchNormalizer normalizer(dataset_.normalization(), meta.spec);
   const MotionOversampling drawn = oversampleMovingRows(dataset_.frames(), train_rows, meta.spec.horizon,
                                                         options_.oversample_moving_fraction,
-                                                        options_.oversample_moving_repeats);
+                                                        options_.oversample_moving_repeats,
+                                                        options_.oversample_moving_by == "travel"
+                                                            ? ChunkScore::kTravel
+                                                            : ChunkScore::kUnexplainedTravel);
   if (progress && drawn.oversampled > 0)
     *progress << "oversampling " << drawn.oversampled << " of " << train_rows.size()
-              << " training rows (chunk travel >= " << drawn.threshold_px << " px) x"
+              << " training rows (" << options_.oversample_moving_by << " >= " << drawn.threshold_px << " px) x"
               << options_.oversample_moving_repeats << ": " << drawn.rows.size() << " rows an epoch\n";
   const std::vector<std::int64_t>& epoch_source = drawn.rows;
   const std::size_t batch = static_cast<std::size_t>(options_.batch_size);

@@ -16,16 +16,24 @@ struct DatasetFrames;
 // from its position at t over the chunk's steps, in pixels (0 for a chunk with no valid entry).
 double chunkTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon);
 
+// The part of that travel the recent motion does not explain: the largest distance of any valid joint from
+// where constant velocity (its displacement from t - 1 to t; none where either is invalid or t starts a
+// session) puts it, over the chunk's steps. A stroke under way scores low, its onset or its stop high.
+double chunkUnexplainedTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon);
+
+enum class ChunkScore { kTravel, kUnexplainedTravel };
+
 struct MotionOversampling {
   std::vector<std::int64_t> rows;  // the input rows, then the repeated ones (each repeat `repeats - 1` times)
   std::int64_t oversampled = 0;    // distinct rows repeated
-  double threshold_px = 0.0;       // the smallest travel among them
+  double threshold_px = 0.0;       // the smallest score among them
 };
 
-// The rows with the largest chunkTravelPx, `top_fraction` of them (rounded up; ties broken by row order),
+// The rows with the largest score (chunkTravelPx or chunkUnexplainedTravelPx), `top_fraction` of them (rounded up; ties broken by row order),
 // each listed `repeats` times in all. top_fraction 0 or repeats 1 returns the rows unchanged. The result
 // depends on its arguments only, so a resumed training draws the same epochs.
 MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::vector<std::int64_t>& rows,
-                                        int horizon, double top_fraction, int repeats);
+                                        int horizon, double top_fraction, int repeats,
+                                        ChunkScore score = ChunkScore::kTravel);
 
 }  // namespace diffusion_facilitator

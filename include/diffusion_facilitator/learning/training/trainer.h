@@ -37,6 +37,9 @@ struct TrainerOptions {
   // then weigh more in the loss; the policy's motion distribution is biased toward them by as much.
   double oversample_moving_fraction = 0.0;
   int oversample_moving_repeats = 4;
+  // What "travels farthest" means: "travel" (from the current position) or "unexplained_travel" (from where
+  // constant velocity would be: the onsets of strokes rather than strokes under way).
+  std::string oversample_moving_by = "travel";
   double progress_interval_s = 0.5;
 
   // Reads the `training:` section; unknown keys are errors.
