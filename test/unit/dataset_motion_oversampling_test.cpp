@@ -52,7 +52,8 @@ TEST(MotionOversampling, ChunkTravelIsTheFarthestAnyJointMovesWithinTheChunk) {
 }
 
 TEST(MotionOversampling, UnexplainedTravelIsWhatConstantVelocityMisses) {
-  // Joint 1 glides 5 px a frame from frame 10 on: a glide under way is explained, its onset is not.
+  // Joint 1 glides 5 px a frame from frame 10 on: a glide under way is explained, its onset is not (row 8
+  // has no 10 frames before it: no velocity).
   DatasetFrames f = track(0.0f);
   for (int t = 10; t < 40; ++t) f.track.x[f.track.at(t, 1)] = 500.0f + 5.0f * static_cast<float>(t - 10);
   EXPECT_NEAR(chunkTravelPx(f, 20, 4), 20.0, 1e-4);
@@ -62,17 +63,18 @@ TEST(MotionOversampling, UnexplainedTravelIsWhatConstantVelocityMisses) {
   f.session.assign(40, 0);
   for (int t = 20; t < 40; ++t) f.session[t] = 1;
   EXPECT_NEAR(chunkUnexplainedTravelPx(f, 20, 4), 20.0, 1e-4);
-  // The jump of track(100): the rows before it score 100, the rows after it (velocity 100 at frame 20) too,
-  // by predicting a motion that stopped.
+  // The jump of track(100): the rows before it score 100; the ten after it 40, by extrapolating its mean
+  // velocity over the last 10 frames (10 px a frame) over a chunk in which nothing moves.
   const DatasetFrames jump = track(100.0f);
   EXPECT_DOUBLE_EQ(chunkUnexplainedTravelPx(jump, 16, 4), 100.0);
-  EXPECT_DOUBLE_EQ(chunkUnexplainedTravelPx(jump, 20, 4), 400.0);
-  EXPECT_DOUBLE_EQ(chunkUnexplainedTravelPx(jump, 21, 4), 0.0);
+  EXPECT_DOUBLE_EQ(chunkUnexplainedTravelPx(jump, 20, 4), 40.0);
+  EXPECT_DOUBLE_EQ(chunkUnexplainedTravelPx(jump, 29, 4), 40.0);
+  EXPECT_DOUBLE_EQ(chunkUnexplainedTravelPx(jump, 30, 4), 0.0);
   const MotionOversampling drawn =
       oversampleMovingRows(jump, allRows(), 4, 0.125, 2, ChunkScore::kUnexplainedTravel);
   EXPECT_EQ(std::vector<std::int64_t>(drawn.rows.begin() + 40, drawn.rows.end()),
             (std::vector<std::int64_t>{16, 17, 18, 19, 20}));
-  EXPECT_DOUBLE_EQ(drawn.threshold_px, 100.0);
+  EXPECT_DOUBLE_EQ(drawn.threshold_px, 40.0);
 }
 
 TEST(MotionOversampling, TheFarthestTravellingRowsAreRepeatedAndTheRestKept) {

@@ -21,18 +21,25 @@ double chunkTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon) {
 }
 
 double chunkUnexplainedTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon) {
-  std::vector<float> values, last;
-  std::vector<std::uint8_t> mask, last_mask;
+  // The velocity is the mean over the last kVelocityFrames frames: one frame's difference is mostly the
+  // estimator's jitter, which extrapolated over a 1 s chunk would outscore every real onset (measured: a
+  // threshold of 287 px for the top 5% of the teacher's rows).
+  constexpr int kVelocityFrames = 10;
+  std::vector<float> values, past;
+  std::vector<std::uint8_t> mask, past_mask;
   frames.chunk(t, horizon, values, mask);
-  if (t > 0) frames.chunk(t - 1, 1, last, last_mask);  // t - 1 -> t; invalid across a session's start
+  if (t >= kVelocityFrames) frames.chunk(t - kVelocityFrames, kVelocityFrames, past, past_mask);
   const std::size_t joints = static_cast<std::size_t>(frames.track.joints);
+  const std::size_t last_step = static_cast<std::size_t>(kVelocityFrames - 1) * joints;  // t - 10 -> t
   double unexplained = 0.0;
   for (std::size_t e = 0; e < mask.size(); ++e) {
     if (!mask[e]) continue;
     const std::size_t j = e % joints;
     const double steps = static_cast<double>(e / joints + 1);
-    const bool moving = j < last_mask.size() && last_mask[j];
-    const double vx = moving ? last[2 * j] : 0.0, vy = moving ? last[2 * j + 1] : 0.0;
+    // Invalid where either end is, or where t - 10 lies in another session (the chunk is masked there).
+    const bool known = last_step + j < past_mask.size() && past_mask[last_step + j];
+    const double vx = known ? past[2 * (last_step + j)] / kVelocityFrames : 0.0;
+    const double vy = known ? past[2 * (last_step + j) + 1] / kVelocityFrames : 0.0;
     unexplained = std::max(unexplained, std::hypot(values[2 * e] - steps * vx, values[2 * e + 1] - steps * vy));
   }
   return unexplained;

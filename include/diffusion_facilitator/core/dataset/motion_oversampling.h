@@ -17,8 +17,8 @@ struct DatasetFrames;
 double chunkTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon);
 
 // The part of that travel the recent motion does not explain: the largest distance of any valid joint from
-// where constant velocity (its displacement from t - 1 to t; none where either is invalid or t starts a
-// session) puts it, over the chunk's steps. A stroke under way scores low, its onset or its stop high.
+// where constant velocity (its mean velocity over the last 10 frames; none where t - 10 or t is invalid or
+// in another session) puts it, over the chunk's steps. A stroke under way scores low, its onset or its stop high.
 double chunkUnexplainedTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon);
 
 enum class ChunkScore { kTravel, kUnexplainedTravel };
