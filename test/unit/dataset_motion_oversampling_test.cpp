@@ -70,8 +70,7 @@ TEST(MotionOversampling, UnexplainedTravelIsWhatConstantVelocityMisses) {
   EXPECT_DOUBLE_EQ(chunkUnexplainedTravelPx(jump, 20, 4), 40.0);
   EXPECT_DOUBLE_EQ(chunkUnexplainedTravelPx(jump, 29, 4), 40.0);
   EXPECT_DOUBLE_EQ(chunkUnexplainedTravelPx(jump, 30, 4), 0.0);
-  const MotionOversampling drawn =
-      oversampleMovingRows(jump, allRows(), 4, 0.125, 2, ChunkScore::kUnexplainedTravel);
+  const MotionOversampling drawn = oversampleMovingRows(jump, allRows(), 4, 0.125, 2, ChunkScore::kUnexplainedTravel);
   EXPECT_EQ(std::vector<std::int64_t>(drawn.rows.begin() + 40, drawn.rows.end()),
             (std::vector<std::int64_t>{16, 17, 18, 19, 20}));
   EXPECT_DOUBLE_EQ(drawn.threshold_px, 40.0);

@@ -15,8 +15,8 @@ double chunkTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon) {
   frames.chunk(t, horizon, values, mask);
   double travel = 0.0;
   for (std::size_t e = 0; e < mask.size(); ++e)
-    if (mask[e]) travel = std::max(travel, std::hypot(static_cast<double>(values[2 * e]),
-                                                      static_cast<double>(values[2 * e + 1])));
+    if (mask[e])
+      travel = std::max(travel, std::hypot(static_cast<double>(values[2 * e]), static_cast<double>(values[2 * e + 1])));
   return travel;
 }
 
@@ -45,13 +45,12 @@ double chunkUnexplainedTravelPx(const DatasetFrames& frames, std::int64_t t, int
   return unexplained;
 }
 
-MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::vector<std::int64_t>& rows,
-                                        int horizon, double top_fraction, int repeats, ChunkScore score) {
+MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::vector<std::int64_t>& rows, int horizon,
+                                        double top_fraction, int repeats, ChunkScore score) {
   if (!(top_fraction >= 0.0 && top_fraction <= 1.0))
     throw ConfigError("motion oversampling: the fraction of rows must lie in [0, 1]; got " +
                       std::to_string(top_fraction));
-  if (repeats < 1)
-    throw ConfigError("motion oversampling: repeats must be 1 or more; got " + std::to_string(repeats));
+  if (repeats < 1) throw ConfigError("motion oversampling: repeats must be 1 or more; got " + std::to_string(repeats));
   MotionOversampling out;
   out.rows = rows;
   const auto count = static_cast<std::size_t>(std::ceil(top_fraction * static_cast<double>(rows.size()) - 1e-9));

@@ -18,7 +18,8 @@ double chunkTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon);
 
 // The part of that travel the recent motion does not explain: the largest distance of any valid joint from
 // where constant velocity (its mean velocity over the last 10 frames; none where t - 10 or t is invalid or
-// in another session) puts it, over the chunk's steps. A stroke under way scores low, its onset or its stop high.
+// in another session) puts it, over the chunk's steps. A stroke under way scores low, its onset or its
+// stop high.
 double chunkUnexplainedTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon);
 
 enum class ChunkScore { kTravel, kUnexplainedTravel };
@@ -29,11 +30,11 @@ struct MotionOversampling {
   double threshold_px = 0.0;       // the smallest score among them
 };
 
-// The rows with the largest score (chunkTravelPx or chunkUnexplainedTravelPx), `top_fraction` of them (rounded up; ties broken by row order),
-// each listed `repeats` times in all. top_fraction 0 or repeats 1 returns the rows unchanged. The result
-// depends on its arguments only, so a resumed training draws the same epochs.
-MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::vector<std::int64_t>& rows,
-                                        int horizon, double top_fraction, int repeats,
-                                        ChunkScore score = ChunkScore::kTravel);
+// The rows with the largest score (chunkTravelPx or chunkUnexplainedTravelPx), `top_fraction` of them
+// (rounded up; ties broken by row order), each listed `repeats` times in all. top_fraction 0 or repeats 1
+// returns the rows unchanged. The result depends on its arguments only, so a resumed training draws the
+// same epochs.
+MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::vector<std::int64_t>& rows, int horizon,
+                                        double top_fraction, int repeats, ChunkScore score = ChunkScore::kTravel);
 
 }  // namespace diffusion_facilitator
