@@ -77,7 +77,7 @@ training:
   # cosine decay to 0 it changed nothing measurable (docs/learning.md, section 3).
   ema_decay: 0
   # > 0: this fraction of the training rows, those whose 1 s chunk travels farthest (the rare reaches), is
-  # listed oversample_moving_repeats times an epoch (0 = off; docs/experiment.md, "Oversampling the reaches").
+  # listed oversample_moving_repeats times an epoch (0 = off; docs/experiment.md, "Oversampling the rows that move").
   oversample_moving_fraction: 0
   oversample_moving_repeats: 4
   oversample_moving_by: travel  # travel | unexplained_travel (beyond constant velocity: the onsets)
