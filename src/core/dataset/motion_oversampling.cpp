@@ -55,15 +55,15 @@ MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::
   out.rows = rows;
   const auto count = static_cast<std::size_t>(std::ceil(top_fraction * static_cast<double>(rows.size()) - 1e-9));
   if (count == 0 || repeats == 1) return out;
-  std::vector<double> travel(rows.size());
+  std::vector<double> score_of(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i)
-    travel[i] = score == ChunkScore::kTravel ? chunkTravelPx(frames, rows[i], horizon)
+    score_of[i] = score == ChunkScore::kTravel ? chunkTravelPx(frames, rows[i], horizon)
                                              : chunkUnexplainedTravelPx(frames, rows[i], horizon);
   std::vector<std::size_t> order(rows.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return travel[a] > travel[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return score_of[a] > score_of[b]; });
   order.resize(count);
-  out.threshold_px = travel[order.back()];
+  out.threshold_px = score_of[order.back()];
   std::sort(order.begin(), order.end());  // listed in row order, so the shuffle alone decides the batches
   for (int r = 1; r < repeats; ++r)
     for (std::size_t i : order) out.rows.push_back(rows[i]);

@@ -38,7 +38,8 @@ struct TrainerOptions {
   double oversample_moving_fraction = 0.0;
   int oversample_moving_repeats = 4;
   // What "travels farthest" means: "travel" (from the current position) or "unexplained_travel" (from where
-  // constant velocity would be: the onsets of strokes rather than strokes under way).
+  // constant velocity would be: the onsets and stops of strokes rather than strokes under way; on the
+  // teacher the stops rank highest, 184 px or more for the top 5%).
   std::string oversample_moving_by = "travel";
   double progress_interval_s = 0.5;
 
