@@ -58,7 +58,7 @@ MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::
   std::vector<double> score_of(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i)
     score_of[i] = score == ChunkScore::kTravel ? chunkTravelPx(frames, rows[i], horizon)
-                                             : chunkUnexplainedTravelPx(frames, rows[i], horizon);
+                                               : chunkUnexplainedTravelPx(frames, rows[i], horizon);
   std::vector<std::size_t> order(rows.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return score_of[a] > score_of[b]; });
