@@ -59,6 +59,11 @@ model:
   # ignored what it saw (the shuffled-observation control did not change its error).
   keypoint_inputs: standardized_motion
   blind: false                 # ablation: the observation replaced by zeros
+  # Classifier-free guidance: train with this share of rows seen with the null (zero) observation, then
+  # sample with out(null) + guidance_scale (out(observation) - out(null)), two network calls a step
+  # (docs/learning.md, section 3). 0 and 1: off.
+  condition_dropout: 0.0
+  guidance_scale: 1.0
 
 training:
   epochs: 100

@@ -286,7 +286,10 @@ def denoiser_calls(checkpoint):
         return 1
     steps, extra, ddim = model.get("diffusion_steps"), model.get("extra_steps", 0), model.get("ddim_steps")
     calls = {"diffusion_x": plus(steps, extra), "ddpm": steps, "ddim": plus(ddim, extra)}
-    return calls.get(model.get("sampler", "diffusion_x"))
+    calls = calls.get(model.get("sampler", "diffusion_x"))
+    # Classifier-free guidance calls the network on the null observation as well, at every step.
+    guided = model.get("guidance_scale", 1) not in (1, 1.0)
+    return 2 * calls if guided and calls is not None else calls
 
 def cpu_model():
     """The CPU model named by /proc/cpuinfo (Linux), or 'unknown CPU'."""

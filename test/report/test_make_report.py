@@ -3,6 +3,7 @@
 one with a malformed CSV. Run from the repository root:
     /usr/bin/python3 -m unittest test/report/test_make_report.py   or   /usr/bin/python3 test/report/test_make_report.py
 """
+import importlib.util
 import json
 import subprocess
 import sys
@@ -190,6 +191,26 @@ def full_run(run_dir):
 
 def run_script(run_dir):
     return subprocess.run([sys.executable, str(SCRIPT), str(run_dir)], capture_output=True, text=True, timeout=60)
+
+
+class DenoiserCallsTest(unittest.TestCase):
+    """make-report.py's network calls per decision, as the C++ sampler counts them."""
+
+    def setUp(self):
+        spec = importlib.util.spec_from_file_location("make_report", SCRIPT)
+        self.report = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(self.report)
+
+    def test_samplers_and_guidance(self):
+        calls = self.report.denoiser_calls
+        model = {"kind": "diffusion", "diffusion_steps": 50, "extra_steps": 8, "ddim_steps": 10}
+        self.assertEqual(calls({"model": model}), 58)
+        self.assertEqual(calls({"model": {**model, "sampler": "ddpm"}}), 50)
+        self.assertEqual(calls({"model": {**model, "sampler": "ddim"}}), 18)
+        # Classifier-free guidance calls the network on the null observation too, at every step.
+        self.assertEqual(calls({"model": {**model, "guidance_scale": 3.0}}), 116)
+        self.assertEqual(calls({"model": {**model, "guidance_scale": 1}}), 58)
+        self.assertEqual(calls({"model": {"kind": "mse"}}), 1)
 
 
 class CompareSeedsTest(unittest.TestCase):

@@ -238,6 +238,19 @@ TEST(EigenDenoiser, EverySamplerAndOptionAgreesWithLibtorch) {
          c.sampler.clip_sample = 1.0;
        }},
       {"blind", [](PolicyNetworkConfig& c) { c.blind = true; }},
+      {"guidance 3 clip 1",
+       [](PolicyNetworkConfig& c) {
+         c.condition_dropout = 0.1;
+         c.guidance_scale = 3.0;
+         c.sampler.clip_sample = 1.0;
+       }},
+      {"ddim guidance 0.5 prediction sample",
+       [](PolicyNetworkConfig& c) {
+         c.sampler.kind = SamplerKind::kDdim;
+         c.condition_dropout = 0.1;
+         c.guidance_scale = 0.5;
+         c.prediction = "sample";
+       }},
   };
   for (const Variant& v : variants) {
     PolicyNetworkConfig c = configFor(spec, Size::kCompact);

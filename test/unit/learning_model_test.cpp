@@ -9,6 +9,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/learning/diffusion/sampler.h"
 #include "diffusion_facilitator/learning/model/image_encoder.h"
 #include "diffusion_facilitator/learning/model/policy_network.h"
 #include "diffusion_facilitator/learning/model/transformer_denoiser.h"
@@ -87,6 +88,74 @@ TEST(LearningModel, PolicyNetworkConfigFromYamlAndErrors) {
   EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("heads: 7\n")), ConfigError);
   EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("kind: gan\n")), ConfigError);
   EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("atention_dim: 64\n")), ConfigError);
+}
+
+TEST(LearningModel, GuidanceSettingsAreCheckedAndRoundTrip) {
+  PolicyNetworkConfig c =
+      PolicyNetworkConfig::fromConfig(ConfigNode::fromString("condition_dropout: 0.1\nguidance_scale: 2.5\n"));
+  EXPECT_TRUE(c.guided());
+  EXPECT_EQ(PolicyNetworkConfig::fromConfig(ConfigNode::fromString(c.toYaml())).guidance_scale, 2.5);
+  EXPECT_FALSE(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("condition_dropout: 0.1\n")).guided());
+  // The null observation's noise must have been learned, by a diffusion model that sees observations.
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("guidance_scale: 2\n")), ConfigError);
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(
+                   ConfigNode::fromString("condition_dropout: 0.1\nguidance_scale: 2\nblind: true\n")),
+               ConfigError);
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("kind: mse\ncondition_dropout: 0.1\n")),
+               ConfigError);
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("condition_dropout: 1.5\n")), ConfigError);
+}
+
+TEST(LearningModel, GuidedSamplingCombinesTheObservedAndTheNullCall) {
+  // One Diffusion-X step is checked by hand: with T = 1 and M = 0 the sample is the single step from the
+  // initial noise, whose noise estimate must be out(null) + w (out(obs) - out(null)).
+  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 6);
+  c.keypoint_features = 5;
+  c.diffusion_steps = 1;
+  c.sampler.extra_steps = 0;
+  c.condition_dropout = 0.2;
+  c.guidance_scale = 3.0;
+  torch::manual_seed(5);
+  PolicyNetwork net(c);
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor obs = torch::randn({4, 5}), initial = torch::randn({4, 6});
+  const StepNoise no_noise = [](int) -> at::Tensor { throw std::logic_error("T = 1 adds no noise"); };
+  const torch::Tensor guided = net->predict(obs, initial, no_noise);
+  const torch::Tensor t = torch::full({1}, 1.0);
+  const torch::Tensor with_obs = net->denoiser()->forward(initial, t, obs);
+  const torch::Tensor with_null = net->denoiser()->forward(initial, t, torch::zeros_like(obs));
+  const torch::Tensor eps = with_null + 3.0 * (with_obs - with_null);
+  const torch::Tensor expected = ddpmReverseStep(net->schedule(), initial, eps, 1, torch::Tensor());
+  EXPECT_LT((guided - expected).abs().max().item<double>(), 1e-5);
+  EXPECT_EQ(net->networkCalls(), 2);
+  // The same weights unguided (w = 1) make one call: the conditional model itself.
+  PolicyNetworkConfig plain = c;
+  plain.guidance_scale = 1.0;
+  torch::manual_seed(5);
+  PolicyNetwork same(plain);
+  same->eval();
+  const torch::Tensor conditional = ddpmReverseStep(net->schedule(), initial, with_obs, 1, torch::Tensor());
+  EXPECT_LT((same->predict(obs, initial, no_noise) - conditional).abs().max().item<double>(), 1e-5);
+  EXPECT_EQ(same->networkCalls(), 1);
+}
+
+TEST(LearningModel, ConditionDropoutTrainsSomeRowsOnTheNullObservation) {
+  // With every row dropped the loss cannot depend on the observation; with none it does.
+  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 6);
+  c.keypoint_features = 5;
+  const torch::Tensor actions = torch::randn({16, 6}), mask = torch::ones({16, 6});
+  auto lossWith = [&](double dropout, const torch::Tensor& obs) {
+    c.condition_dropout = dropout;
+    torch::manual_seed(7);
+    PolicyNetwork net(c);
+    net->eval();  // BatchNorm's running statistics, so that the batch's observations do not enter through it
+    torch::manual_seed(8);
+    return net->loss(obs, actions, mask).item<double>();
+  };
+  const torch::Tensor a = torch::randn({16, 5}), b = torch::randn({16, 5});
+  EXPECT_EQ(lossWith(1.0, a), lossWith(1.0, b));
+  EXPECT_NE(lossWith(0.0, a), lossWith(0.0, b));
 }
 
 TEST(LearningModel, SaveLoadGivesIdenticalOutputs) {

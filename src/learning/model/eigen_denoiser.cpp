@@ -152,6 +152,8 @@ void EigenDenoiser::readNetwork(PolicyNetworkImpl& network) {
   const TransformerDenoiserOptions& o = denoiser->options();
   mse_ = config.kind == PolicyKind::kMse;
   blind_ = config.blind;
+  guided_ = config.guided();
+  guidance_ = static_cast<float>(config.guidance_scale);
   sample_prediction_ = config.prediction == "sample";
   action_dim_ = o.action_dim();
   feature_dim_ = o.observation_dim();
@@ -387,9 +389,17 @@ EigenDenoiser::RowMatrix EigenDenoiser::predict(const RowMatrix& features, const
     return out;
   }
   checkRows(initial, batch, action_dim_, "initial noise");
+  // The null observation is zero features, as the network saw in training (condition_dropout).
+  const ObservationTokens null_observation =
+      guided_ ? embedObservation(RowMatrix::Zero(batch, feature_dim_)) : ObservationTokens{};
   RowMatrix a = initial, eps(batch, action_dim_), x0(batch, action_dim_), next(batch, action_dim_);
+  RowMatrix null_out(guided_ ? batch : 0, action_dim_);
   for (const SamplerStep& s : steps_) {
     forward(a.data(), s.t, observation.token, out.data(), ws);
+    if (guided_) {
+      forward(a.data(), s.t, null_observation.token, null_out.data(), ws);
+      out = null_out + guidance_ * (out - null_out);
+    }
     if (sample_prediction_)
       eps = (a - s.sample_ab * out) * s.sample_inv;
     else

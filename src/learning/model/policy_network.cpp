@@ -41,6 +41,8 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
                        "ddim_eta",
                        "clip_sample",
                        "blind",
+                       "condition_dropout",
+                       "guidance_scale",
                        "prediction",
                        "keypoint_inputs"});
   PolicyNetworkConfig c;
@@ -76,6 +78,16 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.sampler.ddim_eta = m.getDouble("ddim_eta", 0.0, 0.0, 1.0);
   c.sampler.clip_sample = m.getDouble("clip_sample", 0.0, 0.0, 1e6);
   c.blind = m.getBool("blind", false);
+  c.condition_dropout = m.getDouble("condition_dropout", 0.0, 0.0, 1.0);
+  c.guidance_scale = m.getDouble("guidance_scale", 1.0, 0.0, 100.0);
+  if (c.guided() && (c.kind != PolicyKind::kDiffusion || c.condition_dropout <= 0.0 || c.blind))
+    throw ConfigError(m.path() + ".guidance_scale " + std::to_string(c.guidance_scale) +
+                      " needs a diffusion model trained with condition_dropout > 0 and not blind (the null "
+                      "observation's noise is otherwise never learned); 1 turns guidance off");
+  if (c.condition_dropout > 0.0 && c.kind != PolicyKind::kDiffusion)
+    throw ConfigError(m.path() +
+                      ".condition_dropout applies to diffusion models only (it trains the null "
+                      "observation that guidance_scale uses)");
   c.prediction = m.getChoice("prediction", {"epsilon", "sample"}, "epsilon");
   c.keypoint_inputs = m.getChoice("keypoint_inputs", {"raw", "standardized_motion"}, "raw");
   c.makeSchedule();  // validates the schedule
@@ -125,6 +137,8 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "ddim_eta" << YAML::Value << sampler.ddim_eta;
   out << YAML::Key << "clip_sample" << YAML::Value << sampler.clip_sample;
   out << YAML::Key << "blind" << YAML::Value << blind;
+  out << YAML::Key << "condition_dropout" << YAML::Value << condition_dropout;
+  out << YAML::Key << "guidance_scale" << YAML::Value << guidance_scale;
   out << YAML::Key << "prediction" << YAML::Value << prediction;
   out << YAML::Key << "keypoint_inputs" << YAML::Value << keypoint_inputs;
   out << YAML::EndMap;
@@ -216,8 +230,13 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
   TORCH_CHECK(actions.dim() == 2 && actions.size(1) == config_.action_dim && mask.sizes() == actions.sizes(),
               "actions and mask must be [batch, ", config_.action_dim, "], got ", actions.sizes(), " and ",
               mask.sizes());
-  torch::Tensor token = denoiser_->embedObservation(encode(observation));
+  torch::Tensor features = encode(observation);
   const int64_t batch = actions.size(0);
+  if (config_.condition_dropout > 0.0 && config_.kind == PolicyKind::kDiffusion) {
+    torch::Tensor keep = (torch::rand({batch, 1}, features.options()) >= config_.condition_dropout);
+    features = features * keep.to(features.dtype());
+  }
+  torch::Tensor token = denoiser_->embedObservation(features);
   if (config_.kind == PolicyKind::kMse) {
     torch::Tensor zeros = torch::zeros_like(actions);
     torch::Tensor prediction = denoiser_->forwardEmbedded(zeros, torch::zeros({batch}, actions.options()), token);
@@ -234,7 +253,8 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
 
 torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const torch::Tensor& initial,
                                          const StepNoise& step_noise) {
-  torch::Tensor token = denoiser_->embedObservation(encode(observation));
+  torch::Tensor features = encode(observation);
+  torch::Tensor token = denoiser_->embedObservation(features);
   const int64_t batch = observation.size(0);
   auto opts = token.options();
   if (config_.kind == PolicyKind::kMse)
@@ -244,8 +264,17 @@ torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const
               "initial noise must be [", batch, ", ", config_.action_dim, "], got ", initial.sizes());
   const double T = schedule_.steps();
   const bool sample_prediction = config_.prediction == "sample";
+  // Guidance acts on the raw output: the conversion of a clean-chunk prediction to noise is affine in it, so
+  // guiding either is the same.
+  const torch::Tensor null_token = config_.guided() ? denoiser_->embedObservation(torch::zeros_like(features)) : token;
+  const double w = config_.guidance_scale;
   Denoiser denoiser = [&](const at::Tensor& a, int t) {
-    torch::Tensor out = denoiser_->forwardEmbedded(a, torch::full({1}, t / T, opts), token);
+    const torch::Tensor step = torch::full({1}, t / T, opts);
+    torch::Tensor out = denoiser_->forwardEmbedded(a, step, token);
+    if (config_.guided()) {
+      const torch::Tensor null_out = denoiser_->forwardEmbedded(a, step, null_token);
+      out = null_out + w * (out - null_out);
+    }
     if (!sample_prediction) return out;
     const double ab = schedule_.alphaBar(t);
     return (a - std::sqrt(ab) * out) / std::sqrt(1.0 - ab);
@@ -254,7 +283,8 @@ torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const
 }
 
 int PolicyNetworkImpl::networkCalls() const {
-  return config_.kind == PolicyKind::kMse ? 1 : denoiserCalls(schedule_, config_.sampler);
+  if (config_.kind == PolicyKind::kMse) return 1;
+  return (config_.guided() ? 2 : 1) * denoiserCalls(schedule_, config_.sampler);
 }
 
 }  // namespace diffusion_facilitator

@@ -74,8 +74,9 @@ class EigenDenoiser {
   // Throws InputError for inputs or noise of another shape.
   RowMatrix predict(const RowMatrix& features, const RowMatrix& initial, const StepNoise& step_noise) const;
 
-  // Network calls per predict(): 1 for MSE, the sampler's denoiserCalls() for diffusion.
-  int networkCalls() const { return mse_ ? 1 : static_cast<int>(steps_.size()); }
+  // Network calls per predict(): 1 for MSE, the sampler's denoiserCalls() for diffusion, twice that when
+  // guided (model.guidance_scale other than 1: each step also calls the network on the null observation).
+  int networkCalls() const { return mse_ ? 1 : (guided_ ? 2 : 1) * static_cast<int>(steps_.size()); }
   int64_t actionDim() const { return action_dim_; }
   int64_t featureDim() const { return feature_dim_; }
   // Floats held by the folded network (weights, biases and tables), for reports.
@@ -120,6 +121,8 @@ class EigenDenoiser {
 
   bool mse_ = false;
   bool blind_ = false;
+  bool guided_ = false;  // classifier-free guidance: out(null) + guidance_ (out(observation) - out(null))
+  float guidance_ = 1.0f;
   bool sample_prediction_ = false;
   int diffusion_steps_ = 0;  // T
   float clip_ = 0.0f;        // the sampler's clip_sample; 0: off

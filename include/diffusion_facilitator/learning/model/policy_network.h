@@ -38,6 +38,16 @@ struct PolicyNetworkConfig {
   // An ablation: the observation is replaced by zeros in training and at run time, so the model can only
   // learn the marginal distribution of the actions. A policy that beats it uses what it sees.
   bool blind = false;
+  // Classifier-free guidance (Ho and Salimans, 2022). condition_dropout: the share of training rows whose
+  // observation features are replaced by zeros (as `blind` does for all of them), so that one network
+  // learns the conditional and the unconditional noise. guidance_scale w: at sampling, each call's output
+  // is out(null) + w (out(observation) - out(null)), two network calls a step; w = 1 is the plain
+  // conditional model (one call), w > 1 weights actions by how much more likely the observation makes them
+  // than they are overall, which is what a behaviour that is rare overall and follows the scene needs.
+  // guidance_scale other than 1 needs a diffusion network trained with condition_dropout > 0.
+  double condition_dropout = 0.0;
+  double guidance_scale = 1.0;
+  bool guided() const { return guidance_scale != 1.0; }
   // What the keypoints conditioning's observation MLP takes. raw: the feature vector as stored (its values
   // differ in scale by orders of magnitude; a joint's motion over the history is a difference of a few
   // hundredths between two nearly equal entries). standardized_motion: the newest frame's features, then
@@ -79,11 +89,14 @@ class PolicyNetworkImpl : public torch::nn::Module {
 
   // Training loss on a batch: observation (prepared images or keypoint features), actions [B, D]
   // normalised, mask [B, D] (1 = valid). Diffusion: masked MSE between drawn and predicted noise with t
-  // uniform in 1..T; MSE: masked MSE of the action. Rows with no valid entry contribute nothing.
+  // uniform in 1..T, and with condition_dropout > 0 that share of rows (drawn anew each call) seen with the
+  // null observation; MSE: masked MSE of the action. Rows with no valid entry contribute nothing.
   torch::Tensor loss(const torch::Tensor& observation, const torch::Tensor& actions, const torch::Tensor& mask);
 
   // Normalised actions [B, D]. Diffusion: the configured sampler from `initial` noise [B, D] with
   // `step_noise` (both may come from a seeded generator); MSE: the regression output (noise unused).
+  // A guided network (config().guided()) combines each call on the observation with one on the null
+  // observation: two calls a step.
   torch::Tensor predict(const torch::Tensor& observation, const torch::Tensor& initial, const StepNoise& step_noise);
   int networkCalls() const;
 
