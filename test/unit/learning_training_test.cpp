@@ -2,6 +2,7 @@
 // the same result as an uninterrupted run, and wrong or damaged checkpoints give typed errors.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -693,6 +694,31 @@ TEST(LearningTraining, FailedSaveLeavesThePreviousCheckpointResumable) {
   const CheckpointInfo info = readCheckpointInfo(folder);
   EXPECT_EQ(info.epochs_done, 2);
   EXPECT_EQ(listing(folder), (std::vector<std::string>{"checkpoint.yaml", "model_e0002.pt", "optimizer_e0002.pt"}));
+  EXPECT_NO_THROW(DiffusionPolicy::load(folder));
+}
+
+TEST(LearningTraining, ADivergingRunStopsAndKeepsTheLastGoodCheckpoint) {
+  const std::string folder = fixture().dir + "/diverged";
+  fs::remove_all(folder);
+  train(folder, 3, false, PolicyKind::kDiffusion, 1);
+  const std::string manifest_before = readAll(fs::path(folder) / "checkpoint.yaml");
+  // The next epoch at the largest learning rate allowed: Adam moves every weight by about 1 a step, and
+  // the loss leaves its best far behind (or stops being finite: either way the run must stop unsaved).
+  const DatasetReader reader(fixture().dataset);
+  TrainerOptions options = quickOptions(3);
+  options.learning_rate = 1.0;
+  Trainer trainer(reader, tinyModel(), options, folder, "model:\n  kind: test\n");
+  std::ostringstream log;
+  try {
+    trainer.run(true, &log);
+    ADD_FAILURE() << "a diverging run went on";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    std::printf("[ stopped  ] %s\n", what.c_str());
+    EXPECT_TRUE(what.find("diverged") != std::string::npos || what.find("loss became") != std::string::npos) << what;
+  }
+  EXPECT_EQ(readAll(fs::path(folder) / "checkpoint.yaml"), manifest_before);
+  EXPECT_EQ(readCheckpointInfo(folder).epochs_done, 1);
   EXPECT_NO_THROW(DiffusionPolicy::load(folder));
 }
 

@@ -285,18 +285,22 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
         *progress << line << std::flush;
       }
     }
-    info.epochs_done = epoch + 1;
     const double epoch_loss = loss_sum / static_cast<double>(steps_per_epoch);
-    // A loss that more than doubles from its best epoch is a divergence, not noise: say so while the run
-    // can still be stopped (the checkpoint of this epoch replaces the previous one).
-    if (progress && !info.epoch_losses.empty()) {
+    // A loss that more than doubles from its best epoch is a divergence, not noise (a diffusion loss that
+    // has diverged sits near 1, the loss of predicting no noise, and does not come back: measured on a
+    // teacher policy, 0.25 at epoch 5, 1.00 from epoch 6 to 12). Its weights would replace the last
+    // good checkpoint, so the run stops before saving them.
+    if (!info.epoch_losses.empty()) {
       const double best = *std::min_element(info.epoch_losses.begin(), info.epoch_losses.end());
       if (epoch_loss > 2.0 * best)
-        *progress << "\nwarning: the loss of epoch " << epoch + 1 << " (" << epoch_loss
-                  << ") is more than twice its best (" << best
-                  << "): the training diverged; train again with a lower training.learning_rate or with "
-                     "training.max_grad_norm (e.g. 1)\n";
+        throw InputError("the loss of epoch " + std::to_string(epoch + 1) + " (" + std::to_string(epoch_loss) +
+                         ") is more than twice its best (" + std::to_string(best) +
+                         "): the training diverged and stopped. The checkpoint of epoch " +
+                         std::to_string(info.epochs_done) + " in " + folder_ +
+                         " is kept; continue it with --resume and a lower training.learning_rate, or train "
+                         "again with training.max_grad_norm (e.g. 1)");
     }
+    info.epochs_done = epoch + 1;
     info.epoch_losses.push_back(epoch_loss);
     info.training_seconds = seconds_before + std::chrono::duration<double>(Clock::now() - run_start).count();
     network->to(torch::kCPU);  // checkpoints are device-independent
