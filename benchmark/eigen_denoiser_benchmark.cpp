@@ -3,7 +3,8 @@
 // features to a normalised chunk, with the noise drawn inside the loop as a node would. Batch 1 (one
 // decision) and batch 4 (the closed loop's four samples per decision); the compact denoiser (attention
 // 128 x 4 heads, feed-forward 128) and the reference size of Pearce et al. (attention 1024 x 16 heads,
-// feed-forward 256), the same networks as diffusion_decision_benchmark's libtorch decisions. One thread:
+// feed-forward 256), the same networks as diffusion_decision_benchmark's libtorch decisions; and the compact
+// one guided (classifier-free guidance, twice the calls) at batch 4. One thread:
 // Eigen runs its products on the calling thread unless built with OpenMP, which this package is not.
 #include <random>
 
@@ -27,11 +28,17 @@ RowMatrix normal(int64_t rows, int64_t cols, std::mt19937& rng) {
   return m;
 }
 
-void decision(benchmark::State& state, bool compact, int64_t batch, PolicyKind kind = PolicyKind::kDiffusion) {
+void decision(benchmark::State& state, bool compact, int64_t batch, PolicyKind kind = PolicyKind::kDiffusion,
+              double guidance_scale = 1.0) {
   torch::manual_seed(0);
   torch::set_num_threads(1);   // libtorch only builds the network here
   const ObservationSpec spec;  // keypoints conditioning, the defaults of config/learning.yaml
-  PolicyNetwork net(bench::benchmarkModel(spec, compact, kind));
+  PolicyNetworkConfig config = bench::benchmarkModel(spec, compact, kind);
+  if (guidance_scale != 1.0) {
+    config.condition_dropout = 0.1;
+    config.guidance_scale = guidance_scale;
+  }
+  PolicyNetwork net(config);
   net->eval();
   int64_t params = 0;
   for (const auto& p : net->parameters()) params += p.numel();
@@ -55,6 +62,11 @@ void BM_EigenDecision_Keypoints_Compact_B1(benchmark::State& s) { decision(s, tr
 void BM_EigenDecision_Keypoints_Compact_B4(benchmark::State& s) { decision(s, true, 4); }
 void BM_EigenDecision_Keypoints_Reference_B1(benchmark::State& s) { decision(s, false, 1); }
 void BM_EigenDecision_Keypoints_Reference_B4(benchmark::State& s) { decision(s, false, 4); }
+// Classifier-free guidance (model.guidance_scale): each of the 58 steps also calls the network on the null
+// observation, 116 calls.
+void BM_EigenGuidedDecision_Keypoints_Compact_B4(benchmark::State& s) {
+  decision(s, true, 4, PolicyKind::kDiffusion, 3.0);
+}
 // The MSE baseline: one backbone call instead of 58, so about the cost of one denoiser call.
 void BM_EigenMseDecision_Keypoints_Compact_B1(benchmark::State& s) { decision(s, true, 1, PolicyKind::kMse); }
 
@@ -64,4 +76,5 @@ BENCHMARK(BM_EigenDecision_Keypoints_Compact_B1)->Unit(benchmark::kMillisecond)-
 BENCHMARK(BM_EigenDecision_Keypoints_Compact_B4)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_EigenDecision_Keypoints_Reference_B1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_EigenDecision_Keypoints_Reference_B4)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_EigenGuidedDecision_Keypoints_Compact_B4)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_EigenMseDecision_Keypoints_Compact_B1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
