@@ -90,9 +90,14 @@ def read_dataset(path, history_s, stride):
         for name in ("keypoints", "person_id", "person_role", "session"):
             if name not in f:
                 raise InputError(f"{path}: no '{name}' dataset (not a build_dataset file?)")
+        for name in ("observation_spec", "session_folders"):
+            if name not in f.attrs:
+                raise InputError(f"{path}: no '{name}' attribute (not a build_dataset file?)")
         keypoints, ids, roles, session = (f[n][:] for n in ("keypoints", "person_id", "person_role", "session"))
         spec = yaml.safe_load(f.attrs["observation_spec"])
-        folders = [s.strip() for s in f.attrs["session_folders"].strip("[]").split(",")]
+        listed = f.attrs["session_folders"]
+        listed = listed.decode() if isinstance(listed, bytes) else str(listed)
+        folders = [s.strip() for s in listed.strip("[]").split(",")]
     width, fps = float(spec["frame_width"]), float(spec["fps"])
     history_frames = max(1, int(round(history_s * fps / stride)))
     # Slots hold people in person_id order; keep the participants' slots, the same seats in every frame.
