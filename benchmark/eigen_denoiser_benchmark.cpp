@@ -4,7 +4,7 @@
 // decision) and batch 4 (the closed loop's four samples per decision); the compact denoiser (attention
 // 128 x 4 heads, feed-forward 128) and the reference size of Pearce et al. (attention 1024 x 16 heads,
 // feed-forward 256), the same networks as diffusion_decision_benchmark's libtorch decisions; and the compact
-// one guided (classifier-free guidance, twice the calls) at batch 4. One thread:
+// one guided (classifier-free guidance, twice the calls). One thread:
 // Eigen runs its products on the calling thread unless built with OpenMP, which this package is not.
 #include <random>
 
@@ -64,6 +64,9 @@ void BM_EigenDecision_Keypoints_Reference_B1(benchmark::State& s) { decision(s, 
 void BM_EigenDecision_Keypoints_Reference_B4(benchmark::State& s) { decision(s, false, 4); }
 // Classifier-free guidance (model.guidance_scale): each of the 58 steps also calls the network on the null
 // observation, 116 calls.
+void BM_EigenGuidedDecision_Keypoints_Compact_B1(benchmark::State& s) {
+  decision(s, true, 1, PolicyKind::kDiffusion, 3.0);
+}
 void BM_EigenGuidedDecision_Keypoints_Compact_B4(benchmark::State& s) {
   decision(s, true, 4, PolicyKind::kDiffusion, 3.0);
 }
@@ -76,5 +79,6 @@ BENCHMARK(BM_EigenDecision_Keypoints_Compact_B1)->Unit(benchmark::kMillisecond)-
 BENCHMARK(BM_EigenDecision_Keypoints_Compact_B4)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_EigenDecision_Keypoints_Reference_B1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_EigenDecision_Keypoints_Reference_B4)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_EigenGuidedDecision_Keypoints_Compact_B1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_EigenGuidedDecision_Keypoints_Compact_B4)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_EigenMseDecision_Keypoints_Compact_B1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
