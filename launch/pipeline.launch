@@ -23,6 +23,7 @@
   <arg name="queue_size" default="2" doc="subscriber queues of pose_node and policy_node: small for a live camera (stale frames are dropped), larger for replays (every frame processed)"/>
   <arg name="policy_threads" default="1" doc="libtorch threads of a trained policy; 1 is fastest on a 2-core machine that also runs pose extraction (0: libtorch's default)"/>
   <arg name="policy_inference" default="auto" doc="auto: a trained denoiser runs on the Eigen path where the checkpoint allows it (about twice as fast as libtorch at the compact size); eigen; libtorch"/>
+  <arg name="policy_guidance_scale" default="-1" doc="classifier-free guidance w of a trained policy instead of its checkpoint's (one trained with model.condition_dropout > 0; each decision then makes twice the network calls); -1 keeps the checkpoint's"/>
   <arg name="policy_decisions" default="worker" doc="worker: a chunked policy decides on a worker thread while the frames execute the current chunk; inline: the due frame waits for the decision"/>
   <arg name="nodelet_manager" default="" doc="a nodelet manager to load pose_node into (robot.launch starts one with capture_node, so frames pass without a copy); empty: pose_node runs as its own process"/>
   <arg name="rviz" default="false"/>
@@ -50,6 +51,7 @@
     <param name="checkpoint" value="$(arg checkpoint)"/>
     <param name="threads" value="$(arg policy_threads)"/>
     <param name="inference" value="$(arg policy_inference)"/>
+    <param name="guidance_scale" value="$(arg policy_guidance_scale)"/>
     <param name="decisions" value="$(arg policy_decisions)"/>
     <param name="conditioning" value="$(arg conditioning)"/>
     <param name="image_transport" value="$(arg image_transport)"/>

@@ -70,6 +70,10 @@ int evaluateModes(int argc, char** argv) {
        {"sampling-seed", "seed of the policies' sampling noise", "0"},
        {"sampler", "diffusion_x, ddpm or ddim instead of the checkpoint's sampler (an ablation)", ""},
        {"extra-steps", "Diffusion-X / DDIM extra steps M instead of the checkpoint's (-1: keep)", "-1"},
+       {"guidance-scale",
+        "classifier-free guidance w instead of the checkpoint's (needs one trained with model.condition_dropout > 0; "
+        "-1: keep)",
+        "-1"},
        {"config", "simulator settings", shipped},
        {"set",
         "override a simulator setting (repeatable), e.g. --set style=musician --set duration_s=240 "
@@ -99,6 +103,7 @@ int evaluateModes(int argc, char** argv) {
   load.threads = static_cast<int>(cli.getInt("threads"));
   load.sampler = cli.get("sampler");
   load.extra_steps = static_cast<int>(cli.getInt("extra-steps"));
+  load.guidance_scale = cli.getDouble("guidance-scale");
   std::vector<std::unique_ptr<FacilitatorPolicy>> owned;
   for (const std::string& folder : {checkpoint, baseline}) {
     if (folder.empty()) continue;

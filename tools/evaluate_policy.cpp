@@ -97,7 +97,8 @@ int evaluatePolicy(int argc, char** argv) {
   config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
   const ConfigNode ev = config.child("evaluation");
   ev.rejectUnknownKeys({"split", "max_samples", "samples", "horizons_s", "bootstrap_resamples", "seed", "device",
-                        "threads", "sampler", "extra_steps", "ddim_steps", "inference", "shuffled_observations"});
+                        "threads", "sampler", "extra_steps", "ddim_steps", "guidance_scale", "inference",
+                        "shuffled_observations"});
   EvaluationOptions options;
   options.split = ev.getChoice("split", {"eval", "all"}, "eval") == "all" ? DatasetSplit::kAll : DatasetSplit::kEval;
   options.max_samples = ev.getInt("max_samples", 0, 0);
@@ -120,6 +121,7 @@ int evaluatePolicy(int argc, char** argv) {
   load.sampler = ev.has("sampler") ? ev.getChoice("sampler", {"diffusion_x", "ddpm", "ddim"}, "diffusion_x") : "";
   load.extra_steps = static_cast<int>(ev.getInt("extra_steps", -1, -1, 1000));
   load.ddim_steps = static_cast<int>(ev.getInt("ddim_steps", -1, -1, 10000));
+  load.guidance_scale = ev.getDouble("guidance_scale", -1.0, -1.0, 100.0);
 
   std::vector<std::unique_ptr<FacilitatorPolicy>> owned;
   for (const std::string& folder : {checkpoint, baseline}) {

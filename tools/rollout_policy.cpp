@@ -260,6 +260,10 @@ int rolloutPolicy(int argc, char** argv) {
        {"threads", "libtorch threads (1 is fastest at batch 1)", "1"},
        {"inference", "auto (the Eigen denoiser where the checkpoint allows it), eigen or libtorch", "auto"},
        {"sampler", "diffusion_x, ddpm or ddim instead of the checkpoint's sampler (an ablation)", ""},
+       {"guidance-scale",
+        "classifier-free guidance w instead of the checkpoint's (needs one trained with model.condition_dropout > 0; "
+        "-1: keep)",
+        "-1"},
        {"metrics", "also write the printed figures to this CSV file (policy,who,metric,state,mean,low,high,count)", ""},
        {"baseline",
         "drive the robot with a simple policy instead of the checkpoint's: random_chunk, constant_velocity or "
@@ -311,6 +315,7 @@ int rolloutPolicy(int argc, char** argv) {
   load.threads = static_cast<int>(cli.getInt("threads"));
   load.inference = checkInferenceName(cli.get("inference"), "option --inference");
   load.sampler = cli.get("sampler");
+  load.guidance_scale = cli.getDouble("guidance-scale");
   std::unique_ptr<FacilitatorPolicy> policy;
   if (baseline.empty()) {
     policy = makeFacilitatorPolicy(checkpoint, load);

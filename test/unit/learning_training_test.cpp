@@ -463,10 +463,12 @@ TEST(LearningTraining, PolicyLoadsPredictsAndRejectsWrongCheckpoints) {
 namespace {
 // The checkpoint in `folder` on the libtorch and the Eigen path with one seed: the same noise, so the same
 // samples up to float rounding, at frames `frames` of the fixture session.
-void expectBothInferencePathsAgree(const std::string& folder, const std::vector<int>& frames) {
+void expectBothInferencePathsAgree(const std::string& folder, const std::vector<int>& frames,
+                                   double guidance_scale = -1.0) {
   const Session session = Session::open(fixture().session);
   PolicyLoadOptions options;
   options.seed = 3;
+  options.guidance_scale = guidance_scale;
   options.inference = "libtorch";
   auto torch_policy = DiffusionPolicy::load(folder, options);
   EXPECT_EQ(torch_policy->inferenceName(), "libtorch");
@@ -495,6 +497,58 @@ TEST(LearningTraining, EigenAndLibtorchInferenceGiveTheSameActions) {
   EXPECT_EQ(DiffusionPolicy::load(folder, options)->inferenceName(), "eigen");
   options.inference = "fast";
   EXPECT_THROW(DiffusionPolicy::load(folder, options), ConfigError);
+}
+
+TEST(LearningTraining, GuidanceScaleIsChosenAtLoadForACheckpointTrainedForIt) {
+  // A network trained with model.condition_dropout knows the null observation, so a caller (rollout_policy
+  // --guidance-scale, policy_node ~guidance_scale) guides it at any w without editing checkpoint.yaml.
+  const DatasetReader reader(fixture().dataset);
+  const auto trainWithDropout = [&](const std::string& folder, double dropout) {
+    fs::remove_all(folder);
+    PolicyNetworkConfig model = tinyModel();
+    model.condition_dropout = dropout;
+    Trainer trainer(reader, model, quickOptions(1), folder, "model:\n  kind: test\n");
+    std::ostringstream log;
+    trainer.run(false, &log);
+  };
+  const std::string folder = fixture().dir + "/guidance";
+  trainWithDropout(folder, 0.2);
+  const PolicyObservation obs = observationAt(Session::open(fixture().session), 10);
+  const auto firstChunk = [&](double w) {
+    PolicyLoadOptions options;
+    options.seed = 3;
+    options.guidance_scale = w;
+    return DiffusionPolicy::load(folder, options)->predict(obs);
+  };
+  PolicyLoadOptions guided;
+  guided.guidance_scale = 3.0;
+  EXPECT_EQ(DiffusionPolicy::load(folder)->networkCallsPerDecision(), 58);  // the checkpoint's w = 1
+  const auto policy = DiffusionPolicy::load(folder, guided);
+  EXPECT_EQ(policy->networkCallsPerDecision(), 116);
+  EXPECT_NE(policy->description().find("guidance w = 3"), std::string::npos) << policy->description();
+  // w = 1 is the checkpoint's own model; w = 3 samples another chunk from the same noise.
+  const PolicyPrediction kept = firstChunk(-1.0), one = firstChunk(1.0), three = firstChunk(3.0);
+  EXPECT_TRUE(one.dx.isApprox(kept.dx) && one.dy.isApprox(kept.dy));
+  EXPECT_TRUE(three.dx.allFinite() && three.dy.allFinite());
+  EXPECT_GT((three.dx - kept.dx).cwiseAbs().maxCoeff(), 1e-4);
+  expectBothInferencePathsAgree(folder, {10, 40}, 3.0);
+
+  guided.guidance_scale = 101.0;
+  EXPECT_THROW(DiffusionPolicy::load(folder, guided), ConfigError);
+  // Without the dropout the null observation's noise was never learned: guiding it is refused, naming the
+  // checkpoint; w = 1 still loads.
+  const std::string plain = fixture().dir + "/unguidable";
+  trainWithDropout(plain, 0.0);
+  guided.guidance_scale = 3.0;
+  try {
+    DiffusionPolicy::load(plain, guided);
+    ADD_FAILURE() << "guidance on a checkpoint trained without condition_dropout was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(plain), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("condition_dropout"), std::string::npos) << e.what();
+  }
+  guided.guidance_scale = 1.0;
+  EXPECT_NO_THROW(DiffusionPolicy::load(plain, guided));
 }
 
 TEST(LearningTraining, NonFiniteWeightsGiveAnErrorNotANonFiniteAction) {

@@ -80,18 +80,22 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.blind = m.getBool("blind", false);
   c.condition_dropout = m.getDouble("condition_dropout", 0.0, 0.0, 1.0);
   c.guidance_scale = m.getDouble("guidance_scale", 1.0, 0.0, 100.0);
-  if (c.guided() && (c.kind != PolicyKind::kDiffusion || c.condition_dropout <= 0.0 || c.blind))
-    throw ConfigError(m.path() + ".guidance_scale " + std::to_string(c.guidance_scale) +
-                      " needs a diffusion model trained with condition_dropout > 0 and not blind (the null "
-                      "observation's noise is otherwise never learned); 1 turns guidance off");
-  if (c.condition_dropout > 0.0 && c.kind != PolicyKind::kDiffusion)
-    throw ConfigError(m.path() +
-                      ".condition_dropout applies to diffusion models only (it trains the null "
-                      "observation that guidance_scale uses)");
+  c.checkGuidance(m.path());
   c.prediction = m.getChoice("prediction", {"epsilon", "sample"}, "epsilon");
   c.keypoint_inputs = m.getChoice("keypoint_inputs", {"raw", "standardized_motion"}, "raw");
   c.makeSchedule();  // validates the schedule
   return c;
+}
+
+void PolicyNetworkConfig::checkGuidance(const std::string& where) const {
+  if (guided() && (kind != PolicyKind::kDiffusion || condition_dropout <= 0.0 || blind))
+    throw ConfigError(where + ".guidance_scale " + std::to_string(guidance_scale) +
+                      " needs a diffusion model trained with condition_dropout > 0 and not blind (the null "
+                      "observation's noise is otherwise never learned); 1 turns guidance off");
+  if (condition_dropout > 0.0 && kind != PolicyKind::kDiffusion)
+    throw ConfigError(where +
+                      ".condition_dropout applies to diffusion models only (it trains the null "
+                      "observation that guidance_scale uses)");
 }
 
 void PolicyNetworkConfig::configureFor(const ObservationSpec& spec) {

@@ -99,6 +99,13 @@ std::unique_ptr<DiffusionPolicy> DiffusionPolicy::load(const std::string& folder
                         std::to_string(options.ddim_steps));
     config.sampler.ddim_steps = options.ddim_steps;
   }
+  if (options.guidance_scale >= 0.0) {
+    if (options.guidance_scale > 100.0)
+      throw ConfigError("guidance_scale must be in 0..100 (negative keeps the checkpoint's), got " +
+                        std::to_string(options.guidance_scale));
+    config.guidance_scale = options.guidance_scale;
+    config.checkGuidance(folder + ": the requested model");
+  }
   m.network = PolicyNetwork(config);
   loadCheckpointWeights(folder, m.info, m.network);
   m.network->to(m.device);
@@ -139,7 +146,9 @@ std::string DiffusionPolicy::description() const {
   s << kindName() << " policy (" << conditioningName(i.spec.conditioning) << ", " << i.spec.joints.size()
     << " joints, history " << i.spec.history << " x " << i.spec.history_stride << " frames, horizon " << i.spec.horizon
     << ", attention " << i.model.attention_dim << "x" << i.model.heads << " heads, ";
-  if (i.model.kind == PolicyKind::kDiffusion) s << samplerKindName(impl_->network->config().sampler.kind) << " with ";
+  const PolicyNetworkConfig& run = impl_->network->config();
+  if (run.guided()) s << "classifier-free guidance w = " << run.guidance_scale << ", ";
+  if (i.model.kind == PolicyKind::kDiffusion) s << samplerKindName(run.sampler.kind) << " with ";
   s << networkCallsPerDecision() << " network call(s) a decision on " << inferenceName() << ", " << i.epochs_done
     << " epochs) from " << impl_->folder;
   return s.str();

@@ -48,6 +48,10 @@ struct PolicyNetworkConfig {
   double condition_dropout = 0.0;
   double guidance_scale = 1.0;
   bool guided() const { return guidance_scale != 1.0; }
+  // ConfigError naming `where` for a guidance_scale the network cannot honour (guidance on an MSE or blind
+  // model, or on one trained without condition_dropout) and for condition_dropout on an MSE model. Checked
+  // when the configuration is read and when a caller overrides the scale of a trained checkpoint.
+  void checkGuidance(const std::string& where) const;
   // What the keypoints conditioning's observation MLP takes. raw: the feature vector as stored (its values
   // differ in scale by orders of magnitude; a joint's motion over the history is a difference of a few
   // hundredths between two nearly equal entries). standardized_motion: the newest frame's features, then

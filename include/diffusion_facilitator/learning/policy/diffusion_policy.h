@@ -25,6 +25,10 @@ struct PolicyLoadOptions {
   std::string sampler;
   int extra_steps = -1;  // Diffusion-X / DDIM M; -1 keeps the checkpoint's
   int ddim_steps = -1;   // DDIM S; -1 keeps the checkpoint's
+  // Classifier-free guidance w (model.guidance_scale, docs/learning.md section 3) instead of the
+  // checkpoint's; negative keeps it. 1 is the plain conditional model; another value needs a diffusion
+  // checkpoint trained with model.condition_dropout > 0 (a ConfigError otherwise) and doubles the calls.
+  double guidance_scale = -1.0;
   int threads = 0;       // 0 keeps libtorch's default
   // Which implementation runs the denoiser at decision time: "auto" (the Eigen path of eigen_denoiser.h on
   // the CPU when the checkpoint allows it, about twice as fast at the compact size; libtorch otherwise),
