@@ -437,13 +437,17 @@ def section_invitation_reach(run):
              "wrist moved at least 1.5% of the image width within 1.5 s, to the side of one of the two quietest "
              "participants (share of invitations, higher is better); beside it the share of control moments "
              "(1.5 s windows at least 1.5 s away from any invitation) at which it reached at all (a policy that "
-             "follows the invitations reaches more at them than there).", ""]
+             "follows the invitations reaches more at them than there); lift = toward - control, the two sets of "
+             "windows resampled independently (above 0 with its interval: reaches that follow the invitations).",
+             ""]
+    lift_whos = ("robot", "human")
     rows = [[r["run"], r["policy"], r["split"], count_of(toward), count_of(control)] + [fmt(x) for x in toward] +
-            [fmt(x) for x in control]
+            [fmt(x) for x in control] + [fmt(stat(r, who, "invite_reach_lift", "invitation")) for who in lift_whos]
             for r, toward, control in contingency_stats(run, ("invite_toward_share", "invitation"),
                                                         ("reach_share", "control"))]
     header = ["run", "policy", "split", "invitations", "control moments"] + \
-        [f"{what} {who}" for what in ("toward", "control") for who in CONTINGENCY_WHOS]
+        [f"{what} {who}" for what in ("toward", "control") for who in CONTINGENCY_WHOS] + \
+        [f"lift {who}" for who in lift_whos]
     return lines + (table(header, rows) if rows else NO_ROLLOUTS)
 
 def section_modes(run):
@@ -621,6 +625,13 @@ def rollout_findings(r, by_key):
                                  stat(r, "no_motion", "invite_toward_share", "invitation")))
             found += [compare("invite_toward_share", reach, f"{other} rollout",
                               stat(partner(other), "robot", "invite_toward_share", "invitation"))
+                      for other in ("constant_velocity", "random_chunk") if partner(other)]
+        lift = stat(r, "robot", "invite_reach_lift", "invitation")
+        if lift is not None:
+            found.append(compare("invite_reach_lift", lift, "no_motion",
+                                 stat(r, "no_motion", "invite_reach_lift", "invitation")))
+            found += [compare("invite_reach_lift", lift, f"{other} rollout",
+                              stat(partner(other), "robot", "invite_reach_lift", "invitation"))
                       for other in ("constant_velocity", "random_chunk") if partner(other)]
     return [f"- {r['policy']} rollout ({r['run']}, {r['split']}): {line}" for line in found if line]
 

@@ -213,12 +213,13 @@ void printInvitationReach(const std::string& who, const std::string& figure_who,
   const InvitationReach r = summarizeInvitationReach(at, control);
   std::printf(
       "%-28s reach at invitations (first %.1f s, %lld invitations): toward a candidate in %s; at %lld other "
-      "moments it reached in %s\n",
+      "moments it reached in %s; lift %s\n",
       who.c_str(), InvitationReachOptions{}.window_s, static_cast<long long>(r.toward_share.count),
       formatInterval(r.toward_share, 2).c_str(), static_cast<long long>(r.control_share.count),
-      formatInterval(r.control_share, 2).c_str());
+      formatInterval(r.control_share, 2).c_str(), formatInterval(r.lift, 2).c_str());
   figures.add(figure_who, "invite_toward_share", "invitation", r.toward_share);
   figures.add(figure_who, "reach_share", "control", r.control_share);
+  figures.add(figure_who, "invite_reach_lift", "invitation", r.lift);
 }
 
 // The human facilitator of `session` through the same retargeter: what the robot would do if it copied them.

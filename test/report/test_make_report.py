@@ -105,6 +105,8 @@ def rollout_csv(path, policy, offset):
         rows.append(f"{policy},{who},invite_toward_share,invitation,{toward},{max(0, toward - 0.2)},"
                     f"{min(1, toward + 0.2)},7")
         rows.append(f"{policy},{who},reach_share,control,{control},{max(0, control - 0.1)},{control + 0.1},30")
+        lift = toward - control
+        rows.append(f"{policy},{who},invite_reach_lift,invitation,{lift:.2f},{lift - 0.25:.2f},{lift + 0.25:.2f},37")
     write(path, ROLLOUT_HEADER + "\n" + "\n".join(rows) + "\n")
     return interval(w1, w1 - 0.3, w1 + 0.33, 3)
 
@@ -275,6 +277,7 @@ class MakeReportTest(unittest.TestCase):
         for header in ("| policy | MPJPE px (estimator) |", "| policy | ade@0.5s | fde@0.5s |", "| best_fde@1.0s |",
                        "| robot mean | robot std |", "| robot W1 | no_motion W1 |", "| share robot |",
                        "| invitations | control moments | toward robot |", "invite_toward_share 0.57",
+                       "| lift robot | lift human |", "invite_reach_lift 0.36 [0.11, 0.61] vs no_motion",
                        "| truth mean | truth std | truth range |", "| robot W1 to truth |",
                        "wrist mean 1.70 vs truth 1.61 (106%): within 20%", "wrist_w1_gt robot 0.512 [0.401, 0.634]",
                        "| deciding frame ms (median) |", "## What the numbers say",

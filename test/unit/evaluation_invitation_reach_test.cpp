@@ -47,6 +47,18 @@ TEST(InvitationReach, TheHumanFacilitatorReachesAtItsInvitationsMoreThanElsewher
   EXPECT_LT(r.control_share.mean, r.toward_share.mean);
   EXPECT_LE(r.toward_share.low, r.toward_share.mean);
   EXPECT_GE(r.toward_share.high, r.toward_share.mean);
+  // The lift: toward at the invitations less reached at all elsewhere, clearly above 0 for the human.
+  EXPECT_NEAR(r.lift.mean, r.toward_share.mean - r.control_share.mean, 1e-12);
+  EXPECT_GT(r.lift.low, 0.0);
+  EXPECT_EQ(r.lift.count, r.toward_share.count + r.control_share.count);
+  // Reaching at every window, invitation or not, is no lift at all (toward at each invitation, too).
+  std::vector<WindowReach> everywhere_at = at, everywhere_control = control;
+  for (WindowReach& w : everywhere_at) w.reached = w.toward = true;
+  for (WindowReach& w : everywhere_control) w.reached = true;
+  const InvitationReach everywhere = summarizeInvitationReach(everywhere_at, everywhere_control);
+  EXPECT_EQ(everywhere.lift.mean, 0.0);
+  EXPECT_EQ(everywhere.lift.low, 0.0);
+  EXPECT_EQ(everywhere.lift.high, 0.0);
   for (const WindowReach& w : at)
     if (w.toward) {
       EXPECT_TRUE(w.reached);
@@ -66,6 +78,8 @@ TEST(InvitationReach, NoInvitationsNoWindowsAndAnUnseatedCandidateIsAnError) {
   const InvitationReach none = summarizeInvitationReach({}, {});
   EXPECT_EQ(none.toward_share.count, 0);
   EXPECT_TRUE(std::isnan(none.toward_share.mean));
+  EXPECT_EQ(none.lift.count, 0);
+  EXPECT_TRUE(std::isnan(none.lift.mean));
 
   const Session unseated = invitingSession("unseated", 30, [](SessionInfo& info) {
     YAML::Node invitation(YAML::NodeType::Map);

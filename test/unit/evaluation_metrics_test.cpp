@@ -356,6 +356,51 @@ TEST(BlockBootstrap, PairedDifference) {
   EXPECT_NEAR(dropped.mean, sum / 148.0, 1e-12);
 }
 
+TEST(BlockBootstrap, IndependentDifferenceCoverageAndWidth) {
+  // Two samples that share no rows (the invitations and the control moments of invitation_reach.h): each is
+  // resampled on its own, so the interval's width is that of the difference of two independent means,
+  // 2 x 1.96 x sqrt(sa^2 / na + sb^2 / nb).
+  const double mu_a = 1.0, mu_b = 0.4, sigma_a = 1.0, sigma_b = 2.0;
+  const std::size_t na = 60, nb = 240;
+  const int experiments = 150;
+  int covered = 0;
+  double width_sum = 0.0;
+  for (int e = 0; e < experiments; ++e) {
+    Normal normal(7000 + static_cast<std::uint64_t>(e));
+    std::vector<double> a(na), b(nb);
+    for (double& v : a) v = mu_a + sigma_a * normal();
+    for (double& v : b) v = mu_b + sigma_b * normal();
+    const Interval d =
+        independentBlockBootstrapDifference(a, rowIndex(na), b, rowIndex(nb), 2000, static_cast<std::uint64_t>(e));
+    ASSERT_EQ(d.count, static_cast<std::int64_t>(na + nb));
+    ASSERT_NEAR(d.mean, blockBootstrapMean(a, rowIndex(na)).mean - blockBootstrapMean(b, rowIndex(nb)).mean, 1e-12);
+    ASSERT_LE(d.low, d.mean);
+    ASSERT_GE(d.high, d.mean);
+    if (d.low <= mu_a - mu_b && mu_a - mu_b <= d.high) ++covered;
+    width_sum += d.high - d.low;
+  }
+  const double coverage = static_cast<double>(covered) / experiments;
+  const double expected_width = 2.0 * 1.96 * std::sqrt(sigma_a * sigma_a / na + sigma_b * sigma_b / nb);
+  EXPECT_GE(coverage, 0.87);
+  EXPECT_LE(coverage, 0.99);
+  EXPECT_NEAR(width_sum / experiments, expected_width, 0.06 * expected_width);
+  // Constant samples: the exact difference, zero width; an empty sample: nothing to compare.
+  const Interval constant = independentBlockBootstrapDifference({1.0, 1.0, 1.0}, {0, 1, 2}, {0.0, 0.0}, {0, 1});
+  EXPECT_EQ(constant.mean, 1.0);
+  EXPECT_EQ(constant.low, 1.0);
+  EXPECT_EQ(constant.high, 1.0);
+  const Interval empty = independentBlockBootstrapDifference({1.0, kNaN}, {0, 1}, {}, {});
+  EXPECT_EQ(empty.count, 0);
+  EXPECT_TRUE(std::isnan(empty.mean) && std::isnan(empty.low) && std::isnan(empty.high));
+  // Non-finite values are dropped from their own sample only.
+  const Interval skipped = independentBlockBootstrapDifference({2.0, kNaN, 4.0}, {0, 1, 2}, {1.0}, {0});
+  EXPECT_EQ(skipped.count, 3);
+  EXPECT_DOUBLE_EQ(skipped.mean, 2.0);
+  EXPECT_THROW(independentBlockBootstrapDifference({1.0, 2.0}, {0}, {1.0}, {0}), InputError);
+  EXPECT_THROW(independentBlockBootstrapDifference({1.0}, {0}, {1.0}, {0, 1}), InputError);
+  EXPECT_THROW(independentBlockBootstrapDifference({1.0}, {0}, {1.0}, {0}, 0), ConfigError);
+}
+
 TEST(BlockBootstrap, InputAndOptionErrors) {
   EXPECT_THROW(blockBootstrapMean({1.0, 2.0}, {0}), InputError);
   EXPECT_THROW(pairedBlockBootstrapDifference({1.0, 2.0}, {1.0}, {0, 1}), InputError);

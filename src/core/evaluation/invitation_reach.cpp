@@ -100,16 +100,23 @@ std::vector<WindowReach> reachAtControlMoments(const Session& session, const Inv
 
 InvitationReach summarizeInvitationReach(const std::vector<WindowReach>& invitations,
                                          const std::vector<WindowReach>& control, int resamples, std::uint64_t seed) {
-  const auto share = [&](const std::vector<WindowReach>& windows, bool toward) {
+  // One block per window: they lie seconds apart.
+  const auto indicator = [](const std::vector<WindowReach>& windows, bool toward, std::vector<std::int64_t>& ids) {
     std::vector<double> values;
-    std::vector<std::int64_t> ids;
     for (const WindowReach& w : windows) {
       values.push_back((toward ? w.toward : w.reached) ? 1.0 : 0.0);
       ids.push_back(static_cast<std::int64_t>(ids.size()));
     }
-    return blockBootstrapMean(values, ids, resamples, seed);
+    return values;
   };
-  return {share(invitations, true), share(control, false)};
+  std::vector<std::int64_t> invitation_ids, control_ids;
+  const std::vector<double> toward = indicator(invitations, true, invitation_ids);
+  const std::vector<double> reached = indicator(control, false, control_ids);
+  InvitationReach r;
+  r.toward_share = blockBootstrapMean(toward, invitation_ids, resamples, seed);
+  r.control_share = blockBootstrapMean(reached, control_ids, resamples, seed);
+  r.lift = independentBlockBootstrapDifference(toward, invitation_ids, reached, control_ids, resamples, seed);
+  return r;
 }
 
 }  // namespace diffusion_facilitator

@@ -47,6 +47,14 @@ Interval pairedBlockBootstrapDifference(const std::vector<double>& a, const std:
                                         const std::vector<std::int64_t>& blocks, int resamples = 2000,
                                         std::uint64_t seed = 0, double level = 0.95);
 
+// Two samples that share no rows (two sets of moments, two recordings): the difference of their means,
+// mean(a) - mean(b), each sample's blocks resampled on their own in every round. count = the finite values
+// of both; with either sample empty everything is NaN, count 0. Throws InputError if a sample's values and
+// block ids differ in length.
+Interval independentBlockBootstrapDifference(const std::vector<double>& a, const std::vector<std::int64_t>& blocks_a,
+                                             const std::vector<double>& b, const std::vector<std::int64_t>& blocks_b,
+                                             int resamples = 2000, std::uint64_t seed = 0, double level = 0.95);
+
 // "mean [low, high]" with `decimals` digits after the point, e.g. "2.381 [2.250, 2.512]"; a non-finite
 // number is written "nan", "inf" or "-inf", and a value that rounds to zero never shows as "-0.000".
 // Throws ConfigError for decimals outside 0..17.

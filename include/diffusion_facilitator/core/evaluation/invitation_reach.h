@@ -55,6 +55,11 @@ std::vector<WindowReach> reachAtControlMoments(const Session& session, const Inv
 struct InvitationReach {
   Interval toward_share;   // of the invitations: reached toward a candidate
   Interval control_share;  // of the control moments: reached at all
+  // toward_share - control_share, the two sets of windows resampled independently: how much more often the
+  // facilitator reaches toward a candidate at an invitation than it reaches at all elsewhere. Above 0 with
+  // its interval is a reach that follows the invitation; a facilitator that reaches as often anywhere scores
+  // 0 or less (conservative: the control counts a reach in any direction).
+  Interval lift;
 };
 InvitationReach summarizeInvitationReach(const std::vector<WindowReach>& invitations,
                                          const std::vector<WindowReach>& control, int resamples = 2000,
