@@ -49,6 +49,16 @@ expect_error import_nan_azimuth "azimuth" "$bin/import_recording" --video "$work
 expect_error rollout_nan_seat "seat-azimuth" "$bin/rollout_policy" --checkpoint "$checkpoint" --session "$robot_session" \
   --output "$cfg/r3" --seat-azimuth-deg nan
 expect_error stats_unknown_joint "joint" "$bin/session_stats" "$session" --joint RKnuckle
+# --reach on a session without invitations says so; on one that records them it prints the three measures.
+expect_success stats_reach_without_invitations "$bin/session_stats" "$session" --reach
+expect_true stats_reach_says_none "session_stats --reach did not say that the session has no invitations" \
+  grep -q "reach: no invitations" "$log_dir/stats_reach_without_invitations.out"
+expect_success stats_reach_inviting_session_made "$bin/simulate_session" --out "$work/inviting" --keypoints-only \
+  --set duration_s=120 --set seed=5 --set discussion.invite_pause_prob=0.8
+expect_success stats_reach_with_invitations "$bin/session_stats" "$work/inviting" --reach
+expect_true stats_reach_prints_the_lift "session_stats --reach printed no toward/control/lift line" \
+  grep -Eq "reach: toward a candidate at [1-9][0-9]* invitations .*control moments .*; lift -?[0-9.]+ \[" \
+  "$log_dir/stats_reach_with_invitations.out"
 expect_true settings_errors_write_nothing "a refused run left output behind" \
   bash -c "[ -z \"\$(ls '$cfg' | grep -Ev '\\.yaml\$')\" ]"
 
