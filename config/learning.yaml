@@ -58,6 +58,10 @@ model:
   # between history frames, standardised with the training split's statistics). Raw, the diffusion policy
   # ignored what it saw (the shuffled-observation control did not change its error).
   keypoint_inputs: standardized_motion
+  # How the standardised chunk z is shown to the network: none (z) | asinh (asinh(z), back by sinh). 2% of
+  # the chunk entries lie beyond 3 std (a wrist's reach: 3.4%, up to 7 std), which clip_sample 3 cannot
+  # sample under none; asinh reaches 3 at z = 10 (docs/learning.md, section 2).
+  action_transform: none
   blind: false                 # ablation: the observation replaced by zeros
   # Classifier-free guidance: train with this share of rows seen with the null (zero) observation, then
   # sample with out(null) + guidance_scale (out(observation) - out(null)), two network calls a step

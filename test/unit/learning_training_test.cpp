@@ -551,6 +551,43 @@ TEST(LearningTraining, GuidanceScaleIsChosenAtLoadForACheckpointTrainedForIt) {
   EXPECT_NO_THROW(DiffusionPolicy::load(plain, guided));
 }
 
+TEST(LearningTraining, AsinhActionTransformShowsTheNetworkTheCompandedChunkAndInvertsIt) {
+  // model.action_transform asinh: the network trains on asinh of the standardised chunk, and a policy's
+  // samples are turned back by sinh, so a 10-std reach is asinh(10) = 3.0 (inside clip_sample 3) and the
+  // pixels come back exactly.
+  const DatasetReader reader(fixture().dataset);
+  const ObservationSpec spec = reader.spec();
+  const BatchNormalizer plain(reader.normalization(), spec), companded(reader.normalization(), spec, "asinh");
+  EXPECT_THROW(BatchNormalizer(reader.normalization(), spec, "log"), ConfigError);
+  std::vector<std::int64_t> rows(20);
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<std::int64_t>(3 * i);
+  const DatasetBatch batch = reader.read(rows);
+  const BatchTensors z = plain.toTensors(batch, torch::kCPU), y = companded.toTensors(batch, torch::kCPU);
+  EXPECT_TRUE(torch::allclose(y.actions, torch::asinh(z.actions), 1e-5, 1e-6));
+  EXPECT_TRUE(torch::equal(y.mask, z.mask));
+  EXPECT_GT(z.actions.abs().max().item<float>(), y.actions.abs().max().item<float>());
+  const torch::Tensor pixels = plain.denormalize(z.actions);
+  EXPECT_TRUE(torch::allclose(companded.denormalize(y.actions), pixels, 1e-4, 1e-3));
+  const torch::Tensor ten = torch::full({1, spec.actionDim()}, 10.0f);
+  EXPECT_NEAR(torch::asinh(ten).max().item<float>(), 2.998f, 1e-3);
+  EXPECT_TRUE(torch::allclose(companded.denormalize(torch::asinh(ten)), plain.denormalize(ten), 1e-4, 1e-3));
+
+  // Trained with it, stored in the checkpoint, used at load time.
+  const std::string folder = fixture().dir + "/asinh";
+  fs::remove_all(folder);
+  PolicyNetworkConfig model = tinyModel();
+  model.action_transform = "asinh";
+  Trainer trainer(reader, model, quickOptions(1), folder, "model:\n  kind: test\n");
+  std::ostringstream log;
+  trainer.run(false, &log);
+  EXPECT_EQ(readCheckpointInfo(folder).model.action_transform, "asinh");
+  const PolicyPrediction p =
+      DiffusionPolicy::load(folder)->predict(observationAt(Session::open(fixture().session), 10));
+  EXPECT_TRUE(p.dx.allFinite() && p.dy.allFinite());
+  // A checkpoint written before the setting existed reads as none.
+  EXPECT_EQ(PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kTinyModel)).action_transform, "none");
+}
+
 TEST(LearningTraining, NonFiniteWeightsGiveAnErrorNotANonFiniteAction) {
   // Weights that are NaN but intact on disk (the manifest's sha256 matches: a training run that diverged
   // and was saved, or a bad conversion) pass every file check; the prediction itself must refuse to hand

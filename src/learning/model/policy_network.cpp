@@ -44,7 +44,8 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
                        "condition_dropout",
                        "guidance_scale",
                        "prediction",
-                       "keypoint_inputs"});
+                       "keypoint_inputs",
+                       "action_transform"});
   PolicyNetworkConfig c;
   c.kind = parsePolicyKind(m.getChoice("kind", {"diffusion", "mse"}, "diffusion"));
   c.encoder.stem_channels(m.getInt("encoder_stem_channels", 16, 1, 1024));
@@ -83,6 +84,7 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.checkGuidance(m.path());
   c.prediction = m.getChoice("prediction", {"epsilon", "sample"}, "epsilon");
   c.keypoint_inputs = m.getChoice("keypoint_inputs", {"raw", "standardized_motion"}, "raw");
+  c.action_transform = m.getChoice("action_transform", {"none", "asinh"}, "none");
   c.makeSchedule();  // validates the schedule
   return c;
 }
@@ -145,6 +147,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "guidance_scale" << YAML::Value << guidance_scale;
   out << YAML::Key << "prediction" << YAML::Value << prediction;
   out << YAML::Key << "keypoint_inputs" << YAML::Value << keypoint_inputs;
+  out << YAML::Key << "action_transform" << YAML::Value << action_transform;
   out << YAML::EndMap;
   return out.c_str();
 }

@@ -118,7 +118,7 @@ std::unique_ptr<DiffusionPolicy> DiffusionPolicy::load(const std::string& folder
                       (m.device.is_cpu() ? reason : std::string("it runs on the CPU only")) +
                       "); use inference auto or libtorch");
   if (inference != "libtorch" && eigen_possible) m.fast = std::make_unique<EigenDenoiser>(*m.network);
-  m.normalizer = std::make_unique<BatchNormalizer>(m.info.normalization, m.info.spec);
+  m.normalizer = std::make_unique<BatchNormalizer>(m.info.normalization, m.info.spec, config.action_transform);
   m.observation.conditioning = m.info.spec.conditioning;
   m.observation.size = m.info.spec.image_size;
   m.observation.plot = m.info.spec.plotOptions();

@@ -8,7 +8,11 @@
 
 namespace diffusion_facilitator {
 
-BatchNormalizer::BatchNormalizer(const ActionNormalization& n, const ObservationSpec& spec) : spec_(spec) {
+BatchNormalizer::BatchNormalizer(const ActionNormalization& n, const ObservationSpec& spec,
+                                 const std::string& action_transform)
+    : spec_(spec), asinh_(action_transform == "asinh") {
+  if (action_transform != "none" && action_transform != "asinh")
+    throw ConfigError("action_transform: allowed values are none, asinh; given '" + action_transform + "'");
   if (n.dims() != static_cast<std::size_t>(spec.actionDim()))
     throw InputError("normalisation statistics have " + std::to_string(n.dims()) + " dimensions, the action chunk " +
                      std::to_string(spec.actionDim()));
@@ -47,13 +51,17 @@ BatchTensors BatchNormalizer::toTensors(const DatasetBatch& b, const torch::Devi
           .expand({batch, d / 2, 2})
           .reshape({batch, d})
           .to(torch::kFloat32);
-  t.actions = (((actions - mean_) / std_) * valid).to(device);
+  torch::Tensor z = (actions - mean_) / std_;
+  if (asinh_) z = torch::asinh(z);
+  t.actions = (z * valid).to(device);
   t.mask = valid.to(device);
   return t;
 }
 
 torch::Tensor BatchNormalizer::denormalize(const torch::Tensor& normalized) const {
-  return normalized.to(torch::kCPU) * std_ + mean_;
+  torch::Tensor z = normalized.to(torch::kCPU);
+  if (asinh_) z = torch::sinh(z);
+  return z * std_ + mean_;
 }
 
 torch::Device resolveDevice(const std::string& name) {

@@ -214,7 +214,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   info.dataset_frames = meta.frames;
   info.resolved_config = resolved_config_;
 
-  const BatchNormalizer normalizer(dataset_.normalization(), meta.spec);
+  const BatchNormalizer normalizer(dataset_.normalization(), meta.spec, model.action_transform);
   const MotionOversampling drawn = oversampleMovingRows(dataset_.frames(), train_rows, meta.spec.horizon,
                                                         options_.oversample_moving_fraction,
                                                         options_.oversample_moving_repeats,

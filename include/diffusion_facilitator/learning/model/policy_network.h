@@ -58,6 +58,12 @@ struct PolicyNetworkConfig {
   // each older frame's difference from the frame after it (the motion), every entry standardised with the
   // training split's mean and std (the network's input_mean / input_std buffers, set by the trainer).
   std::string keypoint_inputs = "raw";
+  // How the standardised action chunk z = (a - mean) / std is shown to the network. none: z itself. asinh:
+  // asinh(z), inverted by sinh at sampling. The facilitator's motion is heavy-tailed (still most of the time,
+  // a reach now and then at 5-10 std), and clip_sample cuts every step's predicted chunk at +-clip_sample:
+  // at 3, z beyond 3 (a reach's 1 s offset) cannot be sampled at all; asinh(z) reaches 3 only at z = 10, and
+  // the network models the tail in a range it can fit (symlog-like companding, as DreamerV3 does).
+  std::string action_transform = "none";
 
   // Derived from the observation spec (configureFor), not configured.
   int64_t action_dim = 0;

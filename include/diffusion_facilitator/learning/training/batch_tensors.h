@@ -12,25 +12,28 @@ namespace diffusion_facilitator {
 
 struct BatchTensors {
   torch::Tensor observation;  // float [B, 3 * history, S, S] in [-1, 1], or keypoint features [B, F]
-  torch::Tensor actions;      // float [B, D] normalised; 0 where invalid
+  torch::Tensor actions;      // float [B, D] normalised (and transformed); 0 where invalid
   torch::Tensor mask;         // float [B, D], 1 = valid
 };
 
 class BatchNormalizer {
  public:
-  // Throws InputError if the statistics do not have spec.actionDim() entries.
-  BatchNormalizer(const ActionNormalization& normalization, const ObservationSpec& spec);
+  // Throws InputError if the statistics do not have spec.actionDim() entries, ConfigError for an
+  // action_transform other than none or asinh (PolicyNetworkConfig::action_transform).
+  BatchNormalizer(const ActionNormalization& normalization, const ObservationSpec& spec,
+                  const std::string& action_transform = "none");
   BatchTensors toTensors(const DatasetBatch& batch, const torch::Device& device) const;
   // The network input for B observations given as stored: images B x history x S x S x 3 uint8 or
   // features B x F float (whichever the conditioning uses).
   torch::Tensor observationTensor(const std::vector<std::uint8_t>& images, const std::vector<float>& features,
                                   int64_t batch, const torch::Device& device) const;
-  // Normalised [B, D] -> pixels (on the CPU).
+  // Normalised (and transformed) [B, D] -> pixels (on the CPU).
   torch::Tensor denormalize(const torch::Tensor& normalized) const;
 
  private:
   ObservationSpec spec_;
   torch::Tensor mean_, std_;
+  bool asinh_ = false;
 };
 
 // "cpu", "cuda", "cuda:N". Throws ConfigError for CUDA when this libtorch has none or no GPU is visible.
