@@ -613,27 +613,20 @@ def rollout_findings(r, by_key):
         found.append(compare("wrist_w1_gt robot", w1_gt, "keypoints_mse rollout",
                              stat(partner("keypoints_mse"), "robot", "wrist_w1_gt"), 3))
     if r["policy"] in LEARNED_KEYPOINTS:
-        share = stat(r, "robot", "head_toward_share", "turn_onset")
-        found.append(compare("head_toward_share", share, "no_motion",
-                             stat(r, "no_motion", "head_toward_share", "turn_onset")))
-        found += [compare("head_toward_share", share, f"{other} rollout",
-                          stat(partner(other), "robot", "head_toward_share", "turn_onset"))
-                  for other in ("constant_velocity", "random_chunk") if partner(other)]
-        reach = stat(r, "robot", "invite_toward_share", "invitation")
-        if reach is not None:
-            found.append(compare("invite_toward_share", reach, "no_motion",
-                                 stat(r, "no_motion", "invite_toward_share", "invitation")))
-            found += [compare("invite_toward_share", reach, f"{other} rollout",
-                              stat(partner(other), "robot", "invite_toward_share", "invitation"))
-                      for other in ("constant_velocity", "random_chunk") if partner(other)]
-        lift = stat(r, "robot", "invite_reach_lift", "invitation")
-        if lift is not None:
-            found.append(compare("invite_reach_lift", lift, "no_motion",
-                                 stat(r, "no_motion", "invite_reach_lift", "invitation")))
-            found += [compare("invite_reach_lift", lift, f"{other} rollout",
-                              stat(partner(other), "robot", "invite_reach_lift", "invitation"))
-                      for other in ("constant_velocity", "random_chunk") if partner(other)]
+        for metric, state in (("head_toward_share", "turn_onset"), ("invite_toward_share", "invitation"),
+                              ("invite_reach_lift", "invitation")):
+            found += against_controls(r, partner, metric, state)
     return [f"- {r['policy']} rollout ({r['run']}, {r['split']}): {line}" for line in found if line]
+
+def against_controls(r, partner, metric, state):
+    """A contingency statistic of rollout r's robot against no motion on the same session and against the
+    constant-velocity and random-chunk rollouts of the same run and split (none where r lacks it)."""
+    mine = stat(r, "robot", metric, state)
+    if mine is None:
+        return []
+    return [compare(metric, mine, "no_motion", stat(r, "no_motion", metric, state))] + \
+        [compare(metric, mine, f"{other} rollout", stat(partner(other), "robot", metric, state))
+         for other in ("constant_velocity", "random_chunk") if partner(other)]
 
 def section_findings(run):
     """What the numbers say, computed from the tables above."""
