@@ -59,7 +59,7 @@ model:
   # ignored what it saw (the shuffled-observation control did not change its error).
   keypoint_inputs: standardized_motion
   # How the standardised chunk z is shown to the network: none (z) | asinh (asinh(z), back by sinh). 2% of
-  # the chunk entries lie beyond 3 std (a wrist's reach: 3.4%, up to 7 std), which clip_sample 3 cannot
+  # the chunk entries lie beyond 3 std (a wrist's reach: 3.4%, up to 7.6 std), which clip_sample 3 cannot
   # sample under none; asinh reaches 3 at z = 10 (docs/learning.md, section 2).
   action_transform: none
   blind: false                 # ablation: the observation replaced by zeros

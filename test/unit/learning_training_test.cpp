@@ -557,8 +557,10 @@ TEST(LearningTraining, AsinhActionTransformShowsTheNetworkTheCompandedChunkAndIn
   // pixels come back exactly.
   const DatasetReader reader(fixture().dataset);
   const ObservationSpec spec = reader.spec();
-  const BatchNormalizer plain(reader.normalization(), spec), companded(reader.normalization(), spec, "asinh");
-  EXPECT_THROW(BatchNormalizer(reader.normalization(), spec, "log"), ConfigError);
+  const BatchNormalizer plain(reader.normalization(), spec);
+  const BatchNormalizer companded(reader.normalization(), spec, ActionTransform::kAsinh);
+  const std::string unknown = std::string(kTinyModel) + "action_transform: log\n";
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString(unknown)), ConfigError);
   std::vector<std::int64_t> rows(20);
   for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<std::int64_t>(3 * i);
   const DatasetBatch batch = reader.read(rows);
@@ -568,24 +570,29 @@ TEST(LearningTraining, AsinhActionTransformShowsTheNetworkTheCompandedChunkAndIn
   EXPECT_GT(z.actions.abs().max().item<float>(), y.actions.abs().max().item<float>());
   const torch::Tensor pixels = plain.denormalize(z.actions);
   EXPECT_TRUE(torch::allclose(companded.denormalize(y.actions), pixels, 1e-4, 1e-3));
-  const torch::Tensor ten = torch::full({1, spec.actionDim()}, 10.0f);
-  EXPECT_NEAR(torch::asinh(ten).max().item<float>(), 2.998f, 1e-3);
-  EXPECT_TRUE(torch::allclose(companded.denormalize(torch::asinh(ten)), plain.denormalize(ten), 1e-4, 1e-3));
+  // A sampled 3 (clip_sample's bound) is sinh(3) = 10.02 std of every entry in pixels, where the plain
+  // normaliser gives 3 std.
+  const torch::Tensor zero = torch::zeros({1, spec.actionDim()}), one = torch::ones({1, spec.actionDim()});
+  const torch::Tensor std_px = plain.denormalize(one) - plain.denormalize(zero);
+  const torch::Tensor at_three = (companded.denormalize(3 * one) - plain.denormalize(zero)) / std_px;
+  EXPECT_NEAR(at_three.min().item<float>(), 10.018f, 1e-2);
+  EXPECT_NEAR(at_three.max().item<float>(), 10.018f, 1e-2);
 
   // Trained with it, stored in the checkpoint, used at load time.
   const std::string folder = fixture().dir + "/asinh";
   fs::remove_all(folder);
   PolicyNetworkConfig model = tinyModel();
-  model.action_transform = "asinh";
+  model.action_transform = ActionTransform::kAsinh;
   Trainer trainer(reader, model, quickOptions(1), folder, "model:\n  kind: test\n");
   std::ostringstream log;
   trainer.run(false, &log);
-  EXPECT_EQ(readCheckpointInfo(folder).model.action_transform, "asinh");
+  EXPECT_EQ(readCheckpointInfo(folder).model.action_transform, ActionTransform::kAsinh);
   const PolicyPrediction p =
       DiffusionPolicy::load(folder)->predict(observationAt(Session::open(fixture().session), 10));
   EXPECT_TRUE(p.dx.allFinite() && p.dy.allFinite());
   // A checkpoint written before the setting existed reads as none.
-  EXPECT_EQ(PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kTinyModel)).action_transform, "none");
+  EXPECT_EQ(PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kTinyModel)).action_transform,
+            ActionTransform::kNone);
 }
 
 TEST(LearningTraining, NonFiniteWeightsGiveAnErrorNotANonFiniteAction) {

@@ -84,7 +84,7 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.checkGuidance(m.path());
   c.prediction = m.getChoice("prediction", {"epsilon", "sample"}, "epsilon");
   c.keypoint_inputs = m.getChoice("keypoint_inputs", {"raw", "standardized_motion"}, "raw");
-  c.action_transform = m.getChoice("action_transform", {"none", "asinh"}, "none");
+  c.action_transform = m.getEnum("action_transform", actionTransformNames(), ActionTransform::kNone);
   c.makeSchedule();  // validates the schedule
   return c;
 }
@@ -147,7 +147,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "guidance_scale" << YAML::Value << guidance_scale;
   out << YAML::Key << "prediction" << YAML::Value << prediction;
   out << YAML::Key << "keypoint_inputs" << YAML::Value << keypoint_inputs;
-  out << YAML::Key << "action_transform" << YAML::Value << action_transform;
+  out << YAML::Key << "action_transform" << YAML::Value << enumName(actionTransformNames(), action_transform);
   out << YAML::EndMap;
   return out.c_str();
 }

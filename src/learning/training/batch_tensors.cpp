@@ -9,10 +9,8 @@
 namespace diffusion_facilitator {
 
 BatchNormalizer::BatchNormalizer(const ActionNormalization& n, const ObservationSpec& spec,
-                                 const std::string& action_transform)
-    : spec_(spec), asinh_(action_transform == "asinh") {
-  if (action_transform != "none" && action_transform != "asinh")
-    throw ConfigError("action_transform: allowed values are none, asinh; given '" + action_transform + "'");
+                                 ActionTransform transform)
+    : spec_(spec), asinh_(transform == ActionTransform::kAsinh) {
   if (n.dims() != static_cast<std::size_t>(spec.actionDim()))
     throw InputError("normalisation statistics have " + std::to_string(n.dims()) + " dimensions, the action chunk " +
                      std::to_string(spec.actionDim()));

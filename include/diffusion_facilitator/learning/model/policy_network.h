@@ -13,6 +13,7 @@
 #include "diffusion_facilitator/core/observation/observation_spec.h"
 #include "diffusion_facilitator/learning/diffusion/noise_schedule.h"
 #include "diffusion_facilitator/learning/diffusion/sampler.h"
+#include "diffusion_facilitator/learning/model/action_transform.h"
 #include "diffusion_facilitator/learning/model/image_encoder.h"
 #include "diffusion_facilitator/learning/model/transformer_denoiser.h"
 
@@ -63,7 +64,7 @@ struct PolicyNetworkConfig {
   // a reach now and then at 5-10 std), and clip_sample cuts every step's predicted chunk at +-clip_sample:
   // at 3, z beyond 3 (a reach's 1 s offset) cannot be sampled at all; asinh(z) reaches 3 only at z = 10, and
   // the network models the tail in a range it can fit (symlog-like companding, as DreamerV3 does).
-  std::string action_transform = "none";
+  ActionTransform action_transform = ActionTransform::kNone;
 
   // Derived from the observation spec (configureFor), not configured.
   int64_t action_dim = 0;

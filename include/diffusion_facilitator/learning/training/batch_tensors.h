@@ -7,6 +7,7 @@
 
 #include "diffusion_facilitator/core/dataset/action_normalization.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
+#include "diffusion_facilitator/learning/model/action_transform.h"
 
 namespace diffusion_facilitator {
 
@@ -18,10 +19,9 @@ struct BatchTensors {
 
 class BatchNormalizer {
  public:
-  // Throws InputError if the statistics do not have spec.actionDim() entries, ConfigError for an
-  // action_transform other than none or asinh (PolicyNetworkConfig::action_transform).
+  // Throws InputError if the statistics do not have spec.actionDim() entries.
   BatchNormalizer(const ActionNormalization& normalization, const ObservationSpec& spec,
-                  const std::string& action_transform = "none");
+                  ActionTransform transform = ActionTransform::kNone);
   BatchTensors toTensors(const DatasetBatch& batch, const torch::Device& device) const;
   // The network input for B observations given as stored: images B x history x S x S x 3 uint8 or
   // features B x F float (whichever the conditioning uses).
