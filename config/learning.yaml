@@ -62,6 +62,10 @@ model:
   # the chunk entries lie beyond 3 std (a wrist's reach: 3.4%, up to 7.6 std), which clip_sample 3 cannot
   # sample under none; asinh reaches 3 at z = 10 (docs/learning.md, section 2).
   action_transform: none
+  # > 0: an auxiliary head on the observation token learns each training frame's speaking state (silence; the
+  # facilitator's invitation within 1 s), its cross-entropy added to the loss with this weight, so the token
+  # carries the cue the invitation reach follows (docs/learning.md, section 2). Simulated sessions only.
+  auxiliary_weight: 0
   blind: false                 # ablation: the observation replaced by zeros
   # Classifier-free guidance: train with this share of rows seen with the null (zero) observation, then
   # sample with out(null) + guidance_scale (out(observation) - out(null)), two network calls a step

@@ -85,4 +85,15 @@ std::vector<bool> speakingFrames(const Session& session) {
   return speaking;
 }
 
+std::vector<bool> invitationComingFrames(const Session& session, double lead_s) {
+  const YAML::Node& extra = session.info().extra;
+  if (!extra || !extra["invitations"]) return {};
+  std::vector<bool> coming(static_cast<std::size_t>(session.frameCount()), false);
+  for (const Invitation& invitation : sessionInvitations(session))
+    for (std::int64_t i = 0; i < session.frameCount(); ++i)
+      if (session.stamp(i) < invitation.time_s && invitation.time_s <= session.stamp(i) + lead_s)
+        coming[static_cast<std::size_t>(i)] = true;
+  return coming;
+}
+
 }  // namespace diffusion_facilitator

@@ -8,6 +8,7 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/observation/keypoint_features.h"
+#include "diffusion_facilitator/learning/training/speaking_state_labels.h"
 
 namespace diffusion_facilitator {
 
@@ -45,7 +46,8 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
                        "guidance_scale",
                        "prediction",
                        "keypoint_inputs",
-                       "action_transform"});
+                       "action_transform",
+                       "auxiliary_weight"});
   PolicyNetworkConfig c;
   c.kind = parsePolicyKind(m.getChoice("kind", {"diffusion", "mse"}, "diffusion"));
   c.encoder.stem_channels(m.getInt("encoder_stem_channels", 16, 1, 1024));
@@ -85,6 +87,7 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.prediction = m.getChoice("prediction", {"epsilon", "sample"}, "epsilon");
   c.keypoint_inputs = m.getChoice("keypoint_inputs", {"raw", "standardized_motion"}, "raw");
   c.action_transform = m.getEnum("action_transform", actionTransformNames(), ActionTransform::kNone);
+  c.auxiliary_weight = m.getDouble("auxiliary_weight", 0.0, 0.0, 100.0);
   c.makeSchedule();  // validates the schedule
   return c;
 }
@@ -148,6 +151,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "prediction" << YAML::Value << prediction;
   out << YAML::Key << "keypoint_inputs" << YAML::Value << keypoint_inputs;
   out << YAML::Key << "action_transform" << YAML::Value << enumName(actionTransformNames(), action_transform);
+  out << YAML::Key << "auxiliary_weight" << YAML::Value << auxiliary_weight;
   out << YAML::EndMap;
   return out.c_str();
 }
@@ -174,6 +178,8 @@ PolicyNetworkImpl::PolicyNetworkImpl(const PolicyNetworkConfig& config)
                                                           .heads(config.heads)
                                                           .attention_dim(config.attention_dim)
                                                           .feedforward_dim(config.feedforward_dim)));
+  if (config.auxiliary_weight > 0.0)
+    auxiliary_ = register_module("auxiliary", torch::nn::Linear(config.token_dim, kSpeakingStateLabels));
 }
 
 torch::Tensor PolicyNetworkImpl::prepareImages(const torch::Tensor& images_uint8) {
@@ -232,22 +238,39 @@ torch::Tensor maskedMse(const torch::Tensor& prediction, const torch::Tensor& ta
 }
 }  // namespace
 
+torch::Tensor PolicyNetworkImpl::auxiliaryLogits(const torch::Tensor& observation) {
+  TORCH_CHECK(!auxiliary_.is_empty(), "this network has no auxiliary head (model.auxiliary_weight 0)");
+  return auxiliary_->forward(denoiser_->embedObservation(encode(observation)));
+}
+
 torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const torch::Tensor& actions,
-                                      const torch::Tensor& mask) {
+                                      const torch::Tensor& mask, const torch::Tensor& labels,
+                                      const torch::Tensor& positive_weight) {
   TORCH_CHECK(actions.dim() == 2 && actions.size(1) == config_.action_dim && mask.sizes() == actions.sizes(),
               "actions and mask must be [batch, ", config_.action_dim, "], got ", actions.sizes(), " and ",
               mask.sizes());
   torch::Tensor features = encode(observation);
   const int64_t batch = actions.size(0);
-  if (config_.condition_dropout > 0.0 && config_.kind == PolicyKind::kDiffusion) {
+  const torch::Tensor seen = features;
+  const bool dropout = config_.condition_dropout > 0.0 && config_.kind == PolicyKind::kDiffusion;
+  if (dropout) {
     torch::Tensor keep = (torch::rand({batch, 1}, features.options()) >= config_.condition_dropout);
     features = features * keep.to(features.dtype());
   }
   torch::Tensor token = denoiser_->embedObservation(features);
+  torch::Tensor auxiliary = torch::zeros({}, actions.options());
+  if (!auxiliary_.is_empty()) {
+    TORCH_CHECK(labels.defined() && labels.dim() == 2 && labels.size(0) == batch &&
+                    labels.size(1) == kSpeakingStateLabels,
+                "the auxiliary head needs labels [", batch, ", ", kSpeakingStateLabels, "]");
+    const torch::Tensor seen_token = dropout ? denoiser_->embedObservation(seen) : token;
+    auxiliary = config_.auxiliary_weight *
+                torch::binary_cross_entropy_with_logits(auxiliary_->forward(seen_token), labels, {}, positive_weight);
+  }
   if (config_.kind == PolicyKind::kMse) {
     torch::Tensor zeros = torch::zeros_like(actions);
     torch::Tensor prediction = denoiser_->forwardEmbedded(zeros, torch::zeros({batch}, actions.options()), token);
-    return maskedMse(prediction, actions, mask);
+    return maskedMse(prediction, actions, mask) + auxiliary;
   }
   const int T = schedule_.steps();
   torch::Tensor t = torch::randint(1, T + 1, {batch}, actions.options().dtype(torch::kLong));
@@ -255,7 +278,7 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
   // Missing entries are set to 0 (the mean) and left out of the loss.
   torch::Tensor noisy = addNoise(schedule_, actions * mask, eps, t);
   torch::Tensor prediction = denoiser_->forwardEmbedded(noisy, t.to(actions.dtype()) / T, token);
-  return maskedMse(prediction, config_.prediction == "sample" ? actions * mask : eps, mask);
+  return maskedMse(prediction, config_.prediction == "sample" ? actions * mask : eps, mask) + auxiliary;
 }
 
 torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const torch::Tensor& initial,

@@ -18,6 +18,7 @@
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/learning/training/batch_tensors.h"
 #include "diffusion_facilitator/learning/training/checkpoint.h"
+#include "diffusion_facilitator/learning/training/speaking_state_labels.h"
 #include "diffusion_facilitator/learning/training/weight_average.h"
 
 namespace diffusion_facilitator {
@@ -226,6 +227,19 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
               << " training rows (" << options_.oversample_moving_by << " >= " << drawn.threshold_px << " px) x"
               << options_.oversample_moving_repeats << ": " << drawn.rows.size() << " rows an epoch\n";
   const std::vector<std::int64_t>& epoch_source = drawn.rows;
+  // The auxiliary head's labels of every frame, and each label's negatives over positives among the
+  // training rows (as drawn, oversampling included), so a rare label is not learned as always 0.
+  torch::Tensor labels, positive_weight;
+  if (model.auxiliary_weight > 0.0) {
+    labels = speakingStateLabels(dataset_);
+    const torch::Tensor drawn_labels = labels.index_select(0, torch::tensor(epoch_source, torch::kLong));
+    const torch::Tensor positives = drawn_labels.sum(0);
+    positive_weight = ((drawn_labels.size(0) - positives) / positives.clamp_min(1.0)).to(device);
+    if (progress)
+      *progress << "auxiliary head: silence in " << 100.0 * positives[kSilenceLabel].item<double>() / drawn_labels.size(0)
+                << "% of the training rows, an invitation within " << kInvitationLeadSeconds << " s in "
+                << 100.0 * positives[kInvitationComingLabel].item<double>() / drawn_labels.size(0) << "%\n";
+  }
   const std::size_t batch = static_cast<std::size_t>(options_.batch_size);
   std::int64_t steps_per_epoch = static_cast<std::int64_t>(epoch_source.size() / batch);
   if (epoch_source.size() % batch >= 2) ++steps_per_epoch;  // a last partial batch of 2+ rows is kept
@@ -258,7 +272,11 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
                                            epoch_rows.begin() + static_cast<std::ptrdiff_t>(end));
       const BatchTensors t = normalizer.toTensors(dataset_.read(rows), device);
       optimizer.zero_grad();
-      torch::Tensor loss = network->loss(t.observation, t.actions, t.mask);
+      torch::Tensor loss =
+          labels.defined()
+              ? network->loss(t.observation, t.actions, t.mask,
+                              labels.index_select(0, torch::tensor(rows, torch::kLong)).to(device), positive_weight)
+              : network->loss(t.observation, t.actions, t.mask);
       const double value = loss.item<double>();
       if (!std::isfinite(value))
         throw InputError("training loss became " + std::to_string(value) + " at epoch " + std::to_string(epoch + 1) +

@@ -47,4 +47,8 @@ std::vector<SpeakingTurn> speakingTurns(const Session& session);
 // no timeline. Throws as speakingTurns.
 std::vector<bool> speakingFrames(const Session& session);
 
+// coming[i]: an invitation begins after frame i's time and at most lead_s later (the facilitator is about
+// to reach). Empty if the session records no invitations. Throws as sessionInvitations.
+std::vector<bool> invitationComingFrames(const Session& session, double lead_s);
+
 }  // namespace diffusion_facilitator

@@ -65,6 +65,12 @@ struct PolicyNetworkConfig {
   // at 3, z beyond 3 (a reach's 1 s offset) cannot be sampled at all; asinh(z) reaches 3 only at z = 10, and
   // the network models the tail in a range it can fit (symlog-like companding, as DreamerV3 does).
   ActionTransform action_transform = ActionTransform::kNone;
+  // > 0: an auxiliary head (one linear layer on the observation token the denoiser attends to) is trained
+  // to tell the speaking state of each training frame (silence; the facilitator's invitation within the next
+  // second: speaking_state_labels.h), its binary cross-entropy added to the loss with this weight. The
+  // probe of docs/experiment.md found that state in the participants' keypoints, and the policies did not
+  // act on it: the head makes the token carry it. Needs simulated training sessions; unused at inference.
+  double auxiliary_weight = 0.0;
 
   // Derived from the observation spec (configureFor), not configured.
   int64_t action_dim = 0;
@@ -102,7 +108,15 @@ class PolicyNetworkImpl : public torch::nn::Module {
   // normalised, mask [B, D] (1 = valid). Diffusion: masked MSE between drawn and predicted noise with t
   // uniform in 1..T, and with condition_dropout > 0 that share of rows (drawn anew each call) seen with the
   // null observation; MSE: masked MSE of the action. Rows with no valid entry contribute nothing.
-  torch::Tensor loss(const torch::Tensor& observation, const torch::Tensor& actions, const torch::Tensor& mask);
+  // With auxiliary_weight > 0, `labels` [B, kSpeakingStateLabels] (0 / 1) adds the auxiliary head's
+  // binary cross-entropy times auxiliary_weight, on the observation as seen (before condition_dropout), each
+  // label's positives weighted by `positive_weight` [kSpeakingStateLabels] when given (a rare label's
+  // negatives over positives, so the head does not learn to say no). Labels are required then and ignored
+  // otherwise.
+  torch::Tensor loss(const torch::Tensor& observation, const torch::Tensor& actions, const torch::Tensor& mask,
+                     const torch::Tensor& labels = {}, const torch::Tensor& positive_weight = {});
+  // The auxiliary head's logits [B, kSpeakingStateLabels]. Throws c10::Error for a network without the head.
+  torch::Tensor auxiliaryLogits(const torch::Tensor& observation);
 
   // Normalised actions [B, D]. Diffusion: the configured sampler from `initial` noise [B, D] with
   // `step_noise` (both may come from a seeded generator); MSE: the regression output (noise unused).
@@ -120,6 +134,7 @@ class PolicyNetworkImpl : public torch::nn::Module {
   NoiseSchedule schedule_;
   ImageEncoder encoder_{nullptr};
   TransformerDenoiser denoiser_{nullptr};
+  torch::nn::Linear auxiliary_{nullptr};  // auxiliary_weight > 0 only
   torch::Tensor input_mean_, input_std_;  // standardized_motion only (saved with the weights)
 };
 TORCH_MODULE(PolicyNetwork);

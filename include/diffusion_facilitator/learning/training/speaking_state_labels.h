@@ -1,0 +1,26 @@
+// The labels of the policy network's auxiliary head (PolicyNetworkConfig::auxiliary_weight): for every frame
+// of a dataset, whether nobody holds the floor (silence) and whether the facilitator's invitation begins within
+// the next second. Both are read from the simulator's speaking_timeline and invitations of the dataset's
+// sessions; a real recording has neither, so the head is a training aid for simulated data only.
+#pragma once
+
+#include <torch/types.h>
+
+#include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
+
+namespace diffusion_facilitator {
+
+// How far ahead an invitation counts as coming: the one second the policy's action chunk spans, over which
+// the visible cue (a silence nobody breaks, heads that wander) was measured by the probe of
+// docs/experiment.md (scripts/probe-visible-state.py).
+constexpr double kInvitationLeadSeconds = 1.0;
+
+// Columns of the label tensor.
+enum SpeakingStateLabel : std::int64_t { kSilenceLabel = 0, kInvitationComingLabel = 1, kSpeakingStateLabels = 2 };
+
+// float [F, kSpeakingStateLabels] of 0 / 1, row f for the dataset's frame f. Throws InputError naming the
+// session folder when a session cannot be opened, has a frame count other than its rows in the dataset, or
+// records no speaking_timeline or invitations (a real recording).
+torch::Tensor speakingStateLabels(const DatasetReader& dataset);
+
+}  // namespace diffusion_facilitator
