@@ -59,6 +59,15 @@ expect_success stats_reach_with_invitations "$bin/session_stats" "$work/inviting
 expect_true stats_reach_prints_the_lift "session_stats --reach printed no toward/control/lift line" \
   grep -Eq "reach: toward a candidate at [1-9][0-9]* invitations .*control moments .*; lift -?[0-9.]+ \[" \
   "$log_dir/stats_reach_with_invitations.out"
+# score_auxiliary_head: refused for a checkpoint without the head and for an unknown split; on one trained with
+# it (the fixture session is simulated, so it has the labels) it prints each label's AUC with its interval.
+expect_error aux_head_absent "auxiliary_weight" "$bin/score_auxiliary_head" --checkpoint "$checkpoint" --dataset "$dataset"
+expect_error aux_head_split "split" "$bin/score_auxiliary_head" --checkpoint "$checkpoint" --dataset "$dataset" --split some
+expect_success aux_head_trained "$bin/train_policy" --dataset "$dataset" --checkpoint "$work/aux_checkpoint" --epochs 1 \
+  "${tiny_model[@]}" --set model.auxiliary_weight=1
+expect_success aux_head_scored "$bin/score_auxiliary_head" --checkpoint "$work/aux_checkpoint" --dataset "$dataset"
+expect_true aux_head_prints_auc "score_auxiliary_head printed no AUC line for silence" \
+  grep -Eq "silence +positives +[0-9.]+% +AUC [0-9.]+ \[" "$log_dir/aux_head_scored.out"
 expect_true settings_errors_write_nothing "a refused run left output behind" \
   bash -c "[ -z \"\$(ls '$cfg' | grep -Ev '\\.yaml\$')\" ]"
 
