@@ -235,10 +235,15 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     const torch::Tensor drawn_labels = labels.index_select(0, torch::tensor(epoch_source, torch::kLong));
     const torch::Tensor positives = drawn_labels.sum(0);
     positive_weight = ((drawn_labels.size(0) - positives) / positives.clamp_min(1.0)).to(device);
-    if (progress)
-      *progress << "auxiliary head: silence in " << 100.0 * positives[kSilenceLabel].item<double>() / drawn_labels.size(0)
-                << "% of the training rows, an invitation within " << kInvitationLeadSeconds << " s in "
-                << 100.0 * positives[kInvitationComingLabel].item<double>() / drawn_labels.size(0) << "%\n";
+    if (progress) {
+      const torch::Tensor share = 100.0 * positives / static_cast<double>(drawn_labels.size(0));
+      char line[160];
+      std::snprintf(line, sizeof(line),
+                    "auxiliary head: silence in %.1f%% of the training rows, an invitation within %g s in %.1f%%\n",
+                    share[kSilenceLabel].item<double>(), kInvitationLeadSeconds,
+                    share[kInvitationComingLabel].item<double>());
+      *progress << line;
+    }
   }
   const std::size_t batch = static_cast<std::size_t>(options_.batch_size);
   std::int64_t steps_per_epoch = static_cast<std::int64_t>(epoch_source.size() / batch);
@@ -272,11 +277,9 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
                                            epoch_rows.begin() + static_cast<std::ptrdiff_t>(end));
       const BatchTensors t = normalizer.toTensors(dataset_.read(rows), device);
       optimizer.zero_grad();
-      torch::Tensor loss =
-          labels.defined()
-              ? network->loss(t.observation, t.actions, t.mask,
-                              labels.index_select(0, torch::tensor(rows, torch::kLong)).to(device), positive_weight)
-              : network->loss(t.observation, t.actions, t.mask);
+      const torch::Tensor row_labels =
+          labels.defined() ? labels.index_select(0, torch::tensor(rows, torch::kLong)).to(device) : torch::Tensor();
+      torch::Tensor loss = network->loss(t.observation, t.actions, t.mask, row_labels, positive_weight);
       const double value = loss.item<double>();
       if (!std::isfinite(value))
         throw InputError("training loss became " + std::to_string(value) + " at epoch " + std::to_string(epoch + 1) +
