@@ -72,7 +72,6 @@ int scoreAuxiliaryHead(int argc, char** argv) {
   }
   std::vector<std::int64_t> blocks;
   for (std::int64_t r : rows) blocks.push_back(dataset.frames().block[static_cast<std::size_t>(r)]);
-  const char* names[kSpeakingStateLabels] = {"silence", "invitation within 1 s"};
   std::printf("%s on %s (%zu samples, split %s): ROC AUC of the auxiliary head, 95%% interval over time blocks\n",
               folder.c_str(), dataset.path().c_str(), rows.size(), split_name.c_str());
   for (std::int64_t k = 0; k < kSpeakingStateLabels; ++k) {
@@ -83,7 +82,7 @@ int scoreAuxiliaryHead(int argc, char** argv) {
       positives += truth.back() ? 1 : 0;
     }
     const Interval auc = blockBootstrapAuc(scores[k], truth, blocks);
-    std::printf("  %-22s positives %5.1f%%  AUC %s\n", names[k], 100.0 * static_cast<double>(positives) / rows.size(),
+    std::printf("  %-22s positives %5.1f%%  AUC %s\n", kSpeakingStateLabelNames[k], 100.0 * static_cast<double>(positives) / rows.size(),
                 formatInterval(auc, 2).c_str());
   }
   return 0;

@@ -8,7 +8,7 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/observation/keypoint_features.h"
-#include "diffusion_facilitator/learning/training/speaking_state_labels.h"
+#include "diffusion_facilitator/learning/model/speaking_state_label.h"
 
 namespace diffusion_facilitator {
 

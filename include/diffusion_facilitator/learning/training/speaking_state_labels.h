@@ -7,16 +7,9 @@
 #include <torch/types.h>
 
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
+#include "diffusion_facilitator/learning/model/speaking_state_label.h"
 
 namespace diffusion_facilitator {
-
-// How far ahead an invitation counts as coming: the one second the policy's action chunk spans, over which
-// the visible cue (a silence nobody breaks, heads that wander) was measured by the probe of
-// docs/experiment.md (scripts/probe-visible-state.py).
-constexpr double kInvitationLeadSeconds = 1.0;
-
-// Columns of the label tensor.
-enum SpeakingStateLabel : std::int64_t { kSilenceLabel = 0, kInvitationComingLabel = 1, kSpeakingStateLabels = 2 };
 
 // float [F, kSpeakingStateLabels] of 0 / 1, row f for the dataset's frame f. Throws InputError naming the
 // session folder when a session cannot be opened, has a frame count other than its rows in the dataset, or
