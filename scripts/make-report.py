@@ -371,18 +371,21 @@ def section_table2(run):
              "session's participants; held-out = a session of another seed. human = the human facilitator's "
              "estimator keypoints (what the policy was trained on, with the estimator's jitter); truth = the "
              "same facilitator's clean simulated pose, the like of the robot's generated one (a command "
-             "without estimator noise).", ""]
+             "without estimator noise). still = the share of frames in which the wrist moved less than 0.3 px "
+             "(at rest; kStillPxPerFrame in core/session/displacement_stats.h).", ""]
     rows = []
     percent = lambda x: "–" if x is None else f"{100 * x:.0f}%"  # noqa: E731
     for r in run["rollouts"]:
         robot, human, truth = ([stat(r, who, f"wrist_{s}") for s in ("mean", "std", "range")]
                                for who in ("robot", "human", "human_gt"))
         shares = [ratio(robot[i], ref[i]) for ref in (human, truth) for i in (0, 1)]
+        # Older rollout CSVs have no still share: a dash.
+        still = [stat(r, who, "wrist_still_share") for who in ("robot", "human_gt")]
         rows.append([r["run"], r["policy"], r["split"]] + [fmt(x) for x in robot + human + truth]
-                    + [percent(x) for x in shares])
+                    + [percent(x) for x in shares] + [percent(x and x["mean"]) for x in still])
     header = ["run", "policy", "split", "robot mean", "robot std", "robot range", "human mean", "human std",
               "human range", "truth mean", "truth std", "truth range", "robot mean / human", "robot std / human",
-              "robot mean / truth", "robot std / truth"]
+              "robot mean / truth", "robot std / truth", "robot still", "truth still"]
     lines += table(header, rows) if rows else NO_ROLLOUTS
     return lines + ["Paper Table II (human facilitators):", ""] + table(
         ["style", "mean", "std", "range"], [[s, *v] for s, v in PAPER_TABLE2.items()])

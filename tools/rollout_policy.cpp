@@ -124,6 +124,13 @@ class RolloutFigures {
   std::ostringstream rows_;
 };
 
+// Beside Table II's mean, std and range: the median and the share of still frames, which tell a wrist that rests
+// and then gestures (the human's) from one that never holds still.
+void addStillness(const std::string& who, const DisplacementStats& wrist, RolloutFigures& figures) {
+  figures.addValue(who, "wrist_median", wrist.median, wrist.pairs);
+  figures.addValue(who, "wrist_still_share", wrist.still_share, wrist.pairs);
+}
+
 struct RobotMotion {
   JointTravel travel;
   DisplacementStats wrist;
@@ -133,8 +140,9 @@ void printMotion(const std::string& who, const RobotMotion& m, const std::string
   figures.addValue(figure_who, "wrist_mean", m.wrist.mean, m.wrist.pairs);
   figures.addValue(figure_who, "wrist_std", m.wrist.stddev, m.wrist.pairs);
   figures.addValue(figure_who, "wrist_range", m.wrist.range(), m.wrist.pairs);
-  std::printf("%-28s right wrist px/frame: mean %5.2f std %5.2f range %6.2f |", who.c_str(), m.wrist.mean,
-              m.wrist.stddev, m.wrist.range());
+  addStillness(figure_who, m.wrist, figures);
+  std::printf("%-28s right wrist px/frame: mean %5.2f std %5.2f range %6.2f median %4.2f still %3.0f%% |", who.c_str(),
+              m.wrist.mean, m.wrist.stddev, m.wrist.range(), m.wrist.median, 100.0 * m.wrist.still_share);
   for (std::size_t j = 0; j < m.travel.jointNames().size(); ++j)
     std::printf(" %s %.2f/%.2f", m.travel.jointNames()[j].c_str(), m.travel.travel(j), m.travel.range(j));
   std::printf("  (rad travelled / range, over %zu commands)\n", m.travel.commands());
@@ -432,8 +440,10 @@ int rolloutPolicy(int argc, char** argv) {
       figures.addValue("human_gt", "wrist_mean", clean.mean, clean.pairs);
       figures.addValue("human_gt", "wrist_std", clean.stddev, clean.pairs);
       figures.addValue("human_gt", "wrist_range", clean.range(), clean.pairs);
-      std::printf("%-28s right wrist px/frame: mean %5.2f std %5.2f range %6.2f\n", "human facilitator (truth)",
-                  clean.mean, clean.stddev, clean.range());
+      addStillness("human_gt", clean, figures);
+      std::printf("%-28s right wrist px/frame: mean %5.2f std %5.2f range %6.2f median %4.2f still %3.0f%%\n",
+                  "human facilitator (truth)", clean.mean, clean.stddev, clean.range(), clean.median,
+                  100.0 * clean.still_share);
       printDistanceToReference(written, generated, reference, facilitatorDisplacements(reference, kRWrist, true),
                                "wrist_w1_gt", "(ground truth)", figures);
     }

@@ -91,6 +91,7 @@ def rollout_csv(path, policy, offset):
             f"{policy},human,wrist_range,all,141.03,,,1798",
             f"{policy},human_gt,wrist_mean,all,1.61,,,1798", f"{policy},human_gt,wrist_std,all,2.35,,,1798",
             f"{policy},human_gt,wrist_range,all,24.87,,,1798",
+            f"{policy},robot,wrist_still_share,all,0.12,,,1798", f"{policy},human_gt,wrist_still_share,all,0.68,,,1798",
             f"{policy},robot,wrist_w1_gt,all,0.512,0.401,0.634,1798",
             f"{policy},no_motion,wrist_w1_gt,all,0.743,0.645,0.852,1798",
             f"{policy},robot,wrist_w1,all,{w1:.3f},{w1 - 0.3:.3f},{w1 + 0.33:.3f},1798"]
@@ -278,7 +279,8 @@ class MakeReportTest(unittest.TestCase):
                        "| robot mean | robot std |", "| robot W1 | no_motion W1 |", "| share robot |",
                        "| invitations | control moments | toward robot |", "invite_toward_share 0.57",
                        "| lift robot | lift human |", "invite_reach_lift 0.36 [0.11, 0.61] vs no_motion",
-                       "| truth mean | truth std | truth range |", "| robot W1 to truth |",
+                       "| truth mean | truth std | truth range |", "| robot W1 to truth |", "| robot still | truth still |",
+                       "| 12% | 68% |",
                        "wrist mean 1.70 vs truth 1.61 (106%): within 20%", "wrist_w1_gt robot 0.512 [0.401, 0.634]",
                        "| deciding frame ms (median) |", "## What the numbers say",
                        "## Mode coverage at invitations", "modes reached: diffusion:policy_keypoints",

@@ -210,6 +210,25 @@ TEST(DisplacementStats, SeamAwareAndOnlyValidPairs) {
   EXPECT_NEAR(s.mean, 7.5, 1e-9);
   EXPECT_NEAR(s.max, 10.0, 1e-9);
   EXPECT_NEAR(s.range(), 5.0, 1e-9);
+  EXPECT_NEAR(s.median, 7.5, 1e-9);  // an even count: the mean of the two middle values
+  EXPECT_EQ(s.still_share, 0.0);
+}
+
+TEST(DisplacementStats, MedianAndTheShareOfStillFrames) {
+  DisplacementAccumulator acc(1920);
+  for (double x : {100.0, 100.1, 100.3, 105.3, 105.3, 105.8}) {  // moves 0.1, 0.2, 5, 0, 0.5
+    PeopleFrame f;
+    Person p;
+    p.id = 0;
+    p.role = Role::kFacilitator;
+    p.keypoints[kRWrist] = {x, 200.0, 0.9};
+    f.people.push_back(p);
+    acc.add(f);
+  }
+  const DisplacementStats s = acc.stats();
+  ASSERT_EQ(s.pairs, 5);
+  EXPECT_NEAR(s.median, 0.2, 1e-9);
+  EXPECT_NEAR(s.still_share, 3.0 / 5.0, 1e-12);  // 0.1, 0.2 and 0 are below kStillPxPerFrame; 0.5 and 5 are not
 }
 
 }  // namespace

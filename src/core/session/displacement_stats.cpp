@@ -51,6 +51,14 @@ DisplacementStats DisplacementAccumulator::stats() const {
   s.stddev = n_ > 1 ? std::sqrt(m2_ / static_cast<double>(n_ - 1)) : 0.0;
   s.min = min_;
   s.max = max_;
+  if (!displacements_.empty()) {
+    std::vector<double> sorted = displacements_;
+    std::sort(sorted.begin(), sorted.end());
+    const std::size_t half = sorted.size() / 2;
+    s.median = sorted.size() % 2 == 1 ? sorted[half] : 0.5 * (sorted[half - 1] + sorted[half]);
+    const auto still = std::lower_bound(sorted.begin(), sorted.end(), kStillPxPerFrame) - sorted.begin();
+    s.still_share = static_cast<double>(still) / static_cast<double>(sorted.size());
+  }
   return s;
 }
 

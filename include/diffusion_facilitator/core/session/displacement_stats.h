@@ -13,6 +13,11 @@ namespace diffusion_facilitator {
 
 class Session;
 
+// A wrist moving less than this per frame is at rest: the clean simulated facilitator's resting wrist (breathing
+// and sway) moves less in most frames, while the estimator's jitter alone is about 0.7 px a frame, so the
+// share of still frames tells a policy that holds still from one that never does (docs/experiment.md).
+constexpr double kStillPxPerFrame = 0.3;
+
 struct DisplacementStats {
   std::int64_t frames = 0;  // frames seen
   std::int64_t pairs = 0;   // consecutive pairs with the joint valid in both
@@ -20,6 +25,8 @@ struct DisplacementStats {
   double stddev = 0.0;  // sample standard deviation
   double min = 0.0;
   double max = 0.0;
+  double median = 0.0;
+  double still_share = 0.0;  // share of the pairs that moved less than kStillPxPerFrame
   double range() const { return max - min; }
 };
 
