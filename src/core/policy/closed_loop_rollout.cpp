@@ -5,6 +5,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/policy/chunk_smoothing.h"
 #include "diffusion_facilitator/core/pose/pose_tracker.h"
 
 namespace diffusion_facilitator {
@@ -41,13 +42,14 @@ std::string closedLoopUnsupportedReason(Conditioning conditioning) {
 }
 
 ClosedLoopOptions ClosedLoopOptions::fromConfig(const ConfigNode& c) {
-  c.rejectUnknownKeys({"self_radius_deg", "execute_steps", "samples", "combine", "rest_pull_time_s",
-                       "max_root_offset_deg", "bone_min_ratio", "bone_max_ratio"});
+  c.rejectUnknownKeys({"self_radius_deg", "execute_steps", "samples", "combine", "smoothing_sigma_frames",
+                       "rest_pull_time_s", "max_root_offset_deg", "bone_min_ratio", "bone_max_ratio"});
   ClosedLoopOptions o;
   o.self_radius = c.getDouble("self_radius_deg", o.self_radius / kDeg, 0.0, 90.0) * kDeg;
   o.execute_steps = static_cast<int>(c.getInt("execute_steps", o.execute_steps, 0, 600));
   o.samples = static_cast<int>(c.getInt("samples", o.samples, 1, 256));
   o.combine = c.getEnum("combine", chunkCombinationNames(), o.combine);
+  o.smoothing_sigma_frames = c.getDouble("smoothing_sigma_frames", o.smoothing_sigma_frames, 0.0, 30.0);
   o.bounds.rest_pull_time_s = c.getDouble("rest_pull_time_s", o.bounds.rest_pull_time_s, 0.0, 1e6);
   o.bounds.max_root_offset = c.getDouble("max_root_offset_deg", o.bounds.max_root_offset / kDeg, 1e-3, 90.0) * kDeg;
   o.bounds.bone_min_ratio = c.getDouble("bone_min_ratio", o.bounds.bone_min_ratio, 1e-3, 1.0);
@@ -109,7 +111,8 @@ PolicyPrediction ClosedLoopRollout::decide(const PolicyObservation& observation)
     const std::lock_guard<std::mutex> lock(plan_mutex_);
     plan = plan_;
   }
-  return combineChunks(samples, options_.combine, plan ? &*plan : nullptr);
+  return smoothChunk(combineChunks(samples, options_.combine, plan ? &*plan : nullptr),
+                     options_.smoothing_sigma_frames);
 }
 
 PeopleFrame ClosedLoopRollout::compose(const PeopleFrame& camera, const Person& generated, int& dropped) const {
