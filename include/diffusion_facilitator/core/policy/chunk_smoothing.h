@@ -1,8 +1,9 @@
 // A temporal low-pass of the chunk a closed loop executes. A sampled chunk is a track of offsets from the pose
-// it was decided at, and the sampler leaves a little noise on every step: the generated wrist then moves about
-// 0.5 px in every frame, where the clean human's rests (under 0.3 px) in 65-89% of the frames and gestures in
-// between (docs/experiment.md, "The wrist that never rests"). A Gaussian along the steps removes that
-// frame-to-frame noise and keeps the gestures, which span ten and more frames.
+// it was decided at, and the sampler leaves a little noise on every step: the generated wrist moves 0.5-1 px in
+// a typical frame, where the clean human's rests (under 0.3 px) in 65-89% of the frames and gestures in between.
+// A Gaussian along the steps takes out the frame-to-frame part of that noise and keeps gestures that span ten
+// and more frames; slower wander stays, and fast gestures lose some amplitude. What it does for each style is
+// in docs/experiment.md ("... and the wrist that never rests").
 #pragma once
 
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
