@@ -82,8 +82,8 @@ int scoreAuxiliaryHead(int argc, char** argv) {
       positives += truth.back() ? 1 : 0;
     }
     const Interval auc = blockBootstrapAuc(scores[k], truth, blocks);
-    std::printf("  %-22s positives %5.1f%%  AUC %s\n", kSpeakingStateLabelNames[k], 100.0 * static_cast<double>(positives) / rows.size(),
-                formatInterval(auc, 2).c_str());
+    std::printf("  %-22s positives %5.1f%%  AUC %s\n", kSpeakingStateLabelNames[k],
+                100.0 * static_cast<double>(positives) / rows.size(), formatInterval(auc, 2).c_str());
   }
   return 0;
 }
