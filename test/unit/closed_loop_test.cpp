@@ -394,6 +394,25 @@ TEST(ClosedLoopRollout, CoherentCombinationKeepsExecutingOneSamplesMotion) {
   EXPECT_FLOAT_EQ(rollout.step(cameraFrame(0, {})).remaining.dx(0, 4), 1.0f);
 }
 
+TEST(ClosedLoopRollout, TheRestDeadbandHoldsSlowMotionAndPassesFastMotion) {
+  // The scripted wrist plans 1 px per step: 3 px over the 3 steps executed per decision.
+  for (const double deadband : {2.0, 5.0}) {
+    ScriptedPolicy policy(Conditioning::kKeypoints);
+    ClosedLoopOptions options;
+    options.bounds.rest_pull_time_s = 0.0;
+    options.samples = 1;
+    options.rest_deadband_px = deadband;
+    ClosedLoopRollout rollout(policy, unboundedRestAt(0.0), options);
+    const ClosedLoopStep first = rollout.step(cameraFrame(0, {}));
+    const double wrist0 = first.facilitator.keypoints[kRWrist].x;
+    // Held, the chunk still plans its later steps from where the wrist stands.
+    EXPECT_FLOAT_EQ(first.remaining.dx(5, 4), deadband > 3.0 ? 3.0f : 6.0f);
+    ClosedLoopStep s;
+    for (int i = 1; i <= 9; ++i) s = rollout.step(cameraFrame(i, {}));
+    EXPECT_NEAR(s.facilitator.keypoints[kRWrist].x, wrist0 + (deadband > 3.0 ? 0.0 : 9.0), 1e-3) << deadband;
+  }
+}
+
 TEST(ClosedLoopRollout, RawConditioningAndBadOptionsAreConfigErrors) {
   ScriptedPolicy raw(Conditioning::kRaw);
   try {

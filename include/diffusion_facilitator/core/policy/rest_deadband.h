@@ -1,0 +1,27 @@
+// A deadband on the chunk a closed loop executes, so the generated facilitator rests between gestures. The
+// clean human's wrist rests (moves under 0.3 px) in 65-89% of the frames and gestures in between; every
+// sampled policy's wanders 0.5-1 px in a typical frame, because a diffusion sample is never exactly still. The
+// deadband holds a body part still through the steps executed before the next decision when its planned
+// motion over them stays small, and passes larger motion (a gesture, a head turn) unchanged. Why and what it
+// does for each style: docs/experiment.md ("... and the wrist that never rests").
+#pragma once
+
+#include "diffusion_facilitator/core/policy/facilitator_policy.h"
+
+namespace diffusion_facilitator {
+
+// Joints that rest or move as one, so a held head is not deformed by a nose that moves alone.
+enum class BodyPart { kHead, kTrunk, kRightArm, kLeftArm, kLowerBody };
+
+// The part of a BODY_25 joint: nose, eyes and ears the head; neck, shoulders and mid-hip the trunk; elbow and
+// wrist an arm; the rest the lower body. Throws InputError outside 0..24.
+BodyPart bodyPartOf(int body25_joint);
+
+// `chunk` with every body part whose joints all stay within `deadband_px` (the chunk's pixels) of where they
+// stand over the first `window_steps` steps held there for those steps; its later steps keep their planned
+// motion, from the held pose (so the track has no jump, and a late next decision still finds the plan). A part
+// with any joint beyond the deadband is unchanged. 0: returned unchanged. Throws InputError for a negative or
+// non-finite deadband or a window below 1.
+PolicyPrediction holdSmallMotion(const PolicyPrediction& chunk, double deadband_px, int window_steps);
+
+}  // namespace diffusion_facilitator
