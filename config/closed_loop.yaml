@@ -10,8 +10,9 @@ closed_loop:
                            # gestures) or coherent (one sample whole: the one that continues the plan under way)
   smoothing_sigma_frames: 0  # Gaussian low-pass of the executed chunk along its steps (0: none): removes the
                            # sampler's frame-to-frame noise, so the wrist can rest between gestures
-  rest_deadband_px: 0      # a body part (head, trunk, an arm) planned to move less than this over the steps
-                           # executed before the next decision holds still through them (0: none)
+  rest_deadband_px: 0      # the trunk or an arm, planned to move less than this (px) over the steps executed
+                           # before the next decision, holds still through them (0: none), so it rests
+  head_rest_deadband_px: 0 # the same for the head (a turn toward a speaker is small in pixels)
   rest_pull_time_s: 5.0    # time constant of the soft pull toward the rest pose (0: none)
   max_root_offset_deg: 5.7 # the neck stays this close to its rest position (0.1 rad)
   bone_min_ratio: 0.5      # every bone keeps [min, max] x its rest length in the image

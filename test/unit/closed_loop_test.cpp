@@ -401,7 +401,7 @@ TEST(ClosedLoopRollout, TheRestDeadbandHoldsSlowMotionAndPassesFastMotion) {
     ClosedLoopOptions options;
     options.bounds.rest_pull_time_s = 0.0;
     options.samples = 1;
-    options.rest_deadband_px = deadband;
+    options.rest_deadbands.body_px = deadband;  // the wrist is an arm's
     ClosedLoopRollout rollout(policy, unboundedRestAt(0.0), options);
     const ClosedLoopStep first = rollout.step(cameraFrame(0, {}));
     const double wrist0 = first.facilitator.keypoints[kRWrist].x;

@@ -20,6 +20,8 @@ PolicyPrediction emptyChunk(int steps) {
   return zeroPrediction(joints, steps);
 }
 
+const RestDeadbands kBoth6{6.0, 6.0};  // head, body
+
 Eigen::Index column(const PolicyPrediction& chunk, int joint) {
   for (std::size_t c = 0; c < chunk.joints.size(); ++c)
     if (chunk.joints[c] == joint) return static_cast<Eigen::Index>(c);
@@ -48,7 +50,7 @@ TEST(RestDeadband, SmallMotionIsHeldThroughTheWindowAndThePlanGoesOnFromThere) {
     chunk.dy(s, wrist) = -0.2f * static_cast<float>(s + 1);
     chunk.dy(s, elbow) = 0.1f * static_cast<float>(s + 1);
   }
-  const PolicyPrediction out = holdSmallMotion(chunk, 6.0, 8);
+  const PolicyPrediction out = holdSmallMotion(chunk, kBoth6, 8);
   ASSERT_EQ(out.joints, chunk.joints);
   for (int s = 0; s < 8; ++s) {
     EXPECT_EQ(out.dx(s, wrist), 0.0f) << s;
@@ -74,7 +76,7 @@ TEST(RestDeadband, AGestureMovesItsWholePartAndOnlyItsPart) {
     chunk.dx(s, ear) = 0.2f * static_cast<float>(s + 1);
     chunk.dx(s, left) = 0.2f * static_cast<float>(s + 1);  // and so does the other arm
   }
-  const PolicyPrediction out = holdSmallMotion(chunk, 6.0, 8);
+  const PolicyPrediction out = holdSmallMotion(chunk, kBoth6, 8);
   EXPECT_EQ(out.dy.col(wrist), chunk.dy.col(wrist));
   EXPECT_EQ(out.dx.col(elbow), chunk.dx.col(elbow));
   for (Eigen::Index c : {nose, ear, left}) {
@@ -83,28 +85,43 @@ TEST(RestDeadband, AGestureMovesItsWholePartAndOnlyItsPart) {
   }
   // A head turn of one joint past the deadband moves the whole head, so the face keeps its shape.
   chunk.dx(7, ear) = 7.0f;
-  const PolicyPrediction turned = holdSmallMotion(chunk, 6.0, 8);
+  const PolicyPrediction turned = holdSmallMotion(chunk, kBoth6, 8);
   EXPECT_EQ(turned.dx.col(nose), chunk.dx.col(nose));
   EXPECT_EQ(turned.dx.col(ear), chunk.dx.col(ear));
+  // The head has its own deadband: with none, its wander passes while the left arm's is held.
+  const PolicyPrediction free_head = holdSmallMotion(chunk, RestDeadbands{0.0, 6.0}, 8);
+  EXPECT_EQ(free_head.dx.col(nose), chunk.dx.col(nose));
+  EXPECT_EQ(free_head.dx(7, left), 0.0f);
+  // And a wider one than the body's: the head's 2.4 px are held, the left arm's 1.6 px pass.
+  chunk.dx(7, ear) = 0.2f * 8.0f;
+  const PolicyPrediction wide_head = holdSmallMotion(chunk, RestDeadbands{3.0, 1.0}, 8);
+  EXPECT_EQ(wide_head.dx(7, nose), 0.0f);
+  EXPECT_EQ(wide_head.dx(7, ear), 0.0f);
+  EXPECT_EQ(wide_head.dx.col(left), chunk.dx.col(left));
 }
 
 TEST(RestDeadband, ZeroIsNoneAndBadValuesAreRefused) {
   PolicyPrediction chunk = emptyChunk(6);
   chunk.dx(2, 4) = 1.0f;
-  EXPECT_EQ(holdSmallMotion(chunk, 0.0, 3).dx, chunk.dx);
-  EXPECT_THROW(holdSmallMotion(chunk, -1.0, 3), InputError);
-  EXPECT_THROW(holdSmallMotion(chunk, std::nan(""), 3), InputError);
-  EXPECT_THROW(holdSmallMotion(chunk, 2.0, 0), InputError);
+  EXPECT_EQ(holdSmallMotion(chunk, RestDeadbands{}, 3).dx, chunk.dx);
+  EXPECT_THROW(holdSmallMotion(chunk, RestDeadbands{0.0, -1.0}, 3), InputError);
+  EXPECT_THROW(holdSmallMotion(chunk, RestDeadbands{-1.0, 0.0}, 3), InputError);
+  EXPECT_THROW(holdSmallMotion(chunk, RestDeadbands{0.0, std::nan("")}, 3), InputError);
+  EXPECT_THROW(holdSmallMotion(chunk, RestDeadbands{2.0, 2.0}, 0), InputError);
   // A window longer than the chunk holds all of it.
-  EXPECT_TRUE(holdSmallMotion(chunk, 2.0, 50).dx.isZero());
+  EXPECT_TRUE(holdSmallMotion(chunk, RestDeadbands{2.0, 2.0}, 50).dx.isZero());
   // A non-finite step is not taken for rest: it is passed on, for the skeleton to refuse.
   chunk.dx(1, 4) = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_TRUE(std::isnan(holdSmallMotion(chunk, 2.0, 3).dx(1, 4)));
-  // The closed loop's key: read, 0 by default, out of range refused.
-  EXPECT_DOUBLE_EQ(ClosedLoopOptions{}.rest_deadband_px, 0.0);
-  EXPECT_DOUBLE_EQ(ClosedLoopOptions::fromConfig(ConfigNode::fromString("rest_deadband_px: 5\n")).rest_deadband_px,
-                   5.0);
+  EXPECT_TRUE(std::isnan(holdSmallMotion(chunk, RestDeadbands{2.0, 2.0}, 3).dx(1, 4)));
+  // The closed loop's keys: read, 0 by default, out of range refused.
+  EXPECT_DOUBLE_EQ(ClosedLoopOptions{}.rest_deadbands.body_px, 0.0);
+  EXPECT_DOUBLE_EQ(ClosedLoopOptions{}.rest_deadbands.head_px, 0.0);
+  const ClosedLoopOptions read =
+      ClosedLoopOptions::fromConfig(ConfigNode::fromString("rest_deadband_px: 5\nhead_rest_deadband_px: 2\n"));
+  EXPECT_DOUBLE_EQ(read.rest_deadbands.body_px, 5.0);
+  EXPECT_DOUBLE_EQ(read.rest_deadbands.head_px, 2.0);
   EXPECT_THROW(ClosedLoopOptions::fromConfig(ConfigNode::fromString("rest_deadband_px: -1\n")), ConfigError);
+  EXPECT_THROW(ClosedLoopOptions::fromConfig(ConfigNode::fromString("head_rest_deadband_px: -1\n")), ConfigError);
 }
 
 }  // namespace

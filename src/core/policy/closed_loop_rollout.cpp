@@ -6,7 +6,6 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/policy/chunk_smoothing.h"
-#include "diffusion_facilitator/core/policy/rest_deadband.h"
 #include "diffusion_facilitator/core/pose/pose_tracker.h"
 
 namespace diffusion_facilitator {
@@ -44,14 +43,16 @@ std::string closedLoopUnsupportedReason(Conditioning conditioning) {
 
 ClosedLoopOptions ClosedLoopOptions::fromConfig(const ConfigNode& c) {
   c.rejectUnknownKeys({"self_radius_deg", "execute_steps", "samples", "combine", "smoothing_sigma_frames",
-                       "rest_deadband_px", "rest_pull_time_s", "max_root_offset_deg", "bone_min_ratio", "bone_max_ratio"});
+                       "rest_deadband_px", "head_rest_deadband_px", "rest_pull_time_s", "max_root_offset_deg",
+                       "bone_min_ratio", "bone_max_ratio"});
   ClosedLoopOptions o;
   o.self_radius = c.getDouble("self_radius_deg", o.self_radius / kDeg, 0.0, 90.0) * kDeg;
   o.execute_steps = static_cast<int>(c.getInt("execute_steps", o.execute_steps, 0, 600));
   o.samples = static_cast<int>(c.getInt("samples", o.samples, 1, 256));
   o.combine = c.getEnum("combine", chunkCombinationNames(), o.combine);
   o.smoothing_sigma_frames = c.getDouble("smoothing_sigma_frames", o.smoothing_sigma_frames, 0.0, 30.0);
-  o.rest_deadband_px = c.getDouble("rest_deadband_px", o.rest_deadband_px, 0.0, 1000.0);
+  o.rest_deadbands.body_px = c.getDouble("rest_deadband_px", o.rest_deadbands.body_px, 0.0, 1000.0);
+  o.rest_deadbands.head_px = c.getDouble("head_rest_deadband_px", o.rest_deadbands.head_px, 0.0, 1000.0);
   o.bounds.rest_pull_time_s = c.getDouble("rest_pull_time_s", o.bounds.rest_pull_time_s, 0.0, 1e6);
   o.bounds.max_root_offset = c.getDouble("max_root_offset_deg", o.bounds.max_root_offset / kDeg, 1e-3, 90.0) * kDeg;
   o.bounds.bone_min_ratio = c.getDouble("bone_min_ratio", o.bounds.bone_min_ratio, 1e-3, 1.0);
@@ -117,7 +118,7 @@ PolicyPrediction ClosedLoopRollout::decide(const PolicyObservation& observation)
   // at the steps executed before the next decision.
   const PolicyPrediction smoothed =
       smoothChunk(combineChunks(samples, options_.combine, plan ? &*plan : nullptr), options_.smoothing_sigma_frames);
-  return holdSmallMotion(smoothed, options_.rest_deadband_px, execute_steps_);
+  return holdSmallMotion(smoothed, options_.rest_deadbands, execute_steps_);
 }
 
 PeopleFrame ClosedLoopRollout::compose(const PeopleFrame& camera, const Person& generated, int& dropped) const {

@@ -35,12 +35,13 @@ BodyPart bodyPartOf(int j) {
   }
 }
 
-PolicyPrediction holdSmallMotion(const PolicyPrediction& chunk, double deadband_px, int window_steps) {
-  if (!std::isfinite(deadband_px) || deadband_px < 0.0)
-    throw InputError("holdSmallMotion: the deadband must be a finite number >= 0, got " + std::to_string(deadband_px));
+PolicyPrediction holdSmallMotion(const PolicyPrediction& chunk, const RestDeadbands& deadbands, int window_steps) {
+  for (const double px : {deadbands.head_px, deadbands.body_px})
+    if (!std::isfinite(px) || px < 0.0)
+      throw InputError("holdSmallMotion: a deadband must be a finite number >= 0, got " + std::to_string(px));
   if (window_steps < 1)
     throw InputError("holdSmallMotion: the window must be >= 1 step, got " + std::to_string(window_steps));
-  if (deadband_px == 0.0 || chunk.steps() < 1) return chunk;
+  if ((deadbands.head_px == 0.0 && deadbands.body_px == 0.0) || chunk.steps() < 1) return chunk;
   const Eigen::Index window = std::min<Eigen::Index>(window_steps, chunk.steps());
   constexpr std::size_t kParts = 5;
   std::array<double, kParts> peak{};  // each part's largest planned offset over the window
@@ -56,7 +57,7 @@ PolicyPrediction holdSmallMotion(const PolicyPrediction& chunk, double deadband_
   PolicyPrediction out = chunk;
   const Eigen::Index later = chunk.steps() - window;
   for (Eigen::Index c = 0; c < columns; ++c) {
-    if (peak[partIndex(c)] >= deadband_px) continue;
+    if (peak[partIndex(c)] >= deadbands.of(bodyPartOf(chunk.joints[c]))) continue;
     for (Eigen::MatrixXf* track : {&out.dx, &out.dy}) {
       const float held = (*track)(window - 1, c);
       track->col(c).tail(later).array() -= held;

@@ -23,6 +23,7 @@
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
 #include "diffusion_facilitator/core/policy/generated_skeleton.h"
 #include "diffusion_facilitator/core/policy/observation_history.h"
+#include "diffusion_facilitator/core/policy/rest_deadband.h"
 #include "diffusion_facilitator/core/policy/rest_pose.h"
 
 namespace diffusion_facilitator {
@@ -36,14 +37,14 @@ struct ClosedLoopOptions {
   int samples = 4;            // chunks drawn per decision (one batch)
   ChunkCombination combine = ChunkCombination::kMean;  // how they become the executed chunk (chunk_combination.h)
   double smoothing_sigma_frames = 0.0;  // the executed chunk's temporal low-pass (chunk_smoothing.h); 0: none
-  double rest_deadband_px = 0.0;        // a body part planned to move less than this holds still (rest_deadband.h)
+  RestDeadbands rest_deadbands;         // a body part planned to move less than these holds still (rest_deadband.h)
   int facilitator_id = 0;               // person id of the generated facilitator
   SkeletonBounds bounds;
 
   // The `closed_loop:` keys (config/closed_loop.yaml): self_radius_deg, execute_steps, samples, combine,
-  // smoothing_sigma_frames, rest_deadband_px, rest_pull_time_s, max_root_offset_deg, bone_min_ratio, bone_max_ratio. The seat azimuth and
-  // id are the caller's (one parameter shared with the pose tracker and the retargeter). Throws ConfigError for an
-  // unknown key or a value out of range.
+  // smoothing_sigma_frames, rest_deadband_px (the body's), head_rest_deadband_px, rest_pull_time_s,
+  // max_root_offset_deg, bone_min_ratio, bone_max_ratio. The seat azimuth and id are the caller's (one parameter
+  // shared with the pose tracker and the retargeter). Throws ConfigError for an unknown key or a value out of range.
   static ClosedLoopOptions fromConfig(const ConfigNode& section);
 };
 

@@ -17,11 +17,19 @@ enum class BodyPart { kHead, kTrunk, kRightArm, kLeftArm, kLowerBody };
 // wrist an arm; the rest the lower body. Throws InputError outside 0..24.
 BodyPart bodyPartOf(int body25_joint);
 
-// `chunk` with every body part whose joints all stay within `deadband_px` (the chunk's pixels) of where they
-// stand over the first `window_steps` steps held there for those steps; its later steps keep their planned
-// motion, from the held pose (so the track has no jump, and a late next decision still finds the plan). A part
-// with any joint beyond the deadband is unchanged. 0: returned unchanged. Throws InputError for a negative or
-// non-finite deadband or a window below 1.
-PolicyPrediction holdSmallMotion(const PolicyPrediction& chunk, double deadband_px, int window_steps);
+// How far a body part must be planned to move over the window for it to move: the head's, and the rest of the
+// body's (trunk, arms, lower body), in the chunk's pixels. 0: never held. The head has its own because a head
+// turn toward a new speaker is small in pixels and slow to start, where a gesture of the arm is large.
+struct RestDeadbands {
+  double head_px = 0.0;
+  double body_px = 0.0;
+  double of(BodyPart part) const { return part == BodyPart::kHead ? head_px : body_px; }
+};
+
+// `chunk` with every body part whose joints all stay within its deadband of where they stand over the first
+// `window_steps` steps held there for those steps; its later steps keep their planned motion, from the held
+// pose (so the track has no jump, and a late next decision still finds the plan). A part with any joint beyond
+// its deadband is unchanged. Throws InputError for a negative or non-finite deadband or a window below 1.
+PolicyPrediction holdSmallMotion(const PolicyPrediction& chunk, const RestDeadbands& deadbands, int window_steps);
 
 }  // namespace diffusion_facilitator
