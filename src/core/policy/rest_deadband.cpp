@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "diffusion_facilitator/core/errors.h"
@@ -43,7 +44,7 @@ PolicyPrediction holdSmallMotion(const PolicyPrediction& chunk, const RestDeadba
     throw InputError("holdSmallMotion: the window must be >= 1 step, got " + std::to_string(window_steps));
   if ((deadbands.head_px == 0.0 && deadbands.body_px == 0.0) || chunk.steps() < 1) return chunk;
   const Eigen::Index window = std::min<Eigen::Index>(window_steps, chunk.steps());
-  constexpr std::size_t kParts = 5;
+  constexpr std::size_t kParts = static_cast<std::size_t>(BodyPart::kLowerBody) + 1;  // the last part
   std::array<double, kParts> peak{};  // each part's largest planned offset over the window
   const Eigen::Index columns = static_cast<Eigen::Index>(chunk.joints.size());
   auto partIndex = [&](Eigen::Index c) { return static_cast<std::size_t>(bodyPartOf(chunk.joints[c])); };
@@ -51,7 +52,7 @@ PolicyPrediction holdSmallMotion(const PolicyPrediction& chunk, const RestDeadba
     const Eigen::ArrayXf offset =
         (chunk.dx.col(c).head(window).array().square() + chunk.dy.col(c).head(window).array().square()).sqrt();
     // A non-finite offset is no evidence of rest: the part is passed on for the skeleton to refuse.
-    const double largest = offset.allFinite() ? offset.maxCoeff() : INFINITY;
+    const double largest = offset.allFinite() ? offset.maxCoeff() : std::numeric_limits<double>::infinity();
     peak[partIndex(c)] = std::max(peak[partIndex(c)], largest);
   }
   PolicyPrediction out = chunk;

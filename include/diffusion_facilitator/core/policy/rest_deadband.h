@@ -1,9 +1,9 @@
 // A deadband on the chunk a closed loop executes, so the generated facilitator rests between gestures. The
-// clean human's wrist rests (moves under 0.3 px) in 65-89% of the frames and gestures in between; every
+// clean human's wrist rests (moves under 0.3 px) in 61-89% of the frames and gestures in between; every
 // sampled policy's wanders 0.5-1 px in a typical frame, because a diffusion sample is never exactly still. The
 // deadband holds a body part still through the steps executed before the next decision when its planned
 // motion over them stays small, and passes larger motion (a gesture, a head turn) unchanged. Why and what it
-// does for each style: docs/experiment.md ("... and the wrist that never rests").
+// does for each style: docs/experiment.md ("A deadband that lets the wrist rest").
 #pragma once
 
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
@@ -11,7 +11,7 @@
 namespace diffusion_facilitator {
 
 // Joints that rest or move as one, so a held head is not deformed by a nose that moves alone.
-enum class BodyPart { kHead, kTrunk, kRightArm, kLeftArm, kLowerBody };
+enum class BodyPart { kHead, kTrunk, kRightArm, kLeftArm, kLowerBody };  // kLowerBody last
 
 // The part of a BODY_25 joint: nose, eyes and ears the head; neck, shoulders and mid-hip the trunk; elbow and
 // wrist an arm; the rest the lower body. Throws InputError outside 0..24.
