@@ -6,6 +6,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/observation/observation_spec.h"
 #include "diffusion_facilitator/core/policy/closed_loop_rollout.h"
 #include "diffusion_facilitator/core/policy/rest_deadband.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
@@ -13,12 +14,8 @@
 namespace diffusion_facilitator {
 namespace {
 
-// A chunk of `steps` rows for the policy's usual joints, all zero.
-PolicyPrediction emptyChunk(int steps) {
-  const std::vector<int> joints = {kNose,   kNeck,   kRShoulder, kRElbow, kRWrist, kLShoulder,
-                                   kLElbow, kLWrist, kREye,      kLEye,   kREar,   kLEar};
-  return zeroPrediction(joints, steps);
-}
+// A chunk of `steps` rows for the policy's default joints, all zero.
+PolicyPrediction emptyChunk(int steps) { return zeroPrediction(defaultFacilitatorJoints(), steps); }
 
 const RestDeadbands kBoth6{6.0, 6.0};  // head, body
 
