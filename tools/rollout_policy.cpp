@@ -202,11 +202,14 @@ void printHeadContingency(const std::string& who, const std::string& figure_who,
   const HeadContingency h = summarizeHeadContingency(turns);
   std::printf(
       "%-28s head at turn onsets (first 1 s, %lld turns): angle to the new speaker %s deg, turned toward them "
-      "in %s of turns\n",
+      "in %s of turns (chance: about half), came nearer them in %s (by %s deg)\n",
       who.c_str(), static_cast<long long>(h.angle_deg.count), formatInterval(h.angle_deg, 1).c_str(),
-      formatInterval(h.toward_share, 2).c_str());
+      formatInterval(h.toward_share, 2).c_str(), formatInterval(h.nearer_share, 2).c_str(),
+      formatInterval(h.approach_deg, 1).c_str());
   figures.add(figure_who, "head_angle_deg", "turn_onset", h.angle_deg);
   figures.add(figure_who, "head_toward_share", "turn_onset", h.toward_share);
+  figures.add(figure_who, "head_nearer_share", "turn_onset", h.nearer_share);
+  figures.add(figure_who, "head_approach_deg", "turn_onset", h.approach_deg);
 }
 
 // The reach toward the invited candidates (invitation_reach.h); `still` scores a facilitator that never moves

@@ -60,6 +60,24 @@ TEST(HeadContingency, TheHumanFacilitatorLooksAtTheNewSpeakerAStillHeadDoesNot) 
   EXPECT_LT(h.angle_deg.mean, still.angle_deg.mean);
   EXPECT_LE(h.angle_deg.low, h.angle_deg.mean);
   EXPECT_GE(h.angle_deg.high, h.angle_deg.mean);
+  // It looks at the previous speaker until the floor changes, so its head comes nearer the new one.
+  EXPECT_GT(h.nearer_share.mean, 0.6);
+  EXPECT_GT(h.approach_deg.low, 5.0);
+  EXPECT_EQ(still.nearer_share.mean, 0.0);
+  EXPECT_EQ(still.approach_deg.mean, 0.0);
+}
+
+TEST(HeadContingency, AHeadHeldToOneSideIsTowardHalfTheSpeakersAndComesNearerNone) {
+  const Session s = simulatedSession("human", "musician", 240);
+  const std::vector<TurnOnsetHead> human = headAtTurnOnsets(s, SkeletonGeometry{});
+  ASSERT_GE(human.size(), 8u);
+  long left = 0;
+  for (const TurnOnsetHead& t : human) left += t.bearing > 0.0;
+  // Turned 30 degrees to the left all along: "toward" every speaker on that side, by chance.
+  const HeadContingency held = summarizeHeadContingency(stillHeadAtTurnOnsets(human, 30 * kDeg));
+  EXPECT_DOUBLE_EQ(held.toward_share.mean, static_cast<double>(left) / static_cast<double>(human.size()));
+  EXPECT_EQ(held.nearer_share.mean, 0.0);
+  EXPECT_EQ(held.nearer_share.count, static_cast<std::int64_t>(human.size()));
 }
 
 TEST(HeadContingency, NoTimelineNoTurnsAndAnUnknownSpeakerIsAnError) {

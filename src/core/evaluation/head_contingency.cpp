@@ -26,6 +26,27 @@ bool isToward(double head_pan, double bearing, const HeadContingencyOptions& opt
   return head_pan * (bearing > 0.0 ? 1.0 : -1.0) >= options.toward_threshold_rad;
 }
 
+// The mean of the measured pans of frames [begin, end); empty when none was measured.
+std::optional<double> meanPan(const std::vector<std::optional<double>>& pans, std::int64_t begin, std::int64_t end) {
+  double sum = 0.0;
+  int n = 0;
+  for (std::int64_t i = begin; i < end; ++i)
+    if (const std::optional<double>& p = pans[static_cast<std::size_t>(i)]) {
+      sum += *p;
+      ++n;
+    }
+  if (n == 0) return std::nullopt;
+  return sum / n;
+}
+
+void setApproach(TurnOnsetHead& t, std::optional<double> start_pan, std::optional<double> end_pan,
+                 const HeadContingencyOptions& options) {
+  t.approach_deg = start_pan && end_pan
+                       ? (std::abs(*start_pan - t.bearing) - std::abs(*end_pan - t.bearing)) * 180.0 / M_PI
+                       : std::nan("");
+  t.came_nearer = t.approach_deg >= options.toward_threshold_rad * 180.0 / M_PI;
+}
+
 // The facilitator's head pan in every frame (empty where it cannot be measured).
 std::vector<std::optional<double>> headPans(const Session& session, const SkeletonGeometry& geometry) {
   std::vector<std::optional<double>> pans(static_cast<std::size_t>(session.frameCount()));
@@ -90,6 +111,9 @@ std::vector<TurnOnsetHead> headAtTurnOnsets(const Session& session, const Skelet
     t.mean_head_pan = pan_sum / static_cast<double>(n);
     t.angle_deg = angle_sum / static_cast<double>(n) * 180.0 / M_PI;
     t.toward = isToward(t.mean_head_pan, t.bearing, options);
+    const std::int64_t edge = std::clamp<std::int64_t>(std::lround(options.edge_s * info.fps), 1, window_frames);
+    setApproach(t, meanPan(pans, first, first + edge),
+                meanPan(pans, first + window_frames - edge, first + window_frames), options);
     out.push_back(t);
   }
   return out;
@@ -101,19 +125,25 @@ std::vector<TurnOnsetHead> stillHeadAtTurnOnsets(std::vector<TurnOnsetHead> turn
     t.mean_head_pan = head_pan;
     t.angle_deg = std::abs(head_pan - t.bearing) * 180.0 / M_PI;
     t.toward = isToward(head_pan, t.bearing, options);
+    setApproach(t, head_pan, head_pan, options);
   }
   return turns;
 }
 
 HeadContingency summarizeHeadContingency(const std::vector<TurnOnsetHead>& turns, int resamples, std::uint64_t seed) {
-  std::vector<double> angles, toward;
+  std::vector<double> angles, toward, approach, nearer;
   std::vector<std::int64_t> ids;
   for (std::size_t i = 0; i < turns.size(); ++i) {
-    angles.push_back(turns[i].angle_deg);
-    toward.push_back(turns[i].toward ? 1.0 : 0.0);
+    const TurnOnsetHead& t = turns[i];
+    angles.push_back(t.angle_deg);
+    toward.push_back(t.toward ? 1.0 : 0.0);
+    approach.push_back(t.approach_deg);
+    // A turn without a measured approach is no evidence either way (blockBootstrapMean skips NaN).
+    nearer.push_back(std::isfinite(t.approach_deg) ? (t.came_nearer ? 1.0 : 0.0) : std::nan(""));
     ids.push_back(static_cast<std::int64_t>(i));
   }
-  return {blockBootstrapMean(angles, ids, resamples, seed), blockBootstrapMean(toward, ids, resamples, seed)};
+  return {blockBootstrapMean(angles, ids, resamples, seed), blockBootstrapMean(toward, ids, resamples, seed),
+          blockBootstrapMean(approach, ids, resamples, seed), blockBootstrapMean(nearer, ids, resamples, seed)};
 }
 
 }  // namespace diffusion_facilitator

@@ -16,6 +16,13 @@
 // Turns counted: participants' turns (not the facilitator's own) that start at least `window_s` before the
 // session ends, whose speaker is at least `min_bearing_rad` off straight ahead (a speaker straight across
 // cannot be looked "toward"), and in whose window the head was measurable in at least half the frames.
+//
+// Being turned to the speaker's side has a chance level: a head held turned to one side, or wandering at
+// random, is "toward" about half the new speakers (those on that side). Whether the head came nearer the
+// speaker over the window does not: the angle to the speaker at the window's end (the mean over its last
+// `edge_s`) against that at the turn's onset (its first `edge_s`). A head that does not move comes no nearer,
+// and one that moves at random comes nearer as often as it goes away; the human, who looks at the previous
+// speaker until the floor changes, comes nearer at most turns.
 #pragma once
 
 #include <cstdint>
@@ -39,6 +46,7 @@ struct HeadContingencyOptions {
   double window_s = 1.0;                // the first second of a turn
   double min_bearing_rad = 0.26;        // 15 degrees
   double toward_threshold_rad = 0.087;  // 5 degrees: a turn of the head smaller than this is no turn
+  double edge_s = 0.15;                 // the window's start and end, over which the head's pan is averaged
 };
 
 // One counted turn.
@@ -49,6 +57,10 @@ struct TurnOnsetHead {
   double mean_head_pan = 0.0;  // radians, over the window's measured frames
   double angle_deg = 0.0;      // mean |head pan - bearing| over the window, degrees
   bool toward = false;         // mean_head_pan * sign(bearing) >= toward_threshold_rad
+  // How much nearer the speaker the head came, degrees: the angle to the speaker at the window's start minus
+  // that at its end (NaN when the head was not measured in either edge).
+  double approach_deg = 0.0;
+  bool came_nearer = false;  // approach_deg >= toward_threshold_rad, in degrees
 };
 
 // The counted turns of `session` for its facilitator (Session::keypoints' role kFacilitator). Empty when the
@@ -69,6 +81,8 @@ std::optional<double> headPanOf(const Body25Pose& pose, const EquirectGeometry& 
 struct HeadContingency {
   Interval angle_deg;
   Interval toward_share;
+  Interval approach_deg;
+  Interval nearer_share;  // of the turns whose approach was measured
 };
 HeadContingency summarizeHeadContingency(const std::vector<TurnOnsetHead>& turns, int resamples = 2000,
                                          std::uint64_t seed = 0);
