@@ -405,14 +405,14 @@ def section_distribution(run):
 
 CONTINGENCY_WHOS = ("robot", "human", "no_motion")
 
-def contingency_stats(run, first, second):
-    """(rollout, [first of each of CONTINGENCY_WHOS], [second of each]) for every rollout that has either;
-    first and second are (metric, state)."""
+def contingency_stats(run, *keys):
+    """(rollout, [first key's stat of each of CONTINGENCY_WHOS], [second key's], ...) for every rollout that has
+    any; each key is (metric, state)."""
     out = []
     for r in run["rollouts"]:
-        a, b = ([stat(r, who, *key) for who in CONTINGENCY_WHOS] for key in (first, second))
-        if any(x is not None for x in a + b):
-            out.append((r, a, b))
+        found = [[stat(r, who, *key) for who in CONTINGENCY_WHOS] for key in keys]
+        if any(x is not None for stats in found for x in stats):
+            out.append((r, *found))
     return out
 
 def count_of(stats):
@@ -424,12 +424,16 @@ def section_contingency(run):
     lines = ["## Contingency: head toward the new speaker at turn onsets", "",
              f"From rollout_policy ({BY}); angle = mean absolute angle (deg) between the head direction and the "
              "new speaker over the first second of each turn (lower is better); share = share of turns on which "
-             "the head turned toward the new speaker (higher is better).", ""]
+             "the head was turned to the new speaker's side (higher is better, but a head held turned to one side "
+             "or wandering at random scores about half); approach = how much nearer the new speaker the head "
+             "came over that second, deg (the angle over its first 0.15 s minus that over its last; 0 for a still "
+             "head, about 0 for one that moves at random; higher is better).", ""]
     rows = [[r["run"], r["policy"], r["split"], count_of(angle + share)] + [fmt(x, 1) for x in angle] +
-            [fmt(x) for x in share]
-            for r, angle, share in contingency_stats(run, ("head_angle_deg", "turn_onset"),
-                                                     ("head_toward_share", "turn_onset"))]
-    header = ["run", "policy", "split", "turns"] + [f"{what} {who}" for what in ("angle", "share")
+            [fmt(x) for x in share] + [fmt(x, 1) for x in approach]
+            for r, angle, share, approach in contingency_stats(run, ("head_angle_deg", "turn_onset"),
+                                                               ("head_toward_share", "turn_onset"),
+                                                               ("head_approach_deg", "turn_onset"))]
+    header = ["run", "policy", "split", "turns"] + [f"{what} {who}" for what in ("angle", "share", "approach")
                                                     for who in CONTINGENCY_WHOS]
     return lines + (table(header, rows) if rows else NO_ROLLOUTS)
 
@@ -616,7 +620,8 @@ def rollout_findings(r, by_key):
         found.append(compare("wrist_w1_gt robot", w1_gt, "keypoints_mse rollout",
                              stat(partner("keypoints_mse"), "robot", "wrist_w1_gt"), 3))
     if r["policy"] in LEARNED_KEYPOINTS:
-        for metric, state in (("head_toward_share", "turn_onset"), ("invite_toward_share", "invitation"),
+        for metric, state in (("head_toward_share", "turn_onset"), ("head_approach_deg", "turn_onset"),
+                              ("invite_toward_share", "invitation"),
                               ("invite_reach_lift", "invitation")):
             found += against_controls(r, partner, metric, state)
     return [f"- {r['policy']} rollout ({r['run']}, {r['split']}): {line}" for line in found if line]

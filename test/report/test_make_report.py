@@ -99,9 +99,11 @@ def rollout_csv(path, policy, offset):
         rows.append(f"{policy},robot,wrist_w1,{state},{value},{value - 0.3},{value + 0.3},900")
     for state, value in (("all", 1.859), ("speaking", 1.810), ("silence", 2.225)):
         rows.append(f"{policy},no_motion,wrist_w1,{state},{value},{value - 0.3},{value + 0.3},900")
-    for who, angle, share in (("robot", 35.5, 0.62), ("human", 20.1, 0.88), ("no_motion", 70.2, 0.10)):
+    for who, angle, share, approach in (("robot", 35.5, 0.62, 6.5), ("human", 20.1, 0.88, 24.0),
+                                        ("no_motion", 70.2, 0.10, 0.0)):
         rows.append(f"{policy},{who},head_angle_deg,turn_onset,{angle},{angle - 5},{angle + 5},8")
         rows.append(f"{policy},{who},head_toward_share,turn_onset,{share},{share - 0.1},{share + 0.1},8")
+        rows.append(f"{policy},{who},head_approach_deg,turn_onset,{approach},{approach - 4},{approach + 4},8")
     for who, toward, control in (("robot", 0.57, 0.21), ("human", 0.94, 0.12), ("no_motion", 0.0, 0.0)):
         rows.append(f"{policy},{who},invite_toward_share,invitation,{toward},{max(0, toward - 0.2)},"
                     f"{min(1, toward + 0.2)},7")
@@ -276,9 +278,10 @@ class MakeReportTest(unittest.TestCase):
         self.assertEqual(result.returncode, 0, result.stderr)
         report = (self.run_dir / "report.md").read_text()
         for header in ("| policy | MPJPE px (estimator) |", "| policy | ade@0.5s | fde@0.5s |", "| best_fde@1.0s |",
-                       "| robot mean | robot std |", "| robot W1 | no_motion W1 |", "| share robot |",
+                       "| robot mean | robot std |", "| robot W1 | no_motion W1 |", "| share robot |", "| approach robot |",
                        "| invitations | control moments | toward robot |", "invite_toward_share 0.57",
                        "| lift robot | lift human |", "invite_reach_lift 0.36 [0.11, 0.61] vs no_motion",
+                       "head_approach_deg 6.50 [2.50, 10.50] vs no_motion",
                        "| truth mean | truth std | truth range |", "| robot W1 to truth |", "| robot still | truth still |",
                        "| 12% | 68% |",
                        "wrist mean 1.70 vs truth 1.61 (106%): within 20%", "wrist_w1_gt robot 0.512 [0.401, 0.634]",
