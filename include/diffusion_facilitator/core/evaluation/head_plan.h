@@ -1,0 +1,54 @@
+// Does the policy plan to turn its head toward a new speaker when it sees what its training facilitator saw?
+// The closed loop (head_contingency.h) scores the head a policy drives, and there the policy sees its own
+// generated pose, which may look anywhere; a policy that never learned to turn toward the speaker and one
+// that learned it only from the poses its human facilitator held (whose head was always on the speaker, so
+// it never had to correct) both fail there. Open loop they differ: at each counted turn onset of a session
+// with its human facilitator, the policy is given the observation of that moment (the human in the
+// facilitator's slot, as in training) and plans chunks; each plan moves the human's pose at the onset, and its
+// approach is how much nearer the new speaker the planned head ends (the angle to the speaker at the onset
+// minus that at the chunk's last step, degrees). The human's own approach over the same steps is the truth.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "diffusion_facilitator/core/evaluation/block_bootstrap.h"
+#include "diffusion_facilitator/core/evaluation/head_contingency.h"
+
+namespace diffusion_facilitator {
+
+class FacilitatorPolicy;
+class Session;
+
+struct TurnHeadPlan {
+  TurnOnsetHead turn;                 // the turn as headAtTurnOnsets counts it (the human's head)
+  double planned_approach_deg = 0.0;  // the mean over the plans whose head could be measured (NaN: none)
+  double truth_approach_deg = 0.0;    // the human's, from the onset to the same step (NaN: not measured)
+};
+
+// The plan is made `delay_s` after the onset (from that frame's observation and pose): a new speaker's
+// listeners turn to them from the onset on, so the cue grows over the first few frames, while the simulated
+// human looks within 0.3 s (docs/simulator.md).
+//
+// One entry per counted turn of `session` whose planning frame has a measurable facilitator head and a full
+// history before it (the first frames of a session have none; the policy's observation would be padded).
+// `samples` plans per turn (predictSamples). Throws InputError for samples < 1 or a negative delay; what
+// the policy throws passes through.
+std::vector<TurnHeadPlan> planHeadAtTurnOnsets(const Session& session, FacilitatorPolicy& policy,
+                                               const SkeletonGeometry& geometry, int samples, double delay_s = 0.0,
+                                               const HeadContingencyOptions& options = {});
+
+// Means over the turns with 95% bootstrap intervals (turns resampled one by one), and the paired difference
+// a - b of two policies' plans on the same turns, in the same order (planHeadAtTurnOnsets of the same sessions
+// with the same history); throws InputError when the turns differ.
+struct HeadPlanSummary {
+  Interval planned_approach_deg;
+  Interval truth_approach_deg;
+  Interval planned_minus_truth;
+};
+HeadPlanSummary summarizeHeadPlans(const std::vector<TurnHeadPlan>& plans, int resamples = 2000,
+                                   std::uint64_t seed = 0);
+Interval pairedPlanDifference(const std::vector<TurnHeadPlan>& a, const std::vector<TurnHeadPlan>& b,
+                              int resamples = 2000, std::uint64_t seed = 0);
+
+}  // namespace diffusion_facilitator

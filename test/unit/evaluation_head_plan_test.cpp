@@ -1,0 +1,100 @@
+// The head's open-loop plan at turn onsets: a policy that plans no motion approaches nobody, one that plans
+// exactly what the simulated human then did approaches the new speaker as the human did, and plans of two
+// policies pair only on the same turns.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "diffusion_facilitator/core/config/config_node.h"
+#include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/evaluation/head_plan.h"
+#include "diffusion_facilitator/core/policy/facilitator_policy.h"
+#include "diffusion_facilitator/core/session/session.h"
+#include "simulated_session.h"
+#include "test_temp_dir.h"
+
+namespace diffusion_facilitator {
+namespace {
+
+// Plans the facilitator's true future: the displacement of each joint from the observed frame to the frames
+// after it, read from the session itself.
+class OraclePolicy : public FacilitatorPolicy {
+ public:
+  explicit OraclePolicy(const Session& session) : session_(session) {}
+  const ObservationSpec& spec() const override { return spec_; }
+  std::string name() const override { return "oracle"; }
+  PolicyPrediction predict(const PolicyObservation& observation) override {
+    const std::int64_t f = observation.current().people.frame_index;
+    PolicyPrediction p = zeroPrediction(spec_.joints, spec_.horizon);
+    const Person* now = session_.keypoints(f).facilitator();
+    for (int s = 0; s < spec_.horizon && f + s + 1 < session_.frameCount(); ++s) {
+      const Person* later = session_.keypoints(f + s + 1).facilitator();
+      if (!now || !later) continue;
+      for (std::size_t c = 0; c < spec_.joints.size(); ++c) {
+        const auto j = static_cast<std::size_t>(spec_.joints[c]);
+        p.dx(s, static_cast<Eigen::Index>(c)) = later->keypoints[j].x - now->keypoints[j].x;
+        p.dy(s, static_cast<Eigen::Index>(c)) = later->keypoints[j].y - now->keypoints[j].y;
+      }
+    }
+    return p;
+  }
+
+ private:
+  const Session& session_;
+  ObservationSpec spec_;
+};
+
+Session humanSession(const TestTempDir& dir) {
+  ConfigNode cfg;
+  cfg.set("duration_s", "180");
+  cfg.set("style", "teacher");
+  cfg.set("seed", "9");
+  return writeSimulatedSession((dir.path() / "human").string(), cfg);
+}
+
+TEST(HeadPlan, NoMotionApproachesNobodyAndTheHumansOwnFutureApproachesAsTheHumanDid) {
+  const TestTempDir dir;
+  const Session s = humanSession(dir);
+  NoMotionPolicy still;
+  const std::vector<TurnHeadPlan> none = planHeadAtTurnOnsets(s, still, SkeletonGeometry{}, 2, 0.15);
+  ASSERT_GE(none.size(), 8u);
+  for (const TurnHeadPlan& p : none) EXPECT_EQ(p.planned_approach_deg, 0.0);
+  const HeadPlanSummary n = summarizeHeadPlans(none);
+  // The simulated human turns toward a new speaker within 0.3 s.
+  EXPECT_GT(n.truth_approach_deg.low, 0.0);
+  EXPECT_LT(n.planned_minus_truth.high, 0.0);
+
+  OraclePolicy oracle(s);
+  const std::vector<TurnHeadPlan> plans = planHeadAtTurnOnsets(s, oracle, SkeletonGeometry{}, 1, 0.15);
+  ASSERT_EQ(plans.size(), none.size());
+  int compared = 0;
+  for (const TurnHeadPlan& p : plans)
+    if (std::isfinite(p.truth_approach_deg)) {
+      EXPECT_NEAR(p.planned_approach_deg, p.truth_approach_deg, 1e-3);
+      ++compared;
+    }
+  EXPECT_GE(compared, 8);
+  const Interval d = pairedPlanDifference(plans, none);
+  EXPECT_GT(d.low, 0.0);
+  EXPECT_NEAR(d.mean, summarizeHeadPlans(plans).planned_approach_deg.mean, 1e-9);
+}
+
+TEST(HeadPlan, BadArgumentsAndPlansOfOtherTurnsAreErrors) {
+  const TestTempDir dir;
+  const Session s = humanSession(dir);
+  NoMotionPolicy still;
+  EXPECT_THROW(planHeadAtTurnOnsets(s, still, SkeletonGeometry{}, 0), InputError);
+  EXPECT_THROW(planHeadAtTurnOnsets(s, still, SkeletonGeometry{}, 1, -0.1), InputError);
+  std::vector<TurnHeadPlan> plans = planHeadAtTurnOnsets(s, still, SkeletonGeometry{}, 1);
+  ASSERT_GE(plans.size(), 2u);
+  std::vector<TurnHeadPlan> fewer(plans.begin() + 1, plans.end());
+  EXPECT_THROW(pairedPlanDifference(plans, fewer), InputError);
+  std::vector<TurnHeadPlan> shifted = plans;
+  shifted[0].turn.start_s += 1.0;
+  EXPECT_THROW(pairedPlanDifference(plans, shifted), InputError);
+}
+
+}  // namespace
+}  // namespace diffusion_facilitator
