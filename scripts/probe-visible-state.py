@@ -10,7 +10,10 @@ from any diffusion training: from the participants' estimator keypoints over the
 on the --train datasets to tell three labels of each frame, read from the sessions' speaking timelines:
   silence       nobody has the floor;
   late_silence  a silence at least 2 s old (the simulated facilitator invites at 3 s);
-  invite_soon   an invitation of the session's facilitator begins within the next 1 s.
+  invite_soon   an invitation of the session's facilitator begins within the next 1 s;
+  speaker_left  the participant who holds the floor sits to the facilitator's left (the side its head
+                turns to), against the right; scored only on frames where a participant off straight
+                across holds the floor (the head's cue, docs/experiment.md, "Contingency paired").
 Printed per label and test dataset: the positives' share and the area under the ROC curve (0.5: the label
 is not visible to this probe; 1: fully) with a 95% interval from a block bootstrap over 10 s blocks.
 A low AUC says the probe found nothing, not that nothing is there; a high one says a policy could see it.
@@ -28,7 +31,8 @@ import yaml
 # OpenPose BODY_25: nose, neck, shoulders, wrists, eyes, ears: the head's direction and the hands' motion.
 JOINTS = [0, 1, 2, 5, 4, 7, 15, 16, 17, 18]
 PARTICIPANT_ROLE = 1
-LABELS = ("silence", "late_silence", "invite_soon")
+LABELS = ("silence", "late_silence", "invite_soon", "speaker_left")
+MIN_BEARING_RAD = 0.26  # a speaker within 15 degrees of straight across has no side (head_contingency.h)
 LATE_SILENCE_S = 2.0
 INVITE_WITHIN_S = 1.0
 BLOCK_S = 10.0
@@ -48,6 +52,37 @@ def read_timeline(folder):
     turns = [(float(t["start_s"]), float(t["end_s"])) for t in session.get("speaking_timeline") or []]
     invites = [float(i["time_s"]) for i in session.get("invitations") or []]
     return sorted(turns), sorted(invites)
+
+
+def read_speaker_sides(folder):
+    """[(start, end, side)] of the participants' turns of one session folder: side +1 where the speaker sits to
+    the facilitator's left (bearing above MIN_BEARING_RAD), -1 to its right, 0 straight across; [] without
+    seats or a facilitator seat."""
+    with open(Path(folder) / "session.yaml") as f:
+        session = yaml.safe_load(f)
+    seats = {int(seat["id"]): float(seat["azimuth"]) for seat in session.get("seats") or []}
+    facilitator = session.get("facilitator_id")
+    if facilitator is None or int(facilitator) not in seats:
+        return []
+    out = []
+    for t in session.get("speaking_timeline") or []:
+        speaker = int(t["speaker"])
+        if speaker == int(facilitator) or speaker not in seats:
+            continue
+        d = np.remainder(seats[speaker] - seats[int(facilitator)] + np.pi, 2 * np.pi) - np.pi
+        bearing = np.sign(d) * (np.pi - abs(d)) / 2  # the inscribed angle, as seatBearing
+        side = 0 if abs(bearing) < MIN_BEARING_RAD else int(np.sign(bearing))
+        out.append((float(t["start_s"]), float(t["end_s"]), side))
+    return out
+
+
+def speaker_left_label(times, sides):
+    """1.0 where a participant to the left holds the floor, 0.0 to the right, nan elsewhere (not scored)."""
+    label = np.full(len(times), np.nan)
+    for start, end, side in sides:
+        if side:
+            label[(times >= start) & (times < end)] = 1.0 if side > 0 else 0.0
+    return label
 
 
 def frame_labels(times, turns, invites):
@@ -115,7 +150,8 @@ def read_dataset(path, history_s, stride):
         features.append(np.concatenate([per_frame[rows][lag] for lag in lags], axis=1))
         turns, invites = read_timeline(folders[s])
         for k, v in frame_labels(frames / fps, turns, invites).items():
-            labels[k].append(v)
+            labels[k].append(v.astype(float))
+        labels["speaker_left"].append(speaker_left_label(frames / fps, read_speaker_sides(folders[s])))
         blocks.append(s * 100000 + (frames / fps // BLOCK_S).astype(int))
     return np.concatenate(features), {k: np.concatenate(v) for k, v in labels.items()}, np.concatenate(blocks)
 
@@ -211,14 +247,22 @@ def main(argv=None):
     print("| label | test | positives | logistic AUC | network AUC |")
     print("|---|---|---|---|---|")
     for label in LABELS:
-        y = labels[label].astype(float)
-        models = [train_classifier((x - mean) / std, y, hidden, args.seed) for hidden in (0, 64)]
+        scored = np.isfinite(labels[label])  # speaker_left is scored on some frames only
+        y = labels[label][scored]
+        if len(np.unique(y)) < 2:
+            print(f"| {label} | (training) | {y.mean() if len(y) else float('nan'):.3f} | no two classes to tell "
+                  "| |")
+            continue
+        models = [train_classifier((x[scored] - mean) / std, y, hidden, args.seed) for hidden in (0, 64)]
         for path, (tx, tl, tb) in tests:
+            rows = np.isfinite(tl[label])
+            positive = tl[label][rows] == 1.0
             cells = []
             for model in models:
-                a, low, high = block_bootstrap_auc(model((tx - mean) / std), tl[label], tb, seed=args.seed)
+                a, low, high = block_bootstrap_auc(model((tx[rows] - mean) / std), positive, tb[rows], seed=args.seed)
                 cells.append(f"{a:.2f} [{low:.2f}, {high:.2f}]")
-            print(f"| {label} | {path} | {tl[label].mean():.3f} | {cells[0]} | {cells[1]} |")
+            print(f"| {label} | {path} | {positive.mean() if len(positive) else float('nan'):.3f} | {cells[0]} | "
+                  f"{cells[1]} |")
     return 0
 
 

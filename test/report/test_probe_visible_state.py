@@ -81,6 +81,26 @@ class LabelsTest(unittest.TestCase):
         self.assertEqual(probe.auc(np.ones(4), positive), 0.5)
         self.assertTrue(np.isnan(probe.auc(np.ones(4), np.zeros(4, bool))))
 
+    def test_the_speakers_side_from_the_seats(self):
+        with tempfile.TemporaryDirectory() as d:
+            folder = Path(d)
+            # The facilitator at 0; seats at +60 (its left), -120 (its right) and 180 (straight across).
+            (folder / "session.yaml").write_text(
+                "facilitator_id: 0\n"
+                "seats:\n  - {id: 0, role: facilitator, azimuth: 0}\n  - {id: 1, role: participant, azimuth: 1.047}\n"
+                "  - {id: 2, role: participant, azimuth: -2.094}\n  - {id: 3, role: participant, azimuth: 3.1416}\n"
+                "speaking_timeline:\n  - {speaker: 1, start_s: 0, end_s: 2, invited: false}\n"
+                "  - {speaker: 0, start_s: 2, end_s: 3, invited: false}\n"
+                "  - {speaker: 2, start_s: 3, end_s: 5, invited: false}\n"
+                "  - {speaker: 3, start_s: 5, end_s: 7, invited: false}\n")
+            sides = probe.read_speaker_sides(folder)
+            self.assertEqual([side for _, _, side in sides], [1, -1, 0])
+            label = probe.speaker_left_label(np.array([1.0, 2.5, 4.0, 6.0, 8.0]), sides)
+            # Left, the facilitator's own turn (not scored), right, straight across and silence (not scored).
+            np.testing.assert_array_equal(np.isnan(label), [False, True, False, True, True])
+            self.assertEqual(label[0], 1.0)
+            self.assertEqual(label[2], 0.0)
+
     def test_seam_offset(self):
         np.testing.assert_allclose(probe.seam_offset(np.array([10.0, 1910.0, 960.0]), 1900.0, WIDTH),
                                    [30.0, 10.0, -940.0])
