@@ -425,9 +425,9 @@ def section_contingency(run):
              f"From rollout_policy ({BY}); angle = mean absolute angle (deg) between the head direction and the "
              "new speaker over the first second of each turn (lower is better); share = share of turns on which "
              "the head was turned to the new speaker's side (higher is better, but a head held turned to one side "
-             "or wandering at random scores about half); approach = how much nearer the new speaker the head "
-             "came over that second, deg (the angle over its first 0.15 s minus that over its last; 0 for a still "
-             "head, about 0 for one that moves at random; higher is better).", ""]
+             "or wandering at random scores about half); approach = how far the head turned toward the new "
+             "speaker over that second, deg (its pan over the last 0.15 s minus that over the first, + toward the "
+             "speaker's side; 0 for a still head, 0 on average for one that moves at random; higher is better).", ""]
     rows = [[r["run"], r["policy"], r["split"], count_of(angle + share)] + [fmt(x, 1) for x in angle] +
             [fmt(x) for x in share] + [fmt(x, 1) for x in approach]
             for r, angle, share, approach in contingency_stats(run, ("head_angle_deg", "turn_onset"),

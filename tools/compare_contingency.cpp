@@ -102,8 +102,8 @@ int compareContingency(int argc, char** argv) {
   std::printf("%-44s %6s  (95%% intervals, moments resampled one by one)\n", "measure", "pairs");
   printMeasure("head turned toward the new speaker (share)", c.head_toward, 2);
   printMeasure("head angle to the new speaker (deg)", c.head_angle_deg, 1);
-  printMeasure("head came nearer the new speaker (share)", c.head_nearer, 2);
-  printMeasure("head came nearer by (deg)", c.head_approach_deg, 1);
+  printMeasure("head turned 5 deg or more toward them (share)", c.head_nearer, 2);
+  printMeasure("head turned toward the new speaker by (deg)", c.head_approach_deg, 1);
   printMeasure("reach toward a candidate at invitations", c.invitation_toward, 2);
   printMeasure("reach at all at control moments", c.control_reached, 2);
   std::printf("%-44s %6lld  %s\n", "lift, policy's minus control's", static_cast<long long>(c.lift_difference.count),

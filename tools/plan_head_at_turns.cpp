@@ -42,7 +42,7 @@ int planHeadAtTurns(int argc, char** argv) {
   CommandLine cli(
       "plan_head_at_turns",
       "At every participant's turn onset of sessions with their human facilitator, the policy plans\n"
-      "from what the human's seat saw (open loop); prints how much nearer the new speaker the planned\n"
+      "from what the human's seat saw (open loop); prints how far toward the new speaker the planned\n"
       "head ends than it started (degrees), beside a control's plans and the human's own motion.",
       {{"checkpoint", "trained checkpoint folder", ""},
        {"dataset", "training dataset whose chunks the control plays (the checkpoint's observation spec)", ""},

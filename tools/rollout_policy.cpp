@@ -202,7 +202,7 @@ void printHeadContingency(const std::string& who, const std::string& figure_who,
   const HeadContingency h = summarizeHeadContingency(turns);
   std::printf(
       "%-28s head at turn onsets (first 1 s, %lld turns): angle to the new speaker %s deg, turned toward them "
-      "in %s of turns (chance: about half), came nearer them in %s (by %s deg)\n",
+      "in %s of turns (chance: about half), turned 5 deg or more toward them in %s (by %s deg)\n",
       who.c_str(), static_cast<long long>(h.angle_deg.count), formatInterval(h.angle_deg, 1).c_str(),
       formatInterval(h.toward_share, 2).c_str(), formatInterval(h.nearer_share, 2).c_str(),
       formatInterval(h.approach_deg, 1).c_str());

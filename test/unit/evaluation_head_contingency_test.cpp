@@ -67,6 +67,18 @@ TEST(HeadContingency, TheHumanFacilitatorLooksAtTheNewSpeakerAStillHeadDoesNot) 
   EXPECT_EQ(still.approach_deg.mean, 0.0);
 }
 
+TEST(HeadContingency, TheApproachIsTheHeadsTurnTowardTheSpeakersSide) {
+  // From straight ahead toward a speaker at +60 degrees: 20 degrees toward, -20 away, 0 still.
+  EXPECT_NEAR(headApproachDeg(0.0, 20 * kDeg, 60 * kDeg), 20.0, 1e-9);
+  EXPECT_NEAR(headApproachDeg(0.0, -20 * kDeg, 60 * kDeg), -20.0, 1e-9);
+  EXPECT_EQ(headApproachDeg(10 * kDeg, 10 * kDeg, 60 * kDeg), 0.0);
+  // From the previous speaker at +60 to a new one at -30: all 90 degrees count, also past the new speaker.
+  EXPECT_NEAR(headApproachDeg(60 * kDeg, -30 * kDeg, -30 * kDeg), 90.0, 1e-9);
+  EXPECT_NEAR(headApproachDeg(60 * kDeg, -40 * kDeg, -30 * kDeg), 100.0, 1e-9);
+  // Linear: two equal moves either way average to nothing, where a distance would average below 0.
+  EXPECT_NEAR(headApproachDeg(0.0, 25 * kDeg, 60 * kDeg) + headApproachDeg(0.0, -25 * kDeg, 60 * kDeg), 0.0, 1e-9);
+}
+
 TEST(HeadContingency, AHeadHeldToOneSideIsTowardHalfTheSpeakersAndComesNearerNone) {
   const Session s = simulatedSession("human", "musician", 240);
   const std::vector<TurnOnsetHead> human = headAtTurnOnsets(s, SkeletonGeometry{});

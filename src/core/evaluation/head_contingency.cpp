@@ -41,9 +41,7 @@ std::optional<double> meanPan(const std::vector<std::optional<double>>& pans, st
 
 void setApproach(TurnOnsetHead& t, std::optional<double> start_pan, std::optional<double> end_pan,
                  const HeadContingencyOptions& options) {
-  t.approach_deg = start_pan && end_pan
-                       ? (std::abs(*start_pan - t.bearing) - std::abs(*end_pan - t.bearing)) * 180.0 / M_PI
-                       : std::nan("");
+  t.approach_deg = start_pan && end_pan ? headApproachDeg(*start_pan, *end_pan, t.bearing) : std::nan("");
   t.came_nearer = t.approach_deg >= options.toward_threshold_rad * 180.0 / M_PI;
 }
 
@@ -61,6 +59,11 @@ std::vector<std::optional<double>> headPans(const Session& session, const Skelet
 }
 
 }  // namespace
+
+double headApproachDeg(double start_pan, double end_pan, double bearing) {
+  const double side = bearing > start_pan ? 1.0 : (bearing < start_pan ? -1.0 : 0.0);
+  return side * (end_pan - start_pan) * 180.0 / M_PI;
+}
 
 double seatBearing(double facilitator_azimuth, double speaker_azimuth) {
   const double d = wrapAngle(speaker_azimuth - facilitator_azimuth);

@@ -14,10 +14,6 @@ namespace diffusion_facilitator {
 
 namespace {
 
-double approachDeg(double start_pan, double end_pan, double bearing) {
-  return (std::abs(start_pan - bearing) - std::abs(end_pan - bearing)) * 180.0 / M_PI;
-}
-
 // The head pan of the facilitator of `frame`, moved by the last step of `plan` (or unmoved without one).
 std::optional<double> plannedPan(const Person& facilitator, const PeopleFrame& frame, const PolicyPrediction* plan,
                                  const SkeletonGeometry& geometry) {
@@ -62,7 +58,7 @@ std::vector<TurnHeadPlan> planHeadAtTurnOnsets(const Session& session, Facilitat
     int measured = 0;
     for (const PolicyPrediction& plan : policy.predictSamples(history.observation(), samples))
       if (const std::optional<double> pan = plannedPan(*facilitator, now, &plan, geometry)) {
-        sum += approachDeg(*start_pan, *pan, turn.bearing);
+        sum += headApproachDeg(*start_pan, *pan, turn.bearing);
         ++measured;
       }
     TurnHeadPlan p;
@@ -74,7 +70,7 @@ std::vector<TurnHeadPlan> planHeadAtTurnOnsets(const Session& session, Facilitat
     if (end < session.frameCount())
       if (const Person* later = session.keypoints(end).facilitator())
         if (const std::optional<double> pan = plannedPan(*later, session.keypoints(end), nullptr, geometry))
-          p.truth_approach_deg = approachDeg(*start_pan, *pan, turn.bearing);
+          p.truth_approach_deg = headApproachDeg(*start_pan, *pan, turn.bearing);
     out.push_back(p);
   }
   return out;

@@ -18,11 +18,13 @@
 // cannot be looked "toward"), and in whose window the head was measurable in at least half the frames.
 //
 // Being turned to the speaker's side has a chance level: a head held turned to one side, or wandering at
-// random, is "toward" about half the new speakers (those on that side). Whether the head came nearer the
-// speaker over the window does not: the angle to the speaker at the window's end (the mean over its last
-// `edge_s`) against that at the turn's onset (its first `edge_s`). A head that does not move comes no nearer,
-// and one that moves at random comes nearer as often as it goes away; the human, who looks at the previous
-// speaker until the floor changes, comes nearer at most turns.
+// random, is "toward" about half the new speakers (those on that side). How far the head turned toward the
+// speaker over the window has none: its pan at the window's end (the mean over its last `edge_s`) minus
+// that at the turn's onset (its first `edge_s`), signed + toward the side the speaker lies on from where the
+// head started. It is linear in the motion, so a head that does not move scores 0 and one that moves at
+// random 0 on average however much it moves (a distance such as "how much nearer" would score random motion
+// below 0, the more the more it moves); the human, who looks at the previous speaker until the floor
+// changes, turns toward the new one at most turns.
 #pragma once
 
 #include <cstdint>
@@ -57,8 +59,8 @@ struct TurnOnsetHead {
   double mean_head_pan = 0.0;  // radians, over the window's measured frames
   double angle_deg = 0.0;      // mean |head pan - bearing| over the window, degrees
   bool toward = false;         // mean_head_pan * sign(bearing) >= toward_threshold_rad
-  // How much nearer the speaker the head came, degrees: the angle to the speaker at the window's start minus
-  // that at its end (NaN when the head was not measured in either edge).
+  // How far the head turned toward the speaker over the window, degrees (headApproachDeg of its pans at the
+  // window's start and end; NaN when the head was not measured in either edge).
   double approach_deg = 0.0;
   bool came_nearer = false;  // approach_deg >= toward_threshold_rad, in degrees
 };
@@ -72,6 +74,10 @@ std::vector<TurnOnsetHead> headAtTurnOnsets(const Session& session, const Skelet
 // turns.
 std::vector<TurnOnsetHead> stillHeadAtTurnOnsets(std::vector<TurnOnsetHead> turns, double head_pan,
                                                  const HeadContingencyOptions& options = {});
+
+// How far a head that moved from `start_pan` to `end_pan` (radians) turned toward a speaker at `bearing`:
+// the change in degrees, + toward the speaker's side of start_pan (0 when it started on the bearing).
+double headApproachDeg(double start_pan, double end_pan, double bearing);
 
 // The head pan of one pose (radians), as headAtTurnOnsets reads it; empty where it cannot be measured.
 std::optional<double> headPanOf(const Body25Pose& pose, const EquirectGeometry& frame,

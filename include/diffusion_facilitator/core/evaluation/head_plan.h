@@ -5,8 +5,8 @@
 // it never had to correct) both fail there. Open loop they differ: at each counted turn onset of a session
 // with its human facilitator, the policy is given the observation of that moment (the human in the
 // facilitator's slot, as in training) and plans chunks; each plan moves the human's pose at the onset, and its
-// approach is how much nearer the new speaker the planned head ends (the angle to the speaker at the onset
-// minus that at the chunk's last step, degrees). The human's own approach over the same steps is the truth.
+// approach is how far the planned head turns toward the new speaker by the chunk's last step (headApproachDeg,
+// degrees). The human's own approach over the same steps is the truth.
 #pragma once
 
 #include <cstdint>
