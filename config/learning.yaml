@@ -93,7 +93,7 @@ training:
   # listed oversample_moving_repeats times an epoch (0 = off; docs/experiment.md, "Oversampling the rows that move").
   oversample_moving_fraction: 0
   oversample_moving_repeats: 4
-  oversample_moving_by: travel  # travel | unexplained_travel (beyond constant velocity: onsets and stops)
+  oversample_moving_by: travel  # travel | unexplained_travel (beyond constant velocity: onsets and stops) | head_travel (the head joints only: turns toward a speaker)
   progress_interval_s: 0.5
 
 evaluation:

@@ -6,6 +6,7 @@
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/dataset/motion_oversampling.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/keypoint_formats.h"
 
 using namespace diffusion_facilitator;
 
@@ -104,4 +105,25 @@ TEST(MotionOversampling, OffLeavesTheRowsAsTheyAreAndBadSettingsAreErrors) {
   EXPECT_THROW(oversampleMovingRows(f, rows, 4, -0.1, 4), ConfigError);
   EXPECT_THROW(oversampleMovingRows(f, rows, 4, 1.5, 4), ConfigError);
   EXPECT_THROW(oversampleMovingRows(f, rows, 4, 0.1, 0), ConfigError);
+}
+
+TEST(MotionOversampling, HeadTravelCountsOnlyTheHeadsJoints) {
+  const DatasetFrames f = track(100.0f);
+  const std::vector<std::int64_t> rows = allRows();
+  // Joint 1 (the one that jumps) is a wrist: the head does not move; it is the nose: the head jumps.
+  const std::vector<int> wrist_jumps{kNose, kRWrist}, nose_jumps{kRWrist, kNose};
+  EXPECT_DOUBLE_EQ(chunkHeadTravelPx(f, 17, 4, wrist_jumps), 0.0);
+  EXPECT_DOUBLE_EQ(chunkHeadTravelPx(f, 17, 4, nose_jumps), 100.0);
+  EXPECT_DOUBLE_EQ(chunkTravelPx(f, 17, 4), 100.0);
+  const MotionOversampling drawn = oversampleMovingRows(f, rows, 4, 0.1, 2, ChunkScore::kHeadTravel, nose_jumps);
+  EXPECT_EQ(std::vector<std::int64_t>(drawn.rows.begin() + 40, drawn.rows.end()),
+            (std::vector<std::int64_t>{16, 17, 18, 19}));
+  // Ranked by the head alone, the wrist's jump is no motion: the first rows by order tie at 0.
+  const MotionOversampling still = oversampleMovingRows(f, rows, 4, 0.1, 2, ChunkScore::kHeadTravel, wrist_jumps);
+  EXPECT_EQ(still.threshold_px, 0.0);
+  EXPECT_EQ(std::vector<std::int64_t>(still.rows.begin() + 40, still.rows.end()),
+            (std::vector<std::int64_t>{0, 1, 2, 3}));
+  // The joints must be the track's, and one of them the head's.
+  EXPECT_THROW(oversampleMovingRows(f, rows, 4, 0.1, 2, ChunkScore::kHeadTravel, {}), ConfigError);
+  EXPECT_THROW(oversampleMovingRows(f, rows, 4, 0.1, 2, ChunkScore::kHeadTravel, {kRWrist, kLWrist}), ConfigError);
 }

@@ -6,18 +6,44 @@
 
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/body_parts.h"
 
 namespace diffusion_facilitator {
 
-double chunkTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon) {
+namespace {
+
+// The farthest any joint whose column `counts` moves within the chunk (every joint when `counts` is empty).
+double chunkTravelOf(const DatasetFrames& frames, std::int64_t t, int horizon, const std::vector<bool>& counts) {
   std::vector<float> values;
   std::vector<std::uint8_t> mask;
   frames.chunk(t, horizon, values, mask);
+  const auto joints = static_cast<std::size_t>(frames.track.joints);
   double travel = 0.0;
   for (std::size_t e = 0; e < mask.size(); ++e)
-    if (mask[e])
+    if (mask[e] && (counts.empty() || counts[e % joints]))
       travel = std::max(travel, std::hypot(static_cast<double>(values[2 * e]), static_cast<double>(values[2 * e + 1])));
   return travel;
+}
+
+std::vector<bool> headColumns(const DatasetFrames& frames, const std::vector<int>& joints) {
+  if (joints.size() != static_cast<std::size_t>(frames.track.joints))
+    throw ConfigError("motion oversampling by head travel: " + std::to_string(joints.size()) +
+                      " joints given for a track of " + std::to_string(frames.track.joints));
+  std::vector<bool> head;
+  for (int j : joints) head.push_back(bodyPartOf(j) == BodyPart::kHead);
+  return head;
+}
+
+}  // namespace
+
+double chunkTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon) {
+  return chunkTravelOf(frames, t, horizon, {});
+}
+
+double chunkHeadTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon, const std::vector<int>& joints) {
+  const std::vector<bool> head = headColumns(frames, joints);
+  if (std::find(head.begin(), head.end(), true) == head.end()) return 0.0;
+  return chunkTravelOf(frames, t, horizon, head);
 }
 
 double chunkUnexplainedTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon) {
@@ -46,7 +72,8 @@ double chunkUnexplainedTravelPx(const DatasetFrames& frames, std::int64_t t, int
 }
 
 MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::vector<std::int64_t>& rows, int horizon,
-                                        double top_fraction, int repeats, ChunkScore score) {
+                                        double top_fraction, int repeats, ChunkScore score,
+                                        const std::vector<int>& joints) {
   if (!(top_fraction >= 0.0 && top_fraction <= 1.0))
     throw ConfigError("motion oversampling: the fraction of rows must lie in [0, 1]; got " +
                       std::to_string(top_fraction));
@@ -55,10 +82,17 @@ MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::
   out.rows = rows;
   const auto count = static_cast<std::size_t>(std::ceil(top_fraction * static_cast<double>(rows.size()) - 1e-9));
   if (count == 0 || repeats == 1) return out;
+  std::vector<bool> head;
+  if (score == ChunkScore::kHeadTravel) {
+    head = headColumns(frames, joints);
+    if (std::find(head.begin(), head.end(), true) == head.end())
+      throw ConfigError("motion oversampling by head travel: none of the predicted joints is the head's");
+  }
   std::vector<double> score_of(rows.size());
   for (std::size_t i = 0; i < rows.size(); ++i)
-    score_of[i] = score == ChunkScore::kTravel ? chunkTravelPx(frames, rows[i], horizon)
-                                               : chunkUnexplainedTravelPx(frames, rows[i], horizon);
+    score_of[i] = score == ChunkScore::kTravel       ? chunkTravelPx(frames, rows[i], horizon)
+                  : score == ChunkScore::kHeadTravel ? chunkTravelOf(frames, rows[i], horizon, head)
+                                                     : chunkUnexplainedTravelPx(frames, rows[i], horizon);
   std::vector<std::size_t> order(rows.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return score_of[a] > score_of[b]; });

@@ -46,22 +46,23 @@ namespace {
 // The `training:` section, declared once.
 const FieldTable<TrainerOptions>& trainerFields() {
   using O = TrainerOptions;
-  static const auto table = FieldTable<O>()
-                                .integer<int>("epochs", &O::epochs, 1, 100000)
-                                .integer<int>("batch_size", &O::batch_size, 2, 65536)
-                                .number("learning_rate", &O::learning_rate, 1e-9, 1.0)
-                                .flag("cosine_decay", &O::cosine_decay)
-                                .integer<std::uint64_t>("seed", &O::seed, 0, INT64_MAX)
-                                .text("device", &O::device)
-                                .integer<int>("threads", &O::threads, 0, 256)
-                                .integer<std::int64_t>("max_steps_per_epoch", &O::max_steps_per_epoch, 0, INT64_MAX)
-                                .integer<int>("epochs_this_run", &O::epochs_this_run, 0, 100000)
-                                .number("max_grad_norm", &O::max_grad_norm, 0.0, 1e9)
-                                .number("ema_decay", &O::ema_decay, 0.0, 0.999999)
-                                .number("oversample_moving_fraction", &O::oversample_moving_fraction, 0.0, 1.0)
-                                .integer<int>("oversample_moving_repeats", &O::oversample_moving_repeats, 1, 1000)
-                                .text("oversample_moving_by", &O::oversample_moving_by, {"travel", "unexplained_travel"})
-                                .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
+  static const auto table =
+      FieldTable<O>()
+          .integer<int>("epochs", &O::epochs, 1, 100000)
+          .integer<int>("batch_size", &O::batch_size, 2, 65536)
+          .number("learning_rate", &O::learning_rate, 1e-9, 1.0)
+          .flag("cosine_decay", &O::cosine_decay)
+          .integer<std::uint64_t>("seed", &O::seed, 0, INT64_MAX)
+          .text("device", &O::device)
+          .integer<int>("threads", &O::threads, 0, 256)
+          .integer<std::int64_t>("max_steps_per_epoch", &O::max_steps_per_epoch, 0, INT64_MAX)
+          .integer<int>("epochs_this_run", &O::epochs_this_run, 0, 100000)
+          .number("max_grad_norm", &O::max_grad_norm, 0.0, 1e9)
+          .number("ema_decay", &O::ema_decay, 0.0, 0.999999)
+          .number("oversample_moving_fraction", &O::oversample_moving_fraction, 0.0, 1.0)
+          .integer<int>("oversample_moving_repeats", &O::oversample_moving_repeats, 1, 1000)
+          .text("oversample_moving_by", &O::oversample_moving_by, {"travel", "unexplained_travel", "head_travel"})
+          .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
   return table;
 }
 
@@ -216,15 +217,16 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   info.resolved_config = resolved_config_;
 
   const BatchNormalizer normalizer(dataset_.normalization(), meta.spec, model.action_transform);
-  const MotionOversampling drawn = oversampleMovingRows(dataset_.frames(), train_rows, meta.spec.horizon,
-                                                        options_.oversample_moving_fraction,
-                                                        options_.oversample_moving_repeats,
-                                                        options_.oversample_moving_by == "travel"
-                                                            ? ChunkScore::kTravel
-                                                            : ChunkScore::kUnexplainedTravel);
+  const auto chunkScoreNamed = [](const std::string& name) {
+    return name == "travel" ? ChunkScore::kTravel
+                            : (name == "head_travel" ? ChunkScore::kHeadTravel : ChunkScore::kUnexplainedTravel);
+  };
+  const MotionOversampling drawn = oversampleMovingRows(
+      dataset_.frames(), train_rows, meta.spec.horizon, options_.oversample_moving_fraction,
+      options_.oversample_moving_repeats, chunkScoreNamed(options_.oversample_moving_by), meta.spec.joints);
   if (progress && drawn.oversampled > 0)
-    *progress << "oversampling " << drawn.oversampled << " of " << train_rows.size()
-              << " training rows (" << options_.oversample_moving_by << " >= " << drawn.threshold_px << " px) x"
+    *progress << "oversampling " << drawn.oversampled << " of " << train_rows.size() << " training rows ("
+              << options_.oversample_moving_by << " >= " << drawn.threshold_px << " px) x"
               << options_.oversample_moving_repeats << ": " << drawn.rows.size() << " rows an epoch\n";
   const std::vector<std::int64_t>& epoch_source = drawn.rows;
   // The auxiliary head's labels of every frame, and each label's negatives over positives among the
@@ -248,7 +250,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   const std::size_t batch = static_cast<std::size_t>(options_.batch_size);
   std::int64_t steps_per_epoch = static_cast<std::int64_t>(epoch_source.size() / batch);
   if (epoch_source.size() % batch >= 2) ++steps_per_epoch;  // a last partial batch of 2+ rows is kept
-  if (steps_per_epoch == 0) steps_per_epoch = 1;          // fewer rows than a batch: one small batch
+  if (steps_per_epoch == 0) steps_per_epoch = 1;            // fewer rows than a batch: one small batch
   if (options_.max_steps_per_epoch > 0) steps_per_epoch = std::min(steps_per_epoch, options_.max_steps_per_epoch);
   const int last_epoch = options_.epochs_this_run > 0
                              ? std::min(options_.epochs, info.epochs_done + options_.epochs_this_run)

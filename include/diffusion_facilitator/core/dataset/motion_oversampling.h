@@ -22,7 +22,12 @@ double chunkTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon);
 // stop high.
 double chunkUnexplainedTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon);
 
-enum class ChunkScore { kTravel, kUnexplainedTravel };
+// The farthest any of the head's joints (body_parts.h) moves within the chunk, pixels: a turn toward a new
+// speaker, which chunkTravelPx ranks below every gesture of an arm. `joints` are the track's BODY_25 indices
+// in column order; 0 when none of them is the head's.
+double chunkHeadTravelPx(const DatasetFrames& frames, std::int64_t t, int horizon, const std::vector<int>& joints);
+
+enum class ChunkScore { kTravel, kUnexplainedTravel, kHeadTravel };
 
 struct MotionOversampling {
   std::vector<std::int64_t> rows;  // the input rows, then the repeated ones (each repeat `repeats - 1` times)
@@ -30,11 +35,13 @@ struct MotionOversampling {
   double threshold_px = 0.0;       // the smallest score among them
 };
 
-// The rows with the largest score (chunkTravelPx or chunkUnexplainedTravelPx), `top_fraction` of them
-// (rounded up; ties broken by row order), each listed `repeats` times in all. top_fraction 0 or repeats 1
-// returns the rows unchanged. The result depends on its arguments only, so a resumed training draws the
-// same epochs.
+// The rows with the largest score (chunkTravelPx, chunkUnexplainedTravelPx or chunkHeadTravelPx, which needs
+// the track's `joints`), `top_fraction` of them (rounded up; ties broken by row order), each listed `repeats`
+// times in all. top_fraction 0 or repeats 1 returns the rows unchanged. The result depends on its arguments
+// only, so a resumed training draws the same epochs. Throws ConfigError for a fraction outside [0, 1],
+// repeats below 1, or kHeadTravel with joints that are not the track's or hold no head joint.
 MotionOversampling oversampleMovingRows(const DatasetFrames& frames, const std::vector<std::int64_t>& rows, int horizon,
-                                        double top_fraction, int repeats, ChunkScore score = ChunkScore::kTravel);
+                                        double top_fraction, int repeats, ChunkScore score = ChunkScore::kTravel,
+                                        const std::vector<int>& joints = {});
 
 }  // namespace diffusion_facilitator

@@ -7,15 +7,11 @@
 #pragma once
 
 #include "diffusion_facilitator/core/policy/facilitator_policy.h"
+#include "diffusion_facilitator/core/pose/body_parts.h"
 
 namespace diffusion_facilitator {
 
-// Joints that rest or move as one, so a held head is not deformed by a nose that moves alone.
-enum class BodyPart { kHead, kTrunk, kRightArm, kLeftArm, kLowerBody };  // kLowerBody last
-
-// The part of a BODY_25 joint: nose, eyes and ears the head; neck, shoulders and mid-hip the trunk; elbow and
-// wrist an arm; the rest the lower body. Throws InputError outside 0..24.
-BodyPart bodyPartOf(int body25_joint);
+// A deadband holds a whole body part (body_parts.h), so a held head is not deformed by a nose that moves alone.
 
 // How far a body part must be planned to move over the window for it to move: the head's, and the rest of the
 // body's (trunk, arms, lower body), in the chunk's pixels. 0: never held. The head has its own because a head
