@@ -9,7 +9,6 @@
 // A folder that cannot be read stops the tool (a comparison that silently lost one side's session would
 // mislead).
 #include <cstdio>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -17,6 +16,7 @@
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/config/shipped_files.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/evaluation/interval_csv.h"
 #include "diffusion_facilitator/core/evaluation/paired_contingency.h"
 #include "diffusion_facilitator/core/retarget/retarget_config.h"
 #include "diffusion_facilitator/core/session/session.h"
@@ -31,22 +31,11 @@ void printMeasure(const char* what, const PairedMeasure& m, int decimals) {
               formatInterval(m.difference, decimals).c_str());
 }
 
-std::string csvNumber(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", v);
-  return buffer;
-}
-
-void csvRow(std::ostringstream& csv, const std::string& measure, const std::string& who, const Interval& v) {
-  csv << measure << ',' << who << ',' << csvNumber(v.mean) << ',' << csvNumber(v.low) << ',' << csvNumber(v.high) << ','
-      << v.count << '\n';
-}
-
-void csvMeasure(std::ostringstream& csv, const std::string& measure, const PairedMeasure& m, const std::string& policy,
+void csvMeasure(IntervalCsv& csv, const std::string& measure, const PairedMeasure& m, const std::string& policy,
                 const std::string& control) {
-  csvRow(csv, measure, policy, m.policy);
-  csvRow(csv, measure, control, m.control);
-  csvRow(csv, measure, policy + " - " + control, m.difference);
+  csv.add(measure, policy, m.policy);
+  csv.add(measure, control, m.control);
+  csv.add(measure, policy + " - " + control, m.difference);
 }
 
 std::vector<ContingencyMoments> readSide(const std::vector<std::string>& folders, const SkeletonGeometry& geometry,
@@ -102,8 +91,9 @@ int compareContingency(int argc, char** argv) {
   std::printf("%-44s %6s  (95%% intervals, moments resampled one by one)\n", "measure", "pairs");
   printMeasure("head turned toward the new speaker (share)", c.head_toward, 2);
   printMeasure("head angle to the new speaker (deg)", c.head_angle_deg, 1);
-  printMeasure("head turned 5 deg or more toward them (share)", c.head_nearer, 2);
+  printMeasure("head turned 5 deg or more toward them (share)", c.head_turned, 2);
   printMeasure("head turned toward the new speaker by (deg)", c.head_approach_deg, 1);
+  printMeasure("... minus toward the other participants (deg)", c.head_speaker_minus_decoy, 1);
   printMeasure("reach toward a candidate at invitations", c.invitation_toward, 2);
   printMeasure("reach at all at control moments", c.control_reached, 2);
   std::printf("%-44s %6lld  %s\n", "lift, policy's minus control's", static_cast<long long>(c.lift_difference.count),
@@ -111,16 +101,16 @@ int compareContingency(int argc, char** argv) {
 
   if (!metrics_path.empty()) {
     const std::string p = cli.get("label-policy"), q = cli.get("label-control");
-    std::ostringstream csv;
-    csv << "measure,who,mean,low,high,count\n";
+    IntervalCsv csv;
     csvMeasure(csv, "head_toward_share", c.head_toward, p, q);
     csvMeasure(csv, "head_angle_deg", c.head_angle_deg, p, q);
-    csvMeasure(csv, "head_nearer_share", c.head_nearer, p, q);
+    csvMeasure(csv, "head_turned_share", c.head_turned, p, q);
     csvMeasure(csv, "head_approach_deg", c.head_approach_deg, p, q);
+    csvMeasure(csv, "head_speaker_minus_decoy_deg", c.head_speaker_minus_decoy, p, q);
     csvMeasure(csv, "invitation_toward_share", c.invitation_toward, p, q);
     csvMeasure(csv, "control_reached_share", c.control_reached, p, q);
-    csvRow(csv, "lift", p + " - " + q, c.lift_difference);
-    writeFileAtomically(metrics_path, csv.str());
+    csv.add("lift", p + " - " + q, c.lift_difference);
+    writeFileAtomically(metrics_path, csv.text());
     std::printf("metrics: %s\n", metrics_path.c_str());
   }
   return 0;

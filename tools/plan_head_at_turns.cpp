@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -19,6 +18,7 @@
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/evaluation/baseline_policies.h"
 #include "diffusion_facilitator/core/evaluation/head_plan.h"
+#include "diffusion_facilitator/core/evaluation/interval_csv.h"
 #include "diffusion_facilitator/core/retarget/retarget_config.h"
 #include "diffusion_facilitator/core/session/session.h"
 #include "diffusion_facilitator/learning/policy/policy_factory.h"
@@ -26,17 +26,6 @@
 using namespace diffusion_facilitator;
 
 namespace {
-
-std::string csvNumber(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", v);
-  return buffer;
-}
-
-void csvRow(std::ostringstream& csv, const std::string& measure, const std::string& who, const Interval& v) {
-  csv << measure << ',' << who << ',' << csvNumber(v.mean) << ',' << csvNumber(v.low) << ',' << csvNumber(v.high) << ','
-      << v.count << '\n';
-}
 
 int planHeadAtTurns(int argc, char** argv) {
   CommandLine cli(
@@ -102,16 +91,24 @@ int planHeadAtTurns(int argc, char** argv) {
   std::printf("  the human           %s\n", formatInterval(mine.truth_approach_deg, 1).c_str());
   std::printf("  policy - %-10s %s\n", control_name.c_str(), formatInterval(difference, 1).c_str());
   std::printf("  policy - human      %s\n", formatInterval(mine.planned_minus_truth, 1).c_str());
+  std::printf(
+      "toward the new speaker minus toward the other participants (a head that only swings back to the middle "
+      "scores 0):\n");
+  std::printf("  policy              %s\n", formatInterval(mine.planned_speaker_minus_decoy, 1).c_str());
+  std::printf("  %-19s %s\n", control_name.c_str(), formatInterval(theirs.planned_speaker_minus_decoy, 1).c_str());
+  std::printf("  the human           %s\n", formatInterval(mine.truth_speaker_minus_decoy, 1).c_str());
 
   if (!metrics_path.empty()) {
-    std::ostringstream csv;
-    csv << "measure,who,mean,low,high,count\n";
-    csvRow(csv, "planned_head_approach_deg", "policy", mine.planned_approach_deg);
-    csvRow(csv, "planned_head_approach_deg", control_name, theirs.planned_approach_deg);
-    csvRow(csv, "planned_head_approach_deg", "human", mine.truth_approach_deg);
-    csvRow(csv, "planned_head_approach_deg", "policy - " + control_name, difference);
-    csvRow(csv, "planned_head_approach_deg", "policy - human", mine.planned_minus_truth);
-    writeFileAtomically(metrics_path, csv.str());
+    IntervalCsv csv;
+    csv.add("planned_head_approach_deg", "policy", mine.planned_approach_deg);
+    csv.add("planned_head_approach_deg", control_name, theirs.planned_approach_deg);
+    csv.add("planned_head_approach_deg", "human", mine.truth_approach_deg);
+    csv.add("planned_head_approach_deg", "policy - " + control_name, difference);
+    csv.add("planned_head_approach_deg", "policy - human", mine.planned_minus_truth);
+    csv.add("speaker_minus_decoy_deg", "policy", mine.planned_speaker_minus_decoy);
+    csv.add("speaker_minus_decoy_deg", control_name, theirs.planned_speaker_minus_decoy);
+    csv.add("speaker_minus_decoy_deg", "human", mine.truth_speaker_minus_decoy);
+    writeFileAtomically(metrics_path, csv.text());
     std::printf("metrics: %s\n", metrics_path.c_str());
   }
   return 0;

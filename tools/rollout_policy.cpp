@@ -202,14 +202,16 @@ void printHeadContingency(const std::string& who, const std::string& figure_who,
   const HeadContingency h = summarizeHeadContingency(turns);
   std::printf(
       "%-28s head at turn onsets (first 1 s, %lld turns): angle to the new speaker %s deg, turned toward them "
-      "in %s of turns (chance: about half), turned 5 deg or more toward them in %s (by %s deg)\n",
+      "in %s of turns (chance: about half), turned 5 deg or more toward them in %s (by %s deg; %s deg more than "
+      "toward the others)\n",
       who.c_str(), static_cast<long long>(h.angle_deg.count), formatInterval(h.angle_deg, 1).c_str(),
-      formatInterval(h.toward_share, 2).c_str(), formatInterval(h.nearer_share, 2).c_str(),
-      formatInterval(h.approach_deg, 1).c_str());
+      formatInterval(h.toward_share, 2).c_str(), formatInterval(h.turned_share, 2).c_str(),
+      formatInterval(h.approach_deg, 1).c_str(), formatInterval(h.speaker_minus_decoy, 1).c_str());
   figures.add(figure_who, "head_angle_deg", "turn_onset", h.angle_deg);
   figures.add(figure_who, "head_toward_share", "turn_onset", h.toward_share);
-  figures.add(figure_who, "head_nearer_share", "turn_onset", h.nearer_share);
+  figures.add(figure_who, "head_turned_share", "turn_onset", h.turned_share);
   figures.add(figure_who, "head_approach_deg", "turn_onset", h.approach_deg);
+  figures.add(figure_who, "head_speaker_minus_decoy_deg", "turn_onset", h.speaker_minus_decoy);
 }
 
 // The reach toward the invited candidates (invitation_reach.h); `still` scores a facilitator that never moves

@@ -60,10 +60,17 @@ TEST(HeadContingency, TheHumanFacilitatorLooksAtTheNewSpeakerAStillHeadDoesNot) 
   EXPECT_LT(h.angle_deg.mean, still.angle_deg.mean);
   EXPECT_LE(h.angle_deg.low, h.angle_deg.mean);
   EXPECT_GE(h.angle_deg.high, h.angle_deg.mean);
-  // It looks at the previous speaker until the floor changes, so its head comes nearer the new one.
-  EXPECT_GT(h.nearer_share.mean, 0.6);
+  // It looks at the previous speaker until the floor changes, so its head turns toward the new one.
+  EXPECT_GT(h.turned_share.mean, 0.6);
   EXPECT_GT(h.approach_deg.low, 5.0);
-  EXPECT_EQ(still.nearer_share.mean, 0.0);
+  EXPECT_EQ(still.turned_share.mean, 0.0);
+  // It turns toward the new speaker, not toward everyone alike.
+  EXPECT_GT(h.speaker_minus_decoy.low, 5.0);
+  EXPECT_EQ(still.speaker_minus_decoy.mean, 0.0);
+  for (const TurnOnsetHead& t : human) {
+    EXPECT_FALSE(t.decoy_bearings.empty());
+    for (double b : t.decoy_bearings) EXPECT_GE(std::abs(b), HeadContingencyOptions{}.min_bearing_rad);
+  }
   EXPECT_EQ(still.approach_deg.mean, 0.0);
 }
 
@@ -77,9 +84,12 @@ TEST(HeadContingency, TheApproachIsTheHeadsTurnTowardTheSpeakersSide) {
   EXPECT_NEAR(headApproachDeg(60 * kDeg, -40 * kDeg, -30 * kDeg), 100.0, 1e-9);
   // Linear: two equal moves either way average to nothing, where a distance would average below 0.
   EXPECT_NEAR(headApproachDeg(0.0, 25 * kDeg, 60 * kDeg) + headApproachDeg(0.0, -25 * kDeg, 60 * kDeg), 0.0, 1e-9);
+  // Toward several seats: the mean; none is no figure.
+  EXPECT_NEAR(meanHeadApproachDeg(0.0, 20 * kDeg, {60 * kDeg, -30 * kDeg}), 0.0, 1e-9);
+  EXPECT_TRUE(std::isnan(meanHeadApproachDeg(0.0, 20 * kDeg, {})));
 }
 
-TEST(HeadContingency, AHeadHeldToOneSideIsTowardHalfTheSpeakersAndComesNearerNone) {
+TEST(HeadContingency, AHeadHeldToOneSideIsTowardHalfTheSpeakersAndTurnsTowardNone) {
   const Session s = simulatedSession("human", "musician", 240);
   const std::vector<TurnOnsetHead> human = headAtTurnOnsets(s, SkeletonGeometry{});
   ASSERT_GE(human.size(), 8u);
@@ -88,8 +98,8 @@ TEST(HeadContingency, AHeadHeldToOneSideIsTowardHalfTheSpeakersAndComesNearerNon
   // Turned 30 degrees to the left all along: "toward" every speaker on that side, by chance.
   const HeadContingency held = summarizeHeadContingency(stillHeadAtTurnOnsets(human, 30 * kDeg));
   EXPECT_DOUBLE_EQ(held.toward_share.mean, static_cast<double>(left) / static_cast<double>(human.size()));
-  EXPECT_EQ(held.nearer_share.mean, 0.0);
-  EXPECT_EQ(held.nearer_share.count, static_cast<std::int64_t>(human.size()));
+  EXPECT_EQ(held.turned_share.mean, 0.0);
+  EXPECT_EQ(held.turned_share.count, static_cast<std::int64_t>(human.size()));
 }
 
 TEST(HeadContingency, NoTimelineNoTurnsAndAnUnknownSpeakerIsAnError) {

@@ -60,11 +60,17 @@ TEST(HeadPlan, NoMotionApproachesNobodyAndTheHumansOwnFutureApproachesAsTheHuman
   NoMotionPolicy still;
   const std::vector<TurnHeadPlan> none = planHeadAtTurnOnsets(s, still, SkeletonGeometry{}, 2, 0.15);
   ASSERT_GE(none.size(), 8u);
-  for (const TurnHeadPlan& p : none) EXPECT_EQ(p.planned_approach_deg, 0.0);
+  for (const TurnHeadPlan& p : none) {
+    EXPECT_EQ(p.planned_approach_deg, 0.0);
+    EXPECT_EQ(p.planned_decoy_deg, 0.0);
+  }
   const HeadPlanSummary n = summarizeHeadPlans(none);
   // The simulated human turns toward a new speaker within 0.3 s.
   EXPECT_GT(n.truth_approach_deg.low, 0.0);
   EXPECT_LT(n.planned_minus_truth.high, 0.0);
+  // It turns toward the new speaker, not toward everyone else as well.
+  EXPECT_GT(n.truth_speaker_minus_decoy.low, 0.0);
+  EXPECT_EQ(n.planned_speaker_minus_decoy.mean, 0.0);
 
   OraclePolicy oracle(s);
   const std::vector<TurnHeadPlan> plans = planHeadAtTurnOnsets(s, oracle, SkeletonGeometry{}, 1, 0.15);
@@ -73,6 +79,7 @@ TEST(HeadPlan, NoMotionApproachesNobodyAndTheHumansOwnFutureApproachesAsTheHuman
   for (const TurnHeadPlan& p : plans)
     if (std::isfinite(p.truth_approach_deg)) {
       EXPECT_NEAR(p.planned_approach_deg, p.truth_approach_deg, 1e-3);
+      EXPECT_NEAR(p.planned_decoy_deg, p.truth_decoy_deg, 1e-3);
       ++compared;
     }
   EXPECT_GE(compared, 8);

@@ -8,6 +8,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/evaluation/interval_csv.h"
 #include "diffusion_facilitator/core/evaluation/paired_contingency.h"
 #include "diffusion_facilitator/core/session/session.h"
 #include "simulated_session.h"
@@ -22,9 +23,9 @@ TurnOnsetHead turn(double start_s, int speaker, bool toward, double angle_deg) {
   t.speaker = speaker;
   t.toward = toward;
   t.angle_deg = angle_deg;
-  // Here a head that is turned toward the speaker also came nearer them.
+  // Here a head that is turned toward the speaker also turned toward them.
   t.approach_deg = toward ? 10.0 : -2.0;
-  t.came_nearer = toward;
+  t.turned_toward = toward;
   return t;
 }
 
@@ -53,7 +54,7 @@ TEST(PairedContingency, EachSideIsAveragedOverItsRolloutsPerMomentAndOnlySharedM
   EXPECT_DOUBLE_EQ(c.head_toward.difference.mean, 0.75);
   EXPECT_DOUBLE_EQ(c.head_angle_deg.policy.mean, 37.5);  // (40 + 35) / 2
   EXPECT_DOUBLE_EQ(c.head_angle_deg.difference.mean, -12.5);
-  EXPECT_DOUBLE_EQ(c.head_nearer.difference.mean, 0.75);
+  EXPECT_DOUBLE_EQ(c.head_turned.difference.mean, 0.75);
   EXPECT_DOUBLE_EQ(c.head_approach_deg.policy.mean, 7.0);  // (4 + 10) / 2
   EXPECT_DOUBLE_EQ(c.head_approach_deg.difference.mean, 9.0);
   EXPECT_LE(c.head_toward.difference.low, c.head_toward.difference.mean);
@@ -112,12 +113,22 @@ TEST(PairedContingency, ASimulatedSessionAgainstItselfDiffersByNothing) {
   EXPECT_EQ(c.head_toward.difference.mean, 0.0);
   EXPECT_EQ(c.head_toward.difference.low, 0.0);
   EXPECT_EQ(c.head_toward.difference.high, 0.0);
-  EXPECT_EQ(c.head_nearer.difference.mean, 0.0);
+  EXPECT_EQ(c.head_turned.difference.mean, 0.0);
   EXPECT_EQ(c.head_approach_deg.difference.mean, 0.0);
   EXPECT_EQ(c.invitation_toward.difference.count, static_cast<std::int64_t>(m.invitations.size()));
   EXPECT_EQ(c.lift_difference.mean, 0.0);
   // The simulated human looks at most new speakers.
   EXPECT_GT(c.head_toward.policy.mean, 0.7);
+}
+
+TEST(IntervalCsv, OneRowPerFigureAndNanWhereThereIsNone) {
+  IntervalCsv csv;
+  csv.add("head_approach_deg", "policy - random_chunk", Interval{8.125, 1.0, 15.5, 75});
+  csv.add("lift", "policy - random_chunk", Interval{});
+  EXPECT_EQ(csv.text(),
+            "measure,who,mean,low,high,count\n"
+            "head_approach_deg,policy - random_chunk,8.125,1,15.5,75\n"
+            "lift,policy - random_chunk,nan,nan,nan,0\n");
 }
 
 }  // namespace

@@ -42,7 +42,9 @@ std::optional<double> meanPan(const std::vector<std::optional<double>>& pans, st
 void setApproach(TurnOnsetHead& t, std::optional<double> start_pan, std::optional<double> end_pan,
                  const HeadContingencyOptions& options) {
   t.approach_deg = start_pan && end_pan ? headApproachDeg(*start_pan, *end_pan, t.bearing) : std::nan("");
-  t.came_nearer = t.approach_deg >= options.toward_threshold_rad * 180.0 / M_PI;
+  t.decoy_approach_deg =
+      start_pan && end_pan ? meanHeadApproachDeg(*start_pan, *end_pan, t.decoy_bearings) : std::nan("");
+  t.turned_toward = t.approach_deg >= options.toward_threshold_rad * 180.0 / M_PI;
 }
 
 // The facilitator's head pan in every frame (empty where it cannot be measured).
@@ -63,6 +65,13 @@ std::vector<std::optional<double>> headPans(const Session& session, const Skelet
 double headApproachDeg(double start_pan, double end_pan, double bearing) {
   const double side = bearing > start_pan ? 1.0 : (bearing < start_pan ? -1.0 : 0.0);
   return side * (end_pan - start_pan) * 180.0 / M_PI;
+}
+
+double meanHeadApproachDeg(double start_pan, double end_pan, const std::vector<double>& bearings) {
+  if (bearings.empty()) return std::nan("");
+  double sum = 0.0;
+  for (double b : bearings) sum += headApproachDeg(start_pan, end_pan, b);
+  return sum / static_cast<double>(bearings.size());
 }
 
 double seatBearing(double facilitator_azimuth, double speaker_azimuth) {
@@ -99,6 +108,11 @@ std::vector<TurnOnsetHead> headAtTurnOnsets(const Session& session, const Skelet
     t.start_s = turn.start_s;
     t.bearing = seatBearing(*facilitator_azimuth, *speaker_azimuth);
     if (std::abs(t.bearing) < options.min_bearing_rad) continue;
+    for (const SeatInfo& seat : info.seats) {
+      if (seat.id == info.facilitator_id || seat.id == turn.speaker) continue;
+      const double b = seatBearing(*facilitator_azimuth, seat.azimuth);
+      if (std::abs(b) >= options.min_bearing_rad) t.decoy_bearings.push_back(b);
+    }
     const auto first = static_cast<std::int64_t>(std::ceil(turn.start_s * info.fps));
     if (first < 0 || first + window_frames > session.frameCount()) continue;
     double pan_sum = 0.0, angle_sum = 0.0;
@@ -134,19 +148,21 @@ std::vector<TurnOnsetHead> stillHeadAtTurnOnsets(std::vector<TurnOnsetHead> turn
 }
 
 HeadContingency summarizeHeadContingency(const std::vector<TurnOnsetHead>& turns, int resamples, std::uint64_t seed) {
-  std::vector<double> angles, toward, approach, nearer;
+  std::vector<double> angles, toward, approach, turned, decoy;
   std::vector<std::int64_t> ids;
   for (std::size_t i = 0; i < turns.size(); ++i) {
     const TurnOnsetHead& t = turns[i];
     angles.push_back(t.angle_deg);
     toward.push_back(t.toward ? 1.0 : 0.0);
     approach.push_back(t.approach_deg);
+    decoy.push_back(t.decoy_approach_deg);
     // A turn without a measured approach is no evidence either way (blockBootstrapMean skips NaN).
-    nearer.push_back(std::isfinite(t.approach_deg) ? (t.came_nearer ? 1.0 : 0.0) : std::nan(""));
+    turned.push_back(std::isfinite(t.approach_deg) ? (t.turned_toward ? 1.0 : 0.0) : std::nan(""));
     ids.push_back(static_cast<std::int64_t>(i));
   }
   return {blockBootstrapMean(angles, ids, resamples, seed), blockBootstrapMean(toward, ids, resamples, seed),
-          blockBootstrapMean(approach, ids, resamples, seed), blockBootstrapMean(nearer, ids, resamples, seed)};
+          blockBootstrapMean(approach, ids, resamples, seed), blockBootstrapMean(turned, ids, resamples, seed),
+          pairedBlockBootstrapDifference(approach, decoy, ids, resamples, seed)};
 }
 
 }  // namespace diffusion_facilitator

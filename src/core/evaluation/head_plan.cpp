@@ -54,38 +54,46 @@ std::vector<TurnHeadPlan> planHeadAtTurnOnsets(const Session& session, Facilitat
     ObservationHistory history(spec);
     for (std::int64_t i = onset - lookback; i <= onset; ++i)
       history.push(ObservedFrame{cv::Mat(), session.keypoints(i)});
-    double sum = 0.0;
+    double sum = 0.0, decoy_sum = 0.0;
     int measured = 0;
     for (const PolicyPrediction& plan : policy.predictSamples(history.observation(), samples))
       if (const std::optional<double> pan = plannedPan(*facilitator, now, &plan, geometry)) {
         sum += headApproachDeg(*start_pan, *pan, turn.bearing);
+        decoy_sum += meanHeadApproachDeg(*start_pan, *pan, turn.decoy_bearings);
         ++measured;
       }
     TurnHeadPlan p;
     p.turn = turn;
     p.planned_approach_deg = measured > 0 ? sum / measured : std::nan("");
+    p.planned_decoy_deg = measured > 0 ? decoy_sum / measured : std::nan("");
     // The human's pose as many frames on as the plan's last step looks ahead.
-    p.truth_approach_deg = std::nan("");
+    p.truth_approach_deg = p.truth_decoy_deg = std::nan("");
     const std::int64_t end = onset + spec.horizon;
     if (end < session.frameCount())
       if (const Person* later = session.keypoints(end).facilitator())
-        if (const std::optional<double> pan = plannedPan(*later, session.keypoints(end), nullptr, geometry))
+        if (const std::optional<double> pan = plannedPan(*later, session.keypoints(end), nullptr, geometry)) {
           p.truth_approach_deg = headApproachDeg(*start_pan, *pan, turn.bearing);
+          p.truth_decoy_deg = meanHeadApproachDeg(*start_pan, *pan, turn.decoy_bearings);
+        }
     out.push_back(p);
   }
   return out;
 }
 
 HeadPlanSummary summarizeHeadPlans(const std::vector<TurnHeadPlan>& plans, int resamples, std::uint64_t seed) {
-  std::vector<double> planned, truth;
+  std::vector<double> planned, truth, planned_decoy, truth_decoy;
   std::vector<std::int64_t> ids;
   for (const TurnHeadPlan& p : plans) {
     planned.push_back(p.planned_approach_deg);
     truth.push_back(p.truth_approach_deg);
+    planned_decoy.push_back(p.planned_decoy_deg);
+    truth_decoy.push_back(p.truth_decoy_deg);
     ids.push_back(static_cast<std::int64_t>(ids.size()));
   }
   return {blockBootstrapMean(planned, ids, resamples, seed), blockBootstrapMean(truth, ids, resamples, seed),
-          pairedBlockBootstrapDifference(planned, truth, ids, resamples, seed)};
+          pairedBlockBootstrapDifference(planned, truth, ids, resamples, seed),
+          pairedBlockBootstrapDifference(planned, planned_decoy, ids, resamples, seed),
+          pairedBlockBootstrapDifference(truth, truth_decoy, ids, resamples, seed)};
 }
 
 Interval pairedPlanDifference(const std::vector<TurnHeadPlan>& a, const std::vector<TurnHeadPlan>& b, int resamples,

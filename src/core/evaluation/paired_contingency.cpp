@@ -72,7 +72,7 @@ PairedMeasure pairedMeasure(const PairedValues& v, int resamples, std::uint64_t 
 
 // One side's per-moment means of every measure.
 struct SideMoments {
-  MomentMeans head_toward, head_angle, head_nearer, head_approach, invitation_toward, control_reached;
+  MomentMeans head_toward, head_angle, head_turned, head_approach, head_specific, invitation_toward, control_reached;
 };
 
 SideMoments sideMoments(const std::vector<ContingencyMoments>& rollouts) {
@@ -83,7 +83,8 @@ SideMoments sideMoments(const std::vector<ContingencyMoments>& rollouts) {
       s.head_toward.add(key, t.toward ? 1.0 : 0.0);
       s.head_angle.add(key, t.angle_deg);
       s.head_approach.add(key, t.approach_deg);
-      if (std::isfinite(t.approach_deg)) s.head_nearer.add(key, t.came_nearer ? 1.0 : 0.0);
+      s.head_specific.add(key, t.approach_deg - t.decoy_approach_deg);
+      if (std::isfinite(t.approach_deg)) s.head_turned.add(key, t.turned_toward ? 1.0 : 0.0);
     }
     for (const WindowReach& w : r.invitations)
       s.invitation_toward.add(momentKey(r.reference, w.time_s), w.toward ? 1.0 : 0.0);
@@ -115,8 +116,9 @@ PairedContingency comparePairedContingency(const std::vector<ContingencyMoments>
   const SideMoments a = sideMoments(policy), b = sideMoments(control);
   c.head_toward = pairedMeasure(pairMoments(a.head_toward, b.head_toward), resamples, seed);
   c.head_angle_deg = pairedMeasure(pairMoments(a.head_angle, b.head_angle), resamples, seed);
-  c.head_nearer = pairedMeasure(pairMoments(a.head_nearer, b.head_nearer), resamples, seed);
+  c.head_turned = pairedMeasure(pairMoments(a.head_turned, b.head_turned), resamples, seed);
   c.head_approach_deg = pairedMeasure(pairMoments(a.head_approach, b.head_approach), resamples, seed);
+  c.head_speaker_minus_decoy = pairedMeasure(pairMoments(a.head_specific, b.head_specific), resamples, seed);
   const PairedValues invitations = pairMoments(a.invitation_toward, b.invitation_toward);
   const PairedValues controls = pairMoments(a.control_reached, b.control_reached);
   c.invitation_toward = pairedMeasure(invitations, resamples, seed);

@@ -62,7 +62,14 @@ struct TurnOnsetHead {
   // How far the head turned toward the speaker over the window, degrees (headApproachDeg of its pans at the
   // window's start and end; NaN when the head was not measured in either edge).
   double approach_deg = 0.0;
-  bool came_nearer = false;  // approach_deg >= toward_threshold_rad, in degrees
+  bool turned_toward = false;  // approach_deg >= toward_threshold_rad, in degrees
+  // The same head's turn toward the other participants: the mean of headApproachDeg toward each of
+  // `decoy_bearings` (every participant's seat but the speaker's, off straight across; NaN when none or
+  // when approach_deg is NaN). A head that only swings away from the previous speaker, or back to the middle,
+  // turns toward them as much as toward the new speaker; approach_deg - decoy_approach_deg is what follows
+  // the speaker.
+  std::vector<double> decoy_bearings;
+  double decoy_approach_deg = 0.0;
 };
 
 // The counted turns of `session` for its facilitator (Session::keypoints' role kFacilitator). Empty when the
@@ -78,6 +85,8 @@ std::vector<TurnOnsetHead> stillHeadAtTurnOnsets(std::vector<TurnOnsetHead> turn
 // How far a head that moved from `start_pan` to `end_pan` (radians) turned toward a speaker at `bearing`:
 // the change in degrees, + toward the speaker's side of start_pan (0 when it started on the bearing).
 double headApproachDeg(double start_pan, double end_pan, double bearing);
+// Its mean over `bearings`; NaN for none.
+double meanHeadApproachDeg(double start_pan, double end_pan, const std::vector<double>& bearings);
 
 // The head pan of one pose (radians), as headAtTurnOnsets reads it; empty where it cannot be measured.
 std::optional<double> headPanOf(const Body25Pose& pose, const EquirectGeometry& frame,
@@ -88,7 +97,8 @@ struct HeadContingency {
   Interval angle_deg;
   Interval toward_share;
   Interval approach_deg;
-  Interval nearer_share;  // of the turns whose approach was measured
+  Interval turned_share;         // of the turns whose approach was measured
+  Interval speaker_minus_decoy;  // approach_deg - decoy_approach_deg, paired per turn
 };
 HeadContingency summarizeHeadContingency(const std::vector<TurnOnsetHead>& turns, int resamples = 2000,
                                          std::uint64_t seed = 0);

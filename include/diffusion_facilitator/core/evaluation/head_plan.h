@@ -24,6 +24,11 @@ struct TurnHeadPlan {
   TurnOnsetHead turn;                 // the turn as headAtTurnOnsets counts it (the human's head)
   double planned_approach_deg = 0.0;  // the mean over the plans whose head could be measured (NaN: none)
   double truth_approach_deg = 0.0;    // the human's, from the onset to the same step (NaN: not measured)
+  // The same plans' turn toward the other participants (the mean over every seat but the speaker's and
+  // the facilitator's that lies off straight across): a head that only swings back to the middle, or moves
+  // the most from where the previous speaker held it, turns toward them as much as toward the new speaker.
+  double planned_decoy_deg = 0.0;
+  double truth_decoy_deg = 0.0;
 };
 
 // The plan is made `delay_s` after the onset (from that frame's observation and pose): a new speaker's
@@ -45,6 +50,9 @@ struct HeadPlanSummary {
   Interval planned_approach_deg;
   Interval truth_approach_deg;
   Interval planned_minus_truth;
+  // Toward the new speaker minus toward the others, paired per turn: what follows the speaker.
+  Interval planned_speaker_minus_decoy;
+  Interval truth_speaker_minus_decoy;
 };
 HeadPlanSummary summarizeHeadPlans(const std::vector<TurnHeadPlan>& plans, int resamples = 2000,
                                    std::uint64_t seed = 0);

@@ -45,10 +45,12 @@ struct PairedMeasure {
 struct PairedContingency {
   PairedMeasure head_toward;     // share of turns whose head turned toward the new speaker
   PairedMeasure head_angle_deg;  // angle between the head and the new speaker (smaller is nearer)
-  PairedMeasure head_nearer;  // share of turns over whose first second the head turned 5 deg or more toward the speaker
-  PairedMeasure head_approach_deg;  // how far it turned toward them, degrees
-  PairedMeasure invitation_toward;  // share of invitations reached toward a candidate
-  PairedMeasure control_reached;    // share of control moments reached at all
+  PairedMeasure head_turned;  // share of turns over whose first second the head turned 5 deg or more toward the speaker
+  PairedMeasure head_approach_deg;
+  PairedMeasure head_speaker_minus_decoy;  // the turn toward the new speaker minus that toward the others  // how far
+                                           // it turned toward them, degrees
+  PairedMeasure invitation_toward;         // share of invitations reached toward a candidate
+  PairedMeasure control_reached;           // share of control moments reached at all
   // (policy's lift) - (control's lift), with lift = invitation_toward - control_reached; the invitations and
   // the control moments resampled independently, each paired.
   Interval lift_difference;
