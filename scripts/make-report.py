@@ -427,13 +427,16 @@ def section_contingency(run):
              "the head was turned to the new speaker's side (higher is better, but a head held turned to one side "
              "or wandering at random scores about half); approach = how far the head turned toward the new "
              "speaker over that second, deg (its pan over the last 0.15 s minus that over the first, + toward the "
-             "speaker's side; 0 for a still head, 0 on average for one that moves at random; higher is better).", ""]
+             "speaker's side; 0 for a still head, 0 on average for one that moves at random; higher is better); "
+             "specific = that approach minus the same head's toward the other participants (a head that only "
+             "swings away from the previous speaker scores 0; higher is better).", ""]
     rows = [[r["run"], r["policy"], r["split"], count_of(angle + share)] + [fmt(x, 1) for x in angle] +
-            [fmt(x) for x in share] + [fmt(x, 1) for x in approach]
-            for r, angle, share, approach in contingency_stats(run, ("head_angle_deg", "turn_onset"),
-                                                               ("head_toward_share", "turn_onset"),
-                                                               ("head_approach_deg", "turn_onset"))]
-    header = ["run", "policy", "split", "turns"] + [f"{what} {who}" for what in ("angle", "share", "approach")
+            [fmt(x) for x in share] + [fmt(x, 1) for x in approach + specific]
+            for r, angle, share, approach, specific in contingency_stats(
+                run, ("head_angle_deg", "turn_onset"), ("head_toward_share", "turn_onset"),
+                ("head_approach_deg", "turn_onset"), ("head_speaker_minus_decoy_deg", "turn_onset"))]
+    header = ["run", "policy", "split", "turns"] + [f"{what} {who}" for what in
+                                                    ("angle", "share", "approach", "specific")
                                                     for who in CONTINGENCY_WHOS]
     return lines + (table(header, rows) if rows else NO_ROLLOUTS)
 
@@ -621,6 +624,7 @@ def rollout_findings(r, by_key):
                              stat(partner("keypoints_mse"), "robot", "wrist_w1_gt"), 3))
     if r["policy"] in LEARNED_KEYPOINTS:
         for metric, state in (("head_toward_share", "turn_onset"), ("head_approach_deg", "turn_onset"),
+                              ("head_speaker_minus_decoy_deg", "turn_onset"),
                               ("invite_toward_share", "invitation"),
                               ("invite_reach_lift", "invitation")):
             found += against_controls(r, partner, metric, state)

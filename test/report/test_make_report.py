@@ -104,6 +104,8 @@ def rollout_csv(path, policy, offset):
         rows.append(f"{policy},{who},head_angle_deg,turn_onset,{angle},{angle - 5},{angle + 5},8")
         rows.append(f"{policy},{who},head_toward_share,turn_onset,{share},{share - 0.1},{share + 0.1},8")
         rows.append(f"{policy},{who},head_approach_deg,turn_onset,{approach},{approach - 4},{approach + 4},8")
+        rows.append(f"{policy},{who},head_speaker_minus_decoy_deg,turn_onset,{approach / 2},{approach / 2 - 3},"
+                    f"{approach / 2 + 3},8")
     for who, toward, control in (("robot", 0.57, 0.21), ("human", 0.94, 0.12), ("no_motion", 0.0, 0.0)):
         rows.append(f"{policy},{who},invite_toward_share,invitation,{toward},{max(0, toward - 0.2)},"
                     f"{min(1, toward + 0.2)},7")
@@ -278,10 +280,11 @@ class MakeReportTest(unittest.TestCase):
         self.assertEqual(result.returncode, 0, result.stderr)
         report = (self.run_dir / "report.md").read_text()
         for header in ("| policy | MPJPE px (estimator) |", "| policy | ade@0.5s | fde@0.5s |", "| best_fde@1.0s |",
-                       "| robot mean | robot std |", "| robot W1 | no_motion W1 |", "| share robot |", "| approach robot |",
+                       "| robot mean | robot std |", "| robot W1 | no_motion W1 |", "| share robot |", "| approach robot |", "| specific robot |",
                        "| invitations | control moments | toward robot |", "invite_toward_share 0.57",
                        "| lift robot | lift human |", "invite_reach_lift 0.36 [0.11, 0.61] vs no_motion",
                        "head_approach_deg 6.50 [2.50, 10.50] vs no_motion",
+                       "head_speaker_minus_decoy_deg 3.25 [0.25, 6.25] vs no_motion",
                        "| truth mean | truth std | truth range |", "| robot W1 to truth |", "| robot still | truth still |",
                        "| 12% | 68% |",
                        "wrist mean 1.70 vs truth 1.61 (106%): within 20%", "wrist_w1_gt robot 0.512 [0.401, 0.634]",
