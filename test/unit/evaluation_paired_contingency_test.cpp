@@ -26,6 +26,8 @@ TurnOnsetHead turn(double start_s, int speaker, bool toward, double angle_deg) {
   // Here a head that is turned toward the speaker also turned toward them.
   t.approach_deg = toward ? 10.0 : -2.0;
   t.turned_toward = toward;
+  // And it turned 4 degrees toward the other participants whatever it did.
+  t.decoy_approach_deg = 4.0;
   return t;
 }
 
@@ -57,6 +59,10 @@ TEST(PairedContingency, EachSideIsAveragedOverItsRolloutsPerMomentAndOnlySharedM
   EXPECT_DOUBLE_EQ(c.head_turned.difference.mean, 0.75);
   EXPECT_DOUBLE_EQ(c.head_approach_deg.policy.mean, 7.0);  // (4 + 10) / 2
   EXPECT_DOUBLE_EQ(c.head_approach_deg.difference.mean, 9.0);
+  // Toward the speaker minus toward the others: (0 + 6) / 2 for the policy, -6 for the control.
+  EXPECT_DOUBLE_EQ(c.head_speaker_minus_decoy.policy.mean, 3.0);
+  EXPECT_DOUBLE_EQ(c.head_speaker_minus_decoy.control.mean, -6.0);
+  EXPECT_DOUBLE_EQ(c.head_speaker_minus_decoy.difference.mean, 9.0);
   EXPECT_LE(c.head_toward.difference.low, c.head_toward.difference.mean);
   EXPECT_GE(c.head_toward.difference.high, c.head_toward.difference.mean);
   // No invitations on either side: nothing to pair, and no number pretends otherwise.

@@ -43,9 +43,7 @@ std::vector<TurnHeadPlan> planHeadAtTurnOnsets(const Session& session, Facilitat
                                                const SkeletonGeometry& geometry, int samples, double delay_s = 0.0,
                                                const HeadContingencyOptions& options = {});
 
-// Means over the turns with 95% bootstrap intervals (turns resampled one by one), and the paired difference
-// a - b of two policies' plans on the same turns, in the same order (planHeadAtTurnOnsets of the same sessions
-// with the same history); throws InputError when the turns differ.
+// Means over the turns with 95% bootstrap intervals (turns resampled one by one).
 struct HeadPlanSummary {
   Interval planned_approach_deg;
   Interval truth_approach_deg;
@@ -56,6 +54,8 @@ struct HeadPlanSummary {
 };
 HeadPlanSummary summarizeHeadPlans(const std::vector<TurnHeadPlan>& plans, int resamples = 2000,
                                    std::uint64_t seed = 0);
+// The paired difference a - b of two policies' planned approaches on the same turns, in the same order
+// (planHeadAtTurnOnsets of the same sessions with the same history); throws InputError when the turns differ.
 Interval pairedPlanDifference(const std::vector<TurnHeadPlan>& a, const std::vector<TurnHeadPlan>& b,
                               int resamples = 2000, std::uint64_t seed = 0);
 
