@@ -66,6 +66,11 @@ model:
   # facilitator's invitation within 1 s), its cross-entropy added to the loss with this weight, so the token
   # carries the cue the invitation reach follows (docs/learning.md, section 2). Simulated sessions only.
   auxiliary_weight: 0
+  # true: a mean head (an MLP on the observation token) regresses the chunk's conditional mean, and the
+  # diffusion models only the residual from it, added back at sampling: the mean keeps a choice's direction
+  # (where the head turns at a new speaker) that samples spread over every direction can average away
+  # (docs/learning.md, section 2). Diffusion only.
+  mean_residual: false
   blind: false                 # ablation: the observation replaced by zeros
   # Classifier-free guidance: train with this share of rows seen with the null (zero) observation, then
   # sample with out(null) + guidance_scale (out(observation) - out(null)), two network calls a step

@@ -244,6 +244,11 @@ TEST(EigenDenoiser, EverySamplerAndOptionAgreesWithLibtorch) {
          c.guidance_scale = 3.0;
          c.sampler.clip_sample = 1.0;
        }},
+      {"mean_residual clip 1",
+       [](PolicyNetworkConfig& c) {
+         c.mean_residual = true;
+         c.sampler.clip_sample = 1.0;
+       }},
       {"ddim guidance 0.5 prediction sample",
        [](PolicyNetworkConfig& c) {
          c.sampler.kind = SamplerKind::kDdim;

@@ -140,6 +140,80 @@ TEST(LearningModel, GuidedSamplingCombinesTheObservedAndTheNullCall) {
   EXPECT_EQ(same->networkCalls(), 1);
 }
 
+TEST(LearningModel, MeanResidualIsCheckedAndRoundTrips) {
+  const PolicyNetworkConfig c = PolicyNetworkConfig::fromConfig(ConfigNode::fromString("mean_residual: true\n"));
+  EXPECT_TRUE(c.mean_residual);
+  EXPECT_TRUE(PolicyNetworkConfig::fromConfig(ConfigNode::fromString(c.toYaml())).mean_residual);
+  EXPECT_FALSE(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("kind: diffusion\n")).mean_residual);
+  // An MSE model is the mean already.
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("kind: mse\nmean_residual: true\n")),
+               ConfigError);
+}
+
+TEST(LearningModel, MeanResidualAddsTheMeanHeadsOutputToTheSampledResidual) {
+  // With T = 1 and M = 0 the sample is one reverse step from the initial noise, checked by hand: that step
+  // on the residual plus the mean head's output on the observation token.
+  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 6);
+  c.keypoint_features = 5;
+  c.diffusion_steps = 1;
+  c.sampler.extra_steps = 0;
+  c.mean_residual = true;
+  torch::manual_seed(5);
+  PolicyNetwork net(c);
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor obs = torch::randn({4, 5}), initial = torch::randn({4, 6});
+  const StepNoise no_noise = [](int) -> at::Tensor { throw std::logic_error("T = 1 adds no noise"); };
+  const torch::Tensor eps = net->denoiser()->forward(initial, torch::full({1}, 1.0), obs);
+  const torch::Tensor mean = net->meanHead()->forward(net->denoiser()->embedObservation(obs));
+  const torch::Tensor expected = ddpmReverseStep(net->schedule(), initial, eps, 1, torch::Tensor()) + mean;
+  EXPECT_LT((net->predict(obs, initial, no_noise) - expected).abs().max().item<double>(), 1e-5);
+  EXPECT_EQ(net->networkCalls(), 1);
+}
+
+TEST(LearningModel, MeanResidualLearnsTheConditionalMeanAndTheSpreadAroundIt) {
+  // The action is the observation's sign times (1, 1) plus noise of std 0.3 on each entry. The regressed
+  // mean must find the sign and the samples the spread: the mean alone would have std 0, the marginal's
+  // std is about 1.04.
+  const int64_t dim = 2, features = 3;
+  torch::manual_seed(11);
+  auto draw = [&](int64_t n) {
+    torch::Tensor obs = torch::randn({n, features});
+    torch::Tensor sign = obs.select(1, 0).sign().unsqueeze(1);
+    return std::make_pair(obs, (sign + 0.3 * torch::randn({n, dim})).contiguous());
+  };
+  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, dim);
+  c.keypoint_features = features;
+  c.mean_residual = true;
+  c.schedule = "squared_cosine";
+  c.sampler.clip_sample = 3.0;
+  PolicyNetwork net(c);
+  torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(3e-3));
+  net->train();
+  for (int step = 0; step < 600; ++step) {
+    const auto [obs, actions] = draw(64);
+    opt.zero_grad();
+    net->loss(obs, actions, torch::ones({64, dim})).backward();
+    opt.step();
+  }
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const int64_t n = 400;
+  torch::Tensor obs = torch::randn({n, features});
+  obs.select(1, 0).copy_(torch::cat({torch::full({n / 2}, 1.0), torch::full({n / 2}, -1.0)}));
+  const torch::Tensor mean = net->conditionalMean(net->denoiser()->embedObservation(net->encode(obs)));
+  EXPECT_NEAR(mean.slice(0, 0, n / 2).mean().item<double>(), 1.0, 0.2);
+  EXPECT_NEAR(mean.slice(0, n / 2, n).mean().item<double>(), -1.0, 0.2);
+  const torch::Tensor a = net->predict(obs, torch::randn({n, dim}), [&](int) { return torch::randn({n, dim}); });
+  for (const auto& [from, sign] : {std::pair<int64_t, double>{0, 1.0}, {n / 2, -1.0}}) {
+    const torch::Tensor half = a.slice(0, from, from + n / 2);
+    EXPECT_NEAR(half.mean().item<double>(), sign, 0.2) << "sign " << sign;
+    const double spread = half.std().item<double>();
+    EXPECT_GT(spread, 0.15) << "the samples collapsed onto the mean";
+    EXPECT_LT(spread, 0.5) << "the samples ignore the observation";
+  }
+}
+
 TEST(LearningModel, ConditionDropoutTrainsSomeRowsOnTheNullObservation) {
   // With every row dropped the loss cannot depend on the observation; with none it does.
   PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 6);

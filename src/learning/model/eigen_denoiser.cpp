@@ -151,6 +151,7 @@ void EigenDenoiser::readNetwork(PolicyNetworkImpl& network) {
   TransformerDenoiser denoiser = network.denoiser();
   const TransformerDenoiserOptions& o = denoiser->options();
   mse_ = config.kind == PolicyKind::kMse;
+  mean_residual_ = config.mean_residual;
   blind_ = config.blind;
   guided_ = config.guided();
   guidance_ = static_cast<float>(config.guidance_scale);
@@ -254,6 +255,19 @@ void EigenDenoiser::readNetwork(PolicyNetworkImpl& network) {
   read_action_ = toFloat(Eigen::MatrixXd(readout.w.middleCols(token_dim_, token_dim_)));
   read_obs_ = toFloat(Eigen::MatrixXd(readout.w.rightCols(token_dim_)));
   read_bias_ = toFloat(readout.b);
+
+  if (mean_residual_) {
+    torch::nn::Sequential head = network.meanHead();
+    if (head.is_empty() || head->size() != 3 || !head[1]->as<torch::nn::GELUImpl>() ||
+        head[1]->as<torch::nn::GELUImpl>()->options.approximate() != "none")
+      throw InputError("EigenDenoiser: the mean head is not Linear, exact GELU, Linear");
+    const ParameterReader h(*head);
+    const Affine first = h.linear("0"), second = h.linear("2");
+    mean_weight1_ = toFloat(first.w);
+    mean_bias1_ = toFloat(first.b);
+    mean_weight2_ = toFloat(second.w);
+    mean_bias2_ = toFloat(second.b);
+  }
 }
 
 void EigenDenoiser::planSampler(const PolicyNetworkConfig& config, const NoiseSchedule& schedule) {
@@ -331,7 +345,8 @@ void EigenDenoiser::planSampler(const PolicyNetworkConfig& config, const NoiseSc
 int64_t EigenDenoiser::storedValues() const {
   int64_t n = obs_weight1_.size() + obs_bias1_.size() + obs_weight2_.size() + obs_bias2_.size() + act_weight1_.size() +
               act_bias1_.size() + act_weight2_.size() + act_bias2_.size() + time_tokens_.size() + read_time_.size() +
-              read_action_.size() + read_obs_.size() + read_bias_.size();
+              read_action_.size() + read_obs_.size() + read_bias_.size() + mean_weight1_.size() + mean_bias1_.size() +
+              mean_weight2_.size() + mean_bias2_.size();
   for (const Block& b : blocks_)
     n += b.qkv_weight.size() + b.qkv_bias.size() + b.out_weight.size() + b.out_bias.size() + b.residual1_scale.size() +
          b.ff1_weight.size() + b.ff1_bias.size() + b.ff2_weight.size() + b.ff2_bias.size() + b.residual2_scale.size();
@@ -383,6 +398,15 @@ EigenDenoiser::RowMatrix EigenDenoiser::predict(const RowMatrix& features, const
   const int64_t batch = features.rows();
   Workspace ws(*this, batch);
   RowMatrix out(batch, action_dim_);
+  RowMatrix mean;
+  if (mean_residual_) {
+    Eigen::MatrixXf hidden = mean_weight1_ * observation.token;
+    hidden.colwise() += mean_bias1_;
+    gelu(hidden);
+    Eigen::MatrixXf m = mean_weight2_ * hidden;
+    m.colwise() += mean_bias2_;
+    mean = m.transpose();
+  }
   if (mse_) {
     const RowMatrix zero = RowMatrix::Zero(batch, action_dim_);
     forward(zero.data(), 0, observation.token, out.data(), ws);
@@ -417,6 +441,7 @@ EigenDenoiser::RowMatrix EigenDenoiser::predict(const RowMatrix& features, const
     }
     a.swap(next);
   }
+  if (mean_residual_) a += mean;
   return a;
 }
 

@@ -47,7 +47,8 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
                        "prediction",
                        "keypoint_inputs",
                        "action_transform",
-                       "auxiliary_weight"});
+                       "auxiliary_weight",
+                       "mean_residual"});
   PolicyNetworkConfig c;
   c.kind = parsePolicyKind(m.getChoice("kind", {"diffusion", "mse"}, "diffusion"));
   c.encoder.stem_channels(m.getInt("encoder_stem_channels", 16, 1, 1024));
@@ -88,6 +89,9 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.keypoint_inputs = m.getChoice("keypoint_inputs", {"raw", "standardized_motion"}, "raw");
   c.action_transform = m.getEnum("action_transform", actionTransformNames(), ActionTransform::kNone);
   c.auxiliary_weight = m.getDouble("auxiliary_weight", 0.0, 0.0, 100.0);
+  c.mean_residual = m.getBool("mean_residual", false);
+  if (c.mean_residual && c.kind != PolicyKind::kDiffusion)
+    throw ConfigError(m.path() + ".mean_residual applies to diffusion models only (an MSE model is the mean)");
   c.makeSchedule();  // validates the schedule
   return c;
 }
@@ -152,6 +156,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "keypoint_inputs" << YAML::Value << keypoint_inputs;
   out << YAML::Key << "action_transform" << YAML::Value << enumName(actionTransformNames(), action_transform);
   out << YAML::Key << "auxiliary_weight" << YAML::Value << auxiliary_weight;
+  out << YAML::Key << "mean_residual" << YAML::Value << mean_residual;
   out << YAML::EndMap;
   return out.c_str();
 }
@@ -180,6 +185,11 @@ PolicyNetworkImpl::PolicyNetworkImpl(const PolicyNetworkConfig& config)
                                                           .feedforward_dim(config.feedforward_dim)));
   if (config.auxiliary_weight > 0.0)
     auxiliary_ = register_module("auxiliary", torch::nn::Linear(config.token_dim, kSpeakingStateLabels));
+  if (config.mean_residual)
+    mean_head_ = register_module(
+        "mean_head",
+        torch::nn::Sequential(torch::nn::Linear(config.token_dim, config.feedforward_dim), torch::nn::GELU(),
+                              torch::nn::Linear(config.feedforward_dim, config.action_dim)));
 }
 
 torch::Tensor PolicyNetworkImpl::prepareImages(const torch::Tensor& images_uint8) {
@@ -258,27 +268,42 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
     features = features * keep.to(features.dtype());
   }
   torch::Tensor token = denoiser_->embedObservation(features);
+  // The auxiliary head and the mean head see the observation as seen, whatever condition_dropout hid.
+  const torch::Tensor seen_token = dropout ? denoiser_->embedObservation(seen) : token;
   torch::Tensor auxiliary = torch::zeros({}, actions.options());
   if (!auxiliary_.is_empty()) {
-    TORCH_CHECK(labels.defined() && labels.dim() == 2 && labels.size(0) == batch &&
-                    labels.size(1) == kSpeakingStateLabels,
-                "the auxiliary head needs labels [", batch, ", ", kSpeakingStateLabels, "]");
-    const torch::Tensor seen_token = dropout ? denoiser_->embedObservation(seen) : token;
+    TORCH_CHECK(
+        labels.defined() && labels.dim() == 2 && labels.size(0) == batch && labels.size(1) == kSpeakingStateLabels,
+        "the auxiliary head needs labels [", batch, ", ", kSpeakingStateLabels, "]");
     auxiliary = config_.auxiliary_weight *
                 torch::binary_cross_entropy_with_logits(auxiliary_->forward(seen_token), labels, {}, positive_weight);
   }
-  if (config_.kind == PolicyKind::kMse) {
-    torch::Tensor zeros = torch::zeros_like(actions);
-    torch::Tensor prediction = denoiser_->forwardEmbedded(zeros, torch::zeros({batch}, actions.options()), token);
-    return maskedMse(prediction, actions, mask) + auxiliary;
+  if (config_.kind == PolicyKind::kMse) return maskedMse(regressedChunk(token), actions, mask) + auxiliary;
+  // Missing entries are set to 0 (the mean) and left out of the loss.
+  torch::Tensor target = actions * mask;
+  torch::Tensor mean_loss = torch::zeros({}, actions.options());
+  if (config_.mean_residual) {
+    const torch::Tensor mean = conditionalMean(seen_token);
+    mean_loss = maskedMse(mean, actions, mask);
+    target = (actions - mean.detach()) * mask;
   }
   const int T = schedule_.steps();
   torch::Tensor t = torch::randint(1, T + 1, {batch}, actions.options().dtype(torch::kLong));
   torch::Tensor eps = torch::randn_like(actions);
-  // Missing entries are set to 0 (the mean) and left out of the loss.
-  torch::Tensor noisy = addNoise(schedule_, actions * mask, eps, t);
+  torch::Tensor noisy = addNoise(schedule_, target, eps, t);
   torch::Tensor prediction = denoiser_->forwardEmbedded(noisy, t.to(actions.dtype()) / T, token);
-  return maskedMse(prediction, config_.prediction == "sample" ? actions * mask : eps, mask) + auxiliary;
+  return maskedMse(prediction, config_.prediction == "sample" ? target : eps, mask) + mean_loss + auxiliary;
+}
+
+torch::Tensor PolicyNetworkImpl::regressedChunk(const torch::Tensor& token) {
+  const int64_t batch = token.size(0);
+  return denoiser_->forwardEmbedded(torch::zeros({batch, config_.action_dim}, token.options()),
+                                    torch::zeros({batch}, token.options()), token);
+}
+
+torch::Tensor PolicyNetworkImpl::conditionalMean(const torch::Tensor& token) {
+  TORCH_CHECK(!mean_head_.is_empty(), "this network has no mean head (model.mean_residual false)");
+  return mean_head_->forward(token);
 }
 
 torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const torch::Tensor& initial,
@@ -287,9 +312,7 @@ torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const
   torch::Tensor token = denoiser_->embedObservation(features);
   const int64_t batch = observation.size(0);
   auto opts = token.options();
-  if (config_.kind == PolicyKind::kMse)
-    return denoiser_->forwardEmbedded(torch::zeros({batch, config_.action_dim}, opts), torch::zeros({batch}, opts),
-                                      token);
+  if (config_.kind == PolicyKind::kMse) return regressedChunk(token);
   TORCH_CHECK(initial.dim() == 2 && initial.size(0) == batch && initial.size(1) == config_.action_dim,
               "initial noise must be [", batch, ", ", config_.action_dim, "], got ", initial.sizes());
   const double T = schedule_.steps();
@@ -309,7 +332,8 @@ torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const
     const double ab = schedule_.alphaBar(t);
     return (a - std::sqrt(ab) * out) / std::sqrt(1.0 - ab);
   };
-  return sample(schedule_, denoiser, initial, step_noise, config_.sampler);
+  torch::Tensor sampled = sample(schedule_, denoiser, initial, step_noise, config_.sampler);
+  return config_.mean_residual ? sampled + conditionalMean(token) : sampled;
 }
 
 int PolicyNetworkImpl::networkCalls() const {

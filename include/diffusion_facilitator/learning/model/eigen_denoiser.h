@@ -70,7 +70,8 @@ class EigenDenoiser {
 
   // The configured policy's normalised action [B, actionDim()], as PolicyNetworkImpl::predict: for a diffusion
   // policy the configured sampler from `initial` [B, actionDim()] with `step_noise`, the observation embedded
-  // once; for an MSE policy the single call with a zero action at t = 0 (`initial` and the noise unused).
+  // once, plus the mean head's output for model.mean_residual; for an MSE policy the single call with a zero
+  // action at t = 0 (`initial` and the noise unused).
   // Throws InputError for inputs or noise of another shape.
   RowMatrix predict(const RowMatrix& features, const RowMatrix& initial, const StepNoise& step_noise) const;
 
@@ -120,6 +121,7 @@ class EigenDenoiser {
   void attention(const Block& block, Workspace& ws) const;
 
   bool mse_ = false;
+  bool mean_residual_ = false;  // the sampled residual is added to the mean head's output
   bool blind_ = false;
   bool guided_ = false;  // classifier-free guidance: out(null) + guidance_ (out(observation) - out(null))
   float guidance_ = 1.0f;
@@ -143,6 +145,9 @@ class EigenDenoiser {
   std::vector<Block> blocks_;
   Eigen::MatrixXf read_time_, read_action_, read_obs_;  // [step_dim, token_dim] each: the read-off's three parts
   Eigen::VectorXf read_bias_;
+  // mean_residual: the mean head, [feedforward_dim, token_dim] then [action_dim, feedforward_dim].
+  Eigen::MatrixXf mean_weight1_, mean_weight2_;
+  Eigen::VectorXf mean_bias1_, mean_bias2_;
 };
 
 }  // namespace diffusion_facilitator

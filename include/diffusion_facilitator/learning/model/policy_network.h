@@ -8,6 +8,7 @@
 #include <string>
 
 #include <torch/nn/module.h>
+#include <torch/nn/modules/container/sequential.h>
 #include <torch/nn/pimpl.h>
 
 #include "diffusion_facilitator/core/observation/observation_spec.h"
@@ -71,6 +72,14 @@ struct PolicyNetworkConfig {
   // probe of docs/experiment.md found that state in the participants' keypoints, and the policies did not
   // act on it: the head makes the token carry it. Needs simulated training sessions; unused at inference.
   double auxiliary_weight = 0.0;
+  // Diffusion only. true: a mean head (an MLP on the observation token) regresses the chunk's conditional
+  // mean, and the diffusion models only the residual from that mean, which is added back at sampling. Why: a head turn
+  // toward a new speaker goes to one side or the other, and a denoiser that spreads its samples over every
+  // direction the training head turned averages the choice away (docs/experiment.md found no diffusion
+  // policy's head following the speaker, while the MSE model's did); the mean keeps the direction, the
+  // residual the spread around it. Both losses are summed; the residual's target uses the mean without its
+  // gradient, so the mean is fitted by its own loss only.
+  bool mean_residual = false;
 
   // Derived from the observation spec (configureFor), not configured.
   int64_t action_dim = 0;
@@ -117,9 +126,16 @@ class PolicyNetworkImpl : public torch::nn::Module {
                      const torch::Tensor& labels = {}, const torch::Tensor& positive_weight = {});
   // The auxiliary head's logits [B, kSpeakingStateLabels]. Throws c10::Error for a network without the head.
   torch::Tensor auxiliaryLogits(const torch::Tensor& observation);
+  // mean_residual only: the mean head's estimate of the chunk's conditional mean [B, D] for observation
+  // tokens [B, token_dim] (embedded). Throws c10::Error for a network without the head.
+  torch::Tensor conditionalMean(const torch::Tensor& token);
+  // The mean head (Linear token_dim -> feedforward_dim, exact GELU, Linear -> action_dim); empty without
+  // mean_residual. For EigenDenoiser, which copies its weights.
+  torch::nn::Sequential meanHead() const { return mean_head_; }
 
   // Normalised actions [B, D]. Diffusion: the configured sampler from `initial` noise [B, D] with
-  // `step_noise` (both may come from a seeded generator); MSE: the regression output (noise unused).
+  // `step_noise` (both may come from a seeded generator), plus the mean head's output with mean_residual;
+  // MSE: the regression output (noise unused).
   // A guided network (config().guided()) combines each call on the observation with one on the null
   // observation: two calls a step.
   torch::Tensor predict(const torch::Tensor& observation, const torch::Tensor& initial, const StepNoise& step_noise);
@@ -130,12 +146,16 @@ class PolicyNetworkImpl : public torch::nn::Module {
   TransformerDenoiser denoiser() { return denoiser_; }
 
  private:
+  // The backbone on a zero action at t = 0 [B, D]: the MSE model's prediction.
+  torch::Tensor regressedChunk(const torch::Tensor& token);
+
   PolicyNetworkConfig config_;
   NoiseSchedule schedule_;
   ImageEncoder encoder_{nullptr};
   TransformerDenoiser denoiser_{nullptr};
-  torch::nn::Linear auxiliary_{nullptr};  // auxiliary_weight > 0 only
-  torch::Tensor input_mean_, input_std_;  // standardized_motion only (saved with the weights)
+  torch::nn::Linear auxiliary_{nullptr};      // auxiliary_weight > 0 only
+  torch::nn::Sequential mean_head_{nullptr};  // mean_residual only
+  torch::Tensor input_mean_, input_std_;      // standardized_motion only (saved with the weights)
 };
 TORCH_MODULE(PolicyNetwork);
 
