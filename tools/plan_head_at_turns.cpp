@@ -79,7 +79,7 @@ int planHeadAtTurns(int argc, char** argv) {
     controlled.insert(controlled.end(), c.begin(), c.end());
   }
   const HeadPlanSummary mine = summarizeHeadPlans(planned), theirs = summarizeHeadPlans(controlled);
-  const Interval difference = pairedPlanDifference(planned, controlled);
+  const PairedPlanDifference difference = pairedPlanDifference(planned, controlled);
   const std::string control_name = cli.get("control");
   std::printf(
       "head's approach to the new speaker over one chunk planned %.2f s after the turn's onset, degrees (95%% "
@@ -89,7 +89,7 @@ int planHeadAtTurns(int argc, char** argv) {
   std::printf("  %-19s %s\n", (control_name + " plans").c_str(),
               formatInterval(theirs.planned_approach_deg, 1).c_str());
   std::printf("  the human           %s\n", formatInterval(mine.truth_approach_deg, 1).c_str());
-  std::printf("  policy - %-10s %s\n", control_name.c_str(), formatInterval(difference, 1).c_str());
+  std::printf("  policy - %-10s %s\n", control_name.c_str(), formatInterval(difference.approach_deg, 1).c_str());
   std::printf("  policy - human      %s\n", formatInterval(mine.planned_minus_truth, 1).c_str());
   std::printf(
       "toward the new speaker minus toward the other participants (a head that only swings back to the middle "
@@ -97,17 +97,19 @@ int planHeadAtTurns(int argc, char** argv) {
   std::printf("  policy              %s\n", formatInterval(mine.planned_speaker_minus_decoy, 1).c_str());
   std::printf("  %-19s %s\n", control_name.c_str(), formatInterval(theirs.planned_speaker_minus_decoy, 1).c_str());
   std::printf("  the human           %s\n", formatInterval(mine.truth_speaker_minus_decoy, 1).c_str());
+  std::printf("  policy - %-10s %s\n", control_name.c_str(), formatInterval(difference.speaker_minus_decoy, 1).c_str());
 
   if (!metrics_path.empty()) {
     IntervalCsv csv;
     csv.add("planned_head_approach_deg", "policy", mine.planned_approach_deg);
     csv.add("planned_head_approach_deg", control_name, theirs.planned_approach_deg);
     csv.add("planned_head_approach_deg", "human", mine.truth_approach_deg);
-    csv.add("planned_head_approach_deg", "policy - " + control_name, difference);
+    csv.add("planned_head_approach_deg", "policy - " + control_name, difference.approach_deg);
     csv.add("planned_head_approach_deg", "policy - human", mine.planned_minus_truth);
     csv.add("speaker_minus_decoy_deg", "policy", mine.planned_speaker_minus_decoy);
     csv.add("speaker_minus_decoy_deg", control_name, theirs.planned_speaker_minus_decoy);
     csv.add("speaker_minus_decoy_deg", "human", mine.truth_speaker_minus_decoy);
+    csv.add("speaker_minus_decoy_deg", "policy - " + control_name, difference.speaker_minus_decoy);
     writeFileAtomically(metrics_path, csv.text());
     std::printf("metrics: %s\n", metrics_path.c_str());
   }

@@ -83,9 +83,24 @@ TEST(HeadPlan, NoMotionApproachesNobodyAndTheHumansOwnFutureApproachesAsTheHuman
       ++compared;
     }
   EXPECT_GE(compared, 8);
-  const Interval d = pairedPlanDifference(plans, none);
-  EXPECT_GT(d.low, 0.0);
-  EXPECT_NEAR(d.mean, summarizeHeadPlans(plans).planned_approach_deg.mean, 1e-9);
+  const PairedPlanDifference d = pairedPlanDifference(plans, none);
+  EXPECT_GT(d.approach_deg.low, 0.0);
+  EXPECT_NEAR(d.approach_deg.mean, summarizeHeadPlans(plans).planned_approach_deg.mean, 1e-9);
+  // The oracle follows the speaker as the human does; no motion scores 0 on both.
+  EXPECT_GT(d.speaker_minus_decoy.low, 0.0);
+  EXPECT_NEAR(d.speaker_minus_decoy.mean, summarizeHeadPlans(plans).planned_speaker_minus_decoy.mean, 1e-9);
+  // By hand: a plan that turns toward everyone alike gains on the approach and not on the second measure.
+  std::vector<TurnHeadPlan> everyone = none, somewhat = none;
+  for (std::size_t i = 0; i < everyone.size(); ++i) {
+    everyone[i].planned_approach_deg = everyone[i].planned_decoy_deg = 10.0 + static_cast<double>(i % 3);
+    somewhat[i].planned_approach_deg = 4.0;
+    somewhat[i].planned_decoy_deg = 1.0;
+  }
+  const PairedPlanDifference alike = pairedPlanDifference(everyone, none);
+  EXPECT_GT(alike.approach_deg.low, 9.0);
+  EXPECT_NEAR(alike.speaker_minus_decoy.mean, 0.0, 1e-12);
+  EXPECT_NEAR(alike.speaker_minus_decoy.high, 0.0, 1e-12);
+  EXPECT_NEAR(pairedPlanDifference(somewhat, everyone).speaker_minus_decoy.mean, 3.0, 1e-12);
 }
 
 TEST(HeadPlan, BadArgumentsAndPlansOfOtherTurnsAreErrors) {

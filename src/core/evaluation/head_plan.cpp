@@ -96,24 +96,27 @@ HeadPlanSummary summarizeHeadPlans(const std::vector<TurnHeadPlan>& plans, int r
           pairedBlockBootstrapDifference(truth, truth_decoy, ids, resamples, seed)};
 }
 
-Interval pairedPlanDifference(const std::vector<TurnHeadPlan>& a, const std::vector<TurnHeadPlan>& b, int resamples,
-                              std::uint64_t seed) {
+PairedPlanDifference pairedPlanDifference(const std::vector<TurnHeadPlan>& a, const std::vector<TurnHeadPlan>& b,
+                                          int resamples, std::uint64_t seed) {
   const auto same = [](const TurnHeadPlan& x, const TurnHeadPlan& y) {
     return x.turn.speaker == y.turn.speaker && std::abs(x.turn.start_s - y.turn.start_s) < 1e-6;
   };
   if (a.size() != b.size())
     throw InputError("the two policies' head plans are on different turns (" + std::to_string(a.size()) + " and " +
                      std::to_string(b.size()) + "): their histories differ, or the sessions do");
-  std::vector<double> x, y;
+  std::vector<double> x, y, x_specific, y_specific;
   std::vector<std::int64_t> ids;
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (!same(a[i], b[i]))
       throw InputError("the two policies' head plans are on different turns (turn " + std::to_string(i) + ")");
     x.push_back(a[i].planned_approach_deg);
     y.push_back(b[i].planned_approach_deg);
+    x_specific.push_back(a[i].planned_approach_deg - a[i].planned_decoy_deg);
+    y_specific.push_back(b[i].planned_approach_deg - b[i].planned_decoy_deg);
     ids.push_back(static_cast<std::int64_t>(i));
   }
-  return pairedBlockBootstrapDifference(x, y, ids, resamples, seed);
+  return {pairedBlockBootstrapDifference(x, y, ids, resamples, seed),
+          pairedBlockBootstrapDifference(x_specific, y_specific, ids, resamples, seed)};
 }
 
 }  // namespace diffusion_facilitator

@@ -54,9 +54,16 @@ struct HeadPlanSummary {
 };
 HeadPlanSummary summarizeHeadPlans(const std::vector<TurnHeadPlan>& plans, int resamples = 2000,
                                    std::uint64_t seed = 0);
-// The paired difference a - b of two policies' planned approaches on the same turns, in the same order
-// (planHeadAtTurnOnsets of the same sessions with the same history); throws InputError when the turns differ.
-Interval pairedPlanDifference(const std::vector<TurnHeadPlan>& a, const std::vector<TurnHeadPlan>& b,
-                              int resamples = 2000, std::uint64_t seed = 0);
+// Two policies' plans on the same turns, in the same order (planHeadAtTurnOnsets of the same sessions with
+// the same history), paired per turn: the difference a - b of the planned approach, and of the planned turn
+// toward the new speaker minus that toward the others (what follows the speaker: a policy that turns
+// further toward everyone at a new speaker gains on the first and not on the second).
+struct PairedPlanDifference {
+  Interval approach_deg;
+  Interval speaker_minus_decoy;
+};
+// Throws InputError when the turns differ.
+PairedPlanDifference pairedPlanDifference(const std::vector<TurnHeadPlan>& a, const std::vector<TurnHeadPlan>& b,
+                                          int resamples = 2000, std::uint64_t seed = 0);
 
 }  // namespace diffusion_facilitator
