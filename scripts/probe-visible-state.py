@@ -2,6 +2,7 @@
 """Probes whether the discussion state that times an invitation is visible in the participants' keypoints.
 
 Usage: probe-visible-state.py --train DATASET.h5 [...] --test DATASET.h5 [...] [--history-s 3] [--seed 0]
+       [--turn-window-s A B]
 
 The facilitator invites a quiet participant after a silence (docs/simulator.md); a policy can only time that
 reach if the silence can be told from what the camera shows. This probe asks the question directly, apart
@@ -13,7 +14,8 @@ on the --train datasets to tell three labels of each frame, read from the sessio
   invite_soon   an invitation of the session's facilitator begins within the next 1 s;
   speaker_left  the participant who holds the floor sits to the facilitator's left (the side its head
                 turns to), against the right; scored only on frames where a participant off straight
-                across holds the floor (the head's cue, docs/experiment.md, "Contingency paired").
+                across holds the floor (the head's cue, docs/experiment.md, "Contingency paired");
+                with --turn-window-s A B only from A to B s into each turn, where the head must turn.
 Printed per label and test dataset: the positives' share and the area under the ROC curve (0.5: the label
 is not visible to this probe; 1: fully) with a 95% interval from a block bootstrap over 10 s blocks.
 A low AUC says the probe found nothing, not that nothing is there; a high one says a policy could see it.
@@ -76,12 +78,14 @@ def read_speaker_sides(folder):
     return out
 
 
-def speaker_left_label(times, sides):
-    """1.0 where a participant to the left holds the floor, 0.0 to the right, nan elsewhere (not scored)."""
+def speaker_left_label(times, sides, window=None):
+    """1.0 where a participant to the left holds the floor, 0.0 to the right, nan elsewhere (not scored). With
+    `window` (a, b), only the frames from a to b seconds after each turn's start are scored."""
     label = np.full(len(times), np.nan)
     for start, end, side in sides:
         if side:
-            label[(times >= start) & (times < end)] = 1.0 if side > 0 else 0.0
+            first, last = (start, end) if window is None else (start + window[0], min(end, start + window[1]))
+            label[(times >= first) & (times < last)] = 1.0 if side > 0 else 0.0
     return label
 
 
@@ -116,9 +120,10 @@ def person_features(keypoints, width, scale):
     return np.concatenate([xy, seen.astype(float)], axis=-1).reshape(len(keypoints), -1)
 
 
-def read_dataset(path, history_s, stride):
+def read_dataset(path, history_s, stride, turn_window=None):
     """(features, {label: array}, block id per row) of one dataset, participants only, in seat order; the
-    features are the frames of the last `history_s` seconds, `stride` frames apart."""
+    features are the frames of the last `history_s` seconds, `stride` frames apart. `turn_window`: as
+    speaker_left_label's window."""
     if not Path(path).is_file():
         raise InputError(f"{path}: missing")
     with h5py.File(path, "r") as f:
@@ -151,7 +156,7 @@ def read_dataset(path, history_s, stride):
         turns, invites = read_timeline(folders[s])
         for k, v in frame_labels(frames / fps, turns, invites).items():
             labels[k].append(v.astype(float))
-        labels["speaker_left"].append(speaker_left_label(frames / fps, read_speaker_sides(folders[s])))
+        labels["speaker_left"].append(speaker_left_label(frames / fps, read_speaker_sides(folders[s]), turn_window))
         blocks.append(s * 100000 + (frames / fps // BLOCK_S).astype(int))
     return np.concatenate(features), {k: np.concatenate(v) for k, v in labels.items()}, np.concatenate(blocks)
 
@@ -229,10 +234,16 @@ def main(argv=None):
     parser.add_argument("--history-s", type=float, default=3.0)
     parser.add_argument("--stride-frames", type=int, default=10)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--turn-window-s", type=float, nargs=2, metavar=("A", "B"),
+                        help="score speaker_left only from A to B s after each turn's start (training and test), "
+                             "where a robot must turn: the listeners' cue is still growing there")
     args = parser.parse_args(argv)
     try:
-        parts = [read_dataset(p, args.history_s, args.stride_frames) for p in args.train]
-        tests = [(p, read_dataset(p, args.history_s, args.stride_frames)) for p in args.test]
+        window = args.turn_window_s
+        if window is not None and not 0 <= window[0] < window[1]:
+            raise InputError(f"--turn-window-s {window[0]:g} {window[1]:g}: needs 0 <= A < B")
+        parts = [read_dataset(p, args.history_s, args.stride_frames, window) for p in args.train]
+        tests = [(p, read_dataset(p, args.history_s, args.stride_frames, window)) for p in args.test]
         if len({p[0].shape[1] for p in parts + [t for _, t in tests]}) != 1:
             raise InputError("the datasets differ in people or frame rate: their features do not line up")
         x = np.concatenate([p[0] for p in parts])

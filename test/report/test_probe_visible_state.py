@@ -100,6 +100,12 @@ class LabelsTest(unittest.TestCase):
             np.testing.assert_array_equal(np.isnan(label), [False, True, False, True, True])
             self.assertEqual(label[0], 1.0)
             self.assertEqual(label[2], 0.0)
+            # Only the first 0.5 s of each turn: 0.2 s and 3.4 s are scored, 1.0 s and 4.0 s are not.
+            times = np.array([0.2, 1.0, 3.4, 4.0])
+            np.testing.assert_array_equal(probe.speaker_left_label(times, sides, (0.0, 0.5)), [1.0, np.nan, 0.0, np.nan])
+            # From 0.3 s to 0.5 s into each turn: 3.4 s alone.
+            np.testing.assert_array_equal(probe.speaker_left_label(times, sides, (0.3, 0.5)),
+                                          [np.nan, np.nan, 0.0, np.nan])
 
     def test_seam_offset(self):
         np.testing.assert_allclose(probe.seam_offset(np.array([10.0, 1910.0, 960.0]), 1900.0, WIDTH),
