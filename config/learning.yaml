@@ -71,6 +71,7 @@ model:
   # (where the head turns at a new speaker) that samples spread over every direction can average away
   # (docs/learning.md, section 2). Diffusion only.
   mean_residual: false
+  mean_residual_joints: all    # all | head (nose, eyes, ears; the arms' chunk diffused whole, as without the mean)
   blind: false                 # ablation: the observation replaced by zeros
   # Classifier-free guidance: train with this share of rows seen with the null (zero) observation, then
   # sample with out(null) + guidance_scale (out(observation) - out(null)), two network calls a step

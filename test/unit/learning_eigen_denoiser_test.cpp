@@ -249,6 +249,12 @@ TEST(EigenDenoiser, EverySamplerAndOptionAgreesWithLibtorch) {
          c.mean_residual = true;
          c.sampler.clip_sample = 1.0;
        }},
+      {"mean_residual head",
+       [](PolicyNetworkConfig& c) {
+         c.mean_residual = true;
+         c.mean_residual_joints = "head";
+         c.configureFor(specFor(Conditioning::kKeypoints, /*horizon=*/8));
+       }},
       {"ddim guidance 0.5 prediction sample",
        [](PolicyNetworkConfig& c) {
          c.sampler.kind = SamplerKind::kDdim;

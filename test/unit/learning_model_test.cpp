@@ -9,6 +9,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/observation/observation_spec.h"
 #include "diffusion_facilitator/learning/diffusion/sampler.h"
 #include "diffusion_facilitator/learning/model/image_encoder.h"
 #include "diffusion_facilitator/learning/model/policy_network.h"
@@ -148,6 +149,33 @@ TEST(LearningModel, MeanResidualIsCheckedAndRoundTrips) {
   // An MSE model is the mean already.
   EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("kind: mse\nmean_residual: true\n")),
                ConfigError);
+}
+
+TEST(LearningModel, MeanResidualOfTheHeadLeavesTheOtherJointsToTheDiffusion) {
+  ObservationSpec spec;
+  spec.joints = {0, 4};  // the nose (head), the right wrist (arm)
+  spec.horizon = 2;
+  spec.execute_steps = 1;
+  PolicyNetworkConfig c =
+      PolicyNetworkConfig::fromConfig(ConfigNode::fromString("mean_residual: true\nmean_residual_joints: head\n"));
+  c.attention_dim = c.feedforward_dim = 32;
+  c.heads = 2;
+  c.configureFor(spec);
+  // The chunk is [H, J, 2]: each step's nose x, y, then its wrist x, y.
+  EXPECT_EQ(c.mean_entries, (std::vector<float>{1, 1, 0, 0, 1, 1, 0, 0}));
+  EXPECT_EQ(PolicyNetworkConfig::fromConfig(ConfigNode::fromString(c.toYaml())).mean_residual_joints, "head");
+  torch::manual_seed(3);
+  PolicyNetwork net(c);
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor mean =
+      net->conditionalMean(net->denoiser()->embedObservation(torch::randn({3, c.keypoint_features})));
+  EXPECT_EQ(mean.index_select(1, torch::tensor({2, 3, 6, 7})).abs().max().item<double>(), 0.0);
+  EXPECT_GT(mean.index_select(1, torch::tensor({0, 1, 4, 5})).abs().max().item<double>(), 0.0);
+  // A spec without a head joint, and the joints without the mean, are errors.
+  spec.joints = {4, 7};
+  EXPECT_THROW(c.configureFor(spec), ConfigError);
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("mean_residual_joints: head\n")), ConfigError);
 }
 
 TEST(LearningModel, MeanResidualAddsTheMeanHeadsOutputToTheSampledResidual) {

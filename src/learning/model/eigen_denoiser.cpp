@@ -267,6 +267,16 @@ void EigenDenoiser::readNetwork(PolicyNetworkImpl& network) {
     mean_bias1_ = toFloat(first.b);
     mean_weight2_ = toFloat(second.w);
     mean_bias2_ = toFloat(second.b);
+    // mean_residual_joints head: the entries left out are 0, as rows of zeros.
+    const std::vector<float>& entries = config.mean_entries;
+    if (!entries.empty()) {
+      if (static_cast<int64_t>(entries.size()) != mean_bias2_.size())
+        throw InputError("EigenDenoiser: the mean's entries are not the action's");
+      for (Eigen::Index i = 0; i < mean_bias2_.size(); ++i) {
+        mean_weight2_.row(i) *= entries[static_cast<std::size_t>(i)];
+        mean_bias2_(i) *= entries[static_cast<std::size_t>(i)];
+      }
+    }
   }
 }
 

@@ -1,5 +1,6 @@
 #include "diffusion_facilitator/learning/model/policy_network.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <torch/torch.h>
@@ -8,6 +9,7 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/observation/keypoint_features.h"
+#include "diffusion_facilitator/core/pose/body_parts.h"
 #include "diffusion_facilitator/learning/model/speaking_state_label.h"
 
 namespace diffusion_facilitator {
@@ -48,7 +50,8 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
                        "keypoint_inputs",
                        "action_transform",
                        "auxiliary_weight",
-                       "mean_residual"});
+                       "mean_residual",
+                       "mean_residual_joints"});
   PolicyNetworkConfig c;
   c.kind = parsePolicyKind(m.getChoice("kind", {"diffusion", "mse"}, "diffusion"));
   c.encoder.stem_channels(m.getInt("encoder_stem_channels", 16, 1, 1024));
@@ -90,6 +93,9 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.action_transform = m.getEnum("action_transform", actionTransformNames(), ActionTransform::kNone);
   c.auxiliary_weight = m.getDouble("auxiliary_weight", 0.0, 0.0, 100.0);
   c.mean_residual = m.getBool("mean_residual", false);
+  c.mean_residual_joints = m.getChoice("mean_residual_joints", {"all", "head"}, "all");
+  if (c.mean_residual_joints != "all" && !c.mean_residual)
+    throw ConfigError(m.path() + ".mean_residual_joints " + c.mean_residual_joints + " needs mean_residual: true");
   if (c.mean_residual && c.kind != PolicyKind::kDiffusion)
     throw ConfigError(m.path() + ".mean_residual applies to diffusion models only (an MSE model is the mean)");
   c.makeSchedule();  // validates the schedule
@@ -118,6 +124,17 @@ void PolicyNetworkConfig::configureFor(const ObservationSpec& spec) {
   } else {
     keypoint_features = keypointFeatureDim(spec);
     keypoint_history = spec.history;
+  }
+  mean_entries.clear();
+  if (mean_residual && mean_residual_joints == "head") {
+    // The chunk is [H, J, 2]: step k's joint j is entries (k J + j) 2 and + 1.
+    const std::size_t joints = spec.joints.size();
+    std::vector<float> per_joint;
+    for (int joint : spec.joints) per_joint.push_back(bodyPartOf(joint) == BodyPart::kHead ? 1.0f : 0.0f);
+    if (std::find(per_joint.begin(), per_joint.end(), 1.0f) == per_joint.end())
+      throw ConfigError("model.mean_residual_joints head: the spec's joints hold no head joint (nose, eyes, ears)");
+    for (int k = 0; k < spec.horizon; ++k)
+      for (std::size_t j = 0; j < joints; ++j) mean_entries.insert(mean_entries.end(), 2, per_joint[j]);
   }
 }
 
@@ -157,6 +174,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "action_transform" << YAML::Value << enumName(actionTransformNames(), action_transform);
   out << YAML::Key << "auxiliary_weight" << YAML::Value << auxiliary_weight;
   out << YAML::Key << "mean_residual" << YAML::Value << mean_residual;
+  out << YAML::Key << "mean_residual_joints" << YAML::Value << mean_residual_joints;
   out << YAML::EndMap;
   return out.c_str();
 }
@@ -190,6 +208,11 @@ PolicyNetworkImpl::PolicyNetworkImpl(const PolicyNetworkConfig& config)
         "mean_head",
         torch::nn::Sequential(torch::nn::Linear(config.token_dim, config.feedforward_dim), torch::nn::GELU(),
                               torch::nn::Linear(config.feedforward_dim, config.action_dim)));
+  if (!config.mean_entries.empty()) {
+    TORCH_CHECK(static_cast<int64_t>(config.mean_entries.size()) == config.action_dim, "the mean's entries (",
+                config.mean_entries.size(), ") are not the action's ", config.action_dim);
+    mean_entries_ = register_buffer("mean_entries", torch::tensor(config.mean_entries));
+  }
 }
 
 torch::Tensor PolicyNetworkImpl::prepareImages(const torch::Tensor& images_uint8) {
@@ -284,7 +307,7 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
   torch::Tensor mean_loss = torch::zeros({}, actions.options());
   if (config_.mean_residual) {
     const torch::Tensor mean = conditionalMean(seen_token);
-    mean_loss = maskedMse(mean, actions, mask);
+    mean_loss = maskedMse(mean, actions, mean_entries_.defined() ? mask * mean_entries_ : mask);
     target = (actions - mean.detach()) * mask;
   }
   const int T = schedule_.steps();
@@ -303,7 +326,8 @@ torch::Tensor PolicyNetworkImpl::regressedChunk(const torch::Tensor& token) {
 
 torch::Tensor PolicyNetworkImpl::conditionalMean(const torch::Tensor& token) {
   TORCH_CHECK(!mean_head_.is_empty(), "this network has no mean head (model.mean_residual false)");
-  return mean_head_->forward(token);
+  const torch::Tensor mean = mean_head_->forward(token);
+  return mean_entries_.defined() ? mean * mean_entries_ : mean;
 }
 
 torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const torch::Tensor& initial,

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <torch/nn/module.h>
 #include <torch/nn/modules/container/sequential.h>
@@ -80,12 +81,19 @@ struct PolicyNetworkConfig {
   // residual the spread around it. Both losses are summed; the residual's target uses the mean without its
   // gradient, so the mean is fitted by its own loss only.
   bool mean_residual = false;
+  // Which joints the mean takes: all, or head (nose, eyes, ears: body_parts.h). head: the arms' chunk is
+  // diffused whole, as without the mean, so a reach keeps the diffusion's spread; only the head's turn, the
+  // choice of a side that the spread averages away, is regressed. With all, the mean policy's wrist rested
+  // in 99% of the closed loop's frames (docs/experiment.md, "A mean for the head").
+  std::string mean_residual_joints = "all";
 
   // Derived from the observation spec (configureFor), not configured.
   int64_t action_dim = 0;
   int64_t action_tokens = 1;      // one denoiser token per chunk step (the spec's horizon)
   int64_t keypoint_features = 0;  // > 0: keypoints conditioning, no image encoder
   int64_t keypoint_history = 1;   // frames behind keypoint_features
+  // mean_residual_joints head: 1 at the chunk entries of head joints, 0 elsewhere ([action_dim]); empty: all.
+  std::vector<float> mean_entries;
 
   // Reads the `model:` section; unknown keys are errors. Call configureFor() before building a network.
   static PolicyNetworkConfig fromConfig(const ConfigNode& model);
@@ -127,7 +135,8 @@ class PolicyNetworkImpl : public torch::nn::Module {
   // The auxiliary head's logits [B, kSpeakingStateLabels]. Throws c10::Error for a network without the head.
   torch::Tensor auxiliaryLogits(const torch::Tensor& observation);
   // mean_residual only: the mean head's estimate of the chunk's conditional mean [B, D] for observation
-  // tokens [B, token_dim] (embedded). Throws c10::Error for a network without the head.
+  // tokens [B, token_dim] (embedded), 0 at the entries mean_residual_joints leaves out. Throws c10::Error for
+  // a network without the head.
   torch::Tensor conditionalMean(const torch::Tensor& token);
   // The mean head (Linear token_dim -> feedforward_dim, exact GELU, Linear -> action_dim); empty without
   // mean_residual. For EigenDenoiser, which copies its weights.
@@ -156,6 +165,7 @@ class PolicyNetworkImpl : public torch::nn::Module {
   torch::nn::Linear auxiliary_{nullptr};      // auxiliary_weight > 0 only
   torch::nn::Sequential mean_head_{nullptr};  // mean_residual only
   torch::Tensor input_mean_, input_std_;      // standardized_motion only (saved with the weights)
+  torch::Tensor mean_entries_;                // [D], mean_residual_joints head only (a buffer)
 };
 TORCH_MODULE(PolicyNetwork);
 
