@@ -46,6 +46,16 @@ PolicyNetworkConfig tinyConfig(PolicyKind kind, int64_t action_dim) {
   c.feedforward_dim = 32;
   return c;
 }
+
+// A diffusion network on 5 keypoint features and 6 action entries whose sample is one reverse step from
+// the initial noise (T = 1, M = 0), so a test can check a sample by hand.
+PolicyNetworkConfig oneStepConfig() {
+  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 6);
+  c.keypoint_features = 5;
+  c.diffusion_steps = 1;
+  c.sampler.extra_steps = 0;
+  return c;
+}
 }  // namespace
 
 TEST(LearningModel, ReferenceDenoiserShapesAndSize) {
@@ -110,10 +120,7 @@ TEST(LearningModel, GuidanceSettingsAreCheckedAndRoundTrip) {
 TEST(LearningModel, GuidedSamplingCombinesTheObservedAndTheNullCall) {
   // One Diffusion-X step is checked by hand: with T = 1 and M = 0 the sample is the single step from the
   // initial noise, whose noise estimate must be out(null) + w (out(obs) - out(null)).
-  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 6);
-  c.keypoint_features = 5;
-  c.diffusion_steps = 1;
-  c.sampler.extra_steps = 0;
+  PolicyNetworkConfig c = oneStepConfig();
   c.condition_dropout = 0.2;
   c.guidance_scale = 3.0;
   torch::manual_seed(5);
@@ -181,10 +188,7 @@ TEST(LearningModel, MeanResidualOfTheHeadLeavesTheOtherJointsToTheDiffusion) {
 TEST(LearningModel, MeanResidualAddsTheMeanHeadsOutputToTheSampledResidual) {
   // With T = 1 and M = 0 the sample is one reverse step from the initial noise, checked by hand: that step
   // on the residual plus the mean head's output on the observation token.
-  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 6);
-  c.keypoint_features = 5;
-  c.diffusion_steps = 1;
-  c.sampler.extra_steps = 0;
+  PolicyNetworkConfig c = oneStepConfig();
   c.mean_residual = true;
   torch::manual_seed(5);
   PolicyNetwork net(c);

@@ -292,7 +292,8 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
   }
   torch::Tensor token = denoiser_->embedObservation(features);
   // The auxiliary head and the mean head see the observation as seen, whatever condition_dropout hid.
-  const torch::Tensor seen_token = dropout ? denoiser_->embedObservation(seen) : token;
+  const bool heads_see = !auxiliary_.is_empty() || config_.mean_residual;
+  const torch::Tensor seen_token = dropout && heads_see ? denoiser_->embedObservation(seen) : token;
   torch::Tensor auxiliary = torch::zeros({}, actions.options());
   if (!auxiliary_.is_empty()) {
     TORCH_CHECK(
