@@ -84,7 +84,7 @@ struct PolicyNetworkConfig {
   // Which joints the mean takes: all, or head (nose, eyes, ears: body_parts.h). head: the arms' chunk is
   // diffused whole, as without the mean, so a reach keeps the diffusion's spread; only the head's turn, the
   // choice of a side that the spread averages away, is regressed. With all, the mean policy's wrist rested
-  // in 99% of the closed loop's frames (docs/experiment.md, "A mean for the head").
+  // in 80-99% of the closed loop's frames (docs/experiment.md, "A mean for the head").
   std::string mean_residual_joints = "all";
 
   // Derived from the observation spec (configureFor), not configured.
