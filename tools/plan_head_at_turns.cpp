@@ -3,7 +3,7 @@
 // human's seat saw, and the planned head's approach to the new speaker is printed beside the human's own, with
 // the paired differences.
 //   plan_head_at_turns --checkpoint DIR --dataset TRAIN.h5 SESSION... [--control random_chunk] [--samples 8]
-//                      [--seed 0] [--metrics FILE.csv]
+//                      [--own-history live|held_at_onset] [--seed 0] [--metrics FILE.csv]
 // SESSION: session folders with a human facilitator and a speaking timeline (simulated, human seat).
 #include <cstdio>
 #include <iostream>
@@ -41,6 +41,11 @@ int planHeadAtTurns(int argc, char** argv) {
         "plan this long after each onset (the listeners turn toward the new speaker from the onset on, so the cue "
         "grows; the simulated human looks within 0.3 s)",
         "0.15"},
+       {"own-history",
+        "what the facilitator's slot of the history shows: live (the human's own motion, as in training; by the "
+        "delay the human's head has begun to turn) or held_at_onset (the human's pose at the onset throughout, "
+        "and the plan starts from it: only the participants show who speaks)",
+        "live"},
        {"seed", "seed of the sampling noise and of the control", "0"},
        {"threads", "libtorch threads (1 is fastest at batch 1)", "1"},
        {"metrics", "also write the figures to this CSV file (measure,who,mean,low,high,count)", ""},
@@ -54,6 +59,7 @@ int planHeadAtTurns(int argc, char** argv) {
   if (samples < 1) throw UsageError("option --samples: needs at least 1");
   const double delay_s = cli.getDouble("delay-s");
   if (!(delay_s >= 0.0 && delay_s <= 1.0)) throw UsageError("option --delay-s: needs 0 to 1 seconds");
+  const PlanHistory own_history = parsePlanHistory(cli.get("own-history"), "option --own-history");
   std::vector<std::string> inputs = cli.positional();
   inputs.push_back(checkpoint);
   inputs.push_back(cli.require("dataset"));
@@ -72,8 +78,9 @@ int planHeadAtTurns(int argc, char** argv) {
   std::vector<TurnHeadPlan> planned, controlled;
   for (const std::string& folder : cli.positional()) {
     const Session session = Session::open(folder);
-    const std::vector<TurnHeadPlan> p = planHeadAtTurnOnsets(session, *policy, geometry, samples, delay_s);
-    const std::vector<TurnHeadPlan> c = planHeadAtTurnOnsets(session, *control, geometry, samples, delay_s);
+    const std::vector<TurnHeadPlan> p = planHeadAtTurnOnsets(session, *policy, geometry, samples, delay_s, own_history);
+    const std::vector<TurnHeadPlan> c =
+        planHeadAtTurnOnsets(session, *control, geometry, samples, delay_s, own_history);
     std::printf("%-60s %zu turns\n", folder.c_str(), p.size());
     planned.insert(planned.end(), p.begin(), p.end());
     controlled.insert(controlled.end(), c.begin(), c.end());
@@ -83,8 +90,8 @@ int planHeadAtTurns(int argc, char** argv) {
   const std::string control_name = cli.get("control");
   std::printf(
       "head's approach to the new speaker over one chunk planned %.2f s after the turn's onset, degrees (95%% "
-      "intervals, turns resampled one by one; %d plans a turn):\n",
-      delay_s, samples);
+      "intervals, turns resampled one by one; %d plans a turn; the facilitator's history %s):\n",
+      delay_s, samples, planHistoryName(own_history).c_str());
   std::printf("  policy plans        %s\n", formatInterval(mine.planned_approach_deg, 1).c_str());
   std::printf("  %-19s %s\n", (control_name + " plans").c_str(),
               formatInterval(theirs.planned_approach_deg, 1).c_str());

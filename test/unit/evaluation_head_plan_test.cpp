@@ -1,6 +1,7 @@
 // The head's open-loop plan at turn onsets: a policy that plans no motion approaches nobody, one that plans
-// exactly what the simulated human then did approaches the new speaker as the human did, and plans of two
-// policies pair only on the same turns.
+// exactly what the simulated human then did approaches the new speaker as the human did, one that carries
+// its own observed motion on has nothing to carry when the history holds the human still since the onset,
+// and plans of two policies pair only on the same turns.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -43,6 +44,33 @@ class OraclePolicy : public FacilitatorPolicy {
 
  private:
   const Session& session_;
+  ObservationSpec spec_;
+};
+
+// Carries the facilitator's observed motion on at the velocity it had from the oldest observed frame to the
+// newest: the plan a policy could make by reading only its own history.
+class CarryOnPolicy : public FacilitatorPolicy {
+ public:
+  const ObservationSpec& spec() const override { return spec_; }
+  std::string name() const override { return "carry_on"; }
+  PolicyPrediction predict(const PolicyObservation& observation) override {
+    PolicyPrediction p = zeroPrediction(spec_.joints, spec_.horizon);
+    const Person* now = observation.current().people.facilitator();
+    const Person* before = observation.frames.back().people.facilitator();
+    if (!now || !before) return p;
+    const auto frames = static_cast<float>(spec_.lookbackFrames());
+    for (std::size_t c = 0; c < spec_.joints.size(); ++c) {
+      const auto j = static_cast<std::size_t>(spec_.joints[c]);
+      for (int s = 0; s < spec_.horizon; ++s) {
+        const auto e = static_cast<Eigen::Index>(c);
+        p.dx(s, e) = static_cast<float>(s + 1) * (now->keypoints[j].x - before->keypoints[j].x) / frames;
+        p.dy(s, e) = static_cast<float>(s + 1) * (now->keypoints[j].y - before->keypoints[j].y) / frames;
+      }
+    }
+    return p;
+  }
+
+ private:
   ObservationSpec spec_;
 };
 
@@ -101,6 +129,33 @@ TEST(HeadPlan, NoMotionApproachesNobodyAndTheHumansOwnFutureApproachesAsTheHuman
   EXPECT_NEAR(alike.speaker_minus_decoy.mean, 0.0, 1e-12);
   EXPECT_NEAR(alike.speaker_minus_decoy.high, 0.0, 1e-12);
   EXPECT_NEAR(pairedPlanDifference(somewhat, everyone).speaker_minus_decoy.mean, 3.0, 1e-12);
+}
+
+TEST(HeadPlan, AHistoryHeldAtTheOnsetLeavesNothingOfTheHumansOwnTurnToCarryOn) {
+  const TestTempDir dir;
+  const Session s = humanSession(dir);
+  CarryOnPolicy carry_on;
+  const std::vector<TurnHeadPlan> live = planHeadAtTurnOnsets(s, carry_on, SkeletonGeometry{}, 1, 0.2);
+  const std::vector<TurnHeadPlan> held =
+      planHeadAtTurnOnsets(s, carry_on, SkeletonGeometry{}, 1, 0.2, PlanHistory::kHeldAtOnset);
+  ASSERT_GE(live.size(), 8u);
+  ASSERT_EQ(held.size(), live.size());
+  // Live, the human's head has begun to turn toward the speaker by then, and carrying it on turns the head.
+  std::size_t turned = 0;
+  for (const TurnHeadPlan& p : live)
+    if (std::abs(p.planned_approach_deg) > 1.0) ++turned;
+  EXPECT_GE(4 * turned, live.size());
+  EXPECT_GT(summarizeHeadPlans(live).planned_approach_deg.low, 0.0);
+  // Held, there is nothing of its own to carry on.
+  for (const TurnHeadPlan& p : held) {
+    EXPECT_EQ(p.planned_approach_deg, 0.0);
+    EXPECT_EQ(p.planned_decoy_deg, 0.0);
+  }
+  // The truth then runs from the onset, so it includes the human's first turn: it is the larger.
+  EXPECT_GT(summarizeHeadPlans(held).truth_approach_deg.mean, summarizeHeadPlans(live).truth_approach_deg.mean);
+  EXPECT_EQ(parsePlanHistory(planHistoryName(PlanHistory::kHeldAtOnset), "x"), PlanHistory::kHeldAtOnset);
+  EXPECT_EQ(parsePlanHistory("live", "x"), PlanHistory::kLive);
+  EXPECT_THROW(parsePlanHistory("frozen", "x"), ConfigError);
 }
 
 TEST(HeadPlan, BadArgumentsAndPlansOfOtherTurnsAreErrors) {

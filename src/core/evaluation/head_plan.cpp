@@ -30,11 +30,31 @@ std::optional<double> plannedPan(const Person& facilitator, const PeopleFrame& f
   return headPanOf(pose, EquirectGeometry(frame.image_width, frame.image_height), geometry);
 }
 
+// `frame` with the facilitator's keypoints replaced by `pose` (unchanged without a facilitator).
+PeopleFrame withFacilitatorPose(PeopleFrame frame, const Body25Pose& pose) {
+  for (Person& p : frame.people)
+    if (p.role == Role::kFacilitator) {
+      p.keypoints = pose;
+      break;
+    }
+  return frame;
+}
+
 }  // namespace
+
+std::string planHistoryName(PlanHistory history) {
+  return history == PlanHistory::kHeldAtOnset ? "held_at_onset" : "live";
+}
+
+PlanHistory parsePlanHistory(const std::string& name, const std::string& what) {
+  if (name == "live") return PlanHistory::kLive;
+  if (name == "held_at_onset") return PlanHistory::kHeldAtOnset;
+  throw ConfigError(what + " must be live or held_at_onset, got '" + name + "'");
+}
 
 std::vector<TurnHeadPlan> planHeadAtTurnOnsets(const Session& session, FacilitatorPolicy& policy,
                                                const SkeletonGeometry& geometry, int samples, double delay_s,
-                                               const HeadContingencyOptions& options) {
+                                               PlanHistory own_history, const HeadContingencyOptions& options) {
   if (samples < 1)
     throw InputError("planHeadAtTurnOnsets needs at least one plan per turn, got " + std::to_string(samples));
   if (!(delay_s >= 0.0)) throw InputError("planHeadAtTurnOnsets: the delay must be 0 or more seconds");
@@ -46,14 +66,20 @@ std::vector<TurnHeadPlan> planHeadAtTurnOnsets(const Session& session, Facilitat
     const auto onset = static_cast<std::int64_t>(std::ceil((turn.start_s + delay_s) * fps));
     if (onset < lookback || onset >= session.frameCount()) continue;
     const PeopleFrame& now = session.keypoints(onset);
-    const Person* facilitator = now.facilitator();
-    if (!facilitator) continue;
+    // The pose the plan starts from: the human's now, or held since the turn's onset.
+    const Person* facilitator =
+        own_history == PlanHistory::kHeldAtOnset
+            ? session.keypoints(static_cast<std::int64_t>(std::ceil(turn.start_s * fps))).facilitator()
+            : now.facilitator();
+    if (!facilitator || !now.facilitator()) continue;
     const std::optional<double> start_pan = plannedPan(*facilitator, now, nullptr, geometry);
     if (!start_pan) continue;
 
     ObservationHistory history(spec);
     for (std::int64_t i = onset - lookback; i <= onset; ++i)
-      history.push(ObservedFrame{cv::Mat(), session.keypoints(i)});
+      history.push(ObservedFrame{cv::Mat(), own_history == PlanHistory::kHeldAtOnset
+                                                ? withFacilitatorPose(session.keypoints(i), facilitator->keypoints)
+                                                : session.keypoints(i)});
     double sum = 0.0, decoy_sum = 0.0;
     int measured = 0;
     for (const PolicyPrediction& plan : policy.predictSamples(history.observation(), samples))

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "diffusion_facilitator/core/evaluation/block_bootstrap.h"
@@ -31,6 +32,22 @@ struct TurnHeadPlan {
   double truth_decoy_deg = 0.0;
 };
 
+// Whose motion the planning history shows in the facilitator's slot.
+enum class PlanHistory {
+  // The human's own, as in training. By `delay_s` into a turn the human's head has begun to turn toward the
+  // speaker and the history shows it, so a plan can follow the speaker by carrying that turn on without
+  // reading anyone else.
+  kLive,
+  // The human's pose at the turn's onset, in every frame of the history and as the plan's start: only the
+  // participants show who speaks (their heads turn toward the speaker from the onset on). This is the closed
+  // loop's situation when the robot has not reacted yet. The truth is then the human's approach from the
+  // onset, over the delay and the chunk.
+  kHeldAtOnset,
+};
+std::string planHistoryName(PlanHistory history);
+// "live", "held_at_onset"; throws ConfigError otherwise (`what` names the setting).
+PlanHistory parsePlanHistory(const std::string& name, const std::string& what);
+
 // The plan is made `delay_s` after the onset (from that frame's observation and pose): a new speaker's
 // listeners turn to them from the onset on, so the cue grows over the first few frames, while the simulated
 // human looks within 0.3 s (docs/simulator.md).
@@ -41,6 +58,7 @@ struct TurnHeadPlan {
 // the policy throws passes through.
 std::vector<TurnHeadPlan> planHeadAtTurnOnsets(const Session& session, FacilitatorPolicy& policy,
                                                const SkeletonGeometry& geometry, int samples, double delay_s = 0.0,
+                                               PlanHistory own_history = PlanHistory::kLive,
                                                const HeadContingencyOptions& options = {});
 
 // Means over the turns with 95% bootstrap intervals (turns resampled one by one).
