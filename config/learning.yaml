@@ -100,6 +100,10 @@ training:
   oversample_moving_fraction: 0
   oversample_moving_repeats: 4
   oversample_moving_by: travel  # travel | unexplained_travel (beyond constant velocity: onsets and stops) | head_travel (the head joints only: turns toward a speaker)
+  # > 0: this share of each batch's rows sees the facilitator still in its history, so a head turn toward a
+  # new speaker must be read from the participants rather than carried on from its own motion (the human's
+  # turn has begun in the history by 0.3 s). Keypoints conditioning only (docs/learning.md, section 2).
+  own_motion_dropout: 0
   progress_interval_s: 0.5
 
 evaluation:

@@ -732,6 +732,35 @@ TEST(LearningTraining, KeypointInputsAreStandardisedWithTheTrainingSplitsStatist
   expectBothInferencePathsAgree(folder, {30});
 }
 
+TEST(LearningTraining, OwnMotionDropoutTrainsOnKeypointsAndIsAnErrorForImageConditionings) {
+  // training.own_motion_dropout hides the facilitator's motion in the keypoint features; an image conditioning
+  // has no facilitator slot to hide, so the setting is refused before anything is written.
+  TrainerOptions options = quickOptions(1);
+  options.own_motion_dropout = 0.5;
+  const std::string images = fixture().dir + "/own_motion_plotted";
+  fs::remove_all(images);
+  const DatasetReader plotted(fixture().dataset);
+  EXPECT_THROW(Trainer(plotted, tinyModel(), options, images, "").run(false, nullptr), ConfigError);
+  EXPECT_FALSE(hasCheckpoint(images));
+
+  const std::string dataset = fixture().dir + "/own_motion_keypoints.h5";
+  if (!fs::exists(dataset)) {
+    DatasetBuildOptions o;
+    o.spec.horizon = 4;
+    o.spec.execute_steps = 2;
+    o.block_frames = 20;
+    buildDataset(Session::open(fixture().session), dataset, o);
+  }
+  const DatasetReader reader(dataset);
+  const std::string folder = fixture().dir + "/own_motion";
+  fs::remove_all(folder);
+  const TrainingResult r = Trainer(reader, tinyModel(), options, folder, "").run(false, nullptr);
+  EXPECT_EQ(r.epochs_done, 1);
+  EXPECT_TRUE(std::isfinite(r.epoch_losses.back()));
+  EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("own_motion_dropout: 0.3")).own_motion_dropout, 0.3);
+  EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("own_motion_dropout: 2")), ConfigError);
+}
+
 TEST(LearningTraining, TooSmallDatasetIsAnError) {
   const std::string dir = fixture().dir + "/small";
   test_session::Options so;

@@ -18,6 +18,7 @@
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/learning/training/batch_tensors.h"
 #include "diffusion_facilitator/learning/training/checkpoint.h"
+#include "diffusion_facilitator/learning/training/own_motion_dropout.h"
 #include "diffusion_facilitator/learning/training/speaking_state_labels.h"
 #include "diffusion_facilitator/learning/training/weight_average.h"
 
@@ -62,6 +63,7 @@ const FieldTable<TrainerOptions>& trainerFields() {
           .number("oversample_moving_fraction", &O::oversample_moving_fraction, 0.0, 1.0)
           .integer<int>("oversample_moving_repeats", &O::oversample_moving_repeats, 1, 1000)
           .text("oversample_moving_by", &O::oversample_moving_by, {"travel", "unexplained_travel", "head_travel"})
+          .number("own_motion_dropout", &O::own_motion_dropout, 0.0, 1.0)
           .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
   return table;
 }
@@ -132,6 +134,11 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   if (options_.threads > 0) torch::set_num_threads(options_.threads);
   PolicyNetworkConfig model = model_;
   model.configureFor(meta.spec);
+  if (options_.own_motion_dropout > 0.0 &&
+      (meta.spec.conditioning != Conditioning::kKeypoints || meta.spec.history < 2))
+    throw ConfigError("training.own_motion_dropout needs the keypoints conditioning and a history of 2 or more (" +
+                      dataset_.path() + " has " + conditioningName(meta.spec.conditioning) + ", history " +
+                      std::to_string(meta.spec.history) + ")");
 
   const std::vector<std::int64_t> train_rows = dataset_.samples(DatasetSplit::kTrain);
   if (train_rows.size() < 2)
@@ -281,7 +288,11 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
       optimizer.zero_grad();
       const torch::Tensor row_labels =
           labels.defined() ? labels.index_select(0, torch::tensor(rows, torch::kLong)).to(device) : torch::Tensor();
-      torch::Tensor loss = network->loss(t.observation, t.actions, t.mask, row_labels, positive_weight);
+      const torch::Tensor observation =
+          options_.own_motion_dropout > 0.0
+              ? dropOwnMotion(t.observation, meta.spec.history, options_.own_motion_dropout)
+              : t.observation;
+      torch::Tensor loss = network->loss(observation, t.actions, t.mask, row_labels, positive_weight);
       const double value = loss.item<double>();
       if (!std::isfinite(value))
         throw InputError("training loss became " + std::to_string(value) + " at epoch " + std::to_string(epoch + 1) +

@@ -41,6 +41,10 @@ struct TrainerOptions {
   // constant velocity would be: the onsets and stops of strokes rather than strokes under way; on the
   // teacher the stops rank highest, 184 px or more for the top 5%).
   std::string oversample_moving_by = "travel";
+  // > 0: this share of each batch's rows sees the facilitator still in its history (own_motion_dropout.h):
+  // its head turn toward a speaker must be read from the participants, not carried on. Keypoints
+  // conditioning with a history of 2 or more only.
+  double own_motion_dropout = 0.0;
   double progress_interval_s = 0.5;
 
   // Reads the `training:` section; unknown keys are errors.
