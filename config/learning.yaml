@@ -104,6 +104,11 @@ training:
   # new speaker must be read from the participants rather than carried on from its own motion (the human's
   # turn has begun in the history by 0.3 s). Keypoints conditioning only (docs/learning.md, section 2).
   own_motion_dropout: 0
+  # > 0: this share of each batch's rows shows the facilitator 1 to facilitator_max_lag_frames frames late,
+  # its target the human's future from that lagged pose, so the policy learns to catch up with a turn it has
+  # not begun, as a robot must. Keypoints conditioning only (docs/learning.md, section 3).
+  facilitator_lag_share: 0
+  facilitator_max_lag_frames: 9
   progress_interval_s: 0.5
 
 evaluation:

@@ -732,18 +732,11 @@ TEST(LearningTraining, KeypointInputsAreStandardisedWithTheTrainingSplitsStatist
   expectBothInferencePathsAgree(folder, {30});
 }
 
-TEST(LearningTraining, OwnMotionDropoutTrainsOnKeypointsAndIsAnErrorForImageConditionings) {
-  // training.own_motion_dropout hides the facilitator's motion in the keypoint features; an image conditioning
-  // has no facilitator slot to hide, so the setting is refused before anything is written.
-  TrainerOptions options = quickOptions(1);
-  options.own_motion_dropout = 0.5;
-  const std::string images = fixture().dir + "/own_motion_plotted";
-  fs::remove_all(images);
-  const DatasetReader plotted(fixture().dataset);
-  EXPECT_THROW(Trainer(plotted, tinyModel(), options, images, "").run(false, nullptr), ConfigError);
-  EXPECT_FALSE(hasCheckpoint(images));
-
-  const std::string dataset = fixture().dir + "/own_motion_keypoints.h5";
+TEST(LearningTraining, TheFacilitatorAugmentationsTrainOnKeypointsAndAreErrorsForImageConditionings) {
+  // training.own_motion_dropout hides the facilitator's motion in the keypoint features and
+  // training.facilitator_lag_share shows it late; an image conditioning has no facilitator slot to change, so
+  // either is refused before anything is written.
+  const std::string dataset = fixture().dir + "/augmented_keypoints.h5";
   if (!fs::exists(dataset)) {
     DatasetBuildOptions o;
     o.spec.horizon = 4;
@@ -751,14 +744,29 @@ TEST(LearningTraining, OwnMotionDropoutTrainsOnKeypointsAndIsAnErrorForImageCond
     o.block_frames = 20;
     buildDataset(Session::open(fixture().session), dataset, o);
   }
-  const DatasetReader reader(dataset);
-  const std::string folder = fixture().dir + "/own_motion";
-  fs::remove_all(folder);
-  const TrainingResult r = Trainer(reader, tinyModel(), options, folder, "").run(false, nullptr);
-  EXPECT_EQ(r.epochs_done, 1);
-  EXPECT_TRUE(std::isfinite(r.epoch_losses.back()));
-  EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("own_motion_dropout: 0.3")).own_motion_dropout, 0.3);
+  const DatasetReader plotted(fixture().dataset), keypoints(dataset);
+  for (const char* key : {"own_motion_dropout", "facilitator_lag_share"}) {
+    SCOPED_TRACE(key);
+    TrainerOptions options = quickOptions(1);
+    (std::string(key) == "own_motion_dropout" ? options.own_motion_dropout : options.facilitator_lag_share) = 0.5;
+    options.facilitator_max_lag_frames = 3;
+    const std::string images = fixture().dir + "/augmented_plotted";
+    fs::remove_all(images);
+    EXPECT_THROW(Trainer(plotted, tinyModel(), options, images, "").run(false, nullptr), ConfigError);
+    EXPECT_FALSE(hasCheckpoint(images));
+    const std::string folder = fixture().dir + "/augmented";
+    fs::remove_all(folder);
+    const TrainingResult r = Trainer(keypoints, tinyModel(), options, folder, "").run(false, nullptr);
+    EXPECT_EQ(r.epochs_done, 1);
+    EXPECT_TRUE(std::isfinite(r.epoch_losses.back()));
+  }
+  const TrainerOptions read = TrainerOptions::fromConfig(
+      ConfigNode::fromString("own_motion_dropout: 0.3\nfacilitator_lag_share: 0.4\nfacilitator_max_lag_frames: 12"));
+  EXPECT_EQ(read.own_motion_dropout, 0.3);
+  EXPECT_EQ(read.facilitator_lag_share, 0.4);
+  EXPECT_EQ(read.facilitator_max_lag_frames, 12);
   EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("own_motion_dropout: 2")), ConfigError);
+  EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("facilitator_max_lag_frames: 0")), ConfigError);
 }
 
 TEST(LearningTraining, TooSmallDatasetIsAnError) {

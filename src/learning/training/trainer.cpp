@@ -13,6 +13,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/config/field_table.h"
+#include "diffusion_facilitator/core/dataset/facilitator_lag.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/dataset/motion_oversampling.h"
 #include "diffusion_facilitator/core/errors.h"
@@ -64,6 +65,8 @@ const FieldTable<TrainerOptions>& trainerFields() {
           .integer<int>("oversample_moving_repeats", &O::oversample_moving_repeats, 1, 1000)
           .text("oversample_moving_by", &O::oversample_moving_by, {"travel", "unexplained_travel", "head_travel"})
           .number("own_motion_dropout", &O::own_motion_dropout, 0.0, 1.0)
+          .number("facilitator_lag_share", &O::facilitator_lag_share, 0.0, 1.0)
+          .integer<int>("facilitator_max_lag_frames", &O::facilitator_max_lag_frames, 1, 300)
           .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
   return table;
 }
@@ -134,6 +137,9 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   if (options_.threads > 0) torch::set_num_threads(options_.threads);
   PolicyNetworkConfig model = model_;
   model.configureFor(meta.spec);
+  if (options_.facilitator_lag_share > 0.0 && meta.spec.conditioning != Conditioning::kKeypoints)
+    throw ConfigError("training.facilitator_lag_share needs the keypoints conditioning (" + dataset_.path() + " has " +
+                      conditioningName(meta.spec.conditioning) + ")");
   if (options_.own_motion_dropout > 0.0 &&
       (meta.spec.conditioning != Conditioning::kKeypoints || meta.spec.history < 2))
     throw ConfigError("training.own_motion_dropout needs the keypoints conditioning and a history of 2 or more (" +
@@ -236,6 +242,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
               << options_.oversample_moving_by << " >= " << drawn.threshold_px << " px) x"
               << options_.oversample_moving_repeats << ": " << drawn.rows.size() << " rows an epoch\n";
   const std::vector<std::int64_t>& epoch_source = drawn.rows;
+  const std::vector<std::int64_t> segment_start = segmentStarts(dataset_.frames());
   // The auxiliary head's labels of every frame, and each label's negatives over positives among the
   // training rows (as drawn, oversampling included), so a rare label is not learned as always 0.
   torch::Tensor labels, positive_weight;
@@ -273,6 +280,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     // A fresh permutation of the sorted rows (not of the previous epoch's order), so it depends on the epoch only.
     std::vector<std::int64_t> epoch_rows = epoch_source;
     shuffleRows(epoch_rows, options_.seed * 7919ull + static_cast<std::uint64_t>(epoch));
+    std::mt19937_64 lag_rng(options_.seed * 104729ull + static_cast<std::uint64_t>(epoch));
     const double lr = options_.cosine_decay ? cosineLearningRate(options_.learning_rate, epoch, options_.epochs)
                                             : options_.learning_rate;
     for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
@@ -284,7 +292,15 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
       const std::size_t end = std::min(epoch_rows.size(), begin + batch);
       const std::vector<std::int64_t> rows(epoch_rows.begin() + static_cast<std::ptrdiff_t>(begin),
                                            epoch_rows.begin() + static_cast<std::ptrdiff_t>(end));
-      const BatchTensors t = normalizer.toTensors(dataset_.read(rows), device);
+      DatasetBatch read = dataset_.read(rows);
+      if (options_.facilitator_lag_share > 0.0) {
+        std::vector<int> lags(rows.size(), 0);
+        for (int& lag : lags)
+          if (std::uniform_real_distribution<double>(0.0, 1.0)(lag_rng) < options_.facilitator_lag_share)
+            lag = std::uniform_int_distribution<int>(1, options_.facilitator_max_lag_frames)(lag_rng);
+        lagFacilitator(read, dataset_.frames(), segment_start, meta.spec, lags);
+      }
+      const BatchTensors t = normalizer.toTensors(read, device);
       optimizer.zero_grad();
       const torch::Tensor row_labels =
           labels.defined() ? labels.index_select(0, torch::tensor(rows, torch::kLong)).to(device) : torch::Tensor();

@@ -45,6 +45,11 @@ struct TrainerOptions {
   // its head turn toward a speaker must be read from the participants, not carried on. Keypoints
   // conditioning with a history of 2 or more only.
   double own_motion_dropout = 0.0;
+  // > 0: this share of each batch's rows shows the facilitator 1 to facilitator_max_lag_frames frames late
+  // (drawn uniformly), its target the human's future from the lagged pose (core/dataset/facilitator_lag.h):
+  // the policy learns to catch up with a turn it has not begun, as a robot must. Keypoints conditioning only.
+  double facilitator_lag_share = 0.0;
+  int facilitator_max_lag_frames = 9;
   double progress_interval_s = 0.5;
 
   // Reads the `training:` section; unknown keys are errors.

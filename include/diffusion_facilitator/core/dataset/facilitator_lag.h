@@ -1,0 +1,25 @@
+// A training augmentation for a robot that lags behind the scene: the facilitator shown some frames late.
+// The human facilitator of the training data turns toward a new speaker within 0.3 s, so its observed pose
+// is never behind the participants and a policy learns to carry its own turn on; held at a turn's onset its
+// plans stopped following the speaker (docs/experiment.md, "Held still"). A robot that has not turned yet is
+// in exactly that state. A lagged row shows the participants of frame t with the facilitator of frame t - lag
+// (its whole history lagged alike), and its target is the human's future from that lagged pose: the chunk
+// of frame t - lag over lag + H steps, its last H steps, so the policy learns to catch up with where the
+// human went, as DART-style perturbations teach behaviour cloning to recover.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
+
+namespace diffusion_facilitator {
+
+// Rewrites row k of `batch` (read by DatasetReader::read for the keypoints conditioning) as its lagged copy for
+// `lags[k]` > 0 frames, the lag shortened so frame t - lag stays in t's segment (`segment_start`:
+// segmentStarts(frames)); a row whose lag is 0 after that is left as read. Throws InputError for an image
+// conditioning (there is no facilitator slot to lag), a lag list of another length, or a negative lag.
+void lagFacilitator(DatasetBatch& batch, const DatasetFrames& frames, const std::vector<std::int64_t>& segment_start,
+                    const ObservationSpec& spec, const std::vector<int>& lags);
+
+}  // namespace diffusion_facilitator
