@@ -72,6 +72,19 @@ const Fixture& fixture() {
   return f;
 }
 
+// The fixture session as a keypoints dataset (built once).
+std::string keypointsDataset() {
+  const std::string dataset = fixture().dir + "/keypoints.h5";
+  if (!fs::exists(dataset)) {
+    DatasetBuildOptions o;
+    o.spec.horizon = 4;
+    o.spec.execute_steps = 2;
+    o.block_frames = 20;
+    buildDataset(Session::open(fixture().session), dataset, o);
+  }
+  return dataset;
+}
+
 TrainerOptions quickOptions(int epochs) {
   TrainerOptions o;
   o.epochs = epochs;
@@ -687,15 +700,7 @@ TEST(LearningTraining, KeypointInputsAreStandardisedWithTheTrainingSplitsStatist
   // model.keypoint_inputs standardized_motion: the trainer sets the network's input statistics from the
   // training rows (the newest frame's features and the motion to the older one); they travel in the
   // checkpoint, and the Eigen path is given the standardised features as the libtorch path is.
-  const std::string dataset = fixture().dir + "/keypoints.h5";
-  if (!fs::exists(dataset)) {
-    DatasetBuildOptions o;
-    o.spec.horizon = 4;
-    o.spec.execute_steps = 2;
-    o.block_frames = 20;
-    buildDataset(Session::open(fixture().session), dataset, o);
-  }
-  const DatasetReader reader(dataset);
+  const DatasetReader reader(keypointsDataset());
   const std::string folder = fixture().dir + "/standardized";
   fs::remove_all(folder);
   PolicyNetworkConfig model = tinyModel();
@@ -736,15 +741,7 @@ TEST(LearningTraining, TheFacilitatorAugmentationsTrainOnKeypointsAndAreErrorsFo
   // training.own_motion_dropout hides the facilitator's motion in the keypoint features and
   // training.facilitator_lag_share shows it late; an image conditioning has no facilitator slot to change, so
   // either is refused before anything is written.
-  const std::string dataset = fixture().dir + "/augmented_keypoints.h5";
-  if (!fs::exists(dataset)) {
-    DatasetBuildOptions o;
-    o.spec.horizon = 4;
-    o.spec.execute_steps = 2;
-    o.block_frames = 20;
-    buildDataset(Session::open(fixture().session), dataset, o);
-  }
-  const DatasetReader plotted(fixture().dataset), keypoints(dataset);
+  const DatasetReader plotted(fixture().dataset), keypoints(keypointsDataset());
   for (const char* key : {"own_motion_dropout", "facilitator_lag_share"}) {
     SCOPED_TRACE(key);
     TrainerOptions options = quickOptions(1);
