@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/pose/keypoint.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
 
 namespace diffusion_facilitator {
@@ -112,6 +113,52 @@ TEST(KeypointFormats, ColoursAreOpenPoses) {
   EXPECT_EQ(body25Colors()[0][0], 255);
   EXPECT_EQ(body25Colors()[0][2], 85);
   EXPECT_EQ(body25Colors()[14][2], 255);
+}
+
+Person personAt(int id, Role role, double x) {
+  Person p;
+  p.id = id;
+  p.role = role;
+  p.keypoints[0] = {x, 50.0, 0.9};
+  return p;
+}
+
+TEST(PeopleFrame, WithFacilitatorReplacesOnlyTheFacilitator) {
+  PeopleFrame now;
+  now.frame_index = 7;
+  now.people = {personAt(1, Role::kParticipant, 10.0), personAt(0, Role::kFacilitator, 20.0),
+                personAt(2, Role::kParticipant, 30.0)};
+  const Person earlier = personAt(0, Role::kFacilitator, 25.0);
+  const PeopleFrame out = withFacilitator(now, &earlier);
+  ASSERT_EQ(out.people.size(), 3u);
+  EXPECT_EQ(out.frame_index, 7);
+  ASSERT_NE(out.facilitator(), nullptr);
+  EXPECT_DOUBLE_EQ(out.facilitator()->keypoints[0].x, 25.0);
+  int participants = 0;
+  for (const Person& p : out.people)
+    if (p.role == Role::kParticipant) {
+      ++participants;
+      EXPECT_DOUBLE_EQ(p.keypoints[0].x, p.id == 1 ? 10.0 : 30.0);
+    }
+  EXPECT_EQ(participants, 2);
+}
+
+TEST(PeopleFrame, WithFacilitatorAddsOneOrRemovesIt) {
+  PeopleFrame none;
+  none.people = {personAt(1, Role::kParticipant, 10.0)};
+  const Person human = personAt(0, Role::kFacilitator, 20.0);
+  const PeopleFrame added = withFacilitator(none, &human);
+  ASSERT_EQ(added.people.size(), 2u);
+  ASSERT_NE(added.facilitator(), nullptr);
+  EXPECT_DOUBLE_EQ(added.facilitator()->keypoints[0].x, 20.0);
+
+  const PeopleFrame removed = withFacilitator(added, nullptr);
+  ASSERT_EQ(removed.people.size(), 1u);
+  EXPECT_EQ(removed.facilitator(), nullptr);
+  // The facilitator may come from the frame itself.
+  const PeopleFrame same = withFacilitator(added, added.facilitator());
+  ASSERT_EQ(same.people.size(), 2u);
+  EXPECT_DOUBLE_EQ(same.facilitator()->keypoints[0].x, 20.0);
 }
 
 }  // namespace

@@ -8,21 +8,6 @@
 
 namespace diffusion_facilitator {
 
-namespace {
-
-// Frame `now`'s people with its facilitator replaced by frame `then`'s (none if `then` has none).
-PeopleFrame withFacilitatorOf(const DatasetFrames& frames, std::int64_t now, std::int64_t then) {
-  PeopleFrame out = frames.people(now);
-  out.people.erase(std::remove_if(out.people.begin(), out.people.end(),
-                                  [](const Person& p) { return p.role == Role::kFacilitator; }),
-                   out.people.end());
-  for (const Person& p : frames.people(then).people)
-    if (p.role == Role::kFacilitator) out.people.push_back(p);
-  return out;
-}
-
-}  // namespace
-
 void lagFacilitator(DatasetBatch& batch, const DatasetFrames& frames, const std::vector<std::int64_t>& segment_start,
                     const ObservationSpec& spec, const std::vector<int>& lags) {
   if (isImageConditioning(spec.conditioning))
@@ -45,8 +30,9 @@ void lagFacilitator(DatasetBatch& batch, const DatasetFrames& frames, const std:
     if (lag <= 0) continue;
     const std::vector<std::int64_t> history = historyFrames(t, start, spec);
     for (std::size_t h = 0; h < history.size(); ++h) {
+      const PeopleFrame then = frames.people(std::max(start, history[h] - lag));
       const std::vector<float> f =
-          keypointFrameFeatures(withFacilitatorOf(frames, history[h], std::max(start, history[h] - lag)), spec);
+          keypointFrameFeatures(withFacilitator(frames.people(history[h]), then.facilitator()), spec);
       std::copy(f.begin(), f.end(),
                 batch.features.begin() + static_cast<std::ptrdiff_t>(k * row_features + h * frame_dim));
     }

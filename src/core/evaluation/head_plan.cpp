@@ -30,16 +30,6 @@ std::optional<double> plannedPan(const Person& facilitator, const PeopleFrame& f
   return headPanOf(pose, EquirectGeometry(frame.image_width, frame.image_height), geometry);
 }
 
-// `frame` with the facilitator's keypoints replaced by `pose` (unchanged without a facilitator).
-PeopleFrame withFacilitatorPose(PeopleFrame frame, const Body25Pose& pose) {
-  for (Person& p : frame.people)
-    if (p.role == Role::kFacilitator) {
-      p.keypoints = pose;
-      break;
-    }
-  return frame;
-}
-
 }  // namespace
 
 std::string planHistoryName(PlanHistory history) {
@@ -78,7 +68,7 @@ std::vector<TurnHeadPlan> planHeadAtTurnOnsets(const Session& session, Facilitat
     ObservationHistory history(spec);
     for (std::int64_t i = onset - lookback; i <= onset; ++i)
       history.push(ObservedFrame{cv::Mat(), own_history == PlanHistory::kHeldAtOnset
-                                                ? withFacilitatorPose(session.keypoints(i), facilitator->keypoints)
+                                                ? withFacilitator(session.keypoints(i), facilitator)
                                                 : session.keypoints(i)});
     double sum = 0.0, decoy_sum = 0.0;
     int measured = 0;

@@ -1,5 +1,8 @@
 #include "diffusion_facilitator/core/pose/keypoint.h"
 
+#include <algorithm>
+#include <optional>
+
 #include "diffusion_facilitator/core/errors.h"
 
 namespace diffusion_facilitator {
@@ -33,6 +36,19 @@ const Person* PeopleFrame::facilitator() const {
   for (const Person& p : people)
     if (p.role == Role::kFacilitator) return &p;
   return nullptr;
+}
+
+PeopleFrame withFacilitator(PeopleFrame frame, const Person* facilitator) {
+  // Copied first: `facilitator` may point into `frame`'s own people.
+  const std::optional<Person> replacement = facilitator ? std::optional<Person>(*facilitator) : std::nullopt;
+  frame.people.erase(std::remove_if(frame.people.begin(), frame.people.end(),
+                                    [](const Person& p) { return p.role == Role::kFacilitator; }),
+                     frame.people.end());
+  if (replacement) {
+    frame.people.push_back(*replacement);
+    frame.people.back().role = Role::kFacilitator;
+  }
+  return frame;
 }
 
 }  // namespace diffusion_facilitator

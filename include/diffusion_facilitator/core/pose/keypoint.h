@@ -46,4 +46,8 @@ struct PeopleFrame {
   const Person* facilitator() const;
 };
 
+// `frame` with its facilitator replaced by `facilitator` (added where the frame has none), or with no
+// facilitator where `facilitator` is null. For observations that show the facilitator of another moment.
+PeopleFrame withFacilitator(PeopleFrame frame, const Person* facilitator);
+
 }  // namespace diffusion_facilitator
