@@ -122,6 +122,7 @@ evaluation:
   threads: 0
   inference: auto              # auto (the Eigen denoiser on the CPU where it applies) | eigen | libtorch
   guidance_scale: -1           # classifier-free guidance w instead of the checkpoint's; -1 keeps it
+  mean_scale: -1               # the factor on a model.mean_residual checkpoint's mean (0..1); -1 keeps 1
   # true: a control; every policy sees the observation of the row half the rows away (another moment, another
   # block), scored against the row's own future. A policy that uses what it sees gets worse.
   shuffled_observations: false

@@ -74,6 +74,8 @@ int evaluateModes(int argc, char** argv) {
         "classifier-free guidance w instead of the checkpoint's (needs one trained with model.condition_dropout > 0; "
         "-1: keep)",
         "-1"},
+       {"mean-scale",
+        "the factor on the regressed mean of a checkpoint trained with model.mean_residual (0..1; -1: keep 1)", "-1"},
        {"config", "simulator settings", shipped},
        {"set",
         "override a simulator setting (repeatable), e.g. --set style=musician --set duration_s=240 "
@@ -104,10 +106,13 @@ int evaluateModes(int argc, char** argv) {
   load.sampler = cli.get("sampler");
   load.extra_steps = static_cast<int>(cli.getInt("extra-steps"));
   load.guidance_scale = cli.getDouble("guidance-scale");
+  const double mean_scale = cli.getDouble("mean-scale");  // --checkpoint's only: the baseline may have no mean
   std::vector<std::unique_ptr<FacilitatorPolicy>> owned;
   for (const std::string& folder : {checkpoint, baseline}) {
     if (folder.empty()) continue;
-    owned.push_back(makeFacilitatorPolicy(folder, load));
+    PolicyLoadOptions options_here = load;
+    if (folder == checkpoint) options_here.mean_scale = mean_scale;
+    owned.push_back(makeFacilitatorPolicy(folder, options_here));
     std::cerr << "loaded " << describePolicy(*owned.back()) << "\n";
   }
   const ObservationSpec spec = owned.front()->spec();

@@ -97,7 +97,7 @@ int evaluatePolicy(int argc, char** argv) {
   config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
   const ConfigNode ev = config.child("evaluation");
   ev.rejectUnknownKeys({"split", "max_samples", "samples", "horizons_s", "bootstrap_resamples", "seed", "device",
-                        "threads", "sampler", "extra_steps", "ddim_steps", "guidance_scale", "inference",
+                        "threads", "sampler", "extra_steps", "ddim_steps", "guidance_scale", "mean_scale", "inference",
                         "shuffled_observations"});
   EvaluationOptions options;
   options.split = ev.getChoice("split", {"eval", "all"}, "eval") == "all" ? DatasetSplit::kAll : DatasetSplit::kEval;
@@ -122,11 +122,15 @@ int evaluatePolicy(int argc, char** argv) {
   load.extra_steps = static_cast<int>(ev.getInt("extra_steps", -1, -1, 1000));
   load.ddim_steps = static_cast<int>(ev.getInt("ddim_steps", -1, -1, 10000));
   load.guidance_scale = ev.getDouble("guidance_scale", -1.0, -1.0, 100.0);
+  // The learned policy's only: the --baseline checkpoint (an MSE model) has no mean to scale.
+  const double mean_scale = ev.getDouble("mean_scale", -1.0, -1.0, 1.0);
 
   std::vector<std::unique_ptr<FacilitatorPolicy>> owned;
   for (const std::string& folder : {checkpoint, baseline}) {
     if (folder.empty()) continue;
-    auto p = makeFacilitatorPolicy(folder, load);
+    PolicyLoadOptions options_here = load;
+    if (folder == checkpoint) options_here.mean_scale = mean_scale;
+    auto p = makeFacilitatorPolicy(folder, options_here);
     std::cerr << "loaded " << describePolicy(*p) << "\n";
     owned.push_back(std::move(p));
   }

@@ -278,6 +278,8 @@ int rolloutPolicy(int argc, char** argv) {
         "classifier-free guidance w instead of the checkpoint's (needs one trained with model.condition_dropout > 0; "
         "-1: keep)",
         "-1"},
+       {"mean-scale",
+        "the factor on the regressed mean of a checkpoint trained with model.mean_residual (0..1; -1: keep 1)", "-1"},
        {"metrics", "also write the printed figures to this CSV file (policy,who,metric,state,mean,low,high,count)", ""},
        {"baseline",
         "drive the robot with a simple policy instead of the checkpoint's: random_chunk, constant_velocity or "
@@ -330,6 +332,7 @@ int rolloutPolicy(int argc, char** argv) {
   load.inference = checkInferenceName(cli.get("inference"), "option --inference");
   load.sampler = cli.get("sampler");
   load.guidance_scale = cli.getDouble("guidance-scale");
+  load.mean_scale = cli.getDouble("mean-scale");
   std::unique_ptr<FacilitatorPolicy> policy;
   if (baseline.empty()) {
     policy = makeFacilitatorPolicy(checkpoint, load);

@@ -31,6 +31,9 @@ PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   // ~guidance_scale: classifier-free guidance w instead of the checkpoint's (negative keeps it); see
   // PolicyLoadOptions::guidance_scale.
   load.guidance_scale = private_nh.param("guidance_scale", -1.0);
+  // ~mean_scale: the factor on a model.mean_residual checkpoint's regressed mean (0..1; negative keeps 1); see
+  // PolicyLoadOptions::mean_scale.
+  load.mean_scale = private_nh.param("mean_scale", -1.0);
   policy_ = makeFacilitatorPolicy(checkpoint, load, conditioning);
   ROS_INFO("policy_node: checkpoint %s, %s conditioning, %zu joints, %s", checkpoint.c_str(),
            conditioningName(policy_->conditioning()).c_str(), policy_->joints().size(), policy_->name().c_str());

@@ -255,6 +255,13 @@ TEST(EigenDenoiser, EverySamplerAndOptionAgreesWithLibtorch) {
          c.mean_residual_joints = "head";
          c.configureFor(specFor(Conditioning::kKeypoints, /*horizon=*/8));
        }},
+      {"mean_residual head mean_scale 0.5",
+       [](PolicyNetworkConfig& c) {
+         c.mean_residual = true;
+         c.mean_residual_joints = "head";
+         c.mean_scale = 0.5;
+         c.configureFor(specFor(Conditioning::kKeypoints, /*horizon=*/8));
+       }},
       {"ddim guidance 0.5 prediction sample",
        [](PolicyNetworkConfig& c) {
          c.sampler.kind = SamplerKind::kDdim;

@@ -201,6 +201,20 @@ TEST(LearningModel, MeanResidualAddsTheMeanHeadsOutputToTheSampledResidual) {
   const torch::Tensor expected = ddpmReverseStep(net->schedule(), initial, eps, 1, torch::Tensor()) + mean;
   EXPECT_LT((net->predict(obs, initial, no_noise) - expected).abs().max().item<double>(), 1e-5);
   EXPECT_EQ(net->networkCalls(), 1);
+
+  // mean_scale: the same weights, the mean added back times the factor (0: the residual alone).
+  for (double scale : {0.0, 0.25}) {
+    PolicyNetworkConfig scaled = c;
+    scaled.mean_scale = scale;
+    PolicyNetwork copy(scaled);
+    copy->eval();
+    const auto from = net->named_parameters(), to = copy->named_parameters();
+    for (const auto& p : from) to[p.key()].copy_(p.value());
+    const torch::Tensor expected_scaled =
+        ddpmReverseStep(net->schedule(), initial, eps, 1, torch::Tensor()) + scale * mean;
+    EXPECT_LT((copy->predict(obs, initial, no_noise) - expected_scaled).abs().max().item<double>(), 1e-5)
+        << "mean_scale " << scale;
+  }
 }
 
 TEST(LearningModel, MeanResidualLearnsTheConditionalMeanAndTheSpreadAroundIt) {

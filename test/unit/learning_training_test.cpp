@@ -564,6 +564,53 @@ TEST(LearningTraining, GuidanceScaleIsChosenAtLoadForACheckpointTrainedForIt) {
   EXPECT_NO_THROW(DiffusionPolicy::load(plain, guided));
 }
 
+TEST(LearningTraining, MeanScaleIsChosenAtLoadForACheckpointWithAMean) {
+  // rollout_policy --mean-scale and policy_node ~mean_scale shrink a trained mean without retraining: the
+  // same noise gives the residual plus the factor times the mean, on both inference paths.
+  const DatasetReader reader(fixture().dataset);
+  const auto trainWithMean = [&](const std::string& folder, bool mean) {
+    fs::remove_all(folder);
+    PolicyNetworkConfig model = tinyModel();
+    model.mean_residual = mean;
+    Trainer trainer(reader, model, quickOptions(1), folder, "model:\n  kind: test\n");
+    std::ostringstream log;
+    trainer.run(false, &log);
+  };
+  const std::string folder = fixture().dir + "/mean_scale";
+  trainWithMean(folder, true);
+  const PolicyObservation obs = observationAt(Session::open(fixture().session), 10);
+  const auto firstChunk = [&](double scale) {
+    PolicyLoadOptions options;
+    options.seed = 3;
+    options.mean_scale = scale;
+    return DiffusionPolicy::load(folder, options)->predict(obs);
+  };
+  const PolicyPrediction kept = firstChunk(-1.0), one = firstChunk(1.0), half = firstChunk(0.5), none = firstChunk(0.0);
+  EXPECT_TRUE(one.dx.isApprox(kept.dx) && one.dy.isApprox(kept.dy));
+  // Linear in the factor: half way between the residual alone and the model as trained (pixels, float).
+  EXPECT_LT((half.dx - 0.5 * (none.dx + one.dx)).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((half.dy - 0.5 * (none.dy + one.dy)).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_GT((none.dx - one.dx).cwiseAbs().maxCoeff(), 1e-4);
+  PolicyLoadOptions scaled;
+  scaled.mean_scale = 0.5;
+  EXPECT_NE(DiffusionPolicy::load(folder, scaled)->description().find("mean x 0.5"), std::string::npos);
+  scaled.mean_scale = 1.5;
+  EXPECT_THROW(DiffusionPolicy::load(folder, scaled), ConfigError);
+  // A checkpoint without a mean has nothing to scale: refused, naming it; 1 still loads.
+  const std::string plain = fixture().dir + "/no_mean";
+  trainWithMean(plain, false);
+  scaled.mean_scale = 0.5;
+  try {
+    DiffusionPolicy::load(plain, scaled);
+    ADD_FAILURE() << "mean_scale on a checkpoint without a mean was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(plain), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("mean_residual"), std::string::npos) << e.what();
+  }
+  scaled.mean_scale = 1.0;
+  EXPECT_NO_THROW(DiffusionPolicy::load(plain, scaled));
+}
+
 TEST(LearningTraining, AsinhActionTransformShowsTheNetworkTheCompandedChunkAndInvertsIt) {
   // model.action_transform asinh: the network trains on asinh of the standardised chunk, and a policy's
   // samples are turned back by sinh, so a 10-std reach is asinh(10) = 3.0 (inside clip_sample 3) and the

@@ -267,7 +267,10 @@ void EigenDenoiser::readNetwork(PolicyNetworkImpl& network) {
     mean_bias1_ = toFloat(first.b);
     mean_weight2_ = toFloat(second.w);
     mean_bias2_ = toFloat(second.b);
-    // mean_residual_joints head: the entries left out are 0, as rows of zeros.
+    // mean_scale multiplies the mean's output layer; mean_residual_joints head: the entries left out are 0,
+    // as rows of zeros.
+    mean_weight2_ *= static_cast<float>(config.mean_scale);
+    mean_bias2_ *= static_cast<float>(config.mean_scale);
     const std::vector<float>& entries = config.mean_entries;
     if (!entries.empty()) {
       if (static_cast<int64_t>(entries.size()) != mean_bias2_.size())

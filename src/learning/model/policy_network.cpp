@@ -358,7 +358,7 @@ torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const
     return (a - std::sqrt(ab) * out) / std::sqrt(1.0 - ab);
   };
   torch::Tensor sampled = sample(schedule_, denoiser, initial, step_noise, config_.sampler);
-  return config_.mean_residual ? sampled + conditionalMean(token) : sampled;
+  return config_.mean_residual ? sampled + config_.mean_scale * conditionalMean(token) : sampled;
 }
 
 int PolicyNetworkImpl::networkCalls() const {

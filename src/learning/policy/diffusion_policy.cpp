@@ -106,6 +106,14 @@ std::unique_ptr<DiffusionPolicy> DiffusionPolicy::load(const std::string& folder
     config.guidance_scale = options.guidance_scale;
     config.checkGuidance(folder + ": the requested model");
   }
+  if (options.mean_scale >= 0.0) {
+    if (options.mean_scale > 1.0)
+      throw ConfigError("mean_scale must be in 0..1 (negative keeps 1), got " + std::to_string(options.mean_scale));
+    if (!config.mean_residual && options.mean_scale != 1.0)
+      throw ConfigError(folder + ": mean_scale " + std::to_string(options.mean_scale) +
+                        " needs a checkpoint trained with model.mean_residual: true (this one has no mean)");
+    config.mean_scale = options.mean_scale;
+  }
   m.network = PolicyNetwork(config);
   loadCheckpointWeights(folder, m.info, m.network);
   m.network->to(m.device);
@@ -148,6 +156,7 @@ std::string DiffusionPolicy::description() const {
     << ", attention " << i.model.attention_dim << "x" << i.model.heads << " heads, ";
   const PolicyNetworkConfig& run = impl_->network->config();
   if (run.guided()) s << "classifier-free guidance w = " << run.guidance_scale << ", ";
+  if (run.mean_residual && run.mean_scale != 1.0) s << "mean x " << run.mean_scale << ", ";
   if (i.model.kind == PolicyKind::kDiffusion) s << samplerKindName(run.sampler.kind) << " with ";
   s << networkCallsPerDecision() << " network call(s) a decision on " << inferenceName() << ", " << i.epochs_done
     << " epochs) from " << impl_->folder;

@@ -86,6 +86,13 @@ struct PolicyNetworkConfig {
   // choice of a side that the spread averages away, is regressed. With all, the mean policy's wrist rested
   // in 80-99% of the closed loop's frames (docs/experiment.md, "A mean for the head").
   std::string mean_residual_joints = "all";
+  // With mean_residual: the factor on the mean added back at sampling (1: the model as trained; 0: the
+  // residual alone). Set at load time (PolicyLoadOptions::mean_scale), not read from `model:` nor saved: the
+  // mean head is trained the same whatever it is. Why: a regressed mean that is confidently wrong moves every
+  // sample alike, and the head's mean made the closed-loop head follow the speaker while costing the open
+  // loop's best and mean of 20 (docs/experiment.md, "Which ingredient does what"); a factor below 1 shrinks
+  // it toward no motion and keeps its sign, the side to turn to.
+  double mean_scale = 1.0;
 
   // Derived from the observation spec (configureFor), not configured.
   int64_t action_dim = 0;

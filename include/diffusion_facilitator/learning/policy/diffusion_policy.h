@@ -29,7 +29,11 @@ struct PolicyLoadOptions {
   // checkpoint's; negative keeps it. 1 is the plain conditional model; another value needs a diffusion
   // checkpoint trained with model.condition_dropout > 0 (a ConfigError otherwise) and doubles the calls.
   double guidance_scale = -1.0;
-  int threads = 0;       // 0 keeps libtorch's default
+  // The factor on the regressed mean of a model.mean_residual checkpoint (PolicyNetworkConfig::mean_scale,
+  // 0..1); negative keeps 1, the model as trained. Another value on a checkpoint without a mean is a
+  // ConfigError.
+  double mean_scale = -1.0;
+  int threads = 0;  // 0 keeps libtorch's default
   // Which implementation runs the denoiser at decision time: "auto" (the Eigen path of eigen_denoiser.h on
   // the CPU when the checkpoint allows it, about twice as fast at the compact size; libtorch otherwise),
   // "eigen" (an error if it cannot) or "libtorch". Both give the same actions up to float rounding.
