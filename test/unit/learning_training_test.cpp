@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <regex>
 #include <sstream>
@@ -497,6 +498,17 @@ void expectBothInferencePathsAgree(const std::string& folder, const std::vector<
     }
   }
 }
+
+// One epoch of the tiny model, changed by `adjust`, into a fresh `folder`.
+void trainTinyModel(const std::string& folder, const std::function<void(PolicyNetworkConfig&)>& adjust) {
+  fs::remove_all(folder);
+  const DatasetReader reader(fixture().dataset);
+  PolicyNetworkConfig model = tinyModel();
+  adjust(model);
+  Trainer trainer(reader, model, quickOptions(1), folder, "model:\n  kind: test\n");
+  std::ostringstream log;
+  trainer.run(false, &log);
+}
 }  // namespace
 
 TEST(LearningTraining, EigenAndLibtorchInferenceGiveTheSameActions) {
@@ -515,14 +527,8 @@ TEST(LearningTraining, EigenAndLibtorchInferenceGiveTheSameActions) {
 TEST(LearningTraining, GuidanceScaleIsChosenAtLoadForACheckpointTrainedForIt) {
   // A network trained with model.condition_dropout knows the null observation, so a caller (rollout_policy
   // --guidance-scale, policy_node ~guidance_scale) guides it at any w without editing checkpoint.yaml.
-  const DatasetReader reader(fixture().dataset);
-  const auto trainWithDropout = [&](const std::string& folder, double dropout) {
-    fs::remove_all(folder);
-    PolicyNetworkConfig model = tinyModel();
-    model.condition_dropout = dropout;
-    Trainer trainer(reader, model, quickOptions(1), folder, "model:\n  kind: test\n");
-    std::ostringstream log;
-    trainer.run(false, &log);
+  const auto trainWithDropout = [](const std::string& folder, double dropout) {
+    trainTinyModel(folder, [&](PolicyNetworkConfig& model) { model.condition_dropout = dropout; });
   };
   const std::string folder = fixture().dir + "/guidance";
   trainWithDropout(folder, 0.2);
@@ -567,14 +573,8 @@ TEST(LearningTraining, GuidanceScaleIsChosenAtLoadForACheckpointTrainedForIt) {
 TEST(LearningTraining, MeanScaleIsChosenAtLoadForACheckpointWithAMean) {
   // rollout_policy --mean-scale and policy_node ~mean_scale shrink a trained mean without retraining: the
   // same noise gives the residual plus the factor times the mean, on both inference paths.
-  const DatasetReader reader(fixture().dataset);
-  const auto trainWithMean = [&](const std::string& folder, bool mean) {
-    fs::remove_all(folder);
-    PolicyNetworkConfig model = tinyModel();
-    model.mean_residual = mean;
-    Trainer trainer(reader, model, quickOptions(1), folder, "model:\n  kind: test\n");
-    std::ostringstream log;
-    trainer.run(false, &log);
+  const auto trainWithMean = [](const std::string& folder, bool mean) {
+    trainTinyModel(folder, [&](PolicyNetworkConfig& model) { model.mean_residual = mean; });
   };
   const std::string folder = fixture().dir + "/mean_scale";
   trainWithMean(folder, true);
