@@ -109,6 +109,9 @@ training:
   # not begun, as a robot must. Keypoints conditioning only (docs/learning.md, section 3).
   facilitator_lag_share: 0
   facilitator_max_lag_frames: 9
+  # all | lagged: which rows train a model.mean_residual network's mean head. lagged: only the rows drawn
+  # late (their target is the catch-up a robot needs); it needs facilitator_lag_share > 0 (docs/learning.md).
+  mean_loss_rows: all
   progress_interval_s: 0.5
 
 evaluation:

@@ -43,7 +43,8 @@ TEST_F(FacilitatorLagTest, ALaggedRowShowsTheEarlierFacilitatorAndItsFutureFromT
   const std::int64_t t = 300, lag = 6;
   DatasetBatch lagged = reader_->read({t, t + 1});
   const DatasetBatch as_read = lagged;
-  lagFacilitator(lagged, reader_->frames(), starts(), spec(), {static_cast<int>(lag), 0});
+  EXPECT_EQ(lagFacilitator(lagged, reader_->frames(), starts(), spec(), {static_cast<int>(lag), 0}),
+            (std::vector<int>{static_cast<int>(lag), 0}));
   const DatasetBatch earlier = reader_->read({t - lag});
 
   const auto frame_dim = static_cast<std::size_t>(keypointFrameFeatureDim(spec()));
@@ -91,7 +92,8 @@ TEST_F(FacilitatorLagTest, TheLagStopsAtTheSegmentsStartAndBadArgumentsAreErrors
   // Frame 2 can lag 2 frames at most: lag 9 is lag 2; frame 0 cannot lag at all.
   DatasetBatch clamped = reader_->read({2, 0});
   const DatasetBatch first = clamped;
-  lagFacilitator(clamped, reader_->frames(), starts(), spec(), {9, 9});
+  // The lags applied are returned (the trainer marks the lagged rows with them).
+  EXPECT_EQ(lagFacilitator(clamped, reader_->frames(), starts(), spec(), {9, 9}), (std::vector<int>{2, 0}));
   DatasetBatch two = reader_->read({2});
   lagFacilitator(two, reader_->frames(), starts(), spec(), {2});
   const auto row_actions = static_cast<std::ptrdiff_t>(spec().actionDim());

@@ -260,6 +260,41 @@ TEST(LearningModel, MeanResidualLearnsTheConditionalMeanAndTheSpreadAroundIt) {
   }
 }
 
+TEST(LearningModel, MeanRowsKeepTheMeanHeadsLossToTheRowsMarked) {
+  // training.mean_loss_rows lagged passes the lagged rows as mean_rows: the mean head learns from them only,
+  // the diffusion from every row.
+  const int64_t dim = 4, features = 3, batch = 8;
+  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, dim);
+  c.keypoint_features = features;
+  c.mean_residual = true;
+  PolicyNetwork net(c);
+  net->train();
+  const torch::Tensor obs = torch::randn({batch, features}), actions = torch::randn({batch, dim});
+  const torch::Tensor mask = torch::ones({batch, dim});
+  auto meanHeadGradient = [&](const torch::Tensor& mean_rows) {
+    net->zero_grad();
+    torch::manual_seed(5);
+    const torch::Tensor loss = net->loss(obs, actions, mask, {}, {}, mean_rows);
+    loss.backward();
+    double sum = 0.0;
+    for (const auto& p : net->meanHead()->parameters()) sum += p.grad().abs().sum().item<double>();
+    return std::make_pair(loss.item<double>(), sum);
+  };
+  const auto every = meanHeadGradient({});
+  EXPECT_GT(every.second, 0.0);
+  const auto all_marked = meanHeadGradient(torch::ones({batch}));
+  EXPECT_DOUBLE_EQ(all_marked.first, every.first);
+  EXPECT_DOUBLE_EQ(all_marked.second, every.second);
+  // No row marked: the mean head gets no gradient, though the loss still trains the denoiser.
+  EXPECT_EQ(meanHeadGradient(torch::zeros({batch})).second, 0.0);
+  // Some rows marked: the mean head's loss is that of those rows alone.
+  const torch::Tensor first_half = torch::cat({torch::ones({batch / 2}), torch::zeros({batch / 2})});
+  const double half_gradient = meanHeadGradient(first_half).second;
+  EXPECT_GT(half_gradient, 0.0);
+  EXPECT_NE(half_gradient, every.second);
+  EXPECT_THROW(net->loss(obs, actions, mask, {}, {}, torch::ones({batch + 1})), c10::Error);
+}
+
 TEST(LearningModel, ConditionDropoutTrainsSomeRowsOnTheNullObservation) {
   // With every row dropped the loss cannot depend on the observation; with none it does.
   PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 6);

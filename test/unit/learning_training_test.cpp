@@ -813,6 +813,31 @@ TEST(LearningTraining, TheFacilitatorAugmentationsTrainOnKeypointsAndAreErrorsFo
   EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("facilitator_max_lag_frames: 0")), ConfigError);
 }
 
+TEST(LearningTraining, TheMeanLearnsOnTheLaggedRowsOnlyWhenAskedAndNeedsTheLagAndTheMean) {
+  // training.mean_loss_rows lagged: the mean head's loss counts the rows the lag drew late. Without the lag or
+  // without a mean head there is nothing to keep it to, so it is refused before anything is written.
+  const DatasetReader keypoints(keypointsDataset());
+  PolicyNetworkConfig with_mean = tinyModel();
+  with_mean.mean_residual = true;
+  TrainerOptions options = quickOptions(1);
+  options.mean_loss_rows = "lagged";
+  const std::string refused = fixture().dir + "/mean_lagged_refused";
+  fs::remove_all(refused);
+  EXPECT_THROW(Trainer(keypoints, with_mean, options, refused, "").run(false, nullptr), ConfigError);
+  options.facilitator_lag_share = 0.5;
+  options.facilitator_max_lag_frames = 3;
+  EXPECT_THROW(Trainer(keypoints, tinyModel(), options, refused, "").run(false, nullptr), ConfigError);
+  EXPECT_FALSE(hasCheckpoint(refused));
+  const std::string folder = fixture().dir + "/mean_lagged";
+  fs::remove_all(folder);
+  const TrainingResult r = Trainer(keypoints, with_mean, options, folder, "").run(false, nullptr);
+  EXPECT_EQ(r.epochs_done, 1);
+  EXPECT_TRUE(std::isfinite(r.epoch_losses.back()));
+  EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("mean_loss_rows: lagged")).mean_loss_rows, "lagged");
+  EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("epochs: 2")).mean_loss_rows, "all");
+  EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("mean_loss_rows: moving")), ConfigError);
+}
+
 TEST(LearningTraining, TooSmallDatasetIsAnError) {
   const std::string dir = fixture().dir + "/small";
   test_session::Options so;

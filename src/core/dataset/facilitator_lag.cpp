@@ -8,8 +8,9 @@
 
 namespace diffusion_facilitator {
 
-void lagFacilitator(DatasetBatch& batch, const DatasetFrames& frames, const std::vector<std::int64_t>& segment_start,
-                    const ObservationSpec& spec, const std::vector<int>& lags) {
+std::vector<int> lagFacilitator(DatasetBatch& batch, const DatasetFrames& frames,
+                                const std::vector<std::int64_t>& segment_start, const ObservationSpec& spec,
+                                const std::vector<int>& lags) {
   if (isImageConditioning(spec.conditioning))
     throw InputError("the facilitator lag needs the keypoints conditioning, not " +
                      conditioningName(spec.conditioning));
@@ -22,12 +23,14 @@ void lagFacilitator(DatasetBatch& batch, const DatasetFrames& frames, const std:
   const auto row_valid = row_actions / 2;
   std::vector<float> values;
   std::vector<std::uint8_t> mask;
+  std::vector<int> applied(lags.size(), 0);
   for (std::size_t k = 0; k < lags.size(); ++k) {
     if (lags[k] < 0) throw InputError("the facilitator lag must be 0 or more frames, got " + std::to_string(lags[k]));
     const std::int64_t t = batch.samples[k];
     const std::int64_t start = segment_start[static_cast<std::size_t>(t)];
     const std::int64_t lag = std::min<std::int64_t>(lags[k], t - start);
     if (lag <= 0) continue;
+    applied[k] = static_cast<int>(lag);
     const std::vector<std::int64_t> history = historyFrames(t, start, spec);
     for (std::size_t h = 0; h < history.size(); ++h) {
       const PeopleFrame then = frames.people(std::max(start, history[h] - lag));
@@ -44,6 +47,7 @@ void lagFacilitator(DatasetBatch& batch, const DatasetFrames& frames, const std:
     std::copy(mask.begin() + static_cast<std::ptrdiff_t>(skip), mask.end(),
               batch.action_valid.begin() + static_cast<std::ptrdiff_t>(k * row_valid));
   }
+  return applied;
 }
 
 }  // namespace diffusion_facilitator

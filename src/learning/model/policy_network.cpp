@@ -278,7 +278,7 @@ torch::Tensor PolicyNetworkImpl::auxiliaryLogits(const torch::Tensor& observatio
 
 torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const torch::Tensor& actions,
                                       const torch::Tensor& mask, const torch::Tensor& labels,
-                                      const torch::Tensor& positive_weight) {
+                                      const torch::Tensor& positive_weight, const torch::Tensor& mean_rows) {
   TORCH_CHECK(actions.dim() == 2 && actions.size(1) == config_.action_dim && mask.sizes() == actions.sizes(),
               "actions and mask must be [batch, ", config_.action_dim, "], got ", actions.sizes(), " and ",
               mask.sizes());
@@ -308,7 +308,13 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
   torch::Tensor mean_loss = torch::zeros({}, actions.options());
   if (config_.mean_residual) {
     const torch::Tensor mean = conditionalMean(seen_token);
-    mean_loss = maskedMse(mean, actions, mean_entries_.defined() ? mask * mean_entries_ : mask);
+    torch::Tensor mean_mask = mean_entries_.defined() ? mask * mean_entries_ : mask;
+    if (mean_rows.defined()) {
+      TORCH_CHECK(mean_rows.dim() == 1 && mean_rows.size(0) == batch, "mean_rows must be [", batch, "], got ",
+                  mean_rows.sizes());
+      mean_mask = mean_mask * mean_rows.to(mask.options()).unsqueeze(1);
+    }
+    mean_loss = maskedMse(mean, actions, mean_mask);
     target = (actions - mean.detach()) * mask;
   }
   const int T = schedule_.steps();

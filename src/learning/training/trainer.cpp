@@ -67,6 +67,7 @@ const FieldTable<TrainerOptions>& trainerFields() {
           .number("own_motion_dropout", &O::own_motion_dropout, 0.0, 1.0)
           .number("facilitator_lag_share", &O::facilitator_lag_share, 0.0, 1.0)
           .integer<int>("facilitator_max_lag_frames", &O::facilitator_max_lag_frames, 1, 300)
+          .text("mean_loss_rows", &O::mean_loss_rows, {"all", "lagged"})
           .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
   return table;
 }
@@ -140,6 +141,11 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   if (options_.facilitator_lag_share > 0.0 && meta.spec.conditioning != Conditioning::kKeypoints)
     throw ConfigError("training.facilitator_lag_share needs the keypoints conditioning (" + dataset_.path() + " has " +
                       conditioningName(meta.spec.conditioning) + ")");
+  if (options_.mean_loss_rows == "lagged" && (options_.facilitator_lag_share <= 0.0 || !model.mean_residual))
+    throw ConfigError(
+        "training.mean_loss_rows lagged needs training.facilitator_lag_share > 0 and "
+        "model.mean_residual true (the lag share is " +
+        std::to_string(options_.facilitator_lag_share) + ")");
   if (options_.own_motion_dropout > 0.0 &&
       (meta.spec.conditioning != Conditioning::kKeypoints || meta.spec.history < 2))
     throw ConfigError("training.own_motion_dropout needs the keypoints conditioning and a history of 2 or more (" +
@@ -293,12 +299,18 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
       const std::vector<std::int64_t> rows(epoch_rows.begin() + static_cast<std::ptrdiff_t>(begin),
                                            epoch_rows.begin() + static_cast<std::ptrdiff_t>(end));
       DatasetBatch read = dataset_.read(rows);
+      torch::Tensor mean_rows;  // undefined: the mean head learns on every row
       if (options_.facilitator_lag_share > 0.0) {
         std::vector<int> lags(rows.size(), 0);
         for (int& lag : lags)
           if (std::uniform_real_distribution<double>(0.0, 1.0)(lag_rng) < options_.facilitator_lag_share)
             lag = std::uniform_int_distribution<int>(1, options_.facilitator_max_lag_frames)(lag_rng);
-        lagFacilitator(read, dataset_.frames(), segment_start, meta.spec, lags);
+        const std::vector<int> applied = lagFacilitator(read, dataset_.frames(), segment_start, meta.spec, lags);
+        if (options_.mean_loss_rows == "lagged") {
+          std::vector<float> lagged(applied.size());
+          for (std::size_t k = 0; k < applied.size(); ++k) lagged[k] = applied[k] > 0 ? 1.0f : 0.0f;
+          mean_rows = torch::tensor(lagged).to(device);
+        }
       }
       const BatchTensors t = normalizer.toTensors(read, device);
       optimizer.zero_grad();
@@ -308,7 +320,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
           options_.own_motion_dropout > 0.0
               ? dropOwnMotion(t.observation, meta.spec.history, options_.own_motion_dropout)
               : t.observation;
-      torch::Tensor loss = network->loss(observation, t.actions, t.mask, row_labels, positive_weight);
+      torch::Tensor loss = network->loss(observation, t.actions, t.mask, row_labels, positive_weight, mean_rows);
       const double value = loss.item<double>();
       if (!std::isfinite(value))
         throw InputError("training loss became " + std::to_string(value) + " at epoch " + std::to_string(epoch + 1) +

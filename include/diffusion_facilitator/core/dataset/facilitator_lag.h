@@ -17,9 +17,11 @@ namespace diffusion_facilitator {
 
 // Rewrites row k of `batch` (read by DatasetReader::read for the keypoints conditioning) as its lagged copy for
 // `lags[k]` > 0 frames, the lag shortened so frame t - lag stays in t's segment (`segment_start`:
-// segmentStarts(frames)); a row whose lag is 0 after that is left as read. Throws InputError for an image
-// conditioning (there is no facilitator slot to lag), a lag list of another length, or a negative lag.
-void lagFacilitator(DatasetBatch& batch, const DatasetFrames& frames, const std::vector<std::int64_t>& segment_start,
-                    const ObservationSpec& spec, const std::vector<int>& lags);
+// segmentStarts(frames)); a row whose lag is 0 after that is left as read. Returns the lag applied to each row
+// (after the shortening). Throws InputError for an image conditioning (there is no facilitator slot to lag), a
+// lag list of another length, or a negative lag.
+std::vector<int> lagFacilitator(DatasetBatch& batch, const DatasetFrames& frames,
+                                const std::vector<std::int64_t>& segment_start, const ObservationSpec& spec,
+                                const std::vector<int>& lags);
 
 }  // namespace diffusion_facilitator

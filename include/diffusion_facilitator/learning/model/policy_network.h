@@ -136,9 +136,11 @@ class PolicyNetworkImpl : public torch::nn::Module {
   // binary cross-entropy times auxiliary_weight, on the observation as seen (before condition_dropout), each
   // label's positives weighted by `positive_weight` [kSpeakingStateLabels] when given (a rare label's
   // negatives over positives, so the head does not learn to say no). Labels are required then and ignored
-  // otherwise.
+  // otherwise. With mean_residual, `mean_rows` [B] (1 / 0), when given, keeps the mean head's loss to the rows
+  // marked 1 (TrainerOptions::mean_loss_rows); the diffusion loss still counts every row.
   torch::Tensor loss(const torch::Tensor& observation, const torch::Tensor& actions, const torch::Tensor& mask,
-                     const torch::Tensor& labels = {}, const torch::Tensor& positive_weight = {});
+                     const torch::Tensor& labels = {}, const torch::Tensor& positive_weight = {},
+                     const torch::Tensor& mean_rows = {});
   // The auxiliary head's logits [B, kSpeakingStateLabels]. Throws c10::Error for a network without the head.
   torch::Tensor auxiliaryLogits(const torch::Tensor& observation);
   // mean_residual only: the mean head's estimate of the chunk's conditional mean [B, D] for observation

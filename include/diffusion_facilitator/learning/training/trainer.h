@@ -50,6 +50,11 @@ struct TrainerOptions {
   // the policy learns to catch up with a turn it has not begun, as a robot must. Keypoints conditioning only.
   double facilitator_lag_share = 0.0;
   int facilitator_max_lag_frames = 9;
+  // Which rows train a model.mean_residual network's mean head: "all", or "lagged" (only the rows the
+  // facilitator lag drew late). On the unlagged rows the human's head is already on the speaker, and a mean
+  // regressed there is mostly noise it fits; on the lagged rows it is the catch-up a robot needs. "lagged"
+  // needs facilitator_lag_share > 0 and model.mean_residual.
+  std::string mean_loss_rows = "all";
   double progress_interval_s = 0.5;
 
   // Reads the `training:` section; unknown keys are errors.
