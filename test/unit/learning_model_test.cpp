@@ -295,6 +295,55 @@ TEST(LearningModel, MeanRowsKeepTheMeanHeadsLossToTheRowsMarked) {
   EXPECT_THROW(net->loss(obs, actions, mask, {}, {}, torch::ones({batch + 1})), c10::Error);
 }
 
+TEST(LearningModel, MeanDetachedKeepsTheMeansLossOutOfTheSharedEmbedding) {
+  // model.mean_detached: the mean head reads the observation token without its gradient, so every parameter
+  // but the mean head's gets the gradient it would get were the mean's loss left out (mean_rows all 0).
+  const int64_t dim = 4, features = 3, batch = 8;
+  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, dim);
+  c.keypoint_features = features;
+  c.mean_residual = true;
+  const torch::Tensor obs = torch::randn({batch, features}), actions = torch::randn({batch, dim});
+  const torch::Tensor mask = torch::ones({batch, dim});
+  // The gradients of every parameter outside the mean head, and the mean head's summed, after one loss.
+  auto gradients = [&](bool detached, const torch::Tensor& mean_rows) {
+    PolicyNetworkConfig config = c;
+    config.mean_detached = detached;
+    torch::manual_seed(3);
+    PolicyNetwork net(config);
+    net->train();
+    torch::manual_seed(5);
+    net->loss(obs, actions, mask, {}, {}, mean_rows).backward();
+    std::vector<torch::Tensor> shared;
+    double mean_head = 0.0;
+    for (const auto& p : net->named_parameters()) {
+      if (!p.value().grad().defined()) continue;
+      if (p.key().rfind("mean_head", 0) == 0)
+        mean_head += p.value().grad().abs().sum().item<double>();
+      else
+        shared.push_back(p.value().grad().clone());
+    }
+    return std::make_pair(shared, mean_head);
+  };
+  const auto without_mean_loss = gradients(false, torch::zeros({batch}));
+  const auto attached = gradients(false, {});
+  const auto detached = gradients(true, {});
+  ASSERT_EQ(detached.first.size(), without_mean_loss.first.size());
+  bool attached_differs = false;
+  for (std::size_t i = 0; i < detached.first.size(); ++i) {
+    EXPECT_TRUE(torch::allclose(detached.first[i], without_mean_loss.first[i], 1e-5, 1e-7)) << "parameter " << i;
+    attached_differs = attached_differs || !torch::allclose(attached.first[i], without_mean_loss.first[i], 1e-5, 1e-7);
+  }
+  EXPECT_TRUE(attached_differs) << "the mean's loss should reach the shared embedding when not detached";
+  EXPECT_GT(detached.second, 0.0) << "the detached mean head must still learn";
+  // The key round-trips and needs the mean.
+  EXPECT_TRUE(PolicyNetworkConfig::fromConfig(
+                  ConfigNode::fromString(PolicyNetworkConfig::fromConfig(
+                                             ConfigNode::fromString("mean_residual: true\nmean_detached: true\n"))
+                                             .toYaml()))
+                  .mean_detached);
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("mean_detached: true\n")), ConfigError);
+}
+
 TEST(LearningModel, ConditionDropoutTrainsSomeRowsOnTheNullObservation) {
   // With every row dropped the loss cannot depend on the observation; with none it does.
   PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 6);

@@ -51,7 +51,8 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
                        "action_transform",
                        "auxiliary_weight",
                        "mean_residual",
-                       "mean_residual_joints"});
+                       "mean_residual_joints",
+                       "mean_detached"});
   PolicyNetworkConfig c;
   c.kind = parsePolicyKind(m.getChoice("kind", {"diffusion", "mse"}, "diffusion"));
   c.encoder.stem_channels(m.getInt("encoder_stem_channels", 16, 1, 1024));
@@ -96,6 +97,8 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.mean_residual_joints = m.getChoice("mean_residual_joints", {"all", "head"}, "all");
   if (c.mean_residual_joints != "all" && !c.mean_residual)
     throw ConfigError(m.path() + ".mean_residual_joints " + c.mean_residual_joints + " needs mean_residual: true");
+  c.mean_detached = m.getBool("mean_detached", false);
+  if (c.mean_detached && !c.mean_residual) throw ConfigError(m.path() + ".mean_detached needs mean_residual: true");
   if (c.mean_residual && c.kind != PolicyKind::kDiffusion)
     throw ConfigError(m.path() + ".mean_residual applies to diffusion models only (an MSE model is the mean)");
   c.makeSchedule();  // validates the schedule
@@ -175,6 +178,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "auxiliary_weight" << YAML::Value << auxiliary_weight;
   out << YAML::Key << "mean_residual" << YAML::Value << mean_residual;
   out << YAML::Key << "mean_residual_joints" << YAML::Value << mean_residual_joints;
+  out << YAML::Key << "mean_detached" << YAML::Value << mean_detached;
   out << YAML::EndMap;
   return out.c_str();
 }
@@ -307,7 +311,7 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
   torch::Tensor target = actions * mask;
   torch::Tensor mean_loss = torch::zeros({}, actions.options());
   if (config_.mean_residual) {
-    const torch::Tensor mean = conditionalMean(seen_token);
+    const torch::Tensor mean = conditionalMean(config_.mean_detached ? seen_token.detach() : seen_token);
     torch::Tensor mean_mask = mean_entries_.defined() ? mask * mean_entries_ : mask;
     if (mean_rows.defined()) {
       TORCH_CHECK(mean_rows.dim() == 1 && mean_rows.size(0) == batch, "mean_rows must be [", batch, "], got ",

@@ -86,6 +86,11 @@ struct PolicyNetworkConfig {
   // choice of a side that the spread averages away, is regressed. With all, the mean policy's wrist rested
   // in 80-99% of the closed loop's frames (docs/experiment.md, "A mean for the head").
   std::string mean_residual_joints = "all";
+  // With mean_residual: true keeps the mean's loss out of the shared observation embedding (the mean head
+  // reads the token without its gradient), so only the diffusion shapes it. Why: with the mean's sampling
+  // factor at 0 a lag + mean network was still 0.5 px worse at best of 20 than the lag alone (docs/experiment.md,
+  // "The head's mean learned on the lagged rows only"): training the mean changed what the diffusion sees.
+  bool mean_detached = false;
   // With mean_residual: the factor on the mean added back at sampling (1: the model as trained; 0: the
   // residual alone). Set at load time (PolicyLoadOptions::mean_scale), not read from `model:` nor saved: the
   // mean head is trained the same whatever it is. Why: a regressed mean that is confidently wrong moves every
