@@ -833,6 +833,30 @@ TEST(LearningTraining, TheMeanLearnsOnTheLaggedRowsOnlyWhenAskedAndNeedsTheLagAn
   const TrainingResult r = Trainer(keypoints, with_mean, options, folder, "").run(false, nullptr);
   EXPECT_EQ(r.epochs_done, 1);
   EXPECT_TRUE(std::isfinite(r.epoch_losses.back()));
+  // With a lag share so small that no row is drawn late, lagged leaves the mean head as initialised (Adam
+  // moves no weight whose gradient is 0), while all trains it.
+  options.facilitator_lag_share = 1e-12;
+  auto meanHeadAfterTraining = [&](const std::string& rows) {
+    options.mean_loss_rows = rows;
+    const std::string trained = fixture().dir + "/mean_rows_" + rows;
+    fs::remove_all(trained);
+    Trainer(keypoints, with_mean, options, trained, "").run(false, nullptr);
+    const CheckpointInfo info = readCheckpointInfo(trained);
+    PolicyNetwork network(info.model);
+    loadCheckpointWeights(trained, info, network);
+    return std::make_pair(network, info.model);
+  };
+  auto sameMeanHead = [](const PolicyNetwork& a, const PolicyNetwork& b) {
+    const auto pa = a->meanHead()->parameters(), pb = b->meanHead()->parameters();
+    for (std::size_t i = 0; i < pa.size(); ++i)
+      if (!torch::equal(pa[i], pb[i])) return false;
+    return true;
+  };
+  const auto [untouched, model] = meanHeadAfterTraining("lagged");
+  torch::manual_seed(options.seed);  // the trainer's initialisation
+  const PolicyNetwork initial(model);
+  EXPECT_TRUE(sameMeanHead(untouched, initial));
+  EXPECT_FALSE(sameMeanHead(meanHeadAfterTraining("all").first, initial));
   EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("mean_loss_rows: lagged")).mean_loss_rows, "lagged");
   EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("epochs: 2")).mean_loss_rows, "all");
   EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("mean_loss_rows: moving")), ConfigError);

@@ -88,8 +88,9 @@ struct PolicyNetworkConfig {
   std::string mean_residual_joints = "all";
   // With mean_residual: true keeps the mean's loss out of the shared observation embedding (the mean head
   // reads the token without its gradient), so only the diffusion shapes it. Why: with the mean's sampling
-  // factor at 0 a lag + mean network was still 0.5 px worse at best of 20 than the lag alone (docs/experiment.md,
-  // "The head's mean learned on the lagged rows only"): training the mean changed what the diffusion sees.
+  // factor at 0 a lag + mean network was still 0.5 px worse at best of 20 than the lag alone; detached, it equals
+  // the lag alone (docs/experiment.md, "The head's mean learned on the lagged rows only, and on a detached
+  // token"): training the mean changed what the diffusion sees.
   bool mean_detached = false;
   // With mean_residual: the factor on the mean added back at sampling (1: the model as trained; 0: the
   // residual alone). Set at load time (PolicyLoadOptions::mean_scale), not read from `model:` nor saved: the
