@@ -262,6 +262,20 @@ TEST(EigenDenoiser, EverySamplerAndOptionAgreesWithLibtorch) {
          c.mean_scale = 0.5;
          c.configureFor(specFor(Conditioning::kKeypoints, /*horizon=*/8));
        }},
+      {"mean_input features head mean_scale 0.5",
+       [](PolicyNetworkConfig& c) {
+         c.mean_residual = true;
+         c.mean_residual_joints = "head";
+         c.mean_input = "features";
+         c.mean_scale = 0.5;
+         c.configureFor(specFor(Conditioning::kKeypoints, /*horizon=*/8));
+       }},
+      {"mean_input features blind",
+       [](PolicyNetworkConfig& c) {
+         c.mean_residual = true;
+         c.mean_input = "features";
+         c.blind = true;
+       }},
       {"ddim guidance 0.5 prediction sample",
        [](PolicyNetworkConfig& c) {
          c.sampler.kind = SamplerKind::kDdim;

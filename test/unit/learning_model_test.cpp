@@ -295,6 +295,45 @@ TEST(LearningModel, MeanRowsKeepTheMeanHeadsLossToTheRowsMarked) {
   EXPECT_THROW(net->loss(obs, actions, mask, {}, {}, torch::ones({batch + 1})), c10::Error);
 }
 
+namespace {
+// After one loss on a seeded network: the gradients of every parameter outside the mean head, and the sum of
+// the mean head's. mean_rows all 0 leaves the mean's loss out.
+struct MeanGradients {
+  std::vector<torch::Tensor> shared;
+  double mean_head = 0.0;
+};
+MeanGradients meanGradients(const PolicyNetworkConfig& config, const torch::Tensor& obs, const torch::Tensor& actions,
+                            const torch::Tensor& mean_rows) {
+  torch::manual_seed(3);
+  PolicyNetwork net(config);
+  net->train();
+  torch::manual_seed(5);
+  net->loss(obs, actions, torch::ones_like(actions), {}, {}, mean_rows).backward();
+  MeanGradients g;
+  for (const auto& p : net->named_parameters()) {
+    if (!p.value().grad().defined()) continue;
+    if (p.key().rfind("mean_head", 0) == 0)
+      g.mean_head += p.value().grad().abs().sum().item<double>();
+    else
+      g.shared.push_back(p.value().grad().clone());
+  }
+  return g;
+}
+
+// Whether every shared gradient equals the reference's (the same parameters in the same order).
+bool sameSharedGradients(const MeanGradients& a, const MeanGradients& reference) {
+  EXPECT_EQ(a.shared.size(), reference.shared.size());
+  if (a.shared.size() != reference.shared.size()) return false;
+  for (std::size_t i = 0; i < a.shared.size(); ++i)
+    if (!torch::allclose(a.shared[i], reference.shared[i], 1e-5, 1e-7)) return false;
+  return true;
+}
+
+PolicyNetworkConfig meanConfigFromYaml(const std::string& yaml) {
+  return PolicyNetworkConfig::fromConfig(ConfigNode::fromString(yaml));
+}
+}  // namespace
+
 TEST(LearningModel, MeanDetachedKeepsTheMeansLossOutOfTheSharedEmbedding) {
   // model.mean_detached: the mean head reads the observation token without its gradient, so every parameter
   // but the mean head's gets the gradient it would get were the mean's loss left out (mean_rows all 0).
@@ -303,45 +342,60 @@ TEST(LearningModel, MeanDetachedKeepsTheMeansLossOutOfTheSharedEmbedding) {
   c.keypoint_features = features;
   c.mean_residual = true;
   const torch::Tensor obs = torch::randn({batch, features}), actions = torch::randn({batch, dim});
-  const torch::Tensor mask = torch::ones({batch, dim});
-  // The gradients of every parameter outside the mean head, and the mean head's summed, after one loss.
-  auto gradients = [&](bool detached, const torch::Tensor& mean_rows) {
-    PolicyNetworkConfig config = c;
-    config.mean_detached = detached;
-    torch::manual_seed(3);
-    PolicyNetwork net(config);
-    net->train();
-    torch::manual_seed(5);
-    net->loss(obs, actions, mask, {}, {}, mean_rows).backward();
-    std::vector<torch::Tensor> shared;
-    double mean_head = 0.0;
-    for (const auto& p : net->named_parameters()) {
-      if (!p.value().grad().defined()) continue;
-      if (p.key().rfind("mean_head", 0) == 0)
-        mean_head += p.value().grad().abs().sum().item<double>();
-      else
-        shared.push_back(p.value().grad().clone());
-    }
-    return std::make_pair(shared, mean_head);
-  };
-  const auto without_mean_loss = gradients(false, torch::zeros({batch}));
-  const auto attached = gradients(false, {});
-  const auto detached = gradients(true, {});
-  ASSERT_EQ(detached.first.size(), without_mean_loss.first.size());
-  bool attached_differs = false;
-  for (std::size_t i = 0; i < detached.first.size(); ++i) {
-    EXPECT_TRUE(torch::allclose(detached.first[i], without_mean_loss.first[i], 1e-5, 1e-7)) << "parameter " << i;
-    attached_differs = attached_differs || !torch::allclose(attached.first[i], without_mean_loss.first[i], 1e-5, 1e-7);
-  }
-  EXPECT_TRUE(attached_differs) << "the mean's loss should reach the shared embedding when not detached";
-  EXPECT_GT(detached.second, 0.0) << "the detached mean head must still learn";
+  const MeanGradients without_mean_loss = meanGradients(c, obs, actions, torch::zeros({batch}));
+  const MeanGradients attached = meanGradients(c, obs, actions, {});
+  c.mean_detached = true;
+  const MeanGradients detached = meanGradients(c, obs, actions, {});
+  EXPECT_TRUE(sameSharedGradients(detached, without_mean_loss));
+  EXPECT_FALSE(sameSharedGradients(attached, without_mean_loss))
+      << "the mean's loss should reach the shared embedding when not detached";
+  EXPECT_GT(detached.mean_head, 0.0) << "the detached mean head must still learn";
   // The key round-trips and needs the mean.
-  EXPECT_TRUE(PolicyNetworkConfig::fromConfig(
-                  ConfigNode::fromString(PolicyNetworkConfig::fromConfig(
-                                             ConfigNode::fromString("mean_residual: true\nmean_detached: true\n"))
-                                             .toYaml()))
-                  .mean_detached);
-  EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("mean_detached: true\n")), ConfigError);
+  EXPECT_TRUE(
+      meanConfigFromYaml(meanConfigFromYaml("mean_residual: true\nmean_detached: true\n").toYaml()).mean_detached);
+  EXPECT_THROW(meanConfigFromYaml("mean_detached: true\n"), ConfigError);
+}
+
+TEST(LearningModel, MeanOnTheFeaturesHasItsOwnEncoderAndLeavesTheSharedEmbeddingAlone) {
+  // model.mean_input features: the mean head reads the observation features through its own hidden layers.
+  // Its loss reaches no parameter outside the head (an image encoder's included), and the mean it gives
+  // depends on the features, not on the denoiser's token.
+  const int64_t dim = 4, features = 3, batch = 8;
+  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, dim);
+  c.keypoint_features = features;
+  c.mean_residual = true;
+  c.mean_input = "features";
+  const torch::Tensor obs = torch::randn({batch, features}), actions = torch::randn({batch, dim});
+  const MeanGradients own = meanGradients(c, obs, actions, {});
+  EXPECT_TRUE(sameSharedGradients(own, meanGradients(c, obs, actions, torch::zeros({batch}))));
+  EXPECT_GT(own.mean_head, 0.0) << "the mean head must learn";
+  {
+    PolicyNetwork net(c);
+    net->eval();
+    ASSERT_EQ(net->meanHead()->size(), 5u);  // Linear, GELU, Linear, GELU, Linear
+    torch::NoGradGuard no_grad;
+    const torch::Tensor mean = net->conditionalMean(net->encode(obs));
+    EXPECT_EQ(mean.sizes(), (std::vector<int64_t>{batch, dim}));
+    // The denoiser's observation embedding does not enter it.
+    for (auto& p : net->denoiser()->named_parameters())
+      if (p.key().rfind("observation_embed", 0) == 0) p.value().add_(1.0);
+    EXPECT_TRUE(torch::allclose(net->conditionalMean(net->encode(obs)), mean));
+  }
+  // With an image encoder, the encoder's gradient is the diffusion's alone too.
+  PolicyNetworkConfig image = tinyConfig(PolicyKind::kDiffusion, dim);
+  image.mean_residual = true;
+  image.mean_input = "features";
+  const torch::Tensor images = torch::randn({2, image.encoder.in_channels(), 16, 16});
+  const torch::Tensor image_actions = torch::randn({2, dim});
+  EXPECT_TRUE(sameSharedGradients(meanGradients(image, images, image_actions, {}),
+                                  meanGradients(image, images, image_actions, torch::zeros({2}))));
+  // The key round-trips, needs the mean, and is not combined with mean_detached.
+  EXPECT_EQ(meanConfigFromYaml(meanConfigFromYaml("mean_residual: true\nmean_input: features\n").toYaml()).mean_input,
+            "features");
+  EXPECT_EQ(meanConfigFromYaml("mean_residual: true\n").mean_input, "token");
+  EXPECT_THROW(meanConfigFromYaml("mean_input: features\n"), ConfigError);
+  EXPECT_THROW(meanConfigFromYaml("mean_residual: true\nmean_input: features\nmean_detached: true\n"), ConfigError);
+  EXPECT_THROW(meanConfigFromYaml("mean_residual: true\nmean_input: pixels\n"), ConfigError);
 }
 
 TEST(LearningModel, ConditionDropoutTrainsSomeRowsOnTheNullObservation) {

@@ -257,27 +257,36 @@ void EigenDenoiser::readNetwork(PolicyNetworkImpl& network) {
   read_bias_ = toFloat(readout.b);
 
   if (mean_residual_) {
+    // Linear, exact GELU, ..., Linear: two layers on the token, three on the features (mean_input).
+    mean_reads_features_ = config.meanReadsFeatures();
     torch::nn::Sequential head = network.meanHead();
-    if (head.is_empty() || head->size() != 3 || !head[1]->as<torch::nn::GELUImpl>() ||
-        head[1]->as<torch::nn::GELUImpl>()->options.approximate() != "none")
-      throw InputError("EigenDenoiser: the mean head is not Linear, exact GELU, Linear");
+    const std::size_t expected = mean_reads_features_ ? 5 : 3;
+    bool shaped = !head.is_empty() && head->size() == expected;
+    for (std::size_t i = 1; shaped && i < expected; i += 2)
+      shaped =
+          head[i]->as<torch::nn::GELUImpl>() && head[i]->as<torch::nn::GELUImpl>()->options.approximate() == "none";
+    if (!shaped)
+      throw InputError("EigenDenoiser: the mean head is not " +
+                       std::string(mean_reads_features_ ? "Linear, exact GELU, Linear, exact GELU, Linear"
+                                                        : "Linear, exact GELU, Linear"));
     const ParameterReader h(*head);
-    const Affine first = h.linear("0"), second = h.linear("2");
-    mean_weight1_ = toFloat(first.w);
-    mean_bias1_ = toFloat(first.b);
-    mean_weight2_ = toFloat(second.w);
-    mean_bias2_ = toFloat(second.b);
+    mean_layers_.clear();
+    for (std::size_t i = 0; i < expected; i += 2) {
+      const Affine layer = h.linear(std::to_string(i));
+      mean_layers_.push_back({toFloat(layer.w), toFloat(layer.b)});
+    }
     // mean_scale multiplies the mean's output layer; mean_residual_joints head: the entries left out are 0,
     // as rows of zeros.
-    mean_weight2_ *= static_cast<float>(config.mean_scale);
-    mean_bias2_ *= static_cast<float>(config.mean_scale);
+    MeanLayer& last = mean_layers_.back();
+    last.weight *= static_cast<float>(config.mean_scale);
+    last.bias *= static_cast<float>(config.mean_scale);
     const std::vector<float>& entries = config.mean_entries;
     if (!entries.empty()) {
-      if (static_cast<int64_t>(entries.size()) != mean_bias2_.size())
+      if (static_cast<int64_t>(entries.size()) != last.bias.size())
         throw InputError("EigenDenoiser: the mean's entries are not the action's");
-      for (Eigen::Index i = 0; i < mean_bias2_.size(); ++i) {
-        mean_weight2_.row(i) *= entries[static_cast<std::size_t>(i)];
-        mean_bias2_(i) *= entries[static_cast<std::size_t>(i)];
+      for (Eigen::Index i = 0; i < last.bias.size(); ++i) {
+        last.weight.row(i) *= entries[static_cast<std::size_t>(i)];
+        last.bias(i) *= entries[static_cast<std::size_t>(i)];
       }
     }
   }
@@ -358,8 +367,8 @@ void EigenDenoiser::planSampler(const PolicyNetworkConfig& config, const NoiseSc
 int64_t EigenDenoiser::storedValues() const {
   int64_t n = obs_weight1_.size() + obs_bias1_.size() + obs_weight2_.size() + obs_bias2_.size() + act_weight1_.size() +
               act_bias1_.size() + act_weight2_.size() + act_bias2_.size() + time_tokens_.size() + read_time_.size() +
-              read_action_.size() + read_obs_.size() + read_bias_.size() + mean_weight1_.size() + mean_bias1_.size() +
-              mean_weight2_.size() + mean_bias2_.size();
+              read_action_.size() + read_obs_.size() + read_bias_.size();
+  for (const MeanLayer& layer : mean_layers_) n += layer.weight.size() + layer.bias.size();
   for (const Block& b : blocks_)
     n += b.qkv_weight.size() + b.qkv_bias.size() + b.out_weight.size() + b.out_bias.size() + b.residual1_scale.size() +
          b.ff1_weight.size() + b.ff1_bias.size() + b.ff2_weight.size() + b.ff2_bias.size() + b.residual2_scale.size();
@@ -413,11 +422,18 @@ EigenDenoiser::RowMatrix EigenDenoiser::predict(const RowMatrix& features, const
   RowMatrix out(batch, action_dim_);
   RowMatrix mean;
   if (mean_residual_) {
-    Eigen::MatrixXf hidden = mean_weight1_ * observation.token;
-    hidden.colwise() += mean_bias1_;
-    gelu(hidden);
-    Eigen::MatrixXf m = mean_weight2_ * hidden;
-    m.colwise() += mean_bias2_;
+    // One column per sample: the token, or the features ([B, F] row-major is [F, B] column-major; a blind
+    // network's are zeros, as its encode() gives).
+    Eigen::MatrixXf m = observation.token;
+    if (mean_reads_features_)
+      m = blind_ ? Eigen::MatrixXf::Zero(feature_dim_, batch)
+                 : Eigen::MatrixXf(Eigen::Map<const Eigen::MatrixXf>(features.data(), feature_dim_, batch));
+    for (std::size_t i = 0; i < mean_layers_.size(); ++i) {
+      if (i > 0) gelu(m);
+      Eigen::MatrixXf next = mean_layers_[i].weight * m;
+      next.colwise() += mean_layers_[i].bias;
+      m.swap(next);
+    }
     mean = m.transpose();
   }
   if (mse_) {

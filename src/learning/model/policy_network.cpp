@@ -52,7 +52,8 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
                        "auxiliary_weight",
                        "mean_residual",
                        "mean_residual_joints",
-                       "mean_detached"});
+                       "mean_detached",
+                       "mean_input"});
   PolicyNetworkConfig c;
   c.kind = parsePolicyKind(m.getChoice("kind", {"diffusion", "mse"}, "diffusion"));
   c.encoder.stem_channels(m.getInt("encoder_stem_channels", 16, 1, 1024));
@@ -99,6 +100,13 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
     throw ConfigError(m.path() + ".mean_residual_joints " + c.mean_residual_joints + " needs mean_residual: true");
   c.mean_detached = m.getBool("mean_detached", false);
   if (c.mean_detached && !c.mean_residual) throw ConfigError(m.path() + ".mean_detached needs mean_residual: true");
+  c.mean_input = m.getChoice("mean_input", {"token", "features"}, "token");
+  if (c.mean_input != "token" && !c.mean_residual)
+    throw ConfigError(m.path() + ".mean_input " + c.mean_input + " needs mean_residual: true");
+  if (c.mean_input == "features" && c.mean_detached)
+    throw ConfigError(m.path() +
+                      ".mean_detached with mean_input features: the features are read without their "
+                      "gradient already; set one of them");
   if (c.mean_residual && c.kind != PolicyKind::kDiffusion)
     throw ConfigError(m.path() + ".mean_residual applies to diffusion models only (an MSE model is the mean)");
   c.makeSchedule();  // validates the schedule
@@ -179,6 +187,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "mean_residual" << YAML::Value << mean_residual;
   out << YAML::Key << "mean_residual_joints" << YAML::Value << mean_residual_joints;
   out << YAML::Key << "mean_detached" << YAML::Value << mean_detached;
+  out << YAML::Key << "mean_input" << YAML::Value << mean_input;
   out << YAML::EndMap;
   return out.c_str();
 }
@@ -207,11 +216,19 @@ PolicyNetworkImpl::PolicyNetworkImpl(const PolicyNetworkConfig& config)
                                                           .feedforward_dim(config.feedforward_dim)));
   if (config.auxiliary_weight > 0.0)
     auxiliary_ = register_module("auxiliary", torch::nn::Linear(config.token_dim, kSpeakingStateLabels));
-  if (config.mean_residual)
-    mean_head_ = register_module(
-        "mean_head",
-        torch::nn::Sequential(torch::nn::Linear(config.token_dim, config.feedforward_dim), torch::nn::GELU(),
-                              torch::nn::Linear(config.feedforward_dim, config.action_dim)));
+  if (config.mean_residual) {
+    // Reading the features, the head is its own encoder: one more hidden layer than on the token, which the
+    // denoiser's observation MLP has already embedded.
+    const bool own = config.meanReadsFeatures();
+    torch::nn::Sequential head(torch::nn::Linear(own ? observation_dim : config.token_dim, config.feedforward_dim),
+                               torch::nn::GELU());
+    if (own) {
+      head->push_back(torch::nn::Linear(config.feedforward_dim, config.feedforward_dim));
+      head->push_back(torch::nn::GELU());
+    }
+    head->push_back(torch::nn::Linear(config.feedforward_dim, config.action_dim));
+    mean_head_ = register_module("mean_head", head);
+  }
   if (!config.mean_entries.empty()) {
     TORCH_CHECK(static_cast<int64_t>(config.mean_entries.size()) == config.action_dim, "the mean's entries (",
                 config.mean_entries.size(), ") are not the action's ", config.action_dim);
@@ -311,7 +328,9 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
   torch::Tensor target = actions * mask;
   torch::Tensor mean_loss = torch::zeros({}, actions.options());
   if (config_.mean_residual) {
-    const torch::Tensor mean = conditionalMean(config_.mean_detached ? seen_token.detach() : seen_token);
+    const torch::Tensor mean = conditionalMean(config_.meanReadsFeatures() ? seen
+                                               : config_.mean_detached     ? seen_token.detach()
+                                                                           : seen_token);
     torch::Tensor mean_mask = mean_entries_.defined() ? mask * mean_entries_ : mask;
     if (mean_rows.defined()) {
       TORCH_CHECK(mean_rows.dim() == 1 && mean_rows.size(0) == batch, "mean_rows must be [", batch, "], got ",
@@ -335,9 +354,10 @@ torch::Tensor PolicyNetworkImpl::regressedChunk(const torch::Tensor& token) {
                                     torch::zeros({batch}, token.options()), token);
 }
 
-torch::Tensor PolicyNetworkImpl::conditionalMean(const torch::Tensor& token) {
+torch::Tensor PolicyNetworkImpl::conditionalMean(const torch::Tensor& input) {
   TORCH_CHECK(!mean_head_.is_empty(), "this network has no mean head (model.mean_residual false)");
-  const torch::Tensor mean = mean_head_->forward(token);
+  // Features are read without their gradient, so an image encoder is shaped by the diffusion alone.
+  const torch::Tensor mean = mean_head_->forward(config_.meanReadsFeatures() ? input.detach() : input);
   return mean_entries_.defined() ? mean * mean_entries_ : mean;
 }
 
@@ -368,7 +388,8 @@ torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const
     return (a - std::sqrt(ab) * out) / std::sqrt(1.0 - ab);
   };
   torch::Tensor sampled = sample(schedule_, denoiser, initial, step_noise, config_.sampler);
-  return config_.mean_residual ? sampled + config_.mean_scale * conditionalMean(token) : sampled;
+  if (!config_.mean_residual) return sampled;
+  return sampled + config_.mean_scale * conditionalMean(config_.meanReadsFeatures() ? features : token);
 }
 
 int PolicyNetworkImpl::networkCalls() const {

@@ -145,9 +145,15 @@ class EigenDenoiser {
   std::vector<Block> blocks_;
   Eigen::MatrixXf read_time_, read_action_, read_obs_;  // [step_dim, token_dim] each: the read-off's three parts
   Eigen::VectorXf read_bias_;
-  // mean_residual: the mean head, [feedforward_dim, token_dim] then [action_dim, feedforward_dim].
-  Eigen::MatrixXf mean_weight1_, mean_weight2_;
-  Eigen::VectorXf mean_bias1_, mean_bias2_;
+  // mean_residual: the mean head's layers, GELU between them: [feedforward_dim, token_dim] (or
+  // [feedforward_dim, feature_dim] then [feedforward_dim, feedforward_dim] with mean_input features), then
+  // [action_dim, feedforward_dim].
+  struct MeanLayer {
+    Eigen::MatrixXf weight;
+    Eigen::VectorXf bias;
+  };
+  std::vector<MeanLayer> mean_layers_;
+  bool mean_reads_features_ = false;  // model.mean_input features
 };
 
 }  // namespace diffusion_facilitator

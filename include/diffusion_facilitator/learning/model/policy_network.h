@@ -92,6 +92,16 @@ struct PolicyNetworkConfig {
   // the lag alone (docs/experiment.md, "The head's mean learned on the lagged rows only, and on a detached
   // token"): training the mean changed what the diffusion sees.
   bool mean_detached = false;
+  // With mean_residual: what the mean head reads. token: the observation token the denoiser attends to (the
+  // shared embedding). features: the observation features (the keypoints vector as keypoint_inputs gives it;
+  // for an image conditioning the encoder's features without their gradient), through the head's own two
+  // hidden layers: the mean gets its own encoder, and its loss never reaches what the diffusion sees. Why:
+  // attached to the token, the mean made the closed-loop head follow the speaker and cost the open loop;
+  // detached from it, it cost nothing and followed little (docs/experiment.md, "The head's mean learned on
+  // the lagged rows only, and on a detached token"): this keeps the shaping out of the shared embedding and
+  // gives the mean an encoder it can shape. features with mean_detached is refused (it is detached already).
+  std::string mean_input = "token";
+  bool meanReadsFeatures() const { return mean_residual && mean_input == "features"; }
   // With mean_residual: the factor on the mean added back at sampling (1: the model as trained; 0: the
   // residual alone). Set at load time (PolicyLoadOptions::mean_scale), not read from `model:` nor saved: the
   // mean head is trained the same whatever it is. Why: a regressed mean that is confidently wrong moves every
@@ -149,12 +159,14 @@ class PolicyNetworkImpl : public torch::nn::Module {
                      const torch::Tensor& mean_rows = {});
   // The auxiliary head's logits [B, kSpeakingStateLabels]. Throws c10::Error for a network without the head.
   torch::Tensor auxiliaryLogits(const torch::Tensor& observation);
-  // mean_residual only: the mean head's estimate of the chunk's conditional mean [B, D] for observation
-  // tokens [B, token_dim] (embedded), 0 at the entries mean_residual_joints leaves out. Throws c10::Error for
-  // a network without the head.
-  torch::Tensor conditionalMean(const torch::Tensor& token);
-  // The mean head (Linear token_dim -> feedforward_dim, exact GELU, Linear -> action_dim); empty without
-  // mean_residual. For EigenDenoiser, which copies its weights.
+  // mean_residual only: the mean head's estimate of the chunk's conditional mean [B, D] for what the head
+  // reads (mean_input): observation tokens [B, token_dim] (embedded), or observation features [B, F]
+  // (encode()'s output; read without their gradient); 0 at the entries mean_residual_joints leaves out.
+  // Throws c10::Error for a network without the head.
+  torch::Tensor conditionalMean(const torch::Tensor& input);
+  // The mean head: Linear token_dim -> feedforward_dim, exact GELU, Linear -> action_dim; with mean_input
+  // features, Linear F -> feedforward_dim, GELU, Linear -> feedforward_dim, GELU, Linear -> action_dim.
+  // Empty without mean_residual. For EigenDenoiser, which copies its weights.
   torch::nn::Sequential meanHead() const { return mean_head_; }
 
   // Normalised actions [B, D]. Diffusion: the configured sampler from `initial` noise [B, D] with
