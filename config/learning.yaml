@@ -131,3 +131,6 @@ evaluation:
   # true: a control; every policy sees the observation of the row half the rows away (another moment, another
   # block), scored against the row's own future. A policy that uses what it sees gets worse.
   shuffled_observations: false
+  # > 0: every row as a robot that lags this many frames behind the scene sees it (the training lag's
+  # augmentation at a fixed lag): the facilitator shown that late, its target the catch-up to the human's future.
+  facilitator_lag_frames: 0

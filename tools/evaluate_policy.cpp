@@ -98,13 +98,14 @@ int evaluatePolicy(int argc, char** argv) {
   const ConfigNode ev = config.child("evaluation");
   ev.rejectUnknownKeys({"split", "max_samples", "samples", "horizons_s", "bootstrap_resamples", "seed", "device",
                         "threads", "sampler", "extra_steps", "ddim_steps", "guidance_scale", "mean_scale", "inference",
-                        "shuffled_observations"});
+                        "shuffled_observations", "facilitator_lag_frames"});
   EvaluationOptions options;
   options.split = ev.getChoice("split", {"eval", "all"}, "eval") == "all" ? DatasetSplit::kAll : DatasetSplit::kEval;
   options.max_samples = ev.getInt("max_samples", 0, 0);
   options.samples = static_cast<int>(ev.getInt("samples", 20, 1, 1000));
   options.horizons_s = ev.getDoubleList("horizons_s", {0.5, 1.0});
   options.shuffled_observations = ev.getBool("shuffled_observations", false);
+  options.facilitator_lag_frames = static_cast<int>(ev.getInt("facilitator_lag_frames", 0, 0, 300));
   const int resamples = static_cast<int>(ev.getInt("bootstrap_resamples", 2000, 1, 1000000));
 
   const DatasetReader dataset(dataset_path);
@@ -170,6 +171,10 @@ int evaluatePolicy(int argc, char** argv) {
      << conditioningName(spec.conditioning) << ", horizon " << spec.horizon << " frames, history " << spec.history
      << " x " << spec.history_stride << "); pixels of the " << spec.frame_width << "x" << spec.frame_height
      << " frame; mean [95% block-bootstrap interval]; K = " << options.samples << " samples.\n";
+  if (options.facilitator_lag_frames > 0)
+    md << "The facilitator is shown " << options.facilitator_lag_frames
+       << " frames late (evaluation.facilitator_lag_frames), as a robot that lags the scene; the target is the "
+          "human's future from that pose.\n";
   const std::set<std::int64_t> blocks(r.blocks.begin(), r.blocks.end());
   if (blocks.size() < 2)
     md << "Only one held-out time block: the intervals are degenerate (a longer session or smaller "

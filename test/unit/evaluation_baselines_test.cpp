@@ -10,6 +10,7 @@
 #include "diffusion_facilitator/core/dataset/facilitator_track.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/evaluation/baseline_policies.h"
+#include "diffusion_facilitator/core/evaluation/displacement_metrics.h"
 #include "diffusion_facilitator/core/evaluation/policy_evaluation.h"
 #include "diffusion_facilitator/core/observation/keypoint_features.h"
 #include "diffusion_facilitator/core/pose/keypoint_formats.h"
@@ -221,5 +222,87 @@ TEST(ShuffledObservations, HurtAPolicyThatUsesWhatItSeesAndNoOther) {
   const DatasetReader one_block((dir / "one_block.h5").string());
   eo.split = DatasetSplit::kAll;
   EXPECT_THROW(evaluatePolicies({&still}, one_block, session, eo), InputError);
+  fs::remove_all(dir);
+}
+
+namespace {
+// Records the facilitator and the first participant of each observation's current frame; predicts no motion.
+class RecordingPolicy : public NoMotionPolicy {
+ public:
+  using NoMotionPolicy::NoMotionPolicy;
+  PolicyPrediction predict(const PolicyObservation& observation) override {
+    const PeopleFrame& now = observation.current().people;
+    seen_facilitator.push_back(now.facilitator() ? now.facilitator()->keypoints[kNeck].x : -1.0);
+    for (const Person& p : now.people)
+      if (p.role != Role::kFacilitator) {
+        seen_participant.push_back(p.keypoints[kNeck].x);
+        break;
+      }
+    return NoMotionPolicy::predict(observation);
+  }
+  std::string name() const override { return "recording"; }
+  std::vector<double> seen_facilitator, seen_participant;
+};
+}  // namespace
+
+// The facilitator lag in evaluation: each row shows the participants now and the facilitator lag frames
+// earlier, and the target is the human's future from that lagged pose.
+TEST(EvaluationFacilitatorLag, ShowsTheFacilitatorLateAndScoresTheCatchUp) {
+  const fs::path dir = fs::temp_directory_path() / "df_eval_lag_test";
+  smallKeypointsDataset(dir, 80);
+  const Session session = Session::open((dir / "session").string());
+  const DatasetReader reader((dir / "keypoints.h5").string());
+  const ObservationSpec& spec = reader.spec();
+  EvaluationOptions eo;
+  eo.split = DatasetSplit::kAll;
+  eo.samples = 1;
+  eo.horizons_s = {};
+  const int lag = 4;
+  RecordingPolicy plain(spec);
+  const EvaluationResult unlagged = evaluatePolicies({&plain}, reader, session, eo);
+  eo.facilitator_lag_frames = lag;
+  RecordingPolicy lagged(spec);
+  const EvaluationResult r = evaluatePolicies({&lagged}, reader, session, eo);
+  ASSERT_EQ(r.frames, unlagged.frames);
+  const std::vector<std::int64_t> start = segmentStarts(reader.frames());
+  const int m = r.metricIndex("next_frame");
+  const Eigen::Index joints = static_cast<Eigen::Index>(spec.joints.size());
+  int checked = 0;
+  double lagged_error = 0.0, unlagged_error = 0.0;
+  for (std::size_t i = 0; i < r.frames.size(); ++i) {
+    const std::int64_t t = r.frames[i];
+    const std::int64_t l = std::min<std::int64_t>(lag, t - start[static_cast<std::size_t>(t)]);
+    // predict() then predictSamples(1) are each called once per row: entry 2 i is this row's predict().
+    const PeopleFrame then = session.keypoints(t - l), now = session.keypoints(t);
+    ASSERT_NE(then.facilitator(), nullptr);
+    EXPECT_DOUBLE_EQ(lagged.seen_facilitator[2 * i], then.facilitator()->keypoints[kNeck].x) << "frame " << t;
+    EXPECT_DOUBLE_EQ(lagged.seen_participant[2 * i], plain.seen_participant[2 * i]) << "frame " << t;
+    // No motion's next-frame error is the one step from the lagged pose to t + 1: step l of t - l's chunk.
+    std::vector<float> values;
+    std::vector<std::uint8_t> valid;
+    reader.frames().chunk(t - l, spec.horizon + static_cast<int>(l), values, valid);
+    Chunk truth{Eigen::MatrixXf(1, joints), Eigen::MatrixXf(1, joints)};
+    ChunkMask mask(1, joints);
+    for (Eigen::Index j = 0; j < joints; ++j) {
+      const std::size_t e = static_cast<std::size_t>(l * joints + j);
+      truth.dx(0, j) = values[2 * e];
+      truth.dy(0, j) = values[2 * e + 1];
+      mask(0, j) = valid[e];
+    }
+    const Chunk zero{Eigen::MatrixXf::Zero(1, joints), Eigen::MatrixXf::Zero(1, joints)};
+    EXPECT_NEAR(r.policies[0].metrics[m][i], nextFrameError(zero, truth, mask), 1e-9) << "frame " << t;
+    lagged_error += r.policies[0].metrics[m][i];
+    unlagged_error += unlagged.policies[0].metrics[m][i];
+    if (l == lag) ++checked;
+  }
+  EXPECT_GT(checked, 0);
+  // The test session's facilitator moves, so standing still is farther from the catch-up than from the next frame.
+  EXPECT_GT(lagged_error, unlagged_error);
+
+  eo.shuffled_observations = true;
+  EXPECT_THROW(evaluatePolicies({&lagged}, reader, session, eo), ConfigError);
+  eo.shuffled_observations = false;
+  eo.facilitator_lag_frames = -1;
+  EXPECT_THROW(evaluatePolicies({&lagged}, reader, session, eo), ConfigError);
   fs::remove_all(dir);
 }

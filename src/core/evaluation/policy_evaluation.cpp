@@ -7,6 +7,7 @@
 
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/evaluation/displacement_metrics.h"
+#include "diffusion_facilitator/core/pose/keypoint.h"
 #include "diffusion_facilitator/core/session/session.h"
 
 namespace diffusion_facilitator {
@@ -47,6 +48,19 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
                      " has fewer frames than the dataset; is it the session the dataset was built from?");
   for (FacilitatorPolicy* p : policies) p->spec().requireSame(spec, "policy " + p->name(), "dataset " + dataset.path());
   if (options.samples < 1) throw ConfigError("evaluation.samples must be >= 1");
+
+  if (options.facilitator_lag_frames < 0)
+    throw ConfigError("evaluation.facilitator_lag_frames must be 0 or more, got " +
+                      std::to_string(options.facilitator_lag_frames));
+  std::vector<std::int64_t> segment_start;
+  if (options.facilitator_lag_frames > 0) {
+    if (isImageConditioning(spec.conditioning))
+      throw ConfigError("evaluation.facilitator_lag_frames needs the keypoints conditioning, not " +
+                        conditioningName(spec.conditioning) + " (an image has no facilitator slot to lag)");
+    if (options.shuffled_observations)
+      throw ConfigError("evaluation.facilitator_lag_frames and shuffled_observations are two controls; set one");
+    segment_start = segmentStarts(dataset.frames());
+  }
 
   std::vector<std::int64_t> samples = dataset.samples(options.split);
   if (samples.empty()) throw InputError(dataset.path() + ": the dataset has no sample in the evaluated split");
@@ -97,8 +111,17 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
     const std::int64_t t = samples[i];
     r.frames.push_back(t);
     r.blocks.push_back(dataset.frames().block[static_cast<std::size_t>(t)]);
-    // The target chunk straight from the track (dataset.read would also load the sample's images).
-    dataset.frames().chunk(t, spec.horizon, values, valid);
+    // The facilitator lag of this row (0 without it), shortened at its segment's start as in training.
+    const std::int64_t lag =
+        segment_start.empty()
+            ? 0
+            : std::min<std::int64_t>(options.facilitator_lag_frames, t - segment_start[static_cast<std::size_t>(t)]);
+    // The target chunk straight from the track (dataset.read would also load the sample's images); lagged,
+    // the chunk of t - lag over lag + H steps, whose last H steps run from the lagged pose to t + 1 .. t + H.
+    dataset.frames().chunk(t - lag, spec.horizon + static_cast<int>(lag), values, valid);
+    const std::size_t skip = static_cast<std::size_t>(lag) * spec.joints.size();
+    values.erase(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(2 * skip));
+    valid.erase(valid.begin(), valid.begin() + static_cast<std::ptrdiff_t>(skip));
     Chunk truth{Eigen::MatrixXf(spec.horizon, J), Eigen::MatrixXf(spec.horizon, J)};
     ChunkMask mask(spec.horizon, J);
     for (int st = 0; st < spec.horizon; ++st)
@@ -116,6 +139,11 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
       const std::int64_t f = std::max<std::int64_t>(0, seen - static_cast<std::int64_t>(k) * spec.history_stride);
       ObservedFrame frame;
       frame.people = session.keypoints(f);
+      if (lag > 0) {
+        const PeopleFrame then =
+            session.keypoints(std::max(segment_start[static_cast<std::size_t>(t)], f - static_cast<std::int64_t>(lag)));
+        frame.people = withFacilitator(std::move(frame.people), then.facilitator());
+      }
       if (spec.conditioning == Conditioning::kRaw) frame.image = session.image(f);
       observation.frames.push_back(std::move(frame));
     }

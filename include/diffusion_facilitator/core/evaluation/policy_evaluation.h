@@ -32,6 +32,14 @@ struct EvaluationOptions {
   // the row's own future. A policy that ignores its observation scores as it does on its own; the
   // policies are named "shuffled:<name>". Needs two or more time blocks (InputError otherwise).
   bool shuffled_observations = false;
+  // > 0: every row is scored as a robot that lags behind the scene sees it, the training augmentation of
+  // facilitator_lag.h at a fixed lag: the participants of each history frame f with the facilitator of
+  // frame f - lag, and the target the human's future from that lagged pose (to t + 1 .. t + H). The lag is
+  // shortened at the dataset's segment start, as in training. Why: open loop on the human's own rows the
+  // facilitator is never behind, so a policy's catch-up, what the closed-loop robot needs, is never scored
+  // there (docs/experiment.md, "The head's mean on its own encoder"). Keypoints conditioning only, and not
+  // with shuffled_observations (ConfigError).
+  int facilitator_lag_frames = 0;
 };
 
 struct PolicyScores {
