@@ -74,6 +74,7 @@ model:
   mean_residual_joints: all    # all | head (nose, eyes, ears; the arms' chunk diffused whole, as without the mean)
   mean_detached: false         # true: the mean's loss does not train the observation embedding the diffusion shares
   mean_input: token            # token (the embedding the diffusion attends to) | features (the head's own encoder of them)
+  mean_dropout: 0              # dropout before each of the mean head's layers while training (0..0.9)
   blind: false                 # ablation: the observation replaced by zeros
   # Classifier-free guidance: train with this share of rows seen with the null (zero) observation, then
   # sample with out(null) + guidance_scale (out(observation) - out(null)), two network calls a step

@@ -398,6 +398,36 @@ TEST(LearningModel, MeanOnTheFeaturesHasItsOwnEncoderAndLeavesTheSharedEmbedding
   EXPECT_THROW(meanConfigFromYaml("mean_residual: true\nmean_input: pixels\n"), ConfigError);
 }
 
+TEST(LearningModel, MeanDropoutActsWhileTrainingOnly) {
+  // model.mean_dropout: the mean head's output varies from call to call in training and not at inference,
+  // where it equals the same weights' without dropout.
+  PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 4);
+  c.keypoint_features = 6;
+  c.mean_residual = true;
+  c.mean_input = "features";
+  c.mean_dropout = 0.5;
+  torch::manual_seed(7);
+  PolicyNetwork net(c);
+  PolicyNetworkConfig plain_config = c;
+  plain_config.mean_dropout = 0.0;
+  PolicyNetwork plain(plain_config);
+  {
+    torch::NoGradGuard no_grad;
+    for (std::size_t i = 0; i < net->parameters().size(); ++i) plain->parameters()[i].copy_(net->parameters()[i]);
+  }
+  const torch::Tensor obs = torch::randn({5, 6});
+  torch::NoGradGuard no_grad;
+  net->train();
+  EXPECT_FALSE(torch::allclose(net->conditionalMean(net->encode(obs)), net->conditionalMean(net->encode(obs))));
+  net->eval();
+  plain->eval();
+  EXPECT_TRUE(torch::allclose(net->conditionalMean(net->encode(obs)), plain->conditionalMean(plain->encode(obs))));
+  EXPECT_DOUBLE_EQ(
+      meanConfigFromYaml(meanConfigFromYaml("mean_residual: true\nmean_dropout: 0.3\n").toYaml()).mean_dropout, 0.3);
+  EXPECT_THROW(meanConfigFromYaml("mean_dropout: 0.3\n"), ConfigError);
+  EXPECT_THROW(meanConfigFromYaml("mean_residual: true\nmean_dropout: 0.95\n"), ConfigError);
+}
+
 TEST(LearningModel, ConditionDropoutTrainsSomeRowsOnTheNullObservation) {
   // With every row dropped the loss cannot depend on the observation; with none it does.
   PolicyNetworkConfig c = tinyConfig(PolicyKind::kDiffusion, 6);

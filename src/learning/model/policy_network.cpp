@@ -53,7 +53,8 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
                        "mean_residual",
                        "mean_residual_joints",
                        "mean_detached",
-                       "mean_input"});
+                       "mean_input",
+                       "mean_dropout"});
   PolicyNetworkConfig c;
   c.kind = parsePolicyKind(m.getChoice("kind", {"diffusion", "mse"}, "diffusion"));
   c.encoder.stem_channels(m.getInt("encoder_stem_channels", 16, 1, 1024));
@@ -103,6 +104,8 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.mean_input = m.getChoice("mean_input", {"token", "features"}, "token");
   if (c.mean_input != "token" && !c.mean_residual)
     throw ConfigError(m.path() + ".mean_input " + c.mean_input + " needs mean_residual: true");
+  c.mean_dropout = m.getDouble("mean_dropout", 0.0, 0.0, 0.9);
+  if (c.mean_dropout > 0.0 && !c.mean_residual) throw ConfigError(m.path() + ".mean_dropout needs mean_residual: true");
   if (c.mean_input == "features" && c.mean_detached)
     throw ConfigError(m.path() +
                       ".mean_detached with mean_input features: the features are read without their "
@@ -188,6 +191,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "mean_residual_joints" << YAML::Value << mean_residual_joints;
   out << YAML::Key << "mean_detached" << YAML::Value << mean_detached;
   out << YAML::Key << "mean_input" << YAML::Value << mean_input;
+  out << YAML::Key << "mean_dropout" << YAML::Value << mean_dropout;
   out << YAML::EndMap;
   return out.c_str();
 }
@@ -357,7 +361,12 @@ torch::Tensor PolicyNetworkImpl::regressedChunk(const torch::Tensor& token) {
 torch::Tensor PolicyNetworkImpl::conditionalMean(const torch::Tensor& input) {
   TORCH_CHECK(!mean_head_.is_empty(), "this network has no mean head (model.mean_residual false)");
   // Features are read without their gradient, so an image encoder is shaped by the diffusion alone.
-  const torch::Tensor mean = mean_head_->forward(config_.meanReadsFeatures() ? input.detach() : input);
+  torch::Tensor mean = config_.meanReadsFeatures() ? input.detach() : input;
+  const bool dropout = config_.mean_dropout > 0.0 && is_training();
+  for (auto& layer : *mean_head_) {  // mean_dropout: before every Linear, the input's included
+    if (dropout && layer.ptr()->as<torch::nn::LinearImpl>()) mean = torch::dropout(mean, config_.mean_dropout, true);
+    mean = layer.forward(mean);
+  }
   return mean_entries_.defined() ? mean * mean_entries_ : mean;
 }
 

@@ -101,6 +101,11 @@ struct PolicyNetworkConfig {
   // the lagged rows only, and on a detached token"): this keeps the shaping out of the shared embedding and
   // gives the mean an encoder it can shape. features with mean_detached is refused (it is detached already).
   std::string mean_input = "token";
+  // With mean_residual: dropout (Srivastava et al.) on the mean head's input and hidden activations while
+  // training; none at inference. Why: with its own encoder the head's mean was 1.1-1.6 px nearer the human's
+  // 1 s future than without it on rows it trained on, and 1.0-2.0 px farther on held-out rows, lagged or not
+  // (docs/experiment.md, "The head's mean on its own encoder"): it overfits the training sessions.
+  double mean_dropout = 0.0;
   bool meanReadsFeatures() const { return mean_residual && mean_input == "features"; }
   // With mean_residual: the factor on the mean added back at sampling (1: the model as trained; 0: the
   // residual alone). Set at load time (PolicyLoadOptions::mean_scale), not read from `model:` nor saved: the
