@@ -115,6 +115,10 @@ training:
   # all | lagged: which rows train a model.mean_residual network's mean head. lagged: only the rows drawn
   # late (their target is the catch-up a robot needs); it needs facilitator_lag_share > 0 (docs/learning.md).
   mean_loss_rows: all
+  # > 0: after every epoch, the loss on at most this many held-out rows (train_policy --held-out-dataset,
+  # else the dataset's eval split) and on as many training rows, printed and kept in checkpoint.yaml; their
+  # gap is the overfit (docs/learning.md, section 3). 0 = off. The training does not depend on it.
+  validation_rows: 512
   progress_interval_s: 0.5
 
 evaluation:

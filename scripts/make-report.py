@@ -204,6 +204,9 @@ def load_run(run_dir):
     run["checkpoints"] = {p.parent.name: read_yaml(p) for p in sorted(run_dir.glob("policy_*/checkpoint.yaml"))}
     if not run["checkpoints"]:
         missing.append("`policy_*/checkpoint.yaml` (training time, steps and denoiser calls of Table III)")
+    # The per-style checkpoints, for their loss probes (training.validation_rows).
+    run["style_checkpoints"] = {f"{s}/{p.parent.name}": read_yaml(p) for s in STYLES
+                                for p in sorted((run_dir / "styles" / s).glob("policy_*/checkpoint.yaml"))}
     run["timing"] = optional_input(run_dir, "timing.csv", read_timing, missing, "pre-processing time of Table III")
     run["sessions"] = present((name, optional_input(run_dir, f"{name}/session.yaml", read_yaml, missing,
                                                     "what was run")) for name in ("session", "session_heldout"))
@@ -500,6 +503,29 @@ def section_shuffled(run):
     header = (["style", "policy"] + [f"{m} own / shuffled" for m in SHUFFLED_METRICS]
               + [f"paired {m}" for m in PAIRED_METRICS])
     return lines + (table(header, rows) if rows else ["No `styles/*/eval_shuffled.csv`: skipped.", ""])
+
+def section_loss_probe(run):
+    """The training loss on held-out rows beside the same loss on training rows, per epoch (the overfit gap)."""
+    lines = ["## Does the model fit what it will not see again? The loss on held-out and training rows", "",
+             f"From train_policy's checkpoint.yaml ({BY}): after every epoch the training loss of the saved weights "
+             "(eval mode, the same noise and lags drawn every epoch) on up to `training.validation_rows` rows of "
+             "the held-out session (`--held-out-dataset`, else the dataset's eval split) and on as many training "
+             "rows. A held-out loss that rises while the training loss falls is overfitting; the epoch of the "
+             "lowest held-out loss is where to stop.", ""]
+    rows = []
+    for name, checkpoint in run["style_checkpoints"].items():
+        probes = nested(checkpoint, "training.validation") or []
+        if not probes:
+            continue
+        last = probes[-1]
+        best = min(probes, key=lambda probe: probe["held_out"])
+        mean_head = nested(checkpoint, "model.mean_residual")
+        rows.append([name, last["epoch"], f"{last['held_out']:.4f}", f"{last['training']:.4f}",
+                     f"{last['held_out'] - last['training']:+.4f}", f"{best['epoch']} ({best['held_out']:.4f})",
+                     f"{last['held_out_mean_head']:.4f} / {last['training_mean_head']:.4f}" if mean_head else "–"])
+    header = ["style/policy", "epoch", "held-out loss", "training loss", "gap", "lowest held-out at epoch",
+              "mean head held-out / training"]
+    return lines + (table(header, rows) if rows else ["No checkpoint with a loss probe: skipped.", ""])
 
 ABLATION_METRICS = ("next_frame", "fde@1.0s", "mean_fde@1.0s", "best_fde@1.0s", "apd@1.0s")
 
@@ -815,7 +841,8 @@ def main(argv=None):
                              "styles/<style>/eval.csv: nothing to report")
         lines = section_header(run, args.run_dir)
         for section in (section_table1, section_horizon, section_table2, section_distribution, section_contingency,
-                        section_invitation_reach, section_modes, section_shuffled, section_sampler_ablation, section_table3,
+                        section_invitation_reach, section_modes, section_shuffled, section_sampler_ablation, section_loss_probe,
+                        section_table3,
                         section_findings):
             lines += section(run)
         # The report is written last, so a malformed session JSON (read for the figures) leaves no report.

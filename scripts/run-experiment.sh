@@ -193,8 +193,11 @@ for s in $style_names; do
   dataset "$(printf '%s\n' "${train_sessions[@]}")" "$dir/train.h5"
   dataset "$dir/session_heldout" "$dir/heldout.h5" --set dataset.eval_fraction=1
   style_training=("$(setting styles epochs)" "$(setting styles max_steps_per_epoch)" "$(setting styles learning_rate)")
-  pair 'train "$dir/train.h5" "$dir/policy_keypoints" "${style_training[@]}" --set model.kind=diffusion' \
-       'train "$dir/train.h5" "$dir/policy_keypoints_mse" "${style_training[@]}" --set model.kind=mse'
+  # The held-out session's rows are the loss probe's (training.validation_rows): the report's overfit gap.
+  pair 'train "$dir/train.h5" "$dir/policy_keypoints" "${style_training[@]}" --set model.kind=diffusion \
+          --held-out-dataset "$dir/heldout.h5"' \
+       'train "$dir/train.h5" "$dir/policy_keypoints_mse" "${style_training[@]}" --set model.kind=mse \
+          --held-out-dataset "$dir/heldout.h5"'
   style_eval=(--session "$dir/session_heldout" --set evaluation.split=all
               --set "evaluation.max_samples=$(setting styles eval_samples)"
               --set "evaluation.samples=$(setting styles samples)")

@@ -1,9 +1,10 @@
 // train_policy: a dataset file -> a checkpoint folder.
 //   train_policy --dataset FILE.h5 --checkpoint DIR [--config config/learning.yaml] [--set key=value]...
-//                [--resume] [--device cpu|cuda] [--epochs N]
+//                [--resume] [--device cpu|cuda] [--epochs N] [--held-out-dataset FILE.h5]
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "diffusion_facilitator/core/config/command_line.h"
@@ -26,6 +27,10 @@ int trainPolicy(int argc, char** argv) {
       "is written atomically after every epoch; --resume continues an interrupted run.",
       {{"dataset", "dataset file (.h5) made by build_dataset", ""},
        {"checkpoint", "checkpoint folder to write", ""},
+       {"held-out-dataset",
+        "a dataset of other sessions (same observation spec) whose rows the loss probe scores after every "
+        "epoch, instead of the dataset's eval split (training.validation_rows)",
+        ""},
        {"config", "learning configuration, e.g. config/learning.yaml (default: the built-in settings)", ""},
        {"set", "override a setting, section.key=value (repeatable), e.g. --set model.kind=mse", ""},
        {"resume", "continue the run already in the checkpoint folder", "", true},
@@ -37,6 +42,9 @@ int trainPolicy(int argc, char** argv) {
   ConfigNode config = cli.config();
   config.rejectUnknownKeys({"dataset", "model", "training", "evaluation"});
   const DatasetReader dataset(dataset_path);
+  const std::string held_out_path = cli.get("held-out-dataset");
+  std::optional<DatasetReader> held_out;
+  if (!held_out_path.empty()) held_out.emplace(held_out_path);
   const auto& meta = dataset.metadata();
   const PolicyNetworkConfig model = PolicyNetworkConfig::fromConfig(config.child("model"));
   const TrainerOptions options = TrainerOptions::fromConfig(config.child("training"));
@@ -61,7 +69,7 @@ int trainPolicy(int argc, char** argv) {
             << conditioningName(meta.spec.conditioning) << ", " << meta.spec.joints.size() << " joints, horizon "
             << meta.spec.horizon << ", history " << meta.spec.history << "; " << policyKindName(model.kind)
             << " model, " << options.epochs << " epochs on " << options.device << "\n";
-  Trainer trainer(dataset, model, options, folder, config.dump());
+  Trainer trainer(dataset, model, options, folder, config.dump(), held_out ? &*held_out : nullptr);
   TrainingResult r;
   try {
     r = trainer.run(cli.flag("resume"), &std::cerr);
@@ -72,6 +80,12 @@ int trainPolicy(int argc, char** argv) {
   std::printf("checkpoint %s: %d epochs, %lld steps, final epoch loss %.5f, training time %.1f s\n", folder.c_str(),
               r.epochs_done, static_cast<long long>(r.steps), r.epoch_losses.empty() ? 0.0 : r.epoch_losses.back(),
               r.training_seconds);
+  if (!r.validation.empty()) {
+    const EpochValidation& v = r.validation.back();
+    std::printf("loss probe of epoch %d: held-out %.5f, training %.5f", v.epoch, v.held_out, v.training);
+    if (model.mean_residual) std::printf(" (the mean head's: %.5f, %.5f)", v.held_out_mean_head, v.training_mean_head);
+    std::printf("\n");
+  }
   return 0;
 }
 

@@ -26,6 +26,7 @@
 #include "diffusion_facilitator/learning/training/batch_tensors.h"
 #include "diffusion_facilitator/learning/training/checkpoint.h"
 #include "diffusion_facilitator/learning/training/trainer.h"
+#include "diffusion_facilitator/learning/training/validation_loss.h"
 #include "diffusion_facilitator/learning/training/weight_average.h"
 #include "learning_test_session.h"
 
@@ -1021,4 +1022,96 @@ TEST(LearningTraining, ResumeOnAnotherDatasetIsRefusedAndChangesNothing) {
 
   // The right dataset still resumes.
   EXPECT_EQ(train(folder, 3, true).epochs_done, 3);
+}
+
+TEST(LearningTraining, TheLossProbeScoresEveryEpochOnHeldOutAndTrainingRowsAndLeavesTheTrainingAlone) {
+  // training.validation_rows: after every epoch the loss on held-out rows and on as many training rows, kept
+  // in the checkpoint. The probe draws its noise afresh from a fixed seed and the trainer seeds every epoch,
+  // so the same run with and without the probe trains the same weights.
+  EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("{}")).validation_rows, 512);
+  EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("validation_rows: 0\n")).validation_rows, 0);
+  EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("validation_rows: -1\n")), ConfigError);
+  const DatasetReader keypoints(keypointsDataset());
+  PolicyNetworkConfig with_mean = tinyModel();
+  with_mean.mean_residual = true;
+  auto run = [&](const std::string& name, std::int64_t rows, const DatasetReader* held_out = nullptr) {
+    const std::string folder = fixture().dir + "/" + name;
+    fs::remove_all(folder);
+    TrainerOptions options = quickOptions(2);
+    options.validation_rows = rows;
+    options.facilitator_lag_share = 0.5;
+    options.facilitator_max_lag_frames = 3;
+    return Trainer(keypoints, with_mean, options, folder, "", held_out).run(false, nullptr);
+  };
+  const TrainingResult off = run("probe_off", 0), on = run("probe_on", 8);
+  EXPECT_TRUE(off.validation.empty());
+  EXPECT_EQ(on.epoch_losses, off.epoch_losses);
+  ASSERT_EQ(on.validation.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    const EpochValidation& v = on.validation[static_cast<std::size_t>(k)];
+    EXPECT_EQ(v.epoch, k + 1);
+    for (double x : {v.held_out, v.held_out_mean_head, v.training, v.training_mean_head}) {
+      EXPECT_TRUE(std::isfinite(x));
+      EXPECT_GT(x, 0.0);
+    }
+    EXPECT_GT(v.held_out, v.held_out_mean_head);  // the total holds the diffusion's term as well
+  }
+  EXPECT_NE(on.validation[0].held_out, on.validation[1].held_out);  // the network changed, the draws did not
+  const CheckpointInfo saved = readCheckpointInfo(fixture().dir + "/probe_on");
+  ASSERT_EQ(saved.validation.size(), 2u);
+  EXPECT_NEAR(saved.validation[1].held_out, on.validation[1].held_out, 1e-6 * on.validation[1].held_out);
+  EXPECT_NEAR(saved.validation[1].training_mean_head, on.validation[1].training_mean_head,
+              1e-6 * on.validation[1].training_mean_head);
+  // A held-out dataset of other sessions replaces the eval split; one with another observation spec is
+  // refused before anything is written.
+  const TrainingResult other = run("probe_other", 8, &keypoints);
+  ASSERT_EQ(other.validation.size(), 2u);
+  EXPECT_EQ(other.epoch_losses, off.epoch_losses);
+  EXPECT_NE(other.validation[1].held_out, on.validation[1].held_out);
+  const DatasetReader plotted(fixture().dataset);
+  EXPECT_THROW(run("probe_refused", 8, &plotted), ConfigError);
+  EXPECT_FALSE(hasCheckpoint(fixture().dir + "/probe_refused"));
+}
+
+TEST(LearningTraining, TheLossProbeRepeatsItsDrawsAndSplitsTheLossIntoItsTerms) {
+  const DatasetReader keypoints(keypointsDataset());
+  PolicyNetworkConfig model = tinyModel();
+  model.mean_residual = true;
+  model.configureFor(keypoints.spec());
+  torch::manual_seed(3);
+  PolicyNetwork network(model);
+  const BatchNormalizer normalizer(keypoints.normalization(), keypoints.spec());
+  const torch::Device cpu(torch::kCPU);
+  const std::vector<std::int64_t> rows = keypoints.samples(DatasetSplit::kEval);
+  ASSERT_GE(rows.size(), 8u);
+  const LossProbe probe(keypoints, rows, 8, ProbeLag{}, false, 5);
+  EXPECT_EQ(probe.rows(), 8u);
+  const LossParts a = probe.measure(network, normalizer, 3, cpu), b = probe.measure(network, normalizer, 3, cpu);
+  EXPECT_EQ(a.chunk, b.chunk);
+  EXPECT_EQ(a.mean_head, b.mean_head);
+  EXPECT_GT(a.mean_head, 0.0);
+  EXPECT_EQ(a.auxiliary, 0.0);
+  EXPECT_DOUBLE_EQ(a.total(), a.chunk + a.mean_head);
+  // One batch of all eight rows: the terms are loss()'s, which returns their sum.
+  const LossProbe whole(keypoints, rows, 8, ProbeLag{}, false, 5);
+  const LossParts one = whole.measure(network, normalizer, 8, cpu);
+  torch::manual_seed(5);
+  LossParts parts;
+  const BatchTensors t = normalizer.toTensors(
+      keypoints.read(
+          std::vector<std::int64_t>({rows[0], rows[rows.size() / 8], rows[2 * rows.size() / 8],
+                                     rows[3 * rows.size() / 8], rows[4 * rows.size() / 8], rows[5 * rows.size() / 8],
+                                     rows[6 * rows.size() / 8], rows[7 * rows.size() / 8]})),
+      cpu);
+  torch::NoGradGuard no_grad;
+  const double total = network->loss(t.observation, t.actions, t.mask, {}, {}, {}, &parts).item<double>();
+  EXPECT_NEAR(parts.total(), total, 1e-6 * total);
+  EXPECT_NEAR(one.chunk, parts.chunk, 1e-6 * parts.chunk);
+  EXPECT_NEAR(one.mean_head, parts.mean_head, 1e-6 * parts.mean_head);
+  // The lag as training draws it changes what is scored.
+  const LossParts lagged =
+      LossProbe(keypoints, rows, 8, ProbeLag{1.0, 3, false}, false, 5).measure(network, normalizer, 8, cpu);
+  EXPECT_NE(lagged.mean_head, one.mean_head);
+  EXPECT_THROW(LossProbe(keypoints, {}, 8, ProbeLag{}, false, 5), InputError);
+  EXPECT_THROW(LossProbe(keypoints, rows, 0, ProbeLag{}, false, 5), InputError);
 }

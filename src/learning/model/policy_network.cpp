@@ -303,7 +303,8 @@ torch::Tensor PolicyNetworkImpl::auxiliaryLogits(const torch::Tensor& observatio
 
 torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const torch::Tensor& actions,
                                       const torch::Tensor& mask, const torch::Tensor& labels,
-                                      const torch::Tensor& positive_weight, const torch::Tensor& mean_rows) {
+                                      const torch::Tensor& positive_weight, const torch::Tensor& mean_rows,
+                                      LossParts* parts) {
   TORCH_CHECK(actions.dim() == 2 && actions.size(1) == config_.action_dim && mask.sizes() == actions.sizes(),
               "actions and mask must be [batch, ", config_.action_dim, "], got ", actions.sizes(), " and ",
               mask.sizes());
@@ -327,7 +328,17 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
     auxiliary = config_.auxiliary_weight *
                 torch::binary_cross_entropy_with_logits(auxiliary_->forward(seen_token), labels, {}, positive_weight);
   }
-  if (config_.kind == PolicyKind::kMse) return maskedMse(regressedChunk(token), actions, mask) + auxiliary;
+  const auto report = [&](const torch::Tensor& chunk, const torch::Tensor& mean) {
+    if (!parts) return;
+    parts->chunk = chunk.item<double>();
+    parts->mean_head = mean.item<double>();
+    parts->auxiliary = auxiliary.item<double>();
+  };
+  if (config_.kind == PolicyKind::kMse) {
+    const torch::Tensor chunk = maskedMse(regressedChunk(token), actions, mask);
+    report(chunk, torch::zeros({}));
+    return chunk + auxiliary;
+  }
   // Missing entries are set to 0 (the mean) and left out of the loss.
   torch::Tensor target = actions * mask;
   torch::Tensor mean_loss = torch::zeros({}, actions.options());
@@ -349,7 +360,9 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
   torch::Tensor eps = torch::randn_like(actions);
   torch::Tensor noisy = addNoise(schedule_, target, eps, t);
   torch::Tensor prediction = denoiser_->forwardEmbedded(noisy, t.to(actions.dtype()) / T, token);
-  return maskedMse(prediction, config_.prediction == "sample" ? target : eps, mask) + mean_loss + auxiliary;
+  const torch::Tensor chunk = maskedMse(prediction, config_.prediction == "sample" ? target : eps, mask);
+  report(chunk, mean_loss);
+  return chunk + mean_loss + auxiliary;
 }
 
 torch::Tensor PolicyNetworkImpl::regressedChunk(const torch::Tensor& token) {

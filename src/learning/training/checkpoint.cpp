@@ -110,6 +110,13 @@ CheckpointInfo readCheckpointInfo(const std::string& folder) {
   c.steps = field<std::int64_t>(t, "steps", where);
   c.training_seconds = field<double>(t, "seconds", where);
   c.epoch_losses = field<std::vector<double>>(t, "epoch_losses", where);
+  if (const YAML::Node v = t["validation"]) {
+    if (!v.IsSequence()) throw FormatError(where + ": training.validation must be a list");
+    for (const YAML::Node& e : v)
+      c.validation.push_back({field<int>(e, "epoch", where), field<double>(e, "held_out", where),
+                              field<double>(e, "held_out_mean_head", where), field<double>(e, "training", where),
+                              field<double>(e, "training_mean_head", where)});
+  }
   c.seed = field<std::uint64_t>(t, "seed", where);
   c.dataset = field<std::string>(t, "dataset", where);
   // Absent in checkpoints made before the dataset's identity was recorded (the resume check is then skipped).
@@ -234,6 +241,15 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
   out << YAML::Key << "steps" << YAML::Value << info.steps;
   out << YAML::Key << "seconds" << YAML::Value << info.training_seconds;
   out << YAML::Key << "epoch_losses" << YAML::Value << YAML::Flow << info.epoch_losses;
+  if (!info.validation.empty()) {
+    out << YAML::Key << "validation" << YAML::Value << YAML::BeginSeq;
+    for (const EpochValidation& e : info.validation)
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "epoch" << YAML::Value << e.epoch << YAML::Key << "held_out"
+          << YAML::Value << e.held_out << YAML::Key << "held_out_mean_head" << YAML::Value << e.held_out_mean_head
+          << YAML::Key << "training" << YAML::Value << e.training << YAML::Key << "training_mean_head" << YAML::Value
+          << e.training_mean_head << YAML::EndMap;
+    out << YAML::EndSeq;
+  }
   out << YAML::Key << "seed" << YAML::Value << info.seed;
   out << YAML::Key << "dataset" << YAML::Value << info.dataset;
   if (!info.dataset_session.empty() || info.dataset_frames > 0) {

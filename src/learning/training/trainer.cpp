@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <ostream>
 #include <random>
 
@@ -21,6 +22,7 @@
 #include "diffusion_facilitator/learning/training/checkpoint.h"
 #include "diffusion_facilitator/learning/training/own_motion_dropout.h"
 #include "diffusion_facilitator/learning/training/speaking_state_labels.h"
+#include "diffusion_facilitator/learning/training/validation_loss.h"
 #include "diffusion_facilitator/learning/training/weight_average.h"
 
 namespace diffusion_facilitator {
@@ -68,6 +70,7 @@ const FieldTable<TrainerOptions>& trainerFields() {
           .number("facilitator_lag_share", &O::facilitator_lag_share, 0.0, 1.0)
           .integer<int>("facilitator_max_lag_frames", &O::facilitator_max_lag_frames, 1, 300)
           .text("mean_loss_rows", &O::mean_loss_rows, {"all", "lagged"})
+          .integer<std::int64_t>("validation_rows", &O::validation_rows, 0, INT64_MAX)
           .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
   return table;
 }
@@ -125,8 +128,9 @@ double cosineLearningRate(double base, int epoch, int epochs) {
 }
 
 Trainer::Trainer(const DatasetReader& dataset, const PolicyNetworkConfig& model, const TrainerOptions& options,
-                 std::string checkpoint_folder, std::string resolved_config)
+                 std::string checkpoint_folder, std::string resolved_config, const DatasetReader* held_out)
     : dataset_(dataset),
+      held_out_(held_out),
       model_(model),
       options_(options),
       folder_(std::move(checkpoint_folder)),
@@ -157,6 +161,9 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     throw InputError(dataset_.path() + ": the training split has " + std::to_string(train_rows.size()) +
                      " sample(s); at least 2 are needed (BatchNorm needs batches of 2 or more; a dataset built "
                      "with eval_fraction 1 is for evaluation only)");
+
+  if (held_out_)
+    held_out_->spec().requireSame(meta.spec, "held-out dataset " + held_out_->path(), "dataset " + dataset_.path());
 
   CheckpointInfo info;
   torch::manual_seed(options_.seed);
@@ -214,7 +221,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     if (info.epochs_done >= options_.epochs) {
       if (progress)
         *progress << "checkpoint already has " << info.epochs_done << " of " << options_.epochs << " epochs\n";
-      return {info.epochs_done, info.steps, info.training_seconds, info.epoch_losses};
+      return {info.epochs_done, info.steps, info.training_seconds, info.epoch_losses, info.validation};
     }
   } else {
     if (resume && progress) *progress << "no checkpoint in " << folder_ << " yet; starting from scratch\n";
@@ -248,6 +255,24 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
               << options_.oversample_moving_by << " >= " << drawn.threshold_px << " px) x"
               << options_.oversample_moving_repeats << ": " << drawn.rows.size() << " rows an epoch\n";
   const std::vector<std::int64_t>& epoch_source = drawn.rows;
+  // The loss probes: held-out rows and as many training rows, lagged as training lags them.
+  std::optional<LossProbe> held_out_probe, training_probe;
+  if (options_.validation_rows > 0) {
+    const DatasetReader& source = held_out_ ? *held_out_ : dataset_;
+    const std::vector<std::int64_t> rows = source.samples(held_out_ ? DatasetSplit::kAll : DatasetSplit::kEval);
+    if (rows.empty()) {
+      if (progress)
+        *progress << "no loss probe: " << dataset_.path()
+                  << " has no eval split (build it with dataset.eval_fraction > 0, or give a held-out dataset)\n";
+    } else {
+      const ProbeLag lag{options_.facilitator_lag_share, options_.facilitator_max_lag_frames,
+                         options_.mean_loss_rows == "lagged"};
+      const bool labels = model.auxiliary_weight > 0.0;
+      const std::uint64_t probe_seed = options_.seed * 15485863ull + 1;
+      held_out_probe.emplace(source, rows, static_cast<std::size_t>(options_.validation_rows), lag, labels, probe_seed);
+      training_probe.emplace(dataset_, train_rows, held_out_probe->rows(), lag, labels, probe_seed);
+    }
+  }
   const std::vector<std::int64_t> segment_start = segmentStarts(dataset_.frames());
   // The auxiliary head's labels of every frame, and each label's negatives over positives among the
   // training rows (as drawn, oversampling included), so a rare label is not learned as always 0.
@@ -364,6 +389,24 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     }
     info.epochs_done = epoch + 1;
     info.epoch_losses.push_back(epoch_loss);
+    if (held_out_probe) {
+      const auto probe_start = Clock::now();
+      PolicyNetwork& scored = average ? average : network;  // the weights the checkpoint saves
+      const LossParts h = held_out_probe->measure(scored, normalizer, options_.batch_size, device);
+      const LossParts t = training_probe->measure(scored, normalizer, options_.batch_size, device);
+      info.validation.push_back({epoch + 1, h.total(), h.mean_head, t.total(), t.mean_head});
+      if (progress) {
+        char line[256];
+        const double probe_seconds = std::chrono::duration<double>(Clock::now() - probe_start).count();
+        std::snprintf(line, sizeof(line), "\n  loss probe on %zu rows (%.1f s): held-out %.4f, training %.4f",
+                      held_out_probe->rows(), probe_seconds, h.total(), t.total());
+        *progress << line;
+        if (model.mean_residual) {
+          std::snprintf(line, sizeof(line), " (the mean head's: %.4f, %.4f)", h.mean_head, t.mean_head);
+          *progress << line;
+        }
+      }
+    }
     info.training_seconds = seconds_before + std::chrono::duration<double>(Clock::now() - run_start).count();
     network->to(torch::kCPU);  // checkpoints are device-independent
     if (average) {
@@ -376,7 +419,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     network->to(device);
     if (progress) *progress << "\n";
   }
-  return {info.epochs_done, info.steps, info.training_seconds, info.epoch_losses};
+  return {info.epochs_done, info.steps, info.training_seconds, info.epoch_losses, info.validation};
 }
 
 }  // namespace diffusion_facilitator

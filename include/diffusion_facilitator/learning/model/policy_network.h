@@ -131,6 +131,14 @@ struct PolicyNetworkConfig {
   NoiseSchedule makeSchedule() const;
 };
 
+// The terms loss() sums, read without their gradient: what a validation report splits the loss into.
+struct LossParts {
+  double chunk = 0.0;      // the diffusion's noise (or sample) error, or the MSE model's chunk error
+  double mean_head = 0.0;  // mean_residual's mean head (0 without one)
+  double auxiliary = 0.0;  // the auxiliary head's weighted cross-entropy (0 without one)
+  double total() const { return chunk + mean_head + auxiliary; }
+};
+
 class PolicyNetworkImpl : public torch::nn::Module {
  public:
   explicit PolicyNetworkImpl(const PolicyNetworkConfig& config);
@@ -158,10 +166,11 @@ class PolicyNetworkImpl : public torch::nn::Module {
   // label's positives weighted by `positive_weight` [kSpeakingStateLabels] when given (a rare label's
   // negatives over positives, so the head does not learn to say no). Labels are required then and ignored
   // otherwise. With mean_residual, `mean_rows` [B] (1 / 0), when given, keeps the mean head's loss to the rows
-  // marked 1 (TrainerOptions::mean_loss_rows); the diffusion loss still counts every row.
+  // marked 1 (TrainerOptions::mean_loss_rows); the diffusion loss still counts every row. `parts`, when given,
+  // receives the terms.
   torch::Tensor loss(const torch::Tensor& observation, const torch::Tensor& actions, const torch::Tensor& mask,
                      const torch::Tensor& labels = {}, const torch::Tensor& positive_weight = {},
-                     const torch::Tensor& mean_rows = {});
+                     const torch::Tensor& mean_rows = {}, LossParts* parts = nullptr);
   // The auxiliary head's logits [B, kSpeakingStateLabels]. Throws c10::Error for a network without the head.
   torch::Tensor auxiliaryLogits(const torch::Tensor& observation);
   // mean_residual only: the mean head's estimate of the chunk's conditional mean [B, D] for what the head

@@ -29,6 +29,16 @@ namespace diffusion_facilitator {
 // Version 2: action chunks, observation histories and the keypoints conditioning (ObservationSpec).
 constexpr std::int64_t kCheckpointFormatVersion = 2;
 
+// One epoch's loss probes (validation_loss.h): on held-out rows and on as many training rows, the total and
+// the mean head's term (0 without one). Their gap is how much the network fits what it will not see again.
+struct EpochValidation {
+  int epoch = 0;  // 1-based
+  double held_out = 0.0;
+  double held_out_mean_head = 0.0;
+  double training = 0.0;
+  double training_mean_head = 0.0;
+};
+
 struct CheckpointInfo {
   std::int64_t format_version = kCheckpointFormatVersion;
   std::string software_version;
@@ -44,6 +54,9 @@ struct CheckpointInfo {
   std::int64_t steps = 0;
   double training_seconds = 0.0;
   std::vector<double> epoch_losses;
+  // The epochs that were probed (training.validation_rows > 0 and rows to probe); empty in checkpoints made
+  // before the probe existed.
+  std::vector<EpochValidation> validation;
   std::uint64_t seed = 0;
   std::string dataset;
   // The dataset's identity (its metadata), compared on --resume. Empty/0 in checkpoints made before it was

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "diffusion_facilitator/learning/model/policy_network.h"
+#include "diffusion_facilitator/learning/training/checkpoint.h"
 
 namespace diffusion_facilitator {
 
@@ -55,6 +56,10 @@ struct TrainerOptions {
   // regressed there is mostly noise it fits; on the lagged rows it is the catch-up a robot needs. "lagged"
   // needs facilitator_lag_share > 0 and model.mean_residual.
   std::string mean_loss_rows = "all";
+  // > 0: after every epoch the loss is probed (validation_loss.h) on at most this many held-out rows (the
+  // held-out dataset's, or the dataset's eval split) and on as many training rows, printed and kept in the
+  // checkpoint; 0: off. 512 rows cost about 3% of a compact keypoints epoch. Training does not depend on it.
+  std::int64_t validation_rows = 512;
   double progress_interval_s = 0.5;
 
   // Reads the `training:` section; unknown keys are errors.
@@ -66,6 +71,7 @@ struct TrainingResult {
   std::int64_t steps = 0;
   double training_seconds = 0.0;  // summed over all runs of this checkpoint (resumes included)
   std::vector<double> epoch_losses;
+  std::vector<EpochValidation> validation;
 };
 
 // Learning rate of epoch `epoch` (0-based) of `epochs`: lr * (1 + cos(pi * epoch / epochs)) / 2.
@@ -73,9 +79,11 @@ double cosineLearningRate(double base, int epoch, int epochs);
 
 class Trainer {
  public:
-  // `resolved_config` is stored in the checkpoint as given.
+  // `resolved_config` is stored in the checkpoint as given. `held_out` (may be null): a dataset of other
+  // sessions whose rows (all of them) the validation probe scores instead of `dataset`'s eval split; it must
+  // have the same observation spec.
   Trainer(const DatasetReader& dataset, const PolicyNetworkConfig& model, const TrainerOptions& options,
-          std::string checkpoint_folder, std::string resolved_config);
+          std::string checkpoint_folder, std::string resolved_config, const DatasetReader* held_out = nullptr);
 
   // Without `resume` an existing checkpoint in the folder is an error (nothing is overwritten); with it,
   // training continues from the saved epoch (the checkpoint must match the dataset and model sizes).
@@ -84,6 +92,7 @@ class Trainer {
 
  private:
   const DatasetReader& dataset_;
+  const DatasetReader* held_out_;
   PolicyNetworkConfig model_;
   TrainerOptions options_;
   std::string folder_;
