@@ -59,8 +59,8 @@ struct TrainerOptions {
   // > 0: after every epoch the loss is probed (validation_loss.h) on at most this many held-out rows (the
   // held-out dataset's, or the dataset's eval split) and on as many training rows, printed and kept in the
   // checkpoint; 0: off. 512 rows took 0.3-0.4 s an epoch beside 13-15 s of training (the compact
-  // keypoints model of docs/experiment.md, one thread; image conditionings not measured). Training does not depend on
-  // it.
+  // keypoints model of docs/experiment.md, one thread; image conditionings not measured). The training
+  // does not depend on it.
   std::int64_t validation_rows = 512;
   double progress_interval_s = 0.5;
 
