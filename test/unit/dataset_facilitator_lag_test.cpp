@@ -109,5 +109,19 @@ TEST_F(FacilitatorLagTest, TheLagStopsAtTheSegmentsStartAndBadArgumentsAreErrors
   EXPECT_THROW(lagFacilitator(batch, reader_->frames(), starts(), plotted, {3}), InputError);
 }
 
+TEST(FacilitatorLagDraw, DrawsTheShareOfRowsLateByOneToTheMostFramesAndFlagsTheLaggedOnes) {
+  std::mt19937_64 none_rng(3), all_rng(3), half_rng(3), again_rng(3);
+  EXPECT_EQ(drawFacilitatorLags(50, 0.0, 9, none_rng), std::vector<int>(50, 0));
+  const std::vector<int> all = drawFacilitatorLags(200, 1.0, 9, all_rng);
+  EXPECT_EQ(*std::min_element(all.begin(), all.end()), 1);
+  EXPECT_EQ(*std::max_element(all.begin(), all.end()), 9);
+  const std::vector<int> half = drawFacilitatorLags(2000, 0.5, 4, half_rng);
+  const auto late = std::count_if(half.begin(), half.end(), [](int lag) { return lag > 0; });
+  EXPECT_GT(late, 900);
+  EXPECT_LT(late, 1100);
+  EXPECT_EQ(drawFacilitatorLags(2000, 0.5, 4, again_rng), half);  // the same seed draws the same lags
+  EXPECT_EQ(laggedRowFlags({0, 3, 0, 1}), std::vector<float>({0.0f, 1.0f, 0.0f, 1.0f}));
+}
+
 }  // namespace
 }  // namespace diffusion_facilitator

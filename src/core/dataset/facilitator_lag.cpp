@@ -50,4 +50,18 @@ std::vector<int> lagFacilitator(DatasetBatch& batch, const DatasetFrames& frames
   return applied;
 }
 
+std::vector<int> drawFacilitatorLags(std::size_t rows, double share, int max_frames, std::mt19937_64& rng) {
+  std::vector<int> lags(rows, 0);
+  for (int& lag : lags)
+    if (std::uniform_real_distribution<double>(0.0, 1.0)(rng) < share)
+      lag = std::uniform_int_distribution<int>(1, max_frames)(rng);
+  return lags;
+}
+
+std::vector<float> laggedRowFlags(const std::vector<int>& applied) {
+  std::vector<float> flags(applied.size());
+  for (std::size_t k = 0; k < applied.size(); ++k) flags[k] = applied[k] > 0 ? 1.0f : 0.0f;
+  return flags;
+}
+
 }  // namespace diffusion_facilitator

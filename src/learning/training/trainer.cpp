@@ -326,16 +326,10 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
       DatasetBatch read = dataset_.read(rows);
       torch::Tensor mean_rows;  // undefined: the mean head learns on every row
       if (options_.facilitator_lag_share > 0.0) {
-        std::vector<int> lags(rows.size(), 0);
-        for (int& lag : lags)
-          if (std::uniform_real_distribution<double>(0.0, 1.0)(lag_rng) < options_.facilitator_lag_share)
-            lag = std::uniform_int_distribution<int>(1, options_.facilitator_max_lag_frames)(lag_rng);
+        const std::vector<int> lags = drawFacilitatorLags(rows.size(), options_.facilitator_lag_share,
+                                                          options_.facilitator_max_lag_frames, lag_rng);
         const std::vector<int> applied = lagFacilitator(read, dataset_.frames(), segment_start, meta.spec, lags);
-        if (options_.mean_loss_rows == "lagged") {
-          std::vector<float> lagged(applied.size());
-          for (std::size_t k = 0; k < applied.size(); ++k) lagged[k] = applied[k] > 0 ? 1.0f : 0.0f;
-          mean_rows = torch::tensor(lagged).to(device);
-        }
+        if (options_.mean_loss_rows == "lagged") mean_rows = torch::tensor(laggedRowFlags(applied)).to(device);
       }
       const BatchTensors t = normalizer.toTensors(read, device);
       optimizer.zero_grad();

@@ -1,7 +1,5 @@
 #include "diffusion_facilitator/learning/training/validation_loss.h"
 
-#include <random>
-
 #include <torch/torch.h>
 
 #include "diffusion_facilitator/core/dataset/facilitator_lag.h"
@@ -21,14 +19,9 @@ LossProbe::LossProbe(const DatasetReader& dataset, const std::vector<std::int64_
   const std::size_t n = std::min(rows.size(), max_rows);
   rows_.reserve(n);
   for (std::size_t i = 0; i < n; ++i) rows_.push_back(rows[i * rows.size() / n]);
-  lags_.assign(n, 0);
-  if (lag.share > 0.0) {
-    segment_start_ = segmentStarts(dataset.frames());
-    std::mt19937_64 rng(seed);
-    for (int& l : lags_)
-      if (std::uniform_real_distribution<double>(0.0, 1.0)(rng) < lag.share)
-        l = std::uniform_int_distribution<int>(1, lag.max_frames)(rng);
-  }
+  std::mt19937_64 rng(seed);
+  lags_ = drawFacilitatorLags(n, lag.share, lag.max_frames, rng);
+  if (lag.share > 0.0) segment_start_ = segmentStarts(dataset.frames());
   if (labels) labels_ = speakingStateLabels(dataset);
 }
 
@@ -49,11 +42,7 @@ LossParts LossProbe::measure(PolicyNetwork& network, const BatchNormalizer& norm
       const std::vector<int> lags(lags_.begin() + static_cast<std::ptrdiff_t>(begin),
                                   lags_.begin() + static_cast<std::ptrdiff_t>(end));
       const std::vector<int> applied = lagFacilitator(read, dataset_->frames(), segment_start_, dataset_->spec(), lags);
-      if (mean_on_lagged_rows_) {
-        std::vector<float> lagged(applied.size());
-        for (std::size_t k = 0; k < applied.size(); ++k) lagged[k] = applied[k] > 0 ? 1.0f : 0.0f;
-        mean_rows = torch::tensor(lagged).to(device);
-      }
+      if (mean_on_lagged_rows_) mean_rows = torch::tensor(laggedRowFlags(applied)).to(device);
     }
     const BatchTensors t = normalizer.toTensors(read, device);
     const torch::Tensor labels =

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
@@ -23,5 +24,14 @@ namespace diffusion_facilitator {
 std::vector<int> lagFacilitator(DatasetBatch& batch, const DatasetFrames& frames,
                                 const std::vector<std::int64_t>& segment_start, const ObservationSpec& spec,
                                 const std::vector<int>& lags);
+
+// The lags training draws for `rows` rows from `rng`: each row, with probability `share`, 1 to `max_frames`
+// frames (uniform), else 0. The trainer and its loss probe draw them alike, so the probe scores the rows
+// as the network learns them.
+std::vector<int> drawFacilitatorLags(std::size_t rows, double share, int max_frames, std::mt19937_64& rng);
+
+// 1 for each row whose applied lag (lagFacilitator's result) is above 0, else 0: the rows a mean head kept
+// to the lagged rows learns on (TrainerOptions::mean_loss_rows "lagged").
+std::vector<float> laggedRowFlags(const std::vector<int>& applied);
 
 }  // namespace diffusion_facilitator
