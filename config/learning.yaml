@@ -119,6 +119,10 @@ training:
   # else the dataset's eval split) and on as many training rows, printed and kept in checkpoint.yaml; their
   # gap is the overfit (docs/learning.md, section 3). 0 = off. The training does not depend on it.
   validation_rows: 512
+  # none | network | mean_head: the checkpoint serves the weights of the epoch with the lowest held-out probe
+  # loss (of the whole network, or of a model.mean_input features mean head alone; its training weights are
+  # the last epoch's) instead of the last epoch's (docs/learning.md, section 3). Needs validation_rows > 0.
+  best_epoch: none
   progress_interval_s: 0.5
 
 evaluation:

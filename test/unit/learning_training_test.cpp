@@ -24,6 +24,7 @@
 #include "diffusion_facilitator/core/session/session.h"
 #include "diffusion_facilitator/learning/policy/diffusion_policy.h"
 #include "diffusion_facilitator/learning/training/batch_tensors.h"
+#include "diffusion_facilitator/learning/training/best_epoch.h"
 #include "diffusion_facilitator/learning/training/checkpoint.h"
 #include "diffusion_facilitator/learning/training/trainer.h"
 #include "diffusion_facilitator/learning/training/validation_loss.h"
@@ -1114,4 +1115,184 @@ TEST(LearningTraining, TheLossProbeRepeatsItsDrawsAndSplitsTheLossIntoItsTerms) 
   EXPECT_NE(lagged.mean_head, one.mean_head);
   EXPECT_THROW(LossProbe(keypoints, {}, 8, ProbeLag{}, false, 5), InputError);
   EXPECT_THROW(LossProbe(keypoints, rows, 0, ProbeLag{}, false, 5), InputError);
+}
+
+namespace {
+
+bool inMeanHead(const std::string& name) { return name.rfind("mean_head.", 0) == 0; }
+
+// Whether a and b hold the same parameters and buffers among those `which` accepts.
+bool sameWeightsWhere(const PolicyNetwork& a, const PolicyNetwork& b,
+                      const std::function<bool(const std::string&)>& which) {
+  const auto pb = b->named_parameters();
+  const auto bb = b->named_buffers();
+  bool any = false;
+  for (const auto& p : a->named_parameters())
+    if (which(p.key())) {
+      any = true;
+      if (!pb.find(p.key()) || !torch::equal(p.value(), *pb.find(p.key()))) return false;
+    }
+  for (const auto& q : a->named_buffers())
+    if (which(q.key()) && (!bb.find(q.key()) || !torch::equal(q.value(), *bb.find(q.key())))) return false;
+  return any;
+}
+
+// The tiny model with a mean head on its own encoder of the keypoints (model.mean_input features).
+PolicyNetworkConfig tinyModelWithOwnMean() {
+  PolicyNetworkConfig model = tinyModel();
+  model.mean_residual = true;
+  model.mean_input = "features";
+  return model;
+}
+
+}  // namespace
+
+TEST(LearningTraining, BestEpochWeightsTakeThePartTheirProbeImproved) {
+  EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("{}")).best_epoch, "none");
+  EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("best_epoch: mean_head\n")).best_epoch, "mean_head");
+  EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("best_epoch: best\n")), ConfigError);
+  EXPECT_THROW(bestEpochNamed("last"), ConfigError);
+  EXPECT_EQ(bestEpochNamed(bestEpochName(BestEpoch::kMeanHead)), BestEpoch::kMeanHead);
+
+  const DatasetReader keypoints(keypointsDataset());
+  PolicyNetworkConfig model = tinyModelWithOwnMean();
+  model.configureFor(keypoints.spec());
+  EXPECT_NO_THROW(requireSelectable(BestEpoch::kMeanHead, model));
+  PolicyNetworkConfig on_token = tinyModel();
+  on_token.mean_residual = true;
+  on_token.configureFor(keypoints.spec());
+  EXPECT_THROW(requireSelectable(BestEpoch::kMeanHead, on_token), ConfigError);  // the token changes under it
+  EXPECT_NO_THROW(requireSelectable(BestEpoch::kNetwork, on_token));
+  PolicyNetworkConfig on_images = tinyModelWithOwnMean();
+  on_images.configureFor(DatasetReader(fixture().dataset).spec());
+  EXPECT_THROW(requireSelectable(BestEpoch::kMeanHead, on_images), ConfigError);  // the encoder changes under it
+
+  std::vector<PolicyNetwork> epochs;
+  for (int seed : {1, 2, 3}) {
+    torch::manual_seed(seed);
+    epochs.emplace_back(model);
+  }
+  // Held-out totals 3, 1, 2; the mean head's terms 2, 3, 1.
+  const std::vector<EpochValidation> probes = {
+      {1, 3.0, 2.0, 1.0, 1.0}, {2, 1.0, 3.0, 1.0, 1.0}, {3, 2.0, 1.0, 1.0, 1.0}};
+  const torch::Device cpu(torch::kCPU);
+  const auto all = [](const std::string&) { return true; };
+  const auto rest = [](const std::string& name) { return !inMeanHead(name); };
+
+  BestEpochWeights network(BestEpoch::kNetwork, model, cpu);
+  EXPECT_TRUE(network.update(epochs[0], probes[0]));
+  EXPECT_TRUE(network.update(epochs[1], probes[1]));
+  EXPECT_FALSE(network.update(epochs[2], probes[2]));
+  EXPECT_EQ(network.epoch(), 2);
+  EXPECT_EQ(network.loss(), 1.0);
+  EXPECT_TRUE(sameWeightsWhere(network.served(), epochs[1], all));
+
+  BestEpochWeights mean(BestEpoch::kMeanHead, model, cpu);
+  EXPECT_TRUE(mean.update(epochs[0], probes[0]));
+  EXPECT_FALSE(mean.update(epochs[1], probes[1]));
+  EXPECT_EQ(mean.epoch(), 1);
+  EXPECT_TRUE(sameWeightsWhere(mean.served(), epochs[0], inMeanHead));  // the mean head of epoch 1,
+  EXPECT_TRUE(sameWeightsWhere(mean.served(), epochs[1], rest));        // the rest of epoch 2
+  EXPECT_FALSE(sameWeightsWhere(mean.served(), epochs[1], inMeanHead));
+  // Restored from a save, the selection goes on from the saved epoch's loss.
+  BestEpochWeights restored(BestEpoch::kMeanHead, model, cpu);
+  restored.restore(mean.served(), probes[0]);
+  EXPECT_EQ(restored.epoch(), 1);
+  EXPECT_EQ(restored.loss(), 2.0);
+  EXPECT_TRUE(restored.update(epochs[2], probes[2]));
+  EXPECT_EQ(restored.epoch(), 3);
+  EXPECT_TRUE(sameWeightsWhere(restored.served(), epochs[2], all));
+}
+
+TEST(LearningTraining, BestEpochServesTheSelectedEpochKeepsTheLastForResumingAndNeedsTheProbe) {
+  // training.best_epoch: the checkpoint's weights are those of the epoch with the lowest held-out probe loss
+  // (whole, or the mean head's alone), its training weights the last epoch's; the optimisation is the run's
+  // without it, and an interrupted run resumes to the same served and training weights.
+  const DatasetReader keypoints(keypointsDataset());
+  auto run = [&](const std::string& name, const std::string& best, int epochs_this_run = 0, bool resume = false,
+                 std::int64_t validation_rows = 16, PolicyNetworkConfig model = tinyModelWithOwnMean()) {
+    const std::string folder = fixture().dir + "/" + name;
+    if (!resume) fs::remove_all(folder);
+    // Fast enough that the probe's held-out loss stops falling within 10 epochs on the fixture's few rows.
+    TrainerOptions options = quickOptions(10);
+    options.learning_rate = 3e-2;
+    options.batch_size = 4;
+    options.validation_rows = validation_rows;
+    options.best_epoch = best;
+    options.epochs_this_run = epochs_this_run;
+    Trainer(keypoints, model, options, folder, "").run(resume, nullptr);
+    return folder;
+  };
+  auto load = [](const std::string& folder, bool training) {
+    const CheckpointInfo info = readCheckpointInfo(folder);
+    PolicyNetwork network(info.model);
+    if (training)
+      loadTrainingWeights(folder, info, network);
+    else
+      loadCheckpointWeights(folder, info, network);
+    return network;
+  };
+  auto lowest = [](const std::vector<EpochValidation>& probes, BestEpoch part) {
+    const auto it = std::min_element(probes.begin(), probes.end(), [part](const auto& a, const auto& b) {
+      return selectingLoss(part, a) < selectingLoss(part, b);
+    });
+    return it->epoch;
+  };
+  const auto all = [](const std::string&) { return true; };
+  const auto rest = [](const std::string& name) { return !inMeanHead(name); };
+
+  const std::string last = run("best_none", "none");
+  EXPECT_EQ(readCheckpointInfo(last).best_epoch, 0);
+  EXPECT_TRUE(readCheckpointInfo(last).training_weights_file.empty());
+
+  const std::string whole = run("best_network", "network");
+  const CheckpointInfo info = readCheckpointInfo(whole);
+  ASSERT_EQ(info.validation.size(), 10u);
+  EXPECT_EQ(info.best_epoch_part, "network");
+  EXPECT_EQ(info.best_epoch, lowest(info.validation, BestEpoch::kNetwork));
+  EXPECT_LT(info.best_epoch, 10) << "the fixture should overfit before the last epoch, or this shows nothing";
+  EXPECT_EQ(listing(whole),
+            (std::vector<std::string>{"checkpoint.yaml", "model_e0010.pt", "optimizer_e0010.pt", "training_e0010.pt"}));
+  // Served: the weights a run stopped at the selected epoch has; kept for resuming: the last epoch's.
+  const std::string stopped = run("best_stopped", "none", info.best_epoch);
+  EXPECT_TRUE(sameWeightsWhere(load(whole, false), load(stopped, false), all));
+  EXPECT_TRUE(sameWeightsWhere(load(whole, true), load(last, false), all));
+  EXPECT_FALSE(sameWeightsWhere(load(whole, false), load(last, false), all));
+
+  // Interrupted after the selected epoch and resumed: the selection goes on from the saved one.
+  const std::string resumed = run("best_resumed", "network", info.best_epoch + 1);
+  run("best_resumed", "network", 0, true);
+  EXPECT_EQ(readCheckpointInfo(resumed).best_epoch, info.best_epoch);
+  EXPECT_TRUE(sameWeightsWhere(load(resumed, false), load(whole, false), all));
+  EXPECT_TRUE(sameWeightsWhere(load(resumed, true), load(whole, true), all));
+
+  // The mean head alone: its selected epoch's head, the last epoch's rest.
+  const std::string head = run("best_mean_head", "mean_head");
+  const CheckpointInfo head_info = readCheckpointInfo(head);
+  EXPECT_EQ(head_info.best_epoch_part, "mean_head");
+  EXPECT_EQ(head_info.best_epoch, lowest(head_info.validation, BestEpoch::kMeanHead));
+  EXPECT_LT(head_info.best_epoch, 10) << "the fixture should overfit before the last epoch, or this shows nothing";
+  const std::string head_stopped = run("best_head_stopped", "none", head_info.best_epoch);
+  EXPECT_TRUE(sameWeightsWhere(load(head, false), load(head_stopped, false), inMeanHead));
+  EXPECT_TRUE(sameWeightsWhere(load(head, false), load(last, false), rest));
+  EXPECT_TRUE(sameWeightsWhere(load(head, true), load(last, false), all));
+
+  // Refused before anything is written: no probe to select by, a weight average beside it, a mean head on
+  // the shared token.
+  EXPECT_THROW(run("best_refused", "network", 0, false, 0), ConfigError);
+  EXPECT_FALSE(hasCheckpoint(fixture().dir + "/best_refused"));
+  PolicyNetworkConfig on_token = tinyModel();
+  on_token.mean_residual = true;
+  EXPECT_THROW(run("best_refused", "mean_head", 0, false, 16, on_token), ConfigError);
+  EXPECT_FALSE(hasCheckpoint(fixture().dir + "/best_refused"));
+  {
+    TrainerOptions options = quickOptions(2);
+    options.validation_rows = 16;
+    options.best_epoch = "network";
+    options.ema_decay = 0.9;
+    EXPECT_THROW(
+        Trainer(keypoints, tinyModelWithOwnMean(), options, fixture().dir + "/best_refused", "").run(false, nullptr),
+        ConfigError);
+    EXPECT_FALSE(hasCheckpoint(fixture().dir + "/best_refused"));
+  }
 }

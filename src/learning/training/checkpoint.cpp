@@ -117,6 +117,13 @@ CheckpointInfo readCheckpointInfo(const std::string& folder) {
                               field<double>(e, "held_out_mean_head", where), field<double>(e, "training", where),
                               field<double>(e, "training_mean_head", where)});
   }
+  if (const YAML::Node b = t["best_epoch"]) {
+    c.best_epoch_part = field<std::string>(b, "of", where);
+    c.best_epoch = field<int>(b, "epoch", where);
+    if (c.best_epoch < 1 || c.best_epoch > c.epochs_done)
+      throw FormatError(where + ": training.best_epoch.epoch " + std::to_string(c.best_epoch) + " is not one of the " +
+                        std::to_string(c.epochs_done) + " epochs done");
+  }
   c.seed = field<std::uint64_t>(t, "seed", where);
   c.dataset = field<std::string>(t, "dataset", where);
   // Absent in checkpoints made before the dataset's identity was recorded (the resume check is then skipped).
@@ -250,6 +257,9 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
           << e.training_mean_head << YAML::EndMap;
     out << YAML::EndSeq;
   }
+  if (info.best_epoch > 0)
+    out << YAML::Key << "best_epoch" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "of" << YAML::Value
+        << info.best_epoch_part << YAML::Key << "epoch" << YAML::Value << info.best_epoch << YAML::EndMap;
   out << YAML::Key << "seed" << YAML::Value << info.seed;
   out << YAML::Key << "dataset" << YAML::Value << info.dataset;
   if (!info.dataset_session.empty() || info.dataset_frames > 0) {

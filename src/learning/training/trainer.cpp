@@ -19,6 +19,7 @@
 #include "diffusion_facilitator/core/dataset/motion_oversampling.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/learning/training/batch_tensors.h"
+#include "diffusion_facilitator/learning/training/best_epoch.h"
 #include "diffusion_facilitator/learning/training/checkpoint.h"
 #include "diffusion_facilitator/learning/training/own_motion_dropout.h"
 #include "diffusion_facilitator/learning/training/speaking_state_labels.h"
@@ -71,6 +72,7 @@ const FieldTable<TrainerOptions>& trainerFields() {
           .integer<int>("facilitator_max_lag_frames", &O::facilitator_max_lag_frames, 1, 300)
           .text("mean_loss_rows", &O::mean_loss_rows, {"all", "lagged"})
           .integer<std::int64_t>("validation_rows", &O::validation_rows, 0, INT64_MAX)
+          .text("best_epoch", &O::best_epoch, {"none", "network", "mean_head"})
           .number("progress_interval_s", &O::progress_interval_s, 0.0, 3600.0);
   return table;
 }
@@ -156,6 +158,18 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
                       dataset_.path() + " has " + conditioningName(meta.spec.conditioning) + ", history " +
                       std::to_string(meta.spec.history) + ")");
 
+  const BestEpoch best_part = bestEpochNamed(options_.best_epoch);
+  if (best_part != BestEpoch::kNone) {
+    requireSelectable(best_part, model);
+    if (options_.validation_rows <= 0)
+      throw ConfigError("training.best_epoch " + options_.best_epoch +
+                        " selects by the loss probe; set training.validation_rows > 0");
+    if (options_.ema_decay > 0.0)
+      throw ConfigError("training.best_epoch " + options_.best_epoch +
+                        " and training.ema_decay cannot both be on (the checkpoint keeps one set of weights beside "
+                        "those it serves)");
+  }
+
   const std::vector<std::int64_t> train_rows = dataset_.samples(DatasetSplit::kTrain);
   if (train_rows.size() < 2)
     throw InputError(dataset_.path() + ": the training split has " + std::to_string(train_rows.size()) +
@@ -176,6 +190,9 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     average = PolicyNetwork(model);
     average->to(device);
   }
+  // The weights of the best epoch (training.best_epoch), saved as the checkpoint's weights; empty when off.
+  std::optional<BestEpochWeights> best;
+  if (best_part != BestEpoch::kNone) best.emplace(best_part, model, device);
   if (hasCheckpoint(folder_)) {
     if (!resume)
       throw ConfigError(folder_ +
@@ -216,6 +233,10 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     // (the same file when none was kept, so it is not read twice).
     loadCheckpointWeights(folder_, info, network, &optimizer);
     if (average) copyWeights(average, network);
+    // The served weights of a selection made with the same setting go on; another setting selects afresh.
+    if (best && info.best_epoch_part == options_.best_epoch)
+      for (const EpochValidation& v : info.validation)
+        if (v.epoch == info.best_epoch) best->restore(network, v);
     if (!info.training_weights_file.empty()) loadTrainingWeights(folder_, info, network);
     network->to(device);
     if (info.epochs_done >= options_.epochs) {
@@ -228,6 +249,10 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     if (network->standardizesInputs())
       setInputStatistics(network, dataset_, train_rows, BatchNormalizer(dataset_.normalization(), meta.spec));
     if (average) copyWeights(average, network);
+  }
+  if (!best || best->epoch() == 0) {
+    info.best_epoch = 0;
+    info.best_epoch_part.clear();
   }
   info.software_version = softwareVersion();
   info.spec = meta.spec;
@@ -261,6 +286,10 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     const DatasetReader& source = held_out_ ? *held_out_ : dataset_;
     const std::vector<std::int64_t> rows = source.samples(held_out_ ? DatasetSplit::kAll : DatasetSplit::kEval);
     if (rows.empty()) {
+      if (best)
+        throw ConfigError("training.best_epoch " + options_.best_epoch + " selects by the loss probe, but " +
+                          dataset_.path() +
+                          " has no eval split (build it with dataset.eval_fraction > 0, or give a held-out dataset)");
       if (progress)
         *progress << "no loss probe: " << dataset_.path()
                   << " has no eval split (build it with dataset.eval_fraction > 0, or give a held-out dataset)\n";
@@ -389,6 +418,11 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
       const LossParts h = held_out_probe->measure(scored, normalizer, options_.batch_size, device);
       const LossParts t = training_probe->measure(scored, normalizer, options_.batch_size, device);
       info.validation.push_back({epoch + 1, h.total(), h.mean_head, t.total(), t.mean_head});
+      if (best) {
+        best->update(scored, info.validation.back());
+        info.best_epoch = best->epoch();
+        info.best_epoch_part = options_.best_epoch;
+      }
       if (progress) {
         char line[256];
         const double probe_seconds = std::chrono::duration<double>(Clock::now() - probe_start).count();
@@ -399,6 +433,11 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
           std::snprintf(line, sizeof(line), " (the mean head's: %.4f, %.4f)", h.mean_head, t.mean_head);
           *progress << line;
         }
+        if (best) {
+          std::snprintf(line, sizeof(line), "; served: the %s of epoch %d (%.4f)",
+                        best_part == BestEpoch::kMeanHead ? "mean head" : "network", best->epoch(), best->loss());
+          *progress << line;
+        }
       }
     }
     info.training_seconds = seconds_before + std::chrono::duration<double>(Clock::now() - run_start).count();
@@ -407,6 +446,10 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
       average->to(torch::kCPU);
       writeCheckpoint(folder_, info, average, &optimizer, &network);
       average->to(device);
+    } else if (best) {
+      best->served()->to(torch::kCPU);
+      writeCheckpoint(folder_, info, best->served(), &optimizer, &network);
+      best->served()->to(device);
     } else {
       writeCheckpoint(folder_, info, network, &optimizer);
     }

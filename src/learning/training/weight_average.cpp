@@ -17,9 +17,11 @@ torch::Tensor& counterpart(torch::OrderedDict<std::string, torch::Tensor>& to, c
   return *t;
 }
 
-void copyBuffers(PolicyNetwork& to, const PolicyNetwork& from) {
+void copyBuffers(PolicyNetwork& to, const PolicyNetwork& from,
+                 const std::function<bool(const std::string&)>& take = nullptr) {
   auto buffers = to->named_buffers();
-  for (const auto& b : from->named_buffers()) counterpart(buffers, b.key()).copy_(b.value());
+  for (const auto& b : from->named_buffers())
+    if (!take || take(b.key())) counterpart(buffers, b.key()).copy_(b.value());
 }
 
 }  // namespace
@@ -37,11 +39,15 @@ void updateAverage(PolicyNetwork& average, const PolicyNetwork& network, double 
   copyBuffers(average, network);
 }
 
-void copyWeights(PolicyNetwork& to, const PolicyNetwork& from) {
+void copyWeights(PolicyNetwork& to, const PolicyNetwork& from) { copyWeightsWhere(to, from, nullptr); }
+
+void copyWeightsWhere(PolicyNetwork& to, const PolicyNetwork& from,
+                      const std::function<bool(const std::string&)>& take) {
   torch::NoGradGuard no_grad;
   auto parameters = to->named_parameters();
-  for (const auto& p : from->named_parameters()) counterpart(parameters, p.key()).copy_(p.value().detach());
-  copyBuffers(to, from);
+  for (const auto& p : from->named_parameters())
+    if (!take || take(p.key())) counterpart(parameters, p.key()).copy_(p.value().detach());
+  copyBuffers(to, from, take);
 }
 
 }  // namespace diffusion_facilitator

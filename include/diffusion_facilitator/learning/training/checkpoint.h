@@ -7,8 +7,9 @@
 //                            save, never read, and removed by the next successful save.
 //   model_e<epoch>.pt        weights (torch::save of the PolicyNetwork)
 //   optimizer_e<epoch>.pt    Adam state, for resuming
-//   training_e<epoch>.pt     with training.ema_decay only: the optimised weights, for resuming (model_e* then
-//                            holds their moving average, the weights a policy uses)
+//   training_e<epoch>.pt     with training.ema_decay or training.best_epoch only: the optimised weights of the
+//                            last epoch, for resuming (model_e* then holds their moving average, or the best
+//                            epoch's weights: the weights a policy uses)
 // Files of older epochs are removed only after the new manifest is in place, so an interruption at any
 // moment leaves the previous checkpoint usable.
 #pragma once
@@ -57,6 +58,11 @@ struct CheckpointInfo {
   // The epochs that were probed (training.validation_rows > 0 and rows to probe); empty in checkpoints made
   // before the probe existed.
   std::vector<EpochValidation> validation;
+  // With training.best_epoch (best_epoch.h): which part the weights file holds from an earlier epoch than
+  // the last ("network" or "mean_head"), and that epoch (1-based); then the training weights file holds the
+  // last epoch's weights. Empty / 0: the weights file is the last epoch's.
+  std::string best_epoch_part;
+  int best_epoch = 0;
   std::uint64_t seed = 0;
   std::string dataset;
   // The dataset's identity (its metadata), compared on --resume. Empty/0 in checkpoints made before it was

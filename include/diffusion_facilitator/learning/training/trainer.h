@@ -62,6 +62,11 @@ struct TrainerOptions {
   // keypoints model of docs/experiment.md, one thread; image conditionings not measured). The training
   // does not depend on it.
   std::int64_t validation_rows = 512;
+  // "none": the checkpoint serves the last epoch's weights. "network" / "mean_head": the weights of the epoch
+  // with the lowest held-out probe loss, of the whole network or of the mean head alone (best_epoch.h); the
+  // last epoch's are kept for resuming. Needs the probe (validation_rows > 0 and rows to probe) and no
+  // ema_decay (the checkpoint keeps one set of weights beside those it serves).
+  std::string best_epoch = "none";
   double progress_interval_s = 0.5;
 
   // Reads the `training:` section; unknown keys are errors.

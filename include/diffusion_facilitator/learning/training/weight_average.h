@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <string>
 
 #include "diffusion_facilitator/learning/model/policy_network.h"
 
@@ -21,5 +23,9 @@ void updateAverage(PolicyNetwork& average, const PolicyNetwork& network, double 
 
 // Every parameter and buffer of `from` copied into `to` (networks of the same settings).
 void copyWeights(PolicyNetwork& to, const PolicyNetwork& from);
+// The parameters and buffers of `from` whose names (as named_parameters gives them, e.g. "mean_head.0.weight")
+// `take` accepts, copied into `to`; the rest of `to` is left as it was.
+void copyWeightsWhere(PolicyNetwork& to, const PolicyNetwork& from,
+                      const std::function<bool(const std::string&)>& take);
 
 }  // namespace diffusion_facilitator
