@@ -30,6 +30,7 @@
 #include "diffusion_facilitator/core/session/session.h"
 #include "diffusion_facilitator/learning/policy/policy_factory.h"
 #include "diffusion_facilitator/learning/tool/libtorch_errors.h"
+#include "diffusion_facilitator/learning/training/best_epoch.h"
 
 using namespace diffusion_facilitator;
 
@@ -135,6 +136,10 @@ int evaluatePolicy(int argc, char** argv) {
     std::cerr << "loaded " << describePolicy(*p) << "\n";
     owned.push_back(std::move(p));
   }
+  // A checkpoint whose served epoch was chosen on these very rows (training.best_epoch) is not scored on
+  // held-out rows here: said on stderr and in the table's caption, not refused (the check is for the reader).
+  const std::string selected_here = selectedOnTheseRows(readCheckpointInfo(checkpoint), dataset.metadata());
+  if (!selected_here.empty()) std::cerr << "evaluate_policy: warning: " << selected_here << "\n";
   owned.push_back(std::make_unique<NoMotionPolicy>(dataset.spec()));
   {
     // The chunk baselines' chunks: never a row scored here (a held-out session's dataset has no training
@@ -175,6 +180,7 @@ int evaluatePolicy(int argc, char** argv) {
     md << "The facilitator is shown " << options.facilitator_lag_frames
        << " frames late (evaluation.facilitator_lag_frames), as a robot that lags the scene; the target is the "
           "human's future from that pose.\n";
+  if (!selected_here.empty()) md << "**" << selected_here << "**\n";
   const std::set<std::int64_t> blocks(r.blocks.begin(), r.blocks.end());
   if (blocks.size() < 2)
     md << "Only one held-out time block: the intervals are degenerate (a longer session or smaller "

@@ -1251,6 +1251,13 @@ TEST(LearningTraining, BestEpochServesTheSelectedEpochKeepsTheLastForResumingAnd
   EXPECT_EQ(info.best_epoch_part, "network");
   EXPECT_EQ(info.best_epoch, lowest(info.validation, BestEpoch::kNetwork));
   EXPECT_LT(info.best_epoch, 10) << "the fixture should overfit before the last epoch, or this shows nothing";
+  // Selected on the training dataset's eval split: scoring those rows is flagged as not held out.
+  EXPECT_EQ(info.best_epoch_dataset, fs::absolute(keypoints.path()).lexically_normal().string());
+  EXPECT_NE(selectedOnTheseRows(info, keypoints.metadata()).find("not held out"), std::string::npos);
+  DatasetMetadata another_session = keypoints.metadata();
+  another_session.seed += 1;
+  EXPECT_EQ(selectedOnTheseRows(info, another_session), "");
+  EXPECT_EQ(selectedOnTheseRows(readCheckpointInfo(last), keypoints.metadata()), "");
   EXPECT_EQ(listing(whole),
             (std::vector<std::string>{"checkpoint.yaml", "model_e0010.pt", "optimizer_e0010.pt", "training_e0010.pt"}));
   // Served: the weights a run stopped at the selected epoch has; kept for resuming: the last epoch's.

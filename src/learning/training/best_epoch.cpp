@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/learning/training/weight_average.h"
 
@@ -44,6 +45,15 @@ void requireSelectable(BestEpoch part, const PolicyNetworkConfig& model) {
     throw ConfigError(
         "training.best_epoch mean_head needs a mean head with its own encoder of the keypoints "
         "(model.mean_residual true, model.mean_input features, the keypoints conditioning)");
+}
+
+std::string selectedOnTheseRows(const CheckpointInfo& checkpoint, const DatasetMetadata& scored) {
+  if (checkpoint.best_epoch == 0 || checkpoint.best_epoch_session != scored.session_name ||
+      checkpoint.best_epoch_seed != scored.seed || checkpoint.best_epoch_frames != scored.frames)
+    return "";
+  return "The checkpoint's " + checkpoint.best_epoch_part + " is of epoch " + std::to_string(checkpoint.best_epoch) +
+         ", selected on the rows of " + checkpoint.best_epoch_dataset +
+         " (training.best_epoch), the session scored here: these scores are not held out.";
 }
 
 BestEpochWeights::BestEpochWeights(BestEpoch part, const PolicyNetworkConfig& model, const torch::Device& device)

@@ -120,6 +120,10 @@ CheckpointInfo readCheckpointInfo(const std::string& folder) {
   if (const YAML::Node b = t["best_epoch"]) {
     c.best_epoch_part = field<std::string>(b, "of", where);
     c.best_epoch = field<int>(b, "epoch", where);
+    c.best_epoch_dataset = field<std::string>(b, "dataset", where);
+    c.best_epoch_session = field<std::string>(b, "session", where);
+    c.best_epoch_seed = field<std::uint64_t>(b, "seed", where);
+    c.best_epoch_frames = field<std::int64_t>(b, "frames", where);
     if (c.best_epoch < 1 || c.best_epoch > c.epochs_done)
       throw FormatError(where + ": training.best_epoch.epoch " + std::to_string(c.best_epoch) + " is not one of the " +
                         std::to_string(c.epochs_done) + " epochs done");
@@ -259,7 +263,10 @@ void writeCheckpoint(const std::string& folder, CheckpointInfo& info, PolicyNetw
   }
   if (info.best_epoch > 0)
     out << YAML::Key << "best_epoch" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "of" << YAML::Value
-        << info.best_epoch_part << YAML::Key << "epoch" << YAML::Value << info.best_epoch << YAML::EndMap;
+        << info.best_epoch_part << YAML::Key << "epoch" << YAML::Value << info.best_epoch << YAML::Key << "dataset"
+        << YAML::Value << info.best_epoch_dataset << YAML::Key << "session" << YAML::Value << info.best_epoch_session
+        << YAML::Key << "seed" << YAML::Value << info.best_epoch_seed << YAML::Key << "frames" << YAML::Value
+        << info.best_epoch_frames << YAML::EndMap;
   out << YAML::Key << "seed" << YAML::Value << info.seed;
   out << YAML::Key << "dataset" << YAML::Value << info.dataset;
   if (!info.dataset_session.empty() || info.dataset_frames > 0) {

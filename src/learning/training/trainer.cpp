@@ -422,6 +422,11 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
         best->update(scored, info.validation.back());
         info.best_epoch = best->epoch();
         info.best_epoch_part = options_.best_epoch;
+        const DatasetReader& selecting = held_out_ ? *held_out_ : dataset_;
+        info.best_epoch_dataset = std::filesystem::absolute(selecting.path()).lexically_normal().string();
+        info.best_epoch_session = selecting.metadata().session_name;
+        info.best_epoch_seed = selecting.metadata().seed;
+        info.best_epoch_frames = selecting.metadata().frames;
       }
       if (progress) {
         char line[256];

@@ -19,6 +19,8 @@
 
 namespace diffusion_facilitator {
 
+struct DatasetMetadata;
+
 enum class BestEpoch { kNone, kNetwork, kMeanHead };
 
 // "none" | "network" | "mean_head"; anything else is a ConfigError.
@@ -31,6 +33,11 @@ double selectingLoss(BestEpoch part, const EpochValidation& probe);
 // Throws ConfigError, naming the setting, where `part` cannot select for this network (mean_head without a
 // mean head that reads the keypoints itself).
 void requireSelectable(BestEpoch part, const PolicyNetworkConfig& model);
+
+// Non-empty where `checkpoint`'s served weights were selected (training.best_epoch) on the rows of the dataset
+// `scored` describes (the same session, seed and frames): a sentence saying that its scores there are not
+// held out. Why: a validation set that is also the test set flatters the selected epoch.
+std::string selectedOnTheseRows(const CheckpointInfo& checkpoint, const DatasetMetadata& scored);
 
 // The served weights while training: after every probed epoch, update() takes what the epoch improved.
 class BestEpochWeights {

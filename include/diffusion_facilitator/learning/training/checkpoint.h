@@ -63,6 +63,12 @@ struct CheckpointInfo {
   // last epoch's weights. Empty / 0: the weights file is the last epoch's.
   std::string best_epoch_part;
   int best_epoch = 0;
+  // The dataset whose rows selected it (the held-out dataset, or the training dataset's eval split): scores
+  // on those rows are not held out (evaluate_policy says so).
+  std::string best_epoch_dataset;
+  std::string best_epoch_session;
+  std::uint64_t best_epoch_seed = 0;
+  std::int64_t best_epoch_frames = 0;
   std::uint64_t seed = 0;
   std::string dataset;
   // The dataset's identity (its metadata), compared on --resume. Empty/0 in checkpoints made before it was
