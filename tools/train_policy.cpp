@@ -29,7 +29,8 @@ int trainPolicy(int argc, char** argv) {
        {"checkpoint", "checkpoint folder to write", ""},
        {"held-out-dataset",
         "a dataset of other sessions (same observation spec) whose rows the loss probe scores after every "
-        "epoch, instead of the dataset's eval split (training.validation_rows)",
+        "epoch, instead of the dataset's eval split (training.validation_rows); with training.best_epoch it "
+        "also picks the served epoch, so give it a validation session, not one you score on",
         ""},
        {"config", "learning configuration, e.g. config/learning.yaml (default: the built-in settings)", ""},
        {"set", "override a setting, section.key=value (repeatable), e.g. --set model.kind=mse", ""},

@@ -120,10 +120,13 @@ CheckpointInfo readCheckpointInfo(const std::string& folder) {
   if (const YAML::Node b = t["best_epoch"]) {
     c.best_epoch_part = field<std::string>(b, "of", where);
     c.best_epoch = field<int>(b, "epoch", where);
-    c.best_epoch_dataset = field<std::string>(b, "dataset", where);
-    c.best_epoch_session = field<std::string>(b, "session", where);
-    c.best_epoch_seed = field<std::uint64_t>(b, "seed", where);
-    c.best_epoch_frames = field<std::int64_t>(b, "frames", where);
+    // The selecting dataset's identity; absent, the check that scores are held out is skipped.
+    if (b["dataset"]) {
+      c.best_epoch_dataset = field<std::string>(b, "dataset", where);
+      c.best_epoch_session = field<std::string>(b, "session", where);
+      c.best_epoch_seed = field<std::uint64_t>(b, "seed", where);
+      c.best_epoch_frames = field<std::int64_t>(b, "frames", where);
+    }
     if (c.best_epoch < 1 || c.best_epoch > c.epochs_done)
       throw FormatError(where + ": training.best_epoch.epoch " + std::to_string(c.best_epoch) + " is not one of the " +
                         std::to_string(c.epochs_done) + " epochs done");
