@@ -1152,7 +1152,7 @@ TEST(LearningTraining, BestEpochWeightsTakeThePartTheirProbeImproved) {
   EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("best_epoch: mean_head\n")).best_epoch, "mean_head");
   EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("best_epoch: best\n")), ConfigError);
   EXPECT_THROW(bestEpochNamed("last"), ConfigError);
-  EXPECT_EQ(bestEpochNamed(bestEpochName(BestEpoch::kMeanHead)), BestEpoch::kMeanHead);
+  EXPECT_EQ(bestEpochNamed("mean_head"), BestEpoch::kMeanHead);
 
   const DatasetReader keypoints(keypointsDataset());
   PolicyNetworkConfig model = tinyModelWithOwnMean();

@@ -21,18 +21,6 @@ BestEpoch bestEpochNamed(const std::string& name) {
   throw ConfigError("training.best_epoch: allowed values are none, network, mean_head; got '" + name + "'");
 }
 
-const char* bestEpochName(BestEpoch part) {
-  switch (part) {
-    case BestEpoch::kNetwork:
-      return "network";
-    case BestEpoch::kMeanHead:
-      return "mean_head";
-    case BestEpoch::kNone:
-      break;
-  }
-  return "none";
-}
-
 double selectingLoss(BestEpoch part, const EpochValidation& probe) {
   return part == BestEpoch::kMeanHead ? probe.held_out_mean_head : probe.held_out;
 }

@@ -190,7 +190,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     average = PolicyNetwork(model);
     average->to(device);
   }
-  // The weights of the best epoch (training.best_epoch), saved as the checkpoint's weights; empty when off.
+  // The weights of the best epoch (training.best_epoch), saved as the checkpoint's weights; empty with none.
   std::optional<BestEpochWeights> best;
   if (best_part != BestEpoch::kNone) best.emplace(best_part, model, device);
   if (hasCheckpoint(folder_)) {

@@ -25,7 +25,6 @@ enum class BestEpoch { kNone, kNetwork, kMeanHead };
 
 // "none" | "network" | "mean_head"; anything else is a ConfigError.
 BestEpoch bestEpochNamed(const std::string& name);
-const char* bestEpochName(BestEpoch part);
 
 // The probe's loss that selects for `part`: the held-out total (network) or the mean head's term.
 double selectingLoss(BestEpoch part, const EpochValidation& probe);
