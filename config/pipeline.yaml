@@ -32,17 +32,22 @@ evaluate:
 # Part 2, per style: training sessions of seeds seed, seed + 1, ... (one dataset of them all) and a held-out
 # session of seed + 1000 (another discussion, other bodies), keypoints conditioning; the diffusion policy and
 # the MSE model, evaluated on the held-out session (open loop, K samples) and in the closed loop beside the
-# random-chunk and constant-velocity controls.
+# random-chunk and constant-velocity controls. A validation session of seed + 7000 is the training's loss
+# probe (training.validation_rows), so that nothing the run scores selects anything.
 styles:
   names: [teacher, musician, music_teacher]
   train_sessions: 3
   train_seconds: 120      # each
   heldout_seconds: 180
+  validation_seconds: 180
   seed: 11
   # 16, not 8: twice the steps took best of 20 at 1 s from 5.87 to 5.47 px (teacher; docs/learning.md, section 2).
   epochs: 16
   max_steps_per_epoch: 0  # 0: every batch of the training split
   learning_rate: 0.002
+  # training.best_epoch for both models, on the validation session's probe: none (the last epoch) |
+  # network (the epoch of the lowest validation loss; docs/experiment.md, "Early stopping in the default run").
+  best_epoch: none
   eval_samples: 100
   samples: 20             # K
 # Part 2's mode coverage at invitations (evaluate_modes): held-out sessions of seed + 2000 with a raised

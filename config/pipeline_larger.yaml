@@ -26,10 +26,12 @@ styles:
   train_sessions: 6
   train_seconds: 180
   heldout_seconds: 180
+  validation_seconds: 180
   seed: 11
   epochs: 8
   max_steps_per_epoch: 0
   learning_rate: 0.002
+  best_epoch: none
   eval_samples: 100
   samples: 20
 modes:

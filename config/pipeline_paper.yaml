@@ -26,10 +26,12 @@ styles:
   train_sessions: 3
   train_seconds: 334
   heldout_seconds: 600
+  validation_seconds: 300
   seed: 11
   epochs: 100
   max_steps_per_epoch: 0
   learning_rate: 0.001
+  best_epoch: none
   eval_samples: 600
   samples: 20
 modes:

@@ -215,7 +215,7 @@ def load_run(run_dir):
         (f"styles/{s}/{n}", optional_input(run_dir, f"styles/{s}/{n}/session.yaml", read_yaml, None, ""))
         for s in STYLES
         for n in [p.parent.name for p in sorted((run_dir / "styles" / s).glob("session_train*/session.yaml"))]
-        + ["session_heldout"]))
+        + ["session_heldout", "session_validation"]))
     main_session = run["sessions"].get("session", {})  # its style picks the paper's column
     run["style"] = main_session.get("style") or nested(main_session, "simulator.style")
     return run
@@ -509,9 +509,10 @@ def section_loss_probe(run):
     lines = ["## Does the model fit what it will not see again? The loss on held-out and training rows", "",
              f"From train_policy's checkpoint.yaml ({BY}): after every epoch the training loss of the saved weights "
              "(eval mode, the same noise and lags drawn every epoch) on up to `training.validation_rows` rows of "
-             "the held-out session (`--held-out-dataset`, else the dataset's eval split) and on as many training "
+             "the validation session (`--held-out-dataset`; a session no table scores) and on as many training "
              "rows. A held-out loss that rises while the training loss falls is overfitting; the epoch of the "
-             "lowest held-out loss is where to stop.", ""]
+             "lowest held-out loss is where to stop, and the one served where `training.best_epoch` is set "
+             "(`styles.best_epoch`).", ""]
     rows = []
     for name, checkpoint in run["style_checkpoints"].items():
         probes = nested(checkpoint, "training.validation") or []
@@ -520,11 +521,13 @@ def section_loss_probe(run):
         last = probes[-1]
         best = min(probes, key=lambda probe: probe["held_out"])
         mean_head = nested(checkpoint, "model.mean_residual")
+        served = nested(checkpoint, "training.best_epoch")
         rows.append([name, last["epoch"], f"{last['held_out']:.4f}", f"{last['training']:.4f}",
                      f"{last['held_out'] - last['training']:+.4f}", f"{best['epoch']} ({best['held_out']:.4f})",
+                     f"{served['epoch']} ({served['of']})" if served else f"{last['epoch']} (the last)",
                      f"{last['held_out_mean_head']:.4f} / {last['training_mean_head']:.4f}" if mean_head else "–"])
     header = ["style/policy", "epoch", "held-out loss", "training loss", "gap", "lowest held-out at epoch",
-              "mean head held-out / training"]
+              "served epoch", "mean head held-out / training"]
     return lines + (table(header, rows) if rows else ["No checkpoint with a loss probe: skipped.", ""])
 
 ABLATION_METRICS = ("next_frame", "fde@1.0s", "mean_fde@1.0s", "best_fde@1.0s", "apd@1.0s")

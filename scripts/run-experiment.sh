@@ -7,7 +7,8 @@
 #      clean ground truth beside the simple baselines (eval_<conditioning>[_gt].*); closed loop on a held-out
 #      session of another seed (rollout_*_heldout.*); the stages' times (timing.csv).
 #   2. Per style (`styles.names`): several training sessions (`styles.train_sessions`, seeds styles.seed + k)
-#      and held-out sessions of other seeds (a human-facilitated one and the same with the robot in the seat);
+#      and held-out sessions of other seeds (a human-facilitated one and the same with the robot in the seat;
+#      a validation session, the training's loss probe, which selects the served epoch: `styles.best_epoch`);
 #      the keypoints diffusion policy and the MSE model trained on one dataset of the training sessions,
 #      evaluated on the held-out session beside the baselines (styles/<style>/eval.*), and the
 #      closed loop on the held-out session for the two and the random-chunk and constant-velocity controls
@@ -190,14 +191,18 @@ for s in $style_names; do
     --keypoints-only
   simulate "$dir/session_heldout_robot" "$s" "$(setting styles heldout_seconds)" $((style_seed + 1000)) robot \
     --keypoints-only
+  # A third discussion, scored by nothing: the loss probe's (training.validation_rows), which gives the
+  # report's overfit gap and, with training.best_epoch, selects the served epoch. Probing the held-out
+  # session instead would select on the rows the policy is scored on.
+  simulate "$dir/session_validation" "$s" "$(setting styles validation_seconds)" $((style_seed + 7000)) human \
+    --keypoints-only
   dataset "$(printf '%s\n' "${train_sessions[@]}")" "$dir/train.h5"
   dataset "$dir/session_heldout" "$dir/heldout.h5" --set dataset.eval_fraction=1
-  style_training=("$(setting styles epochs)" "$(setting styles max_steps_per_epoch)" "$(setting styles learning_rate)")
-  # The held-out session's rows are the loss probe's (training.validation_rows): the report's overfit gap.
-  pair 'train "$dir/train.h5" "$dir/policy_keypoints" "${style_training[@]}" --set model.kind=diffusion \
-          --held-out-dataset "$dir/heldout.h5"' \
-       'train "$dir/train.h5" "$dir/policy_keypoints_mse" "${style_training[@]}" --set model.kind=mse \
-          --held-out-dataset "$dir/heldout.h5"'
+  dataset "$dir/session_validation" "$dir/validation.h5" --set dataset.eval_fraction=1
+  style_training=("$(setting styles epochs)" "$(setting styles max_steps_per_epoch)" "$(setting styles learning_rate)"
+                  --set "training.best_epoch=$(setting styles best_epoch)" --held-out-dataset "$dir/validation.h5")
+  pair 'train "$dir/train.h5" "$dir/policy_keypoints" "${style_training[@]}" --set model.kind=diffusion' \
+       'train "$dir/train.h5" "$dir/policy_keypoints_mse" "${style_training[@]}" --set model.kind=mse'
   style_eval=(--session "$dir/session_heldout" --set evaluation.split=all
               --set "evaluation.max_samples=$(setting styles eval_samples)"
               --set "evaluation.samples=$(setting styles samples)")

@@ -184,13 +184,20 @@ def full_run(run_dir):
             probes["shuffled paired difference"] = "| 1.50 [1.50, 1.50] |"
             probes["styles/musician/rollout_keypoints_ddpm_heldout.csv"] = rollout_csv(
                 run_dir / "styles" / style / "rollout_keypoints_ddpm_heldout.csv", "keypoints_ddpm", 0.7)
-        if style == "teacher":  # a checkpoint with its loss probes; the held-out loss is lowest at epoch 1
+        probe_epochs = ("  validation:\n"
+                        "    - {epoch: 1, held_out: 0.45, held_out_mean_head: 0.2, training: 0.5, training_mean_head: 0.25}\n"
+                        "    - {epoch: 2, held_out: 0.5, held_out_mean_head: 0.3, training: 0.4, training_mean_head: 0.1}\n")
+        if style == "teacher":  # loss probes, the held-out loss lowest at epoch 1, which is served
             write(run_dir / "styles" / style / "policy_keypoints" / "checkpoint.yaml",
-                  "model:\n  kind: diffusion\n  mean_residual: true\ntraining:\n  validation:\n"
-                  "    - {epoch: 1, held_out: 0.45, held_out_mean_head: 0.2, training: 0.5, training_mean_head: 0.25}\n"
-                  "    - {epoch: 2, held_out: 0.5, held_out_mean_head: 0.3, training: 0.4, training_mean_head: 0.1}\n")
+                  "model:\n  kind: diffusion\n  mean_residual: true\ntraining:\n  best_epoch: {of: network, epoch: 1}\n"
+                  + probe_epochs)
             probes["styles/teacher/policy_keypoints/checkpoint.yaml"] = (
-                "| teacher/policy_keypoints | 2 | 0.5000 | 0.4000 | +0.1000 | 1 (0.4500) | 0.3000 / 0.1000 |")
+                "| teacher/policy_keypoints | 2 | 0.5000 | 0.4000 | +0.1000 | 1 (0.4500) | 1 (network) | 0.3000 / 0.1000 |")
+        if style == "musician":  # the same probes, the last epoch served
+            write(run_dir / "styles" / style / "policy_keypoints_mse" / "checkpoint.yaml",
+                  "model:\n  kind: mse\ntraining:\n" + probe_epochs)
+            probes["styles/musician/policy_keypoints_mse/checkpoint.yaml"] = (
+                "| musician/policy_keypoints_mse | 2 | 0.5000 | 0.4000 | +0.1000 | 1 (0.4500) | 2 (the last) | – |")
         probes[f"styles/{style}/rollout"] = rollout_csv(run_dir / "styles" / style / "rollout_keypoints_heldout.csv",
                                                         "keypoints", 0.5 + 0.01 * k)
     write(run_dir / "timing.csv", "stage,median_ms,p95_ms,note\ndecode,3.2,4.0,\"jpeg, whole\"\npose,12.4,15.0,\n"
