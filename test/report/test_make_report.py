@@ -165,6 +165,8 @@ def full_run(run_dir):
         for n in range(2):  # the training sessions
             session_folder(run_dir / "styles" / style / f"session_train_{n}", 11 + n, 0, frames=0, style=style)
         probes[f"styles/{style}/session_train_1/session.yaml"] = f"`styles/{style}/session_train_1` | {style} |"
+        session_folder(run_dir / "styles" / style / "session_validation", 7011 + k, 0, frames=0, style=style)
+        probes[f"styles/{style}/session_validation/session.yaml"] = f"`styles/{style}/session_validation` | {style} |"
         modes = 0.6 + 0.01 * k
         write(run_dir / "styles" / style / "modes.csv",
               "policy,metric,mean,low,high,count\n"
