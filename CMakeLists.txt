@@ -301,6 +301,7 @@ if(CATKIN_ENABLE_TESTING)
 
   # Benchmarks: benchmark/<name>.cpp -> executable <name> (Google Benchmark), built with the tests.
   file(GLOB DF_BENCH_SOURCES CONFIGURE_DEPENDS benchmark/*.cpp)
+  set(DF_BENCHMARK_TARGETS)
   foreach(src ${DF_BENCH_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     df_executable(${name} ${src} ${DF_CORE_LIBS} ${DF_LEARNING_LIB} benchmark::benchmark benchmark::benchmark_main)
@@ -308,5 +309,14 @@ if(CATKIN_ENABLE_TESTING)
     # A benchmark may time a module's private parts (src/<module>/*.h), as unit tests may test them.
     target_include_directories(${PROJECT_NAME}_${name} PRIVATE src)
     add_dependencies(tests ${PROJECT_NAME}_${name})
+    list(APPEND DF_BENCHMARK_TARGETS ${PROJECT_NAME}_${name})
   endforeach()
+
+  # The README's main job (scripts/run-experiment.sh) end to end at a tiny size, run again and resumed
+  # (test/experiment/; about two minutes). Part 1 times the stages with the benchmarks above.
+  df_test(experiment main_job_smoke 900
+          "${CMAKE_CURRENT_SOURCE_DIR}/test/experiment/run_main_job_smoke.sh ${CATKIN_DEVEL_PREFIX} @RESULTS@"
+          DEPENDENCIES ${DF_INSTALLED_EXECUTABLES} ${DF_BENCHMARK_TARGETS})
+  set_tests_properties(_ctest_${PROJECT_NAME}_experiment_main_job_smoke PROPERTIES
+                       ENVIRONMENT "PATH=/usr/bin:/bin:/usr/sbin:/sbin")
 endif()
