@@ -9,11 +9,7 @@ source_dir="$(cd "$here/../.." && pwd)"
 devel="$1" results="${2:-}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-log="$work/log"
-failures=0
-check() {  # check DESCRIPTION COMMAND...: one case, its output in the log
-  if "${@:2}" >>"$log" 2>&1; then echo "[main job] ok: $1"; else echo "[main job] FAILED: $1"; failures=$((failures + 1)); fi
-}
+source "$source_dir/test/script_checks.sh" "[main job]"
 run_job() {  # run_job OUTPUT_LOG: the main job on the tiny configuration into $work/run
   DF_WS_DIR="$(dirname "$devel")" DF_PIPELINE_CONFIG="$here/tiny_pipeline.yaml" DF_RUN_DIR="$work/run" \
     bash "$source_dir/scripts/run-experiment.sh" >"$1" 2>&1
@@ -40,11 +36,7 @@ rm -f "$work/run/styles/teacher/eval_samples.csv"
 check "with one output deleted, it finishes" run_job "$work/partial.log"
 check "with one output deleted, that step runs" has "$work/partial.log" "-> $work/run/styles/teacher/eval\.\*"
 check "with one output deleted, nothing else runs" test "$(grep -Ec "$steps" "$work/partial.log")" -eq 1
-if [ "$failures" -gt 0 ]; then
-  for f in first again partial; do [ -f "$work/$f.log" ] && { echo "--- $f.log (tail)"; tail -n 30 "$work/$f.log"; } >>"$log"; done
+if [ "$failures" -gt 0 ]; then  # the job's own logs, for the junit result
+  for f in first again partial; do [ -f "$work/$f.log" ] && { echo "--- $f.log (tail)"; tail -n 30 "$work/$f.log"; } >>"$checks_log"; done
 fi
-cat "$log"
-echo "[main job] $failures failure(s)"
-status=$((failures > 0))
-if [ -n "$results" ]; then "$source_dir/scripts/write-junit.sh" "$results" main_job_smoke "$status" "$log"; fi
-exit "$status"
+checks_finish main_job_smoke "$results"

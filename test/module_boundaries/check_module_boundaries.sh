@@ -7,11 +7,7 @@ source_dir="$1" results="${2:-}"
 script="$source_dir/cmake/check_module_includes.cmake"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-log="$work/log"
-failures=0
-check() {  # check DESCRIPTION COMMAND...: one case, its output in the log
-  if "${@:2}" >>"$log" 2>&1; then echo "[boundaries] ok: $1"; else echo "[boundaries] FAILED: $1"; failures=$((failures + 1)); fi
-}
+source "$source_dir/test/script_checks.sh" "[boundaries]"
 # run_check NAME FILE...: the check of a module "pose" that may use config's and its own headers.
 run_check() {
   local name="$1"; shift
@@ -33,8 +29,4 @@ check "a file within its modules passes and leaves the stamp" bash -c "$(declare
 check "a wrong-way include fails, naming file and header" bash -c "$(declare -f run_check); work='$work' script='$script'; ! run_check wrong '$work/good.cpp' '$work/wrong_way.cpp' && grep -q 'wrong_way.cpp: #include \"diffusion_facilitator/core/session/session.h\"' '$work/wrong.out' && ! grep -q 'good.cpp' '$work/wrong.out' && ! test -f '$work/wrong.stamp'"
 check "another module's private header fails" bash -c "$(declare -f run_check); work='$work' script='$script'; ! run_check private '$work/private.cpp' && grep -q 'private.cpp: #include \"ros/node_main.h\"' '$work/private.out'"
 
-status=0
-[ "$failures" -eq 0 ] || status=1
-echo "[boundaries] $failures failed"
-if [ -n "$results" ]; then echo "$failures checks failed" >>"$log"; "$source_dir/scripts/write-junit.sh" "$results" module_boundaries "$status" "$log"; fi
-exit $status
+checks_finish module_boundaries "$results"

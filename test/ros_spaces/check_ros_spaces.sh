@@ -8,15 +8,10 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 source_dir="$(cd "$here/../.." && pwd)"
 devel="$1" build="$2" install="$3" results="${4:-}"
-log="$(mktemp)"
 port=$((20000 + RANDOM % 10000))
-failures=0
-trap 'rm -f "$log"' EXIT
-
-check() {  # check DESCRIPTION COMMAND...: one line per check, the command's output kept for a failure
-  local what="$1"; shift
-  if "$@" >>"$log" 2>&1; then echo "ok    $what"; else echo "FAIL  $what"; failures=$((failures + 1)); tail -n 20 "$log"; fi
-}
+source "$source_dir/test/script_checks.sh" "[spaces]"
+log="$checks_log"  # launch_pipeline keeps roslaunch's output beside it
+trap 'rm -f "$log" "$log.launch"' EXIT
 
 # In a fresh shell with only the given space sourced (and Debian's python first on PATH).
 in_space() {  # in_space SETUP_BASH SCRIPT
@@ -60,8 +55,4 @@ check "install: libraries and headers" test -f "$install/lib/libdiffusion_facili
 check "install: roslaunch pipeline.launch" launch_pipeline "$install/setup.bash"
 rm -f "$log.launch"
 
-status=0
-[ "$failures" -eq 0 ] || status=1
-echo "[spaces] $failures failed"
-if [ -n "$results" ]; then echo "$failures checks failed" >"$log"; "$source_dir/scripts/write-junit.sh" "$results" ros_spaces "$status" "$log"; fi
-exit $status
+checks_finish ros_spaces "$results"
