@@ -10,6 +10,9 @@ dataset:
   execute_steps: 8             # chunk steps executed before the next decision (receding horizon)
   image_size: 64               # raw / plotted observation images
   max_people: 6                # keypoints: person slots
+  # keypoints: the discussion's state beside them. none | oracle (read from a simulated session's
+  # speaking_timeline: an upper bound for experiments, no robot has it; core/observation/discussion_context.h)
+  discussion_context: none
   min_confidence: 0.05
   plot_limb_thickness: 1
   plot_joint_radius: 1

@@ -18,6 +18,7 @@
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/config/shipped_files.h"
+#include "diffusion_facilitator/core/dataset/discussion_timeline.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/evaluation/baseline_policies.h"
@@ -43,7 +44,10 @@ struct PolicyModes {
 PolicyObservation observationBefore(const InvitationCounterfactual& c, const ObservationSpec& spec) {
   ObservationHistory history(spec);
   for (const PeopleFrame& frame : c.observed) history.push(ObservedFrame{cv::Mat(), frame});
-  return history.observation();
+  PolicyObservation o = history.observation();
+  if (spec.discussion_context == DiscussionContext::kOracle)
+    o.discussion = discussionMomentAt(c.turns, c.participants, c.observed.back().stamp);
+  return o;
 }
 
 std::string number(double v) {

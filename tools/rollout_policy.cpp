@@ -34,6 +34,7 @@
 #include "diffusion_facilitator/core/config/command_line.h"
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/config/shipped_files.h"
+#include "diffusion_facilitator/core/dataset/discussion_timeline.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/evaluation/baseline_policies.h"
@@ -367,11 +368,18 @@ int rolloutPolicy(int argc, char** argv) {
       throw FormatError(video_path + ": OpenCV cannot write this video (use an .avi name)");
   }
 
+  // A policy observing the discussion context's oracle reads it from the session's own timeline (a robot-seat
+  // session records the discussion the participants follow).
+  const std::vector<DiscussionMoment> discussion = policy->spec().discussion_context == DiscussionContext::kOracle
+                                                       ? discussionMoments(session)
+                                                       : std::vector<DiscussionMoment>();
   int decisions = 0, dropped_frames = 0;
   double decision_ms = 0.0;
   for (std::int64_t i = 0; i < session.frameCount(); ++i) {
     const auto start = std::chrono::steady_clock::now();
-    const ClosedLoopStep step = rollout.step(session.keypoints(i));
+    const ClosedLoopStep step =
+        discussion.empty() ? rollout.step(session.keypoints(i))
+                           : rollout.step(session.keypoints(i), discussion[static_cast<std::size_t>(i)]);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (step.decided) {
       ++decisions;

@@ -51,6 +51,11 @@ PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, std::un
 }
 
 void PolicyNode::setUp(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const std::function<RestPose()>& rest_pose) {
+  if (policy_->spec().discussion_context != DiscussionContext::kNone)
+    throw ConfigError("this policy observes the discussion context " +
+                      discussionContextName(policy_->spec().discussion_context) +
+                      ", which only a simulated session's timeline gives (an offline experiment's upper bound); "
+                      "serve a policy trained with dataset.discussion_context none");
   transport_ = imageTransportParam(private_nh, ImageTransport::kRaw);
   const double expected_rate = private_nh.param("expected_rate", 29.97);
   if (!(expected_rate > 0.0)) throw ConfigError("parameter ~expected_rate must be positive");

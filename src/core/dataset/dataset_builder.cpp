@@ -92,6 +92,12 @@ void checkSession(const Session& session, const DatasetBuildOptions& options, co
     throw InputError(session.folder() +
                      ": action_source ground_truth, but the session has no ground_truth/ folder "
                      "(use keypoints or smoothed)");
+  // The reader computes the context from the timeline; a session without one is refused here, before the
+  // build, not when a training opens the dataset.
+  if (first.discussion_context == DiscussionContext::kOracle && (!extra || !extra["speaking_timeline"]))
+    throw InputError(session.folder() +
+                     ": dataset.discussion_context oracle reads the discussion from the session's "
+                     "speaking_timeline, which it does not record (only simulated sessions do)");
 }
 
 std::int64_t framesOf(const Session& session, const DatasetBuildOptions& options) {

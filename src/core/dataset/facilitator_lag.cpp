@@ -4,6 +4,7 @@
 #include <string>
 
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/observation/discussion_context.h"
 #include "diffusion_facilitator/core/observation/keypoint_features.h"
 
 namespace diffusion_facilitator {
@@ -18,7 +19,7 @@ std::vector<int> lagFacilitator(DatasetBatch& batch, const DatasetFrames& frames
     throw InputError("the facilitator lag has " + std::to_string(lags.size()) + " lags for " +
                      std::to_string(batch.samples.size()) + " rows");
   const auto frame_dim = static_cast<std::size_t>(keypointFrameFeatureDim(spec));
-  const auto row_features = frame_dim * static_cast<std::size_t>(spec.history);
+  const auto row_features = static_cast<std::size_t>(observationFeatureDim(spec));  // the history, then any context
   const auto row_actions = static_cast<std::size_t>(spec.actionDim());
   const auto row_valid = row_actions / 2;
   std::vector<float> values;

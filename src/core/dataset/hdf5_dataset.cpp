@@ -16,6 +16,7 @@
 #include "core/dataset/hdf5_file.h"
 #include "diffusion_facilitator/core/config/output_path.h"
 #include "diffusion_facilitator/core/errors.h"
+#include "diffusion_facilitator/core/dataset/discussion_timeline.h"
 #include "diffusion_facilitator/core/observation/keypoint_features.h"
 
 namespace diffusion_facilitator {
@@ -257,6 +258,8 @@ struct DatasetReader::Impl {
   Handle observations;
   std::vector<std::int64_t> segment_start;
   std::vector<float> features;  // keypoints conditioning: frames x keypointFrameFeatureDim
+  std::vector<DiscussionMoment> discussion;  // discussion_context oracle: one per frame
+  std::vector<float> context;                // discussion_context oracle: frames x discussionContextDim
 
   Handle openDataset(const std::string& name, const std::vector<hsize_t>& expected, hid_t dapl = H5P_DEFAULT) const {
     if (H5Lexists(file.get(), name.c_str(), H5P_DEFAULT) <= 0)
@@ -395,6 +398,14 @@ DatasetReader::DatasetReader(const std::string& path) : impl_(std::make_unique<I
       throw FormatError(path + ": a frame's session index " + std::to_string(k) + " is not one of the " +
                         std::to_string(d.session_folders.size()) + " session_folders (corrupt file?)");
   m.segment_start = segmentStarts(fr);
+  if (spec.discussion_context == DiscussionContext::kOracle) {
+    m.discussion = datasetDiscussionMoments(fr, d.session_folders, path);
+    for (std::int64_t t = 0; t < d.frames; ++t) {
+      const std::vector<float> v =
+          discussionContextFeatures(m.discussion[static_cast<std::size_t>(t)], fr.people(t), spec);
+      m.context.insert(m.context.end(), v.begin(), v.end());
+    }
+  }
 }
 
 DatasetReader::~DatasetReader() = default;
@@ -447,6 +458,11 @@ DatasetBatch DatasetReader::read(const std::vector<std::int64_t>& samples) const
         const auto first = m.features.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(f) * frame_dim);
         b.features.insert(b.features.end(), first, first + static_cast<std::ptrdiff_t>(frame_dim));
       }
+    }
+    if (!m.context.empty()) {
+      const auto dim = static_cast<std::size_t>(discussionContextDim(spec));
+      const auto first = m.context.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(samples[k]) * dim);
+      b.features.insert(b.features.end(), first, first + static_cast<std::ptrdiff_t>(dim));
     }
     m.frames.chunk(samples[k], spec.horizon, values, mask);
     b.actions.insert(b.actions.end(), values.begin(), values.end());

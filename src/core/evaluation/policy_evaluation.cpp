@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "diffusion_facilitator/core/dataset/discussion_timeline.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/evaluation/displacement_metrics.h"
 #include "diffusion_facilitator/core/pose/keypoint.h"
@@ -104,6 +105,10 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
     r.policies.push_back(std::move(s));
   }
 
+  // The discussion context's oracle, for policies that observe it: the session's own timeline.
+  const std::vector<DiscussionMoment> discussion = spec.discussion_context == DiscussionContext::kOracle
+                                                       ? discussionMoments(session)
+                                                       : std::vector<DiscussionMoment>();
   const Eigen::Index J = static_cast<Eigen::Index>(spec.joints.size());
   std::vector<float> values;
   std::vector<std::uint8_t> valid;
@@ -135,6 +140,7 @@ EvaluationResult evaluatePolicies(const std::vector<FacilitatorPolicy*>& policie
     // observation, not target), padded at the start of the session.
     PolicyObservation observation;
     const std::int64_t seen = observed[i];
+    if (!discussion.empty()) observation.discussion = discussion[static_cast<std::size_t>(seen)];
     for (int k = 0; k < spec.history; ++k) {
       const std::int64_t f = std::max<std::int64_t>(0, seen - static_cast<std::int64_t>(k) * spec.history_stride);
       ObservedFrame frame;

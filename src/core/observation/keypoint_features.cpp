@@ -50,44 +50,81 @@ Centre personCentre(const Person& p, const EquirectGeometry& g, double min_confi
   return c;
 }
 
+// The persons of the slots, in the features' order, and the reference direction.
+struct Slots {
+  struct Slot {
+    const Person* person = nullptr;  // nullptr: an empty slot
+    Centre centre;
+  };
+  std::vector<Slot> slots;  // max_people entries, slot 0 the facilitator's
+  double reference_x = 0.0;
+};
+
+Slots slotPeople(const PeopleFrame& frame, const ObservationSpec& spec, const EquirectGeometry& g) {
+  Slots out;
+  out.slots.resize(static_cast<std::size_t>(spec.max_people));
+  const double rad_per_px_x = 2.0 * M_PI / frame.image_width;
+  const Person* facilitator = frame.facilitator();
+  out.reference_x = (frame.image_width - 1) / 2.0;  // azimuth 0
+  if (facilitator) {
+    const Centre c = personCentre(*facilitator, g, spec.min_confidence);
+    if (c.valid) {
+      out.reference_x = c.x;
+      out.slots[0] = {facilitator, c};
+    }
+  }
+  struct Other {
+    const Person* person;
+    Centre centre;
+    double relative_azimuth;
+  };
+  std::vector<Other> others;
+  for (const Person& p : frame.people) {
+    if (&p == facilitator) continue;
+    const Centre c = personCentre(p, g, spec.min_confidence);
+    if (!c.valid) continue;
+    others.push_back({&p, c, g.wrappedDx(out.reference_x, c.x) * rad_per_px_x});
+  }
+  std::sort(others.begin(), others.end(),
+            [](const Other& a, const Other& b) { return a.relative_azimuth < b.relative_azimuth; });
+  // Slot 0 belongs to the facilitator, seen or not.
+  for (std::size_t k = 0; k < others.size() && k + 1 < out.slots.size(); ++k)
+    out.slots[k + 1] = {others[k].person, others[k].centre};
+  return out;
+}
+
+void requireImageSize(const PeopleFrame& frame) {
+  if (frame.image_width <= 0 || frame.image_height <= 0)
+    throw InputError("keypoints observation: frame " + std::to_string(frame.frame_index) + " has no image size");
+}
+
 }  // namespace
 
 int keypointFrameFeatureDim(const ObservationSpec& spec) { return spec.max_people * kKeypointFeaturesPerPerson; }
 int keypointFeatureDim(const ObservationSpec& spec) { return spec.history * keypointFrameFeatureDim(spec); }
 
+std::vector<const Person*> keypointSlotPeople(const PeopleFrame& frame, const ObservationSpec& spec) {
+  requireImageSize(frame);
+  const Slots s = slotPeople(frame, spec, EquirectGeometry(frame.image_width, frame.image_height));
+  std::vector<const Person*> out;
+  for (const Slots::Slot& slot : s.slots) out.push_back(slot.person);
+  return out;
+}
+
 std::vector<float> keypointFrameFeatures(const PeopleFrame& frame, const ObservationSpec& spec) {
-  if (frame.image_width <= 0 || frame.image_height <= 0)
-    throw InputError("keypoints observation: frame " + std::to_string(frame.frame_index) + " has no image size");
+  requireImageSize(frame);
   const EquirectGeometry g(frame.image_width, frame.image_height);
   const double rad_per_px_x = 2.0 * M_PI / frame.image_width;
   const double rad_per_px_y = M_PI / frame.image_height;
-
-  struct Slot {
-    const Person* person;
-    Centre centre;
-    double relative_azimuth;
-  };
-  const Person* facilitator = frame.facilitator();
-  double reference_x = (frame.image_width - 1) / 2.0;  // azimuth 0
-  Centre facilitator_centre;
-  if (facilitator) {
-    facilitator_centre = personCentre(*facilitator, g, spec.min_confidence);
-    if (facilitator_centre.valid) reference_x = facilitator_centre.x;
-  }
-  std::vector<Slot> others;
-  for (const Person& p : frame.people) {
-    if (&p == facilitator) continue;
-    const Centre c = personCentre(p, g, spec.min_confidence);
-    if (!c.valid) continue;
-    others.push_back({&p, c, g.wrappedDx(reference_x, c.x) * rad_per_px_x});
-  }
-  std::sort(others.begin(), others.end(),
-            [](const Slot& a, const Slot& b) { return a.relative_azimuth < b.relative_azimuth; });
+  const Slots s = slotPeople(frame, spec, g);
 
   std::vector<float> out(static_cast<std::size_t>(keypointFrameFeatureDim(spec)), 0.f);
-  auto fill = [&](int slot, const Person& p, const Centre& c) {
-    float* f = out.data() + static_cast<std::size_t>(slot) * kKeypointFeaturesPerPerson;
-    const double rel = g.wrappedDx(reference_x, c.x) * rad_per_px_x;
+  for (std::size_t slot = 0; slot < s.slots.size(); ++slot) {
+    if (!s.slots[slot].person) continue;
+    const Person& p = *s.slots[slot].person;
+    const Centre& c = s.slots[slot].centre;
+    float* f = out.data() + slot * kKeypointFeaturesPerPerson;
+    const double rel = g.wrappedDx(s.reference_x, c.x) * rad_per_px_x;
     f[0] = 1.f;
     f[1] = static_cast<float>(std::sin(rel));
     f[2] = static_cast<float>(std::cos(rel));
@@ -100,13 +137,6 @@ std::vector<float> keypointFrameFeatures(const PeopleFrame& frame, const Observa
       kf[1] = static_cast<float>(-(k.y - c.y) * rad_per_px_y / kOffsetUnitRad);
       kf[2] = static_cast<float>(std::min(1.0, k.confidence));
     }
-  };
-  int slot = 0;
-  if (facilitator && facilitator_centre.valid) fill(0, *facilitator, facilitator_centre);
-  ++slot;  // slot 0 belongs to the facilitator, seen or not
-  for (const Slot& s : others) {
-    if (slot >= spec.max_people) break;
-    fill(slot++, *s.person, s.centre);
   }
   return out;
 }

@@ -31,7 +31,15 @@ const EnumNames<Conditioning>& conditioningNames() {
   return names;
 }
 
+const EnumNames<DiscussionContext>& discussionContextNames() {
+  static const EnumNames<DiscussionContext> names = {{"none", DiscussionContext::kNone},
+                                                     {"oracle", DiscussionContext::kOracle}};
+  return names;
+}
+
 }  // namespace
+
+std::string discussionContextName(DiscussionContext context) { return enumName(discussionContextNames(), context); }
 
 std::string conditioningName(Conditioning conditioning) { return enumName(conditioningNames(), conditioning); }
 
@@ -78,6 +86,7 @@ const FieldTable<ObservationSpec>& ObservationSpec::configFields() {
                                 .integer<int>("execute_steps", &S::execute_steps, 1, 600)
                                 .integer<int>("image_size", &S::image_size, 16, 1024)
                                 .integer<int>("max_people", &S::max_people, 1, 64)
+                                .choice("discussion_context", &S::discussion_context, discussionContextNames())
                                 .number("min_confidence", &S::min_confidence, 0.0, 1.0)
                                 .integer<int>("plot_limb_thickness", &S::plot_limb_thickness, 1, 32)
                                 .integer<int>("plot_joint_radius", &S::plot_joint_radius, 0, 32);
@@ -109,6 +118,9 @@ void ObservationSpec::validate() const {
                       std::to_string(execute_steps));
   if (image_size < 16) throw ConfigError("observation spec: image_size must be >= 16");
   if (max_people < 1) throw ConfigError("observation spec: max_people must be >= 1");
+  if (discussion_context != DiscussionContext::kNone && conditioning != Conditioning::kKeypoints)
+    throw ConfigError("observation spec: discussion_context " + discussionContextName(discussion_context) +
+                      " needs the keypoints conditioning, not " + conditioningName(conditioning));
   if (frame_width <= 0 || frame_height <= 0) throw ConfigError("observation spec: the frame size must be positive");
   if (!(fps > 0.0)) throw ConfigError("observation spec: fps must be positive");
 }
@@ -124,6 +136,7 @@ YAML::Node ObservationSpec::toYaml() const {
   n["execute_steps"] = execute_steps;
   n["image_size"] = image_size;
   n["max_people"] = max_people;
+  n["discussion_context"] = discussionContextName(discussion_context);
   n["frame_width"] = frame_width;
   n["frame_height"] = frame_height;
   n["fps"] = fps;
@@ -148,6 +161,19 @@ ObservationSpec ObservationSpec::fromYaml(const YAML::Node& node, const std::str
   s.execute_steps = field<int>(node, "execute_steps", source);
   s.image_size = field<int>(node, "image_size", source);
   s.max_people = field<int>(node, "max_people", source);
+  // Optional: datasets and checkpoints written before it was introduced observe no discussion context.
+  if (node["discussion_context"]) {
+    const std::string name = field<std::string>(node, "discussion_context", source);
+    bool known = false;
+    for (const auto& [n, c] : discussionContextNames())
+      if (n == name) {
+        s.discussion_context = c;
+        known = true;
+      }
+    if (!known)
+      throw FormatError(source + ": observation spec field discussion_context '" + name +
+                        "': allowed values are none, oracle");
+  }
   s.frame_width = field<int>(node, "frame_width", source);
   s.frame_height = field<int>(node, "frame_height", source);
   s.fps = field<double>(node, "fps", source);
@@ -181,6 +207,7 @@ void ObservationSpec::requireSame(const ObservationSpec& o, const std::string& t
   differ("horizon", num(horizon), num(o.horizon));
   if (isImageConditioning(conditioning)) differ("image_size", num(image_size), num(o.image_size));
   if (conditioning == Conditioning::kKeypoints) differ("max_people", num(max_people), num(o.max_people));
+  differ("discussion_context", discussionContextName(discussion_context), discussionContextName(o.discussion_context));
   differ("frame size", num(frame_width) + "x" + num(frame_height), num(o.frame_width) + "x" + num(o.frame_height));
   if (std::abs(fps - o.fps) > 0.01) differ("fps", num(fps), num(o.fps));
   differ("min_confidence", num(min_confidence), num(o.min_confidence));

@@ -145,7 +145,7 @@ PeopleFrame ClosedLoopRollout::compose(const PeopleFrame& camera, const Person& 
   return out;
 }
 
-ClosedLoopStep ClosedLoopRollout::step(const PeopleFrame& camera) {
+ClosedLoopStep ClosedLoopRollout::step(const PeopleFrame& camera, const std::optional<DiscussionMoment>& discussion) {
   if (camera.image_width <= 0 || camera.image_height <= 0)
     throw InputError("closed loop: people frame " + std::to_string(camera.frame_index) + " has no image size");
   if (!skeleton_ || skeleton_->frame().width() != camera.image_width ||
@@ -160,11 +160,13 @@ ClosedLoopStep ClosedLoopRollout::step(const PeopleFrame& camera) {
   out.facilitator = *facilitator();
   out.observation = compose(camera, out.facilitator, out.dropped);
   history_.push(ObservedFrame{cv::Mat(), out.observation});
-  ScheduledStep scheduled = scheduler_.step([this] {
+  ScheduledStep scheduled = scheduler_.step([this, &discussion] {
     std::optional<PolicyPrediction> plan = executing_ ? planFromNextFrame(*executing_) : std::nullopt;
     const std::lock_guard<std::mutex> lock(plan_mutex_);
     plan_ = std::move(plan);
-    return history_.observation();
+    PolicyObservation o = history_.observation();
+    o.discussion = discussion;
+    return o;
   });
   out.remaining = std::move(scheduled.remaining);
   out.decided = scheduled.decided;

@@ -42,6 +42,10 @@ std::vector<InvitationCounterfactual> simulateInvitationCounterfactuals(const Si
     while (decided_at.size() < base.invites().size()) decided_at.push_back(f.index);
   }
   const int facilitator_id = base.facilitatorId();
+  const std::vector<SpeakingTurn> turns = base.timeline();
+  std::vector<int> participants;
+  for (const SeatInfo& seat : base.sessionInfo("counterfactual").seats)
+    if (seat.role == Role::kParticipant) participants.push_back(seat.id);
 
   std::vector<InvitationCounterfactual> out;
   for (std::size_t k = 0; k < decided_at.size(); ++k) {
@@ -52,6 +56,8 @@ std::vector<InvitationCounterfactual> simulateInvitationCounterfactuals(const Si
     c.frame = current;
     c.drawn = base.invites()[k];
     c.observed.assign(keypoints.begin() + (current - lookback), keypoints.begin() + current + 1);
+    c.turns = turns;
+    c.participants = participants;
     for (int mode = 0; mode < kInvitationModes; ++mode) {
       SimulatorConfig forced = config;
       forced.discussion.force_invite_index = static_cast<int>(k);

@@ -8,7 +8,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/observation/keypoint_features.h"
+#include "diffusion_facilitator/core/observation/discussion_context.h"
 #include "diffusion_facilitator/core/pose/body_parts.h"
 #include "diffusion_facilitator/learning/model/speaking_state_label.h"
 
@@ -136,8 +136,9 @@ void PolicyNetworkConfig::configureFor(const ObservationSpec& spec) {
     encoder.image_size(spec.image_size);
     encoder.in_channels(3 * spec.history);
   } else {
-    keypoint_features = keypointFeatureDim(spec);
+    keypoint_features = observationFeatureDim(spec);
     keypoint_history = spec.history;
+    keypoint_context = discussionContextDim(spec);
   }
   mean_entries.clear();
   if (mean_residual && mean_residual_joints == "head") {
@@ -204,8 +205,11 @@ PolicyNetworkImpl::PolicyNetworkImpl(const PolicyNetworkConfig& config)
     encoder_ = register_module("encoder", ImageEncoder(config.encoder));
     observation_dim = encoder_->featureDim();
   } else if (config.keypoint_inputs == "standardized_motion") {
-    TORCH_CHECK(config.keypoint_history >= 1 && observation_dim % config.keypoint_history == 0, "keypoint features (",
-                observation_dim, ") are not a whole number of the ", config.keypoint_history, " history frames");
+    const int64_t per_frame = observation_dim - config.keypoint_context;
+    TORCH_CHECK(config.keypoint_history >= 1 && config.keypoint_context >= 0 && per_frame > 0 &&
+                    per_frame % config.keypoint_history == 0,
+                "keypoint features (", per_frame, " beside ", config.keypoint_context,
+                " of discussion context) are not a whole number of the ", config.keypoint_history, " history frames");
     input_mean_ = register_buffer("input_mean", torch::zeros({observation_dim}));
     input_std_ = register_buffer("input_std", torch::ones({observation_dim}));
   }
@@ -271,9 +275,13 @@ torch::Tensor PolicyNetworkImpl::keypointMotion(const torch::Tensor& features) c
               "keypoint features must be [batch, ", config_.keypoint_features, "], got ", features.sizes());
   const int64_t history = config_.keypoint_history;
   if (history == 1) return features;
-  torch::Tensor frames = features.reshape({features.size(0), history, -1});  // newest first
+  // The discussion context (the last keypoint_context values) is one moment's state, not a frame: it passes.
+  const int64_t per_frames = config_.keypoint_features - config_.keypoint_context;
+  torch::Tensor frames = features.slice(1, 0, per_frames).reshape({features.size(0), history, -1});  // newest first
   torch::Tensor motion = frames.slice(1, 0, history - 1) - frames.slice(1, 1, history);
-  return torch::cat({frames.slice(1, 0, 1), motion}, 1).reshape({features.size(0), -1});
+  torch::Tensor out = torch::cat({frames.slice(1, 0, 1), motion}, 1).reshape({features.size(0), -1});
+  if (config_.keypoint_context == 0) return out;
+  return torch::cat({out, features.slice(1, per_frames)}, 1);
 }
 
 void PolicyNetworkImpl::setInputStatistics(const torch::Tensor& mean, const torch::Tensor& std) {

@@ -8,6 +8,7 @@
 
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/observation/image_observation.h"
+#include "diffusion_facilitator/core/observation/discussion_context.h"
 #include "diffusion_facilitator/core/observation/keypoint_features.h"
 #include "diffusion_facilitator/learning/model/eigen_denoiser.h"
 #include "diffusion_facilitator/learning/model/policy_network.h"
@@ -66,6 +67,14 @@ struct DiffusionPolicy::Impl {
         const std::vector<float> v = keypointFrameFeatures(f.people, spec);
         features.insert(features.end(), v.begin(), v.end());
       }
+    }
+    if (spec.discussion_context != DiscussionContext::kNone) {
+      if (!o.discussion)
+        throw InputError("this policy observes the discussion context " +
+                         discussionContextName(spec.discussion_context) +
+                         " beside the keypoints, and the observation carries none (only simulated sessions give it)");
+      const std::vector<float> v = discussionContextFeatures(*o.discussion, o.frames.front().people, spec);
+      features.insert(features.end(), v.begin(), v.end());
     }
     torch::Tensor one = normalizer->observationTensor(images, features, 1, device);
     if (count == 1) return one;

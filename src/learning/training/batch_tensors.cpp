@@ -3,7 +3,7 @@
 #include <torch/torch.h>
 
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/observation/keypoint_features.h"
+#include "diffusion_facilitator/core/observation/discussion_context.h"
 #include "diffusion_facilitator/learning/model/policy_network.h"
 
 namespace diffusion_facilitator {
@@ -31,7 +31,7 @@ torch::Tensor BatchNormalizer::observationTensor(const std::vector<std::uint8_t>
         torch::from_blob(const_cast<std::uint8_t*>(images.data()), {batch, spec_.history, s, s, 3}, torch::kUInt8);
     return PolicyNetworkImpl::prepareImages(raw.to(device));
   }
-  const int64_t f = keypointFeatureDim(spec_);
+  const int64_t f = observationFeatureDim(spec_);
   if (features.size() != static_cast<std::size_t>(batch * f))
     throw InputError("keypoint features: " + std::to_string(features.size()) + " values, expected " +
                      std::to_string(batch * f));

@@ -157,6 +157,10 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     throw ConfigError("training.own_motion_dropout needs the keypoints conditioning and a history of 2 or more (" +
                       dataset_.path() + " has " + conditioningName(meta.spec.conditioning) + ", history " +
                       std::to_string(meta.spec.history) + ")");
+  if (options_.own_motion_dropout > 0.0 && meta.spec.discussion_context != DiscussionContext::kNone)
+    throw ConfigError("training.own_motion_dropout holds the keypoint frames only; " + dataset_.path() +
+                      " observes the discussion context " + discussionContextName(meta.spec.discussion_context) +
+                      " beside them (not tried together)");
 
   const BestEpoch best_part = bestEpochNamed(options_.best_epoch);
   if (best_part != BestEpoch::kNone) {

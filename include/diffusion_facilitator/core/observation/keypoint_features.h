@@ -27,6 +27,9 @@ constexpr int kKeypointFeaturesPerPerson = 4 + 25 * 3;
 int keypointFrameFeatureDim(const ObservationSpec& spec);
 // Throws InputError for a frame without a positive image size.
 std::vector<float> keypointFrameFeatures(const PeopleFrame& frame, const ObservationSpec& spec);
+// The person in each of the spec.max_people slots (slot 0 the facilitator; nullptr for an empty slot), in
+// the order the features fill them. Throws as keypointFrameFeatures.
+std::vector<const Person*> keypointSlotPeople(const PeopleFrame& frame, const ObservationSpec& spec);
 // The observation of a history (newest first): the frames' features concatenated, history * frame dim.
 int keypointFeatureDim(const ObservationSpec& spec);
 

@@ -29,6 +29,14 @@ std::string conditioningName(Conditioning conditioning);  // "raw", "plotted", "
 Conditioning parseConditioning(const std::string& name);  // throws ConfigError
 bool isImageConditioning(Conditioning conditioning);
 
+// What the keypoints conditioning observes beside everyone's keypoints (discussion_context.h):
+//   none    nothing;
+//   oracle  the discussion's state read from a simulated session's speaking_timeline (who holds the floor,
+//           the silence so far, how much each participant has spoken): an upper bound for experiments, which
+//           no live camera or real recording can give.
+enum class DiscussionContext { kNone, kOracle };
+std::string discussionContextName(DiscussionContext context);  // "none", "oracle"
+
 // The upper-body joints the package predicts by default: Nose, Neck, shoulders, elbows, wrists, eyes, ears.
 std::vector<int> defaultFacilitatorJoints();
 
@@ -41,6 +49,7 @@ struct ObservationSpec {
   int execute_steps = 8;                 // k: steps of a chunk executed before the next decision (receding horizon)
   int image_size = 64;                   // raw / plotted: observation images are image_size x image_size
   int max_people = 6;                    // keypoints: person slots (the facilitator first, then the others)
+  DiscussionContext discussion_context = DiscussionContext::kNone;  // keypoints: the discussion's state beside them
   int frame_width = kDefaultFrameWidth;  // the equirectangular frame the keypoints are in
   int frame_height = kDefaultFrameHeight;
   double fps = 29.97;
@@ -54,7 +63,7 @@ struct ObservationSpec {
   PosePlotOptions plotOptions() const;
 
   // The `dataset:` keys of the spec (conditioning, joints, history, history_stride, horizon, execute_steps,
-  // image_size, max_people, min_confidence, plot_limb_thickness, plot_joint_radius); frame size and fps come
+  // image_size, max_people, discussion_context, min_confidence, plot_limb_thickness, plot_joint_radius); frame size and fps come
   // from the session. Other keys of the section are the caller's to check.
   static ObservationSpec fromConfig(const ConfigNode& section);
   static const std::vector<std::string>& configKeys();

@@ -70,7 +70,9 @@ class ClosedLoopRollout {
   // One camera frame (its people, possibly none). Throws InputError for a frame without a positive image
   // size; what the policy throws passes through (the frame stays in the history; the skeleton does not move). A change
   // of frame size starts the loop again from the rest pose.
-  ClosedLoopStep step(const PeopleFrame& camera);
+  // `discussion`: the discussion at this frame, for a policy that observes a discussion context (a simulated
+  // session's; discussion_context.h).
+  ClosedLoopStep step(const PeopleFrame& camera, const std::optional<DiscussionMoment>& discussion = std::nullopt);
   // Back to the rest pose with an empty history.
   void reset();
 

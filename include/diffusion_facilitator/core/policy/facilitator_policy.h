@@ -3,12 +3,14 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "diffusion_facilitator/core/observation/discussion_context.h"
 #include "diffusion_facilitator/core/observation/observation_spec.h"
 #include "diffusion_facilitator/core/pose/keypoint.h"
 
@@ -24,6 +26,9 @@ struct ObservedFrame {
 // takes exactly spec().history frames (ObservationHistory assembles them, padding at the start of a stream).
 struct PolicyObservation {
   std::vector<ObservedFrame> frames;
+  // The discussion at frames[0], for a policy whose spec observes a discussion context (only simulated
+  // sessions give it: discussion_context.h); empty otherwise.
+  std::optional<DiscussionMoment> discussion;
   // frames[0]; throws InputError if there is none.
   const ObservedFrame& current() const;
 };

@@ -28,6 +28,10 @@ struct InvitationCounterfactual {
   // in all four copies.
   std::vector<PeopleFrame> observed;
   Body25Pose current;  // the facilitator's clean pose at `frame`
+  // The drawn session's speaking timeline and its participants' seat ids: the discussion context's oracle
+  // (what has happened by the observation's stamp is the same in all four copies).
+  std::vector<SpeakingTurn> turns;
+  std::vector<int> participants;
   // Per mode: the facilitator's clean pose at frame + 1 .. frame + horizon.
   std::array<std::vector<Body25Pose>, kInvitationModes> futures;
 };

@@ -120,6 +120,7 @@ struct PolicyNetworkConfig {
   int64_t action_tokens = 1;      // one denoiser token per chunk step (the spec's horizon)
   int64_t keypoint_features = 0;  // > 0: keypoints conditioning, no image encoder
   int64_t keypoint_history = 1;   // frames behind keypoint_features
+  int64_t keypoint_context = 0;   // of keypoint_features, the last ones: the discussion context (not per frame)
   // mean_residual_joints head: 1 at the chunk entries of head joints, 0 elsewhere ([action_dim]); empty: all.
   std::vector<float> mean_entries;
 
