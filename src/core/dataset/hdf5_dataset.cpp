@@ -258,8 +258,7 @@ struct DatasetReader::Impl {
   Handle observations;
   std::vector<std::int64_t> segment_start;
   std::vector<float> features;  // keypoints conditioning: frames x keypointFrameFeatureDim
-  std::vector<DiscussionMoment> discussion;  // discussion_context oracle: one per frame
-  std::vector<float> context;                // discussion_context oracle: frames x discussionContextDim
+  std::vector<float> context;   // discussion_context oracle: frames x discussionContextDim
 
   Handle openDataset(const std::string& name, const std::vector<hsize_t>& expected, hid_t dapl = H5P_DEFAULT) const {
     if (H5Lexists(file.get(), name.c_str(), H5P_DEFAULT) <= 0)
@@ -399,10 +398,10 @@ DatasetReader::DatasetReader(const std::string& path) : impl_(std::make_unique<I
                         std::to_string(d.session_folders.size()) + " session_folders (corrupt file?)");
   m.segment_start = segmentStarts(fr);
   if (spec.discussion_context == DiscussionContext::kOracle) {
-    m.discussion = datasetDiscussionMoments(fr, d.session_folders, path);
+    const std::vector<DiscussionMoment> discussion = datasetDiscussionMoments(fr, d.session_folders, path);
     for (std::int64_t t = 0; t < d.frames; ++t) {
       const std::vector<float> v =
-          discussionContextFeatures(m.discussion[static_cast<std::size_t>(t)], fr.people(t), spec);
+          discussionContextFeatures(discussion[static_cast<std::size_t>(t)], fr.people(t), spec);
       m.context.insert(m.context.end(), v.begin(), v.end());
     }
   }
