@@ -106,6 +106,9 @@ training:
   oversample_moving_fraction: 0
   oversample_moving_repeats: 4
   oversample_moving_by: travel  # travel | unexplained_travel (beyond constant velocity: onsets and stops) | head_travel (the head joints only: turns toward a speaker)
+  # > 1: the rows whose next second holds the start of the facilitator's invitation are listed this many times
+  # an epoch (1 = off). Simulated sessions only: it reads their `invitations` (docs/learning.md, section 3).
+  oversample_invitation_repeats: 1
   # > 0: this share of each batch's rows sees the facilitator still in its history, so a head turn toward a
   # new speaker must be read from the participants rather than carried on from its own motion (the human's
   # turn has begun in the history by 0.3 s). Keypoints conditioning only (docs/learning.md, section 2).

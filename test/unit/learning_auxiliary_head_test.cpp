@@ -181,3 +181,60 @@ TEST(AuxiliaryHead, APolicyTrainedWithTheHeadIsStoredLoadedAndSampled) {
   // A checkpoint written before the setting existed reads as 0: no head.
   EXPECT_DOUBLE_EQ(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("kind: diffusion\n")).auxiliary_weight, 0.0);
 }
+
+TEST(AuxiliaryHead, TheRowsBeforeAnInvitationAreRepeatedInEveryEpoch) {
+  // training.oversample_invitation_repeats: off (1) by default; at 3 the training rows with an invitation
+  // within the next second are listed 3 times, which the progress line and the step count show.
+  EXPECT_EQ(TrainerOptions::fromConfig(ConfigNode::fromString("{}")).oversample_invitation_repeats, 1);
+  EXPECT_THROW(TrainerOptions::fromConfig(ConfigNode::fromString("oversample_invitation_repeats: 0\n")), ConfigError);
+  const TestTempDir dir;
+  const DatasetReader reader(simulated().path);
+  const std::vector<std::int64_t> train = reader.samples(DatasetSplit::kTrain);
+  const torch::Tensor labels = speakingStateLabels(reader);
+  std::int64_t before = 0;
+  for (std::int64_t row : train) before += labels[row][kInvitationComingLabel].item<float>() > 0.5f ? 1 : 0;
+  ASSERT_GT(before, 0);
+  PolicyNetworkConfig model = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kTinyModel));
+  model.auxiliary_weight = 0.0;
+  TrainerOptions options;
+  options.epochs = 1;
+  options.batch_size = 16;
+  options.validation_rows = 0;
+  options.oversample_invitation_repeats = 3;
+  options.progress_interval_s = 1000.0;
+  std::ostringstream log;
+  const TrainingResult result = Trainer(reader, model, options, dir.str() + "/policy", "").run(false, &log);
+  const std::size_t listed = train.size() + 2 * static_cast<std::size_t>(before);
+  EXPECT_NE(log.str().find("oversampling " + std::to_string(before) + " of " + std::to_string(train.size()) +
+                           " training rows (an invitation within 1 s) x3: " + std::to_string(listed)),
+            std::string::npos)
+      << log.str();
+  EXPECT_EQ(result.steps, static_cast<std::int64_t>(listed / 16 + (listed % 16 >= 2 ? 1 : 0)));
+}
+
+TEST(AuxiliaryHead, OversamplingTheInvitationsOfARecordingWithoutThemIsRefused) {
+  const TestTempDir dir;
+  test_session::Options so;
+  so.frames = 60;
+  so.images = false;
+  const std::string folder = test_session::writeSession(dir.str() + "/recorded", so);
+  DatasetBuildOptions o;
+  o.spec.conditioning = Conditioning::kKeypoints;
+  o.spec.horizon = 4;
+  o.spec.execute_steps = 2;
+  o.block_frames = 20;
+  buildDataset(Session::open(folder), dir.str() + "/recorded.h5", o);
+  const DatasetReader reader(dir.str() + "/recorded.h5");
+  PolicyNetworkConfig model = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kTinyModel));
+  model.auxiliary_weight = 0.0;
+  TrainerOptions options;
+  options.epochs = 1;
+  options.oversample_invitation_repeats = 2;
+  try {
+    Trainer(reader, model, options, dir.str() + "/policy", "").run(false, nullptr);
+    ADD_FAILURE() << "a recording without invitations was oversampled by them";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("recorded"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("records no invitations"), std::string::npos) << e.what();
+  }
+}

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "diffusion_facilitator/core/dataset/dataset_sessions.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/session/session.h"
@@ -52,30 +53,8 @@ std::vector<DiscussionMoment> discussionMoments(const Session& session) {
 std::vector<DiscussionMoment> datasetDiscussionMoments(const DatasetFrames& frames,
                                                        const std::vector<std::string>& session_folders,
                                                        const std::string& dataset_path) {
-  std::vector<DiscussionMoment> moments;
-  moments.reserve(static_cast<std::size_t>(frames.count));
-  std::int64_t first = 0;  // sessions are stored in order
-  for (std::size_t s = 0; s < session_folders.size(); ++s) {
-    std::int64_t rows = 0;
-    while (first + rows < frames.count && frames.session[static_cast<std::size_t>(first + rows)] == static_cast<int>(s))
-      ++rows;
-    const std::string where = dataset_path + ": session " + session_folders[s];
-    std::vector<DiscussionMoment> of_session;
-    try {
-      of_session = discussionMoments(Session::open(session_folders[s]));
-    } catch (const std::exception& e) {
-      throw InputError(where + ": no discussion context: " + e.what());
-    }
-    if (static_cast<std::int64_t>(of_session.size()) < rows)
-      throw InputError(where + " has " + std::to_string(of_session.size()) + " frames, the dataset " +
-                       std::to_string(rows) + " of it");
-    moments.insert(moments.end(), of_session.begin(), of_session.begin() + rows);
-    first += rows;
-  }
-  if (first != frames.count)
-    throw InputError(dataset_path + ": " + std::to_string(frames.count - first) +
-                     " frames belong to no session of session_folders");
-  return moments;
+  return datasetFrameValues<DiscussionMoment>(frames, session_folders, dataset_path, "discussion context",
+                                              discussionMoments);
 }
 
 }  // namespace diffusion_facilitator

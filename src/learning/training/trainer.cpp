@@ -14,6 +14,7 @@
 
 #include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/config/field_table.h"
+#include "diffusion_facilitator/core/dataset/dataset_sessions.h"
 #include "diffusion_facilitator/core/dataset/facilitator_lag.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/dataset/motion_oversampling.h"
@@ -67,6 +68,7 @@ const FieldTable<TrainerOptions>& trainerFields() {
           .number("oversample_moving_fraction", &O::oversample_moving_fraction, 0.0, 1.0)
           .integer<int>("oversample_moving_repeats", &O::oversample_moving_repeats, 1, 1000)
           .text("oversample_moving_by", &O::oversample_moving_by, {"travel", "unexplained_travel", "head_travel"})
+          .integer<int>("oversample_invitation_repeats", &O::oversample_invitation_repeats, 1, 1000)
           .number("own_motion_dropout", &O::own_motion_dropout, 0.0, 1.0)
           .number("facilitator_lag_share", &O::facilitator_lag_share, 0.0, 1.0)
           .integer<int>("facilitator_max_lag_frames", &O::facilitator_max_lag_frames, 1, 300)
@@ -283,7 +285,20 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     *progress << "oversampling " << drawn.oversampled << " of " << train_rows.size() << " training rows ("
               << options_.oversample_moving_by << " >= " << drawn.threshold_px << " px) x"
               << options_.oversample_moving_repeats << ": " << drawn.rows.size() << " rows an epoch\n";
-  const std::vector<std::int64_t>& epoch_source = drawn.rows;
+  std::vector<std::int64_t> epoch_source = drawn.rows;
+  if (options_.oversample_invitation_repeats > 1) {
+    const std::vector<bool> coming =
+        datasetInvitationComing(dataset_.frames(), meta.session_folders, dataset_.path(), kInvitationLeadSeconds);
+    std::vector<std::int64_t> before_invitation;
+    for (std::int64_t row : train_rows)
+      if (coming[static_cast<std::size_t>(row)]) before_invitation.push_back(row);
+    for (int r = 1; r < options_.oversample_invitation_repeats; ++r)
+      epoch_source.insert(epoch_source.end(), before_invitation.begin(), before_invitation.end());
+    if (progress)
+      *progress << "oversampling " << before_invitation.size() << " of " << train_rows.size()
+                << " training rows (an invitation within " << kInvitationLeadSeconds << " s) x"
+                << options_.oversample_invitation_repeats << ": " << epoch_source.size() << " rows an epoch\n";
+  }
   // The loss probes: held-out rows and as many training rows, lagged as training lags them.
   std::optional<LossProbe> held_out_probe, training_probe;
   if (options_.validation_rows > 0) {

@@ -42,6 +42,10 @@ struct TrainerOptions {
   // constant velocity would be: the onsets and stops of strokes rather than strokes under way; on the
   // teacher the stops rank highest, 184 px or more for the top 5%).
   std::string oversample_moving_by = "travel";
+  // > 1: the training rows whose next second holds the start of the facilitator's invitation (the simulator's
+  // `invitations`; a real recording has none and is refused) are listed this many times in every epoch,
+  // beside any moving-row oversampling: the reach follows the invitation, not the travel ranking (1: off).
+  int oversample_invitation_repeats = 1;
   // > 0: this share of each batch's rows sees the facilitator still in its history (own_motion_dropout.h):
   // its head turn toward a speaker must be read from the participants, not carried on. Keypoints
   // conditioning with a history of 2 or more only.
