@@ -5,7 +5,6 @@
 
 #include <gtest/gtest.h>
 
-#include "diffusion_facilitator/core/config/config_node.h"
 #include "diffusion_facilitator/core/dataset/dataset_builder.h"
 #include "diffusion_facilitator/core/dataset/dataset_sessions.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
@@ -34,17 +33,9 @@ struct TwoSessions {
   std::vector<Session> sessions;
   std::string path;
   TwoSessions() {
-    for (int seed : {7, 8}) {
-      ConfigNode cfg;
-      cfg.set("duration_s", "20");
-      cfg.set("style", "teacher");
-      cfg.set("seed", std::to_string(seed));
-      cfg.set("discussion.invite_pause_prob", "0.8");
-      sessions.push_back(writeSimulatedSession(dir.str() + "/session_" + std::to_string(seed), cfg,
-                                               [seed](SessionInfo& info) {
-                                                 if (seed == 8) info.extra.remove("invitations");
-                                               }));
-    }
+    sessions = writeInvitingSessions(dir.str(), {7, 8}, 20.0, [](int seed, SessionInfo& info) {
+      if (seed == 8) info.extra.remove("invitations");
+    });
     DatasetBuildOptions o;
     o.spec.conditioning = Conditioning::kKeypoints;
     o.spec.horizon = 6;

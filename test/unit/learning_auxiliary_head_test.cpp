@@ -43,14 +43,7 @@ struct SimulatedDataset {
   std::vector<Session> sessions;
   std::string path;
   SimulatedDataset() {
-    for (int seed : {5, 6}) {
-      ConfigNode cfg;
-      cfg.set("duration_s", "60");
-      cfg.set("style", "teacher");
-      cfg.set("seed", std::to_string(seed));
-      cfg.set("discussion.invite_pause_prob", "0.8");
-      sessions.push_back(writeSimulatedSession(dir.str() + "/session_" + std::to_string(seed), cfg));
-    }
+    sessions = writeInvitingSessions(dir.str(), {5, 6}, 60.0);
     DatasetBuildOptions o;
     o.spec.conditioning = Conditioning::kKeypoints;
     o.spec.horizon = 6;
@@ -63,6 +56,22 @@ struct SimulatedDataset {
 const SimulatedDataset& simulated() {
   static const SimulatedDataset d;
   return d;
+}
+
+// A keypoints dataset of the synthetic learning session, which has a facilitator but neither a
+// speaking_timeline nor invitations, as a real recording imported with import_recording; its path.
+std::string recordedDataset(const TestTempDir& dir) {
+  test_session::Options so;
+  so.frames = 60;
+  so.images = false;
+  const std::string folder = test_session::writeSession(dir.str() + "/recorded", so);
+  DatasetBuildOptions o;
+  o.spec.conditioning = Conditioning::kKeypoints;
+  o.spec.horizon = 4;
+  o.spec.execute_steps = 2;
+  o.block_frames = 20;
+  buildDataset(Session::open(folder), dir.str() + "/recorded.h5", o);
+  return dir.str() + "/recorded.h5";
 }
 }  // namespace
 
@@ -99,20 +108,8 @@ TEST(AuxiliaryHead, LabelsFollowEachSessionsTimelineAndInvitations) {
 }
 
 TEST(AuxiliaryHead, ADatasetOfSessionsWithoutATimelineIsRefusedByName) {
-  // The synthetic learning session has keypoints and a facilitator but no speaking_timeline, as a real
-  // recording imported with import_recording.
   const TestTempDir dir;
-  test_session::Options so;
-  so.frames = 60;
-  so.images = false;
-  const std::string folder = test_session::writeSession(dir.str() + "/recorded", so);
-  DatasetBuildOptions o;
-  o.spec.conditioning = Conditioning::kKeypoints;
-  o.spec.horizon = 4;
-  o.spec.execute_steps = 2;
-  o.block_frames = 20;
-  buildDataset(Session::open(folder), dir.str() + "/recorded.h5", o);
-  const DatasetReader reader(dir.str() + "/recorded.h5");
+  const DatasetReader reader(recordedDataset(dir));
   try {
     speakingStateLabels(reader);
     ADD_FAILURE() << "labels were made for a session without a speaking timeline";
@@ -214,17 +211,7 @@ TEST(AuxiliaryHead, TheRowsBeforeAnInvitationAreRepeatedInEveryEpoch) {
 
 TEST(AuxiliaryHead, OversamplingTheInvitationsOfARecordingWithoutThemIsRefused) {
   const TestTempDir dir;
-  test_session::Options so;
-  so.frames = 60;
-  so.images = false;
-  const std::string folder = test_session::writeSession(dir.str() + "/recorded", so);
-  DatasetBuildOptions o;
-  o.spec.conditioning = Conditioning::kKeypoints;
-  o.spec.horizon = 4;
-  o.spec.execute_steps = 2;
-  o.block_frames = 20;
-  buildDataset(Session::open(folder), dir.str() + "/recorded.h5", o);
-  const DatasetReader reader(dir.str() + "/recorded.h5");
+  const DatasetReader reader(recordedDataset(dir));
   PolicyNetworkConfig model = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kTinyModel));
   model.auxiliary_weight = 0.0;
   TrainerOptions options;
