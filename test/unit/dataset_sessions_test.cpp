@@ -5,13 +5,11 @@
 
 #include <gtest/gtest.h>
 
-#include "diffusion_facilitator/core/dataset/dataset_builder.h"
 #include "diffusion_facilitator/core/dataset/dataset_sessions.h"
 #include "diffusion_facilitator/core/dataset/hdf5_dataset.h"
 #include "diffusion_facilitator/core/errors.h"
 #include "diffusion_facilitator/core/session/speaking_timeline.h"
-#include "simulated_session.h"
-#include "test_temp_dir.h"
+#include "inviting_dataset.h"
 
 using namespace diffusion_facilitator;
 
@@ -28,25 +26,10 @@ std::string messageOf(const std::function<void()>& f) {
 
 // Two simulated teacher sessions of 20 s with the invitation rate raised, the second without its
 // `invitations` entry (as a session simulated before the simulator wrote it), in one keypoints dataset.
-struct TwoSessions {
-  TestTempDir dir;
-  std::vector<Session> sessions;
-  std::string path;
-  TwoSessions() {
-    sessions = writeInvitingSessions(dir.str(), {7, 8}, 20.0, [](int seed, SessionInfo& info) {
-      if (seed == 8) info.extra.remove("invitations");
-    });
-    DatasetBuildOptions o;
-    o.spec.conditioning = Conditioning::kKeypoints;
-    o.spec.horizon = 6;
-    o.spec.execute_steps = 3;
-    path = dir.str() + "/keypoints.h5";
-    buildDataset({&sessions[0], &sessions[1]}, path, o);
-  }
-};
-
-const TwoSessions& twoSessions() {
-  static const TwoSessions d;
+const InvitingDataset& twoSessions() {
+  static const InvitingDataset d({7, 8}, 20.0, [](int seed, SessionInfo& info) {
+    if (seed == 8) info.extra.remove("invitations");
+  });
   return d;
 }
 

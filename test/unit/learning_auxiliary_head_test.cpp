@@ -21,7 +21,7 @@
 #include "diffusion_facilitator/learning/training/speaking_state_labels.h"
 #include "diffusion_facilitator/learning/training/trainer.h"
 #include "learning_test_session.h"
-#include "simulated_session.h"
+#include "inviting_dataset.h"
 #include "test_temp_dir.h"
 
 using namespace diffusion_facilitator;
@@ -36,25 +36,10 @@ const char* kTinyModel =
     "kind: diffusion\nembed_dim: 32\ntoken_dim: 16\nblocks: 1\nheads: 2\nattention_dim: 32\nfeedforward_dim: 32\n"
     "keypoint_inputs: standardized_motion\nauxiliary_weight: 1\n";
 
-// Two simulated teacher sessions with the invitation rate raised, each with its own seed, in one keypoints
-// dataset (horizon 6, so the test trains quickly).
-struct SimulatedDataset {
-  TestTempDir dir;
-  std::vector<Session> sessions;
-  std::string path;
-  SimulatedDataset() {
-    sessions = writeInvitingSessions(dir.str(), {5, 6}, 60.0);
-    DatasetBuildOptions o;
-    o.spec.conditioning = Conditioning::kKeypoints;
-    o.spec.horizon = 6;
-    o.spec.execute_steps = 3;
-    path = dir.str() + "/keypoints.h5";
-    buildDataset({&sessions[0], &sessions[1]}, path, o);
-  }
-};
-
-const SimulatedDataset& simulated() {
-  static const SimulatedDataset d;
+// Two simulated teacher sessions of 60 s with the invitation rate raised, each with its own seed, in one
+// keypoints dataset.
+const InvitingDataset& simulated() {
+  static const InvitingDataset d({5, 6}, 60.0);
   return d;
 }
 
