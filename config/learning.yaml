@@ -69,6 +69,10 @@ model:
   # facilitator's invitation within 1 s), its cross-entropy added to the loss with this weight, so the token
   # carries the cue the invitation reach follows (docs/learning.md, section 2). Simulated sessions only.
   auxiliary_weight: 0
+  # true: the policy decides whether to invite (a head on the observation token, the invitation within 1 s as
+  # its label) before it draws the chunk, which is conditioned on the decision (docs/learning.md, section 2).
+  # Diffusion only, simulated training sessions only, libtorch inference only.
+  invitation_decision: false
   # true: a mean head (an MLP on the observation token) regresses the chunk's conditional mean, and the
   # diffusion models only the residual from it, added back at sampling: the mean keeps a choice's direction
   # (where the head turns at a new speaker) that samples spread over every direction can average away

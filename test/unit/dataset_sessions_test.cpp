@@ -96,9 +96,8 @@ TEST(DatasetSessions, InvitationLabelsComeFromTheSessionsAndTheirAbsenceIsRefuse
   EXPECT_EQ(coming, invitationComingFrames(first, 1.0));
   ASSERT_FALSE(sessionInvitations(first).empty()) << "the raised rate gives an invitation in 20 s";
   // The second session records no invitations: refused by name.
-  const std::string refused = messageOf([&] {
-    datasetInvitationComing(reader.frames(), reader.metadata().session_folders, reader.path(), 1.0);
-  });
+  const std::string refused = messageOf(
+      [&] { datasetInvitationComing(reader.frames(), reader.metadata().session_folders, reader.path(), 1.0); });
   EXPECT_NE(refused.find("session_8"), std::string::npos) << refused;
   EXPECT_NE(refused.find("records no invitations"), std::string::npos) << refused;
 }

@@ -20,8 +20,8 @@
 #include "diffusion_facilitator/learning/training/checkpoint.h"
 #include "diffusion_facilitator/learning/training/speaking_state_labels.h"
 #include "diffusion_facilitator/learning/training/trainer.h"
-#include "learning_test_session.h"
 #include "inviting_dataset.h"
+#include "learning_test_session.h"
 #include "test_temp_dir.h"
 
 using namespace diffusion_facilitator;
@@ -151,7 +151,7 @@ TEST(AuxiliaryHead, APolicyTrainedWithTheHeadIsStoredLoadedAndSampled) {
   Trainer trainer(reader, model, options, dir.str() + "/policy", "model:\n  kind: test\n");
   std::ostringstream log;
   trainer.run(false, &log);
-  EXPECT_NE(log.str().find("auxiliary head: silence in"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("speaking-state labels: silence in"), std::string::npos) << log.str();
   EXPECT_DOUBLE_EQ(readCheckpointInfo(dir.str() + "/policy").model.auxiliary_weight, 1.0);
   const auto policy = DiffusionPolicy::load(dir.str() + "/policy");
   PolicyObservation obs;

@@ -131,6 +131,7 @@ bool EigenDenoiser::supports(const PolicyNetworkConfig& config, std::string* rea
   std::string why;
   if (config.prediction != "epsilon" && config.prediction != "sample")
     why = "prediction '" + config.prediction + "' (supported: epsilon, sample)";
+  if (config.invitation_decision) why = "invitation_decision (its decision is drawn in libtorch only)";
   if (reason) *reason = why;
   return why.empty();
 }

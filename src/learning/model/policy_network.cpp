@@ -50,6 +50,7 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
                        "keypoint_inputs",
                        "action_transform",
                        "auxiliary_weight",
+                       "invitation_decision",
                        "mean_residual",
                        "mean_residual_joints",
                        "mean_detached",
@@ -95,6 +96,9 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.keypoint_inputs = m.getChoice("keypoint_inputs", {"raw", "standardized_motion"}, "raw");
   c.action_transform = m.getEnum("action_transform", actionTransformNames(), ActionTransform::kNone);
   c.auxiliary_weight = m.getDouble("auxiliary_weight", 0.0, 0.0, 100.0);
+  c.invitation_decision = m.getBool("invitation_decision", false);
+  if (c.invitation_decision && c.kind != PolicyKind::kDiffusion)
+    throw ConfigError(m.path() + ".invitation_decision applies to diffusion models only (an MSE model draws nothing)");
   c.mean_residual = m.getBool("mean_residual", false);
   c.mean_residual_joints = m.getChoice("mean_residual_joints", {"all", "head"}, "all");
   if (c.mean_residual_joints != "all" && !c.mean_residual)
@@ -188,6 +192,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "keypoint_inputs" << YAML::Value << keypoint_inputs;
   out << YAML::Key << "action_transform" << YAML::Value << enumName(actionTransformNames(), action_transform);
   out << YAML::Key << "auxiliary_weight" << YAML::Value << auxiliary_weight;
+  out << YAML::Key << "invitation_decision" << YAML::Value << invitation_decision;
   out << YAML::Key << "mean_residual" << YAML::Value << mean_residual;
   out << YAML::Key << "mean_residual_joints" << YAML::Value << mean_residual_joints;
   out << YAML::Key << "mean_detached" << YAML::Value << mean_detached;
@@ -224,6 +229,12 @@ PolicyNetworkImpl::PolicyNetworkImpl(const PolicyNetworkConfig& config)
                                                           .feedforward_dim(config.feedforward_dim)));
   if (config.auxiliary_weight > 0.0)
     auxiliary_ = register_module("auxiliary", torch::nn::Linear(config.token_dim, kSpeakingStateLabels));
+  if (config.invitation_decision) {
+    decision_ = register_module("decision", torch::nn::Linear(config.token_dim, 1));
+    // Zero at the start: the untrained denoiser sees the same token either way, and the embedding grows only
+    // as far as telling the two modes apart lowers the loss.
+    invite_embedding_ = register_parameter("invite_embedding", torch::zeros({config.token_dim}));
+  }
   if (config.mean_residual) {
     // Reading the features, the head is its own encoder: one more hidden layer than on the token, which the
     // denoiser's observation MLP has already embedded.
@@ -326,7 +337,7 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
   }
   torch::Tensor token = denoiser_->embedObservation(features);
   // The auxiliary head and the mean head see the observation as seen, whatever condition_dropout hid.
-  const bool heads_see = !auxiliary_.is_empty() || config_.mean_residual;
+  const bool heads_see = !auxiliary_.is_empty() || !decision_.is_empty() || config_.mean_residual;
   const torch::Tensor seen_token = dropout && heads_see ? denoiser_->embedObservation(seen) : token;
   torch::Tensor auxiliary = torch::zeros({}, actions.options());
   if (!auxiliary_.is_empty()) {
@@ -336,11 +347,22 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
     auxiliary = config_.auxiliary_weight *
                 torch::binary_cross_entropy_with_logits(auxiliary_->forward(seen_token), labels, {}, positive_weight);
   }
+  torch::Tensor decision = torch::zeros({}, actions.options());
+  if (!decision_.is_empty()) {
+    TORCH_CHECK(
+        labels.defined() && labels.dim() == 2 && labels.size(0) == batch && labels.size(1) == kSpeakingStateLabels,
+        "the invitation decision needs labels [", batch, ", ", kSpeakingStateLabels, "]");
+    const torch::Tensor invite = labels.select(1, kInvitationComingLabel);
+    decision = torch::binary_cross_entropy_with_logits(decision_->forward(seen_token).squeeze(1), invite);
+    // Teacher forcing: the denoiser learns the chunk of the mode the human chose.
+    token = token + invite.unsqueeze(1) * invite_embedding_;
+  }
   const auto report = [&](const torch::Tensor& chunk, const torch::Tensor& mean) {
     if (!parts) return;
     parts->chunk = chunk.item<double>();
     parts->mean_head = mean.item<double>();
     parts->auxiliary = auxiliary.item<double>();
+    parts->decision = decision.item<double>();
   };
   if (config_.kind == PolicyKind::kMse) {
     const torch::Tensor chunk = maskedMse(regressedChunk(token), actions, mask);
@@ -370,7 +392,7 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
   torch::Tensor prediction = denoiser_->forwardEmbedded(noisy, t.to(actions.dtype()) / T, token);
   const torch::Tensor chunk = maskedMse(prediction, config_.prediction == "sample" ? target : eps, mask);
   report(chunk, mean_loss);
-  return chunk + mean_loss + auxiliary;
+  return chunk + mean_loss + auxiliary + decision;
 }
 
 torch::Tensor PolicyNetworkImpl::regressedChunk(const torch::Tensor& token) {
@@ -391,10 +413,17 @@ torch::Tensor PolicyNetworkImpl::conditionalMean(const torch::Tensor& input) {
   return mean_entries_.defined() ? mean * mean_entries_ : mean;
 }
 
+torch::Tensor PolicyNetworkImpl::invitationProbability(const torch::Tensor& observation) {
+  TORCH_CHECK(!decision_.is_empty(), "this network has no invitation decision (model.invitation_decision false)");
+  return torch::sigmoid(decision_->forward(denoiser_->embedObservation(encode(observation))).squeeze(1));
+}
+
 torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const torch::Tensor& initial,
-                                         const StepNoise& step_noise) {
+                                         const StepNoise& step_noise, const torch::Tensor& decision_uniform) {
   torch::Tensor features = encode(observation);
-  torch::Tensor token = denoiser_->embedObservation(features);
+  // The token as seen, which the mean head reads; the denoiser's carries the decision as well.
+  const torch::Tensor seen_token = denoiser_->embedObservation(features);
+  torch::Tensor token = seen_token;
   const int64_t batch = observation.size(0);
   auto opts = token.options();
   if (config_.kind == PolicyKind::kMse) return regressedChunk(token);
@@ -404,7 +433,15 @@ torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const
   const bool sample_prediction = config_.prediction == "sample";
   // Guidance acts on the raw output: the conversion of a clean-chunk prediction to noise is affine in it, so
   // guiding either is the same.
-  const torch::Tensor null_token = config_.guided() ? denoiser_->embedObservation(torch::zeros_like(features)) : token;
+  torch::Tensor null_token = config_.guided() ? denoiser_->embedObservation(torch::zeros_like(features)) : token;
+  if (!decision_.is_empty()) {
+    TORCH_CHECK(decision_uniform.defined() && decision_uniform.dim() == 1 && decision_uniform.size(0) == batch,
+                "the invitation decision needs a uniform draw per row [", batch, "]");
+    const torch::Tensor probability = torch::sigmoid(decision_->forward(seen_token).squeeze(1));
+    const torch::Tensor invite = (decision_uniform.to(probability.device()) < probability).to(token.dtype());
+    token = token + invite.unsqueeze(1) * invite_embedding_;
+    if (config_.guided()) null_token = null_token + invite.unsqueeze(1) * invite_embedding_;
+  }
   const double w = config_.guidance_scale;
   Denoiser denoiser = [&](const at::Tensor& a, int t) {
     const torch::Tensor step = torch::full({1}, t / T, opts);
@@ -419,7 +456,7 @@ torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const
   };
   torch::Tensor sampled = sample(schedule_, denoiser, initial, step_noise, config_.sampler);
   if (!config_.mean_residual) return sampled;
-  return sampled + config_.mean_scale * conditionalMean(config_.meanReadsFeatures() ? features : token);
+  return sampled + config_.mean_scale * conditionalMean(config_.meanReadsFeatures() ? features : seen_token);
 }
 
 int PolicyNetworkImpl::networkCalls() const {

@@ -7,8 +7,8 @@
 #include <torch/torch.h>
 
 #include "diffusion_facilitator/core/errors.h"
-#include "diffusion_facilitator/core/observation/image_observation.h"
 #include "diffusion_facilitator/core/observation/discussion_context.h"
+#include "diffusion_facilitator/core/observation/image_observation.h"
 #include "diffusion_facilitator/core/observation/keypoint_features.h"
 #include "diffusion_facilitator/learning/model/eigen_denoiser.h"
 #include "diffusion_facilitator/learning/model/policy_network.h"
@@ -34,8 +34,11 @@ struct DiffusionPolicy::Impl {
     // Noise is drawn on the CPU from the policy's own seeded generator, so runs repeat on any device.
     auto noise = [&] { return torch::randn({count, d}, generator); };
     if (!fast) {
+      // The invitation decision's draw comes first, so a network without one draws the same noise as before.
+      const torch::Tensor decision = info.model.invitation_decision ? torch::rand({count}, generator) : torch::Tensor();
       torch::Tensor initial = noise().to(device);
-      return network->predict(input, initial, [&](int) { return noise().to(device); });
+      return network->predict(
+          input, initial, [&](int) { return noise().to(device); }, decision);
     }
     using Rows = EigenDenoiser::RowMatrix;
     auto rows = [](const torch::Tensor& t) {

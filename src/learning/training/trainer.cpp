@@ -315,17 +315,18 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     } else {
       const ProbeLag lag{options_.facilitator_lag_share, options_.facilitator_max_lag_frames,
                          options_.mean_loss_rows == "lagged"};
-      const bool labels = model.auxiliary_weight > 0.0;
+      const bool labels = model.auxiliary_weight > 0.0 || model.invitation_decision;
       const std::uint64_t probe_seed = options_.seed * 15485863ull + 1;
       held_out_probe.emplace(source, rows, static_cast<std::size_t>(options_.validation_rows), lag, labels, probe_seed);
       training_probe.emplace(dataset_, train_rows, held_out_probe->rows(), lag, labels, probe_seed);
     }
   }
   const std::vector<std::int64_t> segment_start = segmentStarts(dataset_.frames());
-  // The auxiliary head's labels of every frame, and each label's negatives over positives among the
-  // training rows (as drawn, oversampling included), so a rare label is not learned as always 0.
+  // The labels of every frame the auxiliary head and the invitation decision learn, and each label's
+  // negatives over positives among the training rows (as drawn, oversampling included), so the auxiliary
+  // head does not learn a rare label as always 0 (the decision's loss is unweighted).
   torch::Tensor labels, positive_weight;
-  if (model.auxiliary_weight > 0.0) {
+  if (model.auxiliary_weight > 0.0 || model.invitation_decision) {
     labels = speakingStateLabels(dataset_);
     const torch::Tensor drawn_labels = labels.index_select(0, torch::tensor(epoch_source, torch::kLong));
     const torch::Tensor positives = drawn_labels.sum(0);
@@ -333,10 +334,10 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
     if (progress) {
       const torch::Tensor share = 100.0 * positives / static_cast<double>(drawn_labels.size(0));
       char line[160];
-      std::snprintf(line, sizeof(line),
-                    "auxiliary head: silence in %.1f%% of the training rows, an invitation within %g s in %.1f%%\n",
-                    share[kSilenceLabel].item<double>(), kInvitationLeadSeconds,
-                    share[kInvitationComingLabel].item<double>());
+      std::snprintf(
+          line, sizeof(line),
+          "speaking-state labels: silence in %.1f%% of the training rows, an invitation within %g s in %.1f%%\n",
+          share[kSilenceLabel].item<double>(), kInvitationLeadSeconds, share[kInvitationComingLabel].item<double>());
       *progress << line;
     }
   }
@@ -455,6 +456,10 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
         *progress << line;
         if (model.mean_residual) {
           std::snprintf(line, sizeof(line), " (the mean head's: %.4f, %.4f)", h.mean_head, t.mean_head);
+          *progress << line;
+        }
+        if (model.invitation_decision) {
+          std::snprintf(line, sizeof(line), " (the invitation decision's: %.4f, %.4f)", h.decision, t.decision);
           *progress << line;
         }
         if (best) {

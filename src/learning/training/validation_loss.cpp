@@ -53,6 +53,7 @@ LossParts LossProbe::measure(PolicyNetwork& network, const BatchNormalizer& norm
     sum.chunk += weight * parts.chunk;
     sum.mean_head += weight * parts.mean_head;
     sum.auxiliary += weight * parts.auxiliary;
+    sum.decision += weight * parts.decision;
   }
   return sum;
 }

@@ -73,6 +73,15 @@ struct PolicyNetworkConfig {
   // probe of docs/experiment.md found that state in the participants' keypoints, and the policies did not
   // act on it: the head makes the token carry it. Needs simulated training sessions; unused at inference.
   double auxiliary_weight = 0.0;
+  // Diffusion only. true: the policy decides whether to invite before it draws the chunk. A decision head (one
+  // linear layer on the observation token) learns the invitation-coming label (speaking_state_labels.h) by
+  // its own cross-entropy, unweighted so its probability is the rate at which the human invites in that
+  // state; the denoiser attends to the token plus a learned invitation embedding times the decision, the label
+  // itself while training (teacher forcing). At sampling the decision is drawn first, from the head's
+  // probability, and the chunk is conditioned on it. Why: every earlier policy, the oracle's included, spread
+  // its samples over reaching and resting alike at an invitation and elsewhere (docs/experiment.md); told the
+  // mode, the denoiser only has to draw the reach. Simulated training sessions only; libtorch inference only.
+  bool invitation_decision = false;
   // Diffusion only. true: a mean head (an MLP on the observation token) regresses the chunk's conditional
   // mean, and the diffusion models only the residual from that mean, which is added back at sampling. Why: a head turn
   // toward a new speaker goes to one side or the other, and a denoiser that spreads its samples over every
@@ -137,7 +146,8 @@ struct LossParts {
   double chunk = 0.0;      // the diffusion's noise (or sample) error, or the MSE model's chunk error
   double mean_head = 0.0;  // mean_residual's mean head (0 without one)
   double auxiliary = 0.0;  // the auxiliary head's weighted cross-entropy (0 without one)
-  double total() const { return chunk + mean_head + auxiliary; }
+  double decision = 0.0;   // invitation_decision's head, its cross-entropy (0 without one)
+  double total() const { return chunk + mean_head + auxiliary + decision; }
 };
 
 class PolicyNetworkImpl : public torch::nn::Module {
@@ -184,12 +194,18 @@ class PolicyNetworkImpl : public torch::nn::Module {
   // Empty without mean_residual. For EigenDenoiser, which copies its weights.
   torch::nn::Sequential meanHead() const { return mean_head_; }
 
+  // invitation_decision only: the decision head's probability [B] that the invitation begins within the
+  // next second. Throws c10::Error for a network without the head.
+  torch::Tensor invitationProbability(const torch::Tensor& observation);
+
   // Normalised actions [B, D]. Diffusion: the configured sampler from `initial` noise [B, D] with
   // `step_noise` (both may come from a seeded generator), plus the mean head's output with mean_residual;
   // MSE: the regression output (noise unused).
   // A guided network (config().guided()) combines each call on the observation with one on the null
-  // observation: two calls a step.
-  torch::Tensor predict(const torch::Tensor& observation, const torch::Tensor& initial, const StepNoise& step_noise);
+  // observation: two calls a step. With invitation_decision, row b invites when decision_uniform[b] (a
+  // uniform draw in [0, 1), [B], required then and ignored otherwise) is below invitationProbability.
+  torch::Tensor predict(const torch::Tensor& observation, const torch::Tensor& initial, const StepNoise& step_noise,
+                        const torch::Tensor& decision_uniform = {});
   int networkCalls() const;
 
   const PolicyNetworkConfig& config() const { return config_; }
@@ -206,8 +222,10 @@ class PolicyNetworkImpl : public torch::nn::Module {
   TransformerDenoiser denoiser_{nullptr};
   torch::nn::Linear auxiliary_{nullptr};      // auxiliary_weight > 0 only
   torch::nn::Sequential mean_head_{nullptr};  // mean_residual only
-  torch::Tensor input_mean_, input_std_;      // standardized_motion only (saved with the weights)
-  torch::Tensor mean_entries_;                // [D], mean_residual_joints head only (a buffer)
+  torch::nn::Linear decision_{nullptr};       // invitation_decision only, with invite_embedding_ [token_dim]
+  torch::Tensor invite_embedding_;
+  torch::Tensor input_mean_, input_std_;  // standardized_motion only (saved with the weights)
+  torch::Tensor mean_entries_;            // [D], mean_residual_joints head only (a buffer)
 };
 TORCH_MODULE(PolicyNetwork);
 
