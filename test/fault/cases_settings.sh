@@ -68,6 +68,12 @@ expect_success aux_head_trained "$bin/train_policy" --dataset "$dataset" --check
 expect_success aux_head_scored "$bin/score_auxiliary_head" --checkpoint "$work/aux_checkpoint" --dataset "$dataset"
 expect_true aux_head_prints_auc "score_auxiliary_head printed no AUC line for silence" \
   grep -Eq "silence +positives +[0-9.]+% +AUC [0-9.]+ \[" "$log_dir/aux_head_scored.out"
+# The invitation decision (model.invitation_decision) is scored by the same tool, with its calibration.
+expect_success decision_trained "$bin/train_policy" --dataset "$dataset" --checkpoint "$work/decision_checkpoint" \
+  --epochs 1 "${tiny_model[@]}" --set model.invitation_decision=true
+expect_success decision_scored "$bin/score_auxiliary_head" --checkpoint "$work/decision_checkpoint" --dataset "$dataset"
+expect_true decision_prints_auc "score_auxiliary_head printed no line for the invitation decision" \
+  grep -Eq "invitation decision, .*AUC .*mean probability [0-9.]+ where coming" "$log_dir/decision_scored.out"
 expect_true settings_errors_write_nothing "a refused run left output behind" \
   bash -c "[ -z \"\$(ls '$cfg' | grep -Ev '\\.yaml\$')\" ]"
 
