@@ -281,6 +281,10 @@ int rolloutPolicy(int argc, char** argv) {
         "-1"},
        {"mean-scale",
         "the factor on the regressed mean of a checkpoint trained with model.mean_residual (0..1; -1: keep 1)", "-1"},
+       {"invitation-decision",
+        "a checkpoint trained with model.invitation_decision: drawn (from its head, as trained), or invite / wait "
+        "for every sample (a diagnostic)",
+        "drawn"},
        {"metrics", "also write the printed figures to this CSV file (policy,who,metric,state,mean,low,high,count)", ""},
        {"baseline",
         "drive the robot with a simple policy instead of the checkpoint's: random_chunk, constant_velocity or "
@@ -334,6 +338,7 @@ int rolloutPolicy(int argc, char** argv) {
   load.sampler = cli.get("sampler");
   load.guidance_scale = cli.getDouble("guidance-scale");
   load.mean_scale = cli.getDouble("mean-scale");
+  load.invitation_decision = cli.get("invitation-decision");
   std::unique_ptr<FacilitatorPolicy> policy;
   if (baseline.empty()) {
     policy = makeFacilitatorPolicy(checkpoint, load);

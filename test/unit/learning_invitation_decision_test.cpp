@@ -131,6 +131,29 @@ TEST(InvitationDecision, APolicyTrainedWithTheDecisionIsLoadedAndSampledOnLibtor
   const std::vector<PolicyPrediction> again =
       DiffusionPolicy::load(dir.str() + "/policy", load)->predictSamples(obs, 3);
   for (int k = 0; k < 3; ++k) EXPECT_TRUE(samples[k].dx.isApprox(again[k].dx)) << "sample " << k;
+  // Forced, every sample takes the mode it is told, from the same noise: the two modes' chunks differ, and
+  // the forced modes differ from each other.
+  PolicyLoadOptions invite = load, wait = load;
+  invite.invitation_decision = "invite";
+  wait.invitation_decision = "wait";
+  const std::vector<PolicyPrediction> invited =
+      DiffusionPolicy::load(dir.str() + "/policy", invite)->predictSamples(obs, 3);
+  const std::vector<PolicyPrediction> waited =
+      DiffusionPolicy::load(dir.str() + "/policy", wait)->predictSamples(obs, 3);
+  for (int k = 0; k < 3; ++k) EXPECT_FALSE(invited[k].dx.isApprox(waited[k].dx)) << "sample " << k;
+  // Drawn, each sample is one of the two: with the same noise it equals the forced chunk of its mode.
+  for (int k = 0; k < 3; ++k)
+    EXPECT_TRUE(samples[k].dx.isApprox(invited[k].dx) || samples[k].dx.isApprox(waited[k].dx)) << "sample " << k;
+  PolicyLoadOptions unknown = load;
+  unknown.invitation_decision = "always";
+  EXPECT_THROW(DiffusionPolicy::load(dir.str() + "/policy", unknown), ConfigError);
   load.inference = "eigen";
   EXPECT_THROW(DiffusionPolicy::load(dir.str() + "/policy", load), ConfigError);
+  // A checkpoint without the decision cannot be forced.
+  model.invitation_decision = false;
+  options.max_steps_per_epoch = 1;
+  Trainer(reader, model, options, dir.str() + "/plain", "model:\n  kind: test\n").run(false, &log);
+  EXPECT_THROW(DiffusionPolicy::load(dir.str() + "/plain", invite), ConfigError);
+  load.inference = "auto";
+  EXPECT_NO_THROW(DiffusionPolicy::load(dir.str() + "/plain", load));
 }

@@ -25,7 +25,8 @@ struct DiffusionPolicy::Impl {
   ObservationOptions observation;
   torch::Device device{torch::kCPU};
   at::Generator generator;
-  std::unique_ptr<EigenDenoiser> fast;  // the Eigen path, when used
+  std::unique_ptr<EigenDenoiser> fast;        // the Eigen path, when used
+  std::string invitation_decision = "drawn";  // PolicyLoadOptions::invitation_decision
 
   // The normalised actions [count, D] from `input` (the network input of input()), with the noise drawn
   // from the policy's generator in the same order on either path.
@@ -35,7 +36,10 @@ struct DiffusionPolicy::Impl {
     auto noise = [&] { return torch::randn({count, d}, generator); };
     if (!fast) {
       // The invitation decision's draw comes first, so a network without one draws the same noise as before.
-      const torch::Tensor decision = info.model.invitation_decision ? torch::rand({count}, generator) : torch::Tensor();
+      torch::Tensor decision = info.model.invitation_decision ? torch::rand({count}, generator) : torch::Tensor();
+      // A uniform of 0 lies below every probability the head gives (invite), 1 above it (wait).
+      if (invitation_decision == "invite") decision = torch::zeros({count});
+      if (invitation_decision == "wait") decision = torch::ones({count});
       torch::Tensor initial = noise().to(device);
       return network->predict(
           input, initial, [&](int) { return noise().to(device); }, decision);
@@ -126,6 +130,14 @@ std::unique_ptr<DiffusionPolicy> DiffusionPolicy::load(const std::string& folder
                         " needs a checkpoint trained with model.mean_residual: true (this one has no mean)");
     config.mean_scale = options.mean_scale;
   }
+  if (options.invitation_decision != "drawn" && options.invitation_decision != "invite" &&
+      options.invitation_decision != "wait")
+    throw ConfigError("invitation_decision: allowed values are drawn, invite, wait; given '" +
+                      options.invitation_decision + "'");
+  if (options.invitation_decision != "drawn" && !config.invitation_decision)
+    throw ConfigError(folder + ": invitation_decision " + options.invitation_decision +
+                      " needs a checkpoint trained with model.invitation_decision: true (this one decides nothing)");
+  m.invitation_decision = options.invitation_decision;
   m.network = PolicyNetwork(config);
   loadCheckpointWeights(folder, m.info, m.network);
   m.network->to(m.device);
@@ -169,6 +181,7 @@ std::string DiffusionPolicy::description() const {
   const PolicyNetworkConfig& run = impl_->network->config();
   if (run.guided()) s << "classifier-free guidance w = " << run.guidance_scale << ", ";
   if (run.mean_residual && run.mean_scale != 1.0) s << "mean x " << run.mean_scale << ", ";
+  if (impl_->invitation_decision != "drawn") s << "invitation decision forced: " << impl_->invitation_decision << ", ";
   if (i.model.kind == PolicyKind::kDiffusion) s << samplerKindName(run.sampler.kind) << " with ";
   s << networkCallsPerDecision() << " network call(s) a decision on " << inferenceName() << ", " << i.epochs_done
     << " epochs) from " << impl_->folder;
