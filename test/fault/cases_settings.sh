@@ -74,6 +74,14 @@ expect_success decision_trained "$bin/train_policy" --dataset "$dataset" --check
 expect_success decision_scored "$bin/score_auxiliary_head" --checkpoint "$work/decision_checkpoint" --dataset "$dataset"
 expect_true decision_prints_auc "score_auxiliary_head printed no line for the invitation decision" \
   grep -Eq "invitation decision, .*AUC .*mean probability [0-9.]+ where coming" "$log_dir/decision_scored.out"
+# Its forced decision (rollout_policy --invitation-decision): an unknown value, or a checkpoint without the
+# decision, is refused by name before anything is written.
+expect_error decision_forced_unknown "drawn, invite, wait" "$bin/rollout_policy" --checkpoint "$work/decision_checkpoint" \
+  --session "$robot_session" --output "$work/forced_unknown" --invitation-decision always
+expect_error decision_forced_without_decision "invitation_decision: true" "$bin/rollout_policy" \
+  --checkpoint "$checkpoint" --session "$robot_session" --output "$work/forced_plain" --invitation-decision invite
+expect_true decision_forced_refusals_write_nothing "a refused rollout left its output behind" \
+  bash -c "[ ! -e '$work/forced_unknown' ] && [ ! -e '$work/forced_plain' ]"
 expect_true settings_errors_write_nothing "a refused run left output behind" \
   bash -c "[ -z \"\$(ls '$cfg' | grep -Ev '\\.yaml\$')\" ]"
 
