@@ -73,6 +73,9 @@ model:
   # its label) before it draws the chunk, which is conditioned on the decision (docs/learning.md, section 2).
   # Diffusion only, simulated training sessions only, libtorch inference only.
   invitation_decision: false
+  # How the denoiser is told the decision: token (its own attention token) | added (an embedding added to the
+  # observation token; the denoiser ignored it: docs/experiment.md). Unused without invitation_decision.
+  invitation_decision_input: token
   # true: a mean head (an MLP on the observation token) regresses the chunk's conditional mean, and the
   # diffusion models only the residual from it, added back at sampling: the mean keeps a choice's direction
   # (where the head turns at a new speaker) that samples spread over every direction can average away

@@ -46,17 +46,17 @@ const InvitingDataset& simulated() {
   static const InvitingDataset d({5, 6}, 60.0);
   return d;
 }
-}  // namespace
 
-TEST(InvitationDecision, TheHeadLearnsWhenToInviteAndTheChunkFollowsTheDecision) {
-  // The chunk is +2.5 in every entry where the human invites and about 0 elsewhere. The head, trained by the
-  // loss alone, gives the invitation's rate on new rows (half where it can happen, none elsewhere); a forced
-  // decision then gives its mode's chunk on the same observation, which the observation alone cannot tell.
+// The chunk is +2.5 in every entry where the human invites and about 0 elsewhere. The head, trained by the
+// loss alone, gives the invitation's rate on new rows (half where it can happen, none elsewhere); a forced
+// decision then gives its mode's chunk on the same observation, which the observation alone cannot tell.
+void expectTheHeadLearnsAndTheChunkFollows(const std::string& decision_input) {
   torch::manual_seed(5);
   // The squared-cosine schedule ends at pure noise, which the test's draws start from; the clip keeps a tiny
   // network's samples in range.
-  PolicyNetworkConfig config = PolicyNetworkConfig::fromConfig(
-      ConfigNode::fromString(std::string(kTinyModel) + "schedule: squared_cosine\nclip_sample: 4\n"));
+  PolicyNetworkConfig config = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(
+      std::string(kTinyModel) + "schedule: squared_cosine\nclip_sample: 4\ninvitation_decision_input: " +
+      decision_input + "\n"));
   config.action_dim = 4;
   config.keypoint_features = 8;
   PolicyNetwork network(config);
@@ -89,13 +89,32 @@ TEST(InvitationDecision, TheHeadLearnsWhenToInviteAndTheChunkFollowsTheDecision)
   EXPECT_THROW(network->loss(x, torch::zeros({400, 4}), torch::ones({400, 4})), c10::Error);
   EXPECT_THROW(network->predict(x, initial, noise), c10::Error);
 }
+}  // namespace
+
+TEST(InvitationDecision, TheHeadLearnsWhenToInviteAndTheChunkFollowsTheAddedDecision) {
+  expectTheHeadLearnsAndTheChunkFollows("added");
+}
+
+TEST(InvitationDecision, TheHeadLearnsWhenToInviteAndTheChunkFollowsTheDecisionToken) {
+  expectTheHeadLearnsAndTheChunkFollows("token");
+}
 
 TEST(InvitationDecision, TheSettingIsStoredAndRefusedWhereItCannotAct) {
   const PolicyNetworkConfig config = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kTinyModel));
   EXPECT_TRUE(config.invitation_decision);
   EXPECT_TRUE(PolicyNetworkConfig::fromConfig(ConfigNode::fromString(config.toYaml())).invitation_decision);
-  // A checkpoint written before the setting existed reads as false.
-  EXPECT_FALSE(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("kind: diffusion\n")).invitation_decision);
+  // A checkpoint written before the setting existed reads as false, and one written before the decision's
+  // input was chosen as the embedding added to the observation token.
+  const PolicyNetworkConfig older = PolicyNetworkConfig::fromConfig(ConfigNode::fromString("kind: diffusion\n"));
+  EXPECT_FALSE(older.invitation_decision);
+  EXPECT_EQ(older.invitation_decision_input, "added");
+  const PolicyNetworkConfig token = PolicyNetworkConfig::fromConfig(
+      ConfigNode::fromString(std::string(kTinyModel) + "invitation_decision_input: token\n"));
+  EXPECT_TRUE(token.decisionHasToken());
+  EXPECT_EQ(PolicyNetworkConfig::fromConfig(ConfigNode::fromString(token.toYaml())).invitation_decision_input, "token");
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(
+                   ConfigNode::fromString(std::string(kTinyModel) + "invitation_decision_input: summed\n")),
+               ConfigError);
   EXPECT_THROW(PolicyNetworkConfig::fromConfig(ConfigNode::fromString("kind: mse\ninvitation_decision: true\n")),
                ConfigError);
   std::string reason;
@@ -106,7 +125,9 @@ TEST(InvitationDecision, TheSettingIsStoredAndRefusedWhereItCannotAct) {
 TEST(InvitationDecision, APolicyTrainedWithTheDecisionIsLoadedAndSampledOnLibtorch) {
   const TestTempDir dir;
   const DatasetReader reader(simulated().path);
-  PolicyNetworkConfig model = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kTinyModel));
+  // The decision on its own token, as config/learning.yaml chooses: its two vectors are saved and loaded.
+  PolicyNetworkConfig model = PolicyNetworkConfig::fromConfig(
+      ConfigNode::fromString(std::string(kTinyModel) + "invitation_decision_input: token\n"));
   TrainerOptions options;
   options.epochs = 1;
   options.batch_size = 32;

@@ -51,6 +51,7 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
                        "action_transform",
                        "auxiliary_weight",
                        "invitation_decision",
+                       "invitation_decision_input",
                        "mean_residual",
                        "mean_residual_joints",
                        "mean_detached",
@@ -99,6 +100,7 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   c.invitation_decision = m.getBool("invitation_decision", false);
   if (c.invitation_decision && c.kind != PolicyKind::kDiffusion)
     throw ConfigError(m.path() + ".invitation_decision applies to diffusion models only (an MSE model draws nothing)");
+  c.invitation_decision_input = m.getChoice("invitation_decision_input", {"added", "token"}, "added");
   c.mean_residual = m.getBool("mean_residual", false);
   c.mean_residual_joints = m.getChoice("mean_residual_joints", {"all", "head"}, "all");
   if (c.mean_residual_joints != "all" && !c.mean_residual)
@@ -193,6 +195,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "action_transform" << YAML::Value << enumName(actionTransformNames(), action_transform);
   out << YAML::Key << "auxiliary_weight" << YAML::Value << auxiliary_weight;
   out << YAML::Key << "invitation_decision" << YAML::Value << invitation_decision;
+  out << YAML::Key << "invitation_decision_input" << YAML::Value << invitation_decision_input;
   out << YAML::Key << "mean_residual" << YAML::Value << mean_residual;
   out << YAML::Key << "mean_residual_joints" << YAML::Value << mean_residual_joints;
   out << YAML::Key << "mean_detached" << YAML::Value << mean_detached;
@@ -231,9 +234,13 @@ PolicyNetworkImpl::PolicyNetworkImpl(const PolicyNetworkConfig& config)
     auxiliary_ = register_module("auxiliary", torch::nn::Linear(config.token_dim, kSpeakingStateLabels));
   if (config.invitation_decision) {
     decision_ = register_module("decision", torch::nn::Linear(config.token_dim, 1));
-    // Zero at the start: the untrained denoiser sees the same token either way, and the embedding grows only
-    // as far as telling the two modes apart lowers the loss.
-    invite_embedding_ = register_parameter("invite_embedding", torch::zeros({config.token_dim}));
+    if (config.decisionHasToken()) {
+      decision_tokens_ = register_parameter("decision_tokens", torch::randn({2, config.token_dim}));
+    } else {
+      // Zero at the start: the untrained denoiser sees the same token either way, and the embedding grows
+      // only as far as telling the two modes apart lowers the loss.
+      invite_embedding_ = register_parameter("invite_embedding", torch::zeros({config.token_dim}));
+    }
   }
   if (config.mean_residual) {
     // Reading the features, the head is its own encoder: one more hidden layer than on the token, which the
@@ -348,6 +355,7 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
                 torch::binary_cross_entropy_with_logits(auxiliary_->forward(seen_token), labels, {}, positive_weight);
   }
   torch::Tensor decision = torch::zeros({}, actions.options());
+  torch::Tensor decision_token;
   if (!decision_.is_empty()) {
     TORCH_CHECK(
         labels.defined() && labels.dim() == 2 && labels.size(0) == batch && labels.size(1) == kSpeakingStateLabels,
@@ -355,7 +363,7 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
     const torch::Tensor invite = labels.select(1, kInvitationComingLabel);
     decision = torch::binary_cross_entropy_with_logits(decision_->forward(seen_token).squeeze(1), invite);
     // Teacher forcing: the denoiser learns the chunk of the mode the human chose.
-    token = token + invite.unsqueeze(1) * invite_embedding_;
+    decision_token = tellDecision(token, invite);
   }
   const auto report = [&](const torch::Tensor& chunk, const torch::Tensor& mean) {
     if (!parts) return;
@@ -389,7 +397,7 @@ torch::Tensor PolicyNetworkImpl::loss(const torch::Tensor& observation, const to
   torch::Tensor t = torch::randint(1, T + 1, {batch}, actions.options().dtype(torch::kLong));
   torch::Tensor eps = torch::randn_like(actions);
   torch::Tensor noisy = addNoise(schedule_, target, eps, t);
-  torch::Tensor prediction = denoiser_->forwardEmbedded(noisy, t.to(actions.dtype()) / T, token);
+  torch::Tensor prediction = denoiser_->forwardEmbedded(noisy, t.to(actions.dtype()) / T, token, decision_token);
   const torch::Tensor chunk = maskedMse(prediction, config_.prediction == "sample" ? target : eps, mask);
   report(chunk, mean_loss);
   return chunk + mean_loss + auxiliary + decision;
@@ -399,6 +407,12 @@ torch::Tensor PolicyNetworkImpl::regressedChunk(const torch::Tensor& token) {
   const int64_t batch = token.size(0);
   return denoiser_->forwardEmbedded(torch::zeros({batch, config_.action_dim}, token.options()),
                                     torch::zeros({batch}, token.options()), token);
+}
+
+torch::Tensor PolicyNetworkImpl::tellDecision(torch::Tensor& token, const torch::Tensor& invite) const {
+  if (decision_tokens_.defined()) return decision_tokens_.index_select(0, invite.to(torch::kLong));
+  token = token + invite.unsqueeze(1) * invite_embedding_;
+  return {};
 }
 
 torch::Tensor PolicyNetworkImpl::conditionalMean(const torch::Tensor& input) {
@@ -434,20 +448,21 @@ torch::Tensor PolicyNetworkImpl::predict(const torch::Tensor& observation, const
   // Guidance acts on the raw output: the conversion of a clean-chunk prediction to noise is affine in it, so
   // guiding either is the same.
   torch::Tensor null_token = config_.guided() ? denoiser_->embedObservation(torch::zeros_like(features)) : token;
+  torch::Tensor decision_token;  // invitation_decision_input token only
   if (!decision_.is_empty()) {
     TORCH_CHECK(decision_uniform.defined() && decision_uniform.dim() == 1 && decision_uniform.size(0) == batch,
                 "the invitation decision needs a uniform draw per row [", batch, "]");
     const torch::Tensor probability = torch::sigmoid(decision_->forward(seen_token).squeeze(1));
     const torch::Tensor invite = (decision_uniform.to(probability.device()) < probability).to(token.dtype());
-    token = token + invite.unsqueeze(1) * invite_embedding_;
-    if (config_.guided()) null_token = null_token + invite.unsqueeze(1) * invite_embedding_;
+    decision_token = tellDecision(token, invite);
+    if (config_.guided()) tellDecision(null_token, invite);  // the guidance contrasts the observation only
   }
   const double w = config_.guidance_scale;
   Denoiser denoiser = [&](const at::Tensor& a, int t) {
     const torch::Tensor step = torch::full({1}, t / T, opts);
-    torch::Tensor out = denoiser_->forwardEmbedded(a, step, token);
+    torch::Tensor out = denoiser_->forwardEmbedded(a, step, token, decision_token);
     if (config_.guided()) {
-      const torch::Tensor null_out = denoiser_->forwardEmbedded(a, step, null_token);
+      const torch::Tensor null_out = denoiser_->forwardEmbedded(a, step, null_token, decision_token);
       out = null_out + w * (out - null_out);
     }
     if (!sample_prediction) return out;

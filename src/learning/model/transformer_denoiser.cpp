@@ -80,7 +80,8 @@ torch::Tensor TransformerDenoiserImpl::embedObservation(const torch::Tensor& fea
 
 torch::Tensor TransformerDenoiserImpl::forwardEmbedded(const torch::Tensor& noisy_action,
                                                        const torch::Tensor& t_normalized,
-                                                       const torch::Tensor& observation_token) {
+                                                       const torch::Tensor& observation_token,
+                                                       const torch::Tensor& decision_token) {
   const int64_t batch = noisy_action.size(0);
   TORCH_CHECK(noisy_action.dim() == 2 && noisy_action.size(1) == options_.action_dim(), "noisy action must be [batch, ",
               options_.action_dim(), "], got ", noisy_action.sizes());
@@ -100,6 +101,11 @@ torch::Tensor TransformerDenoiserImpl::forwardEmbedded(const torch::Tensor& nois
   torch::Tensor a_tokens =
       action_to_token_(action_embed_->forward(steps)) + position_tokens.slice(0, 1).unsqueeze(0);  // [B, H, C]
   torch::Tensor x = torch::cat({t_token.unsqueeze(0), a_tokens.permute({1, 0, 2}), observation_token.unsqueeze(0)}, 0);
+  if (decision_token.defined()) {
+    TORCH_CHECK(decision_token.sizes() == observation_token.sizes(), "decision token must be [", batch, ", ",
+                options_.token_dim(), "], got ", decision_token.sizes());
+    x = torch::cat({x, decision_token.unsqueeze(0)}, 0);
+  }
   for (const auto& block : *blocks_) x = block->as<TransformerBlock>()->forward(x);  // [H + 2, B, C]
   // Step k reads [timestep, a_k, observation]: for H = 1, Pearce's flattened read-off of the three tokens.
   torch::Tensor a_out = x.slice(0, 1, H + 1);  // [H, B, C]

@@ -76,12 +76,22 @@ struct PolicyNetworkConfig {
   // Diffusion only. true: the policy decides whether to invite before it draws the chunk. A decision head (one
   // linear layer on the observation token) learns the invitation-coming label (speaking_state_labels.h) by
   // its own cross-entropy, unweighted so its probability is the rate at which the human invites in that
-  // state; the denoiser attends to the token plus a learned invitation embedding times the decision, the label
-  // itself while training (teacher forcing). At sampling the decision is drawn first, from the head's
+  // state; the denoiser is told the decision (invitation_decision_input), the label itself while training
+  // (teacher forcing). At sampling the decision is drawn first, from the head's
   // probability, and the chunk is conditioned on it. Why: every earlier policy, the oracle's included, spread
   // its samples over reaching and resting alike at an invitation and elsewhere (docs/experiment.md); told the
   // mode, the denoiser only has to draw the reach. Simulated training sessions only; libtorch inference only.
   bool invitation_decision = false;
+  // With invitation_decision: how the denoiser is told the decision. added: a learned invitation embedding
+  // (zero at the start) added to the observation token where the decision is to invite. token: its own
+  // attention token, one of two learned vectors (wait, invite; drawn N(0, 1) at the start), after the
+  // observation token. Why token: added, both policies of docs/experiment.md reached at the same moments when
+  // forced to invite as when the decision was drawn; the embedding had grown to norm 1.2-1.3 beside an
+  // observation token of about 35, so the denoiser saw next to nothing of it. A token of its own is as large
+  // as the others from the first step. The default is added, which checkpoints made before the setting mean.
+  // Unused without invitation_decision.
+  std::string invitation_decision_input = "added";
+  bool decisionHasToken() const { return invitation_decision && invitation_decision_input == "token"; }
   // Diffusion only. true: a mean head (an MLP on the observation token) regresses the chunk's conditional
   // mean, and the diffusion models only the residual from that mean, which is added back at sampling. Why: a head turn
   // toward a new speaker goes to one side or the other, and a denoiser that spreads its samples over every
@@ -215,6 +225,10 @@ class PolicyNetworkImpl : public torch::nn::Module {
  private:
   // The backbone on a zero action at t = 0 [B, D]: the MSE model's prediction.
   torch::Tensor regressedChunk(const torch::Tensor& token);
+  // The decision `invite` ([B], 1 to invite, 0 not) given to the denoiser: with invitation_decision_input
+  // added, `token` gains the invitation embedding; with token, the decision's own token [B, token_dim] is
+  // returned (undefined otherwise), which forwardEmbedded attends to beside the observation.
+  torch::Tensor tellDecision(torch::Tensor& token, const torch::Tensor& invite) const;
 
   PolicyNetworkConfig config_;
   NoiseSchedule schedule_;
@@ -222,8 +236,9 @@ class PolicyNetworkImpl : public torch::nn::Module {
   TransformerDenoiser denoiser_{nullptr};
   torch::nn::Linear auxiliary_{nullptr};      // auxiliary_weight > 0 only
   torch::nn::Sequential mean_head_{nullptr};  // mean_residual only
-  torch::nn::Linear decision_{nullptr};       // invitation_decision only, with invite_embedding_ [token_dim]
-  torch::Tensor invite_embedding_;
+  torch::nn::Linear decision_{nullptr};       // invitation_decision only
+  torch::Tensor invite_embedding_;            // invitation_decision_input added: [token_dim]
+  torch::Tensor decision_tokens_;             // invitation_decision_input token: [2, token_dim] (wait, invite)
   torch::Tensor input_mean_, input_std_;  // standardized_motion only (saved with the weights)
   torch::Tensor mean_entries_;            // [D], mean_residual_joints head only (a buffer)
 };

@@ -81,8 +81,10 @@ class TransformerDenoiserImpl : public torch::nn::Module {
   // so a sampler computes it once per action.
   torch::Tensor embedObservation(const torch::Tensor& observation_features);
   // Predicted noise [B, action_dim] for noisy actions [B, action_dim] at normalised steps t/T ([B] or [B, 1]).
+  // `decision_token` [B, token_dim], when defined, is one more token after the observation's, which every
+  // token attends to (the policy's invitation decision: PolicyNetworkConfig::invitation_decision_input).
   torch::Tensor forwardEmbedded(const torch::Tensor& noisy_action, const torch::Tensor& t_normalized,
-                                const torch::Tensor& observation_token);
+                                const torch::Tensor& observation_token, const torch::Tensor& decision_token = {});
   torch::Tensor forward(const torch::Tensor& noisy_action, const torch::Tensor& t_normalized,
                         const torch::Tensor& observation_features);
 
