@@ -25,6 +25,7 @@
   <arg name="policy_inference" default="auto" doc="auto: a trained denoiser runs on the Eigen path where the checkpoint allows it (about twice as fast as libtorch at the compact size); eigen; libtorch"/>
   <arg name="policy_guidance_scale" default="-1" doc="classifier-free guidance w of a trained policy instead of its checkpoint's (one trained with model.condition_dropout > 0; each decision then makes twice the network calls); -1 keeps the checkpoint's"/>
   <arg name="policy_mean_scale" default="-1" doc="the factor on the regressed mean of a trained policy with model.mean_residual (0..1: below 1 shrinks a wrong mean toward no motion, keeping the side it turns to); -1 keeps 1"/>
+  <arg name="policy_invitation_decision" default="drawn" doc="a trained policy with model.invitation_decision: drawn (each sample its own decision from the head), shared (one draw per decision for all the samples averaged into the command), or invite / wait for every sample (a diagnostic)"/>
   <arg name="policy_decisions" default="worker" doc="worker: a chunked policy decides on a worker thread while the frames execute the current chunk; inline: the due frame waits for the decision"/>
   <arg name="nodelet_manager" default="" doc="a nodelet manager to load pose_node into (robot.launch starts one with capture_node, so frames pass without a copy); empty: pose_node runs as its own process"/>
   <arg name="rviz" default="false"/>
@@ -54,6 +55,7 @@
     <param name="inference" value="$(arg policy_inference)"/>
     <param name="guidance_scale" value="$(arg policy_guidance_scale)"/>
     <param name="mean_scale" value="$(arg policy_mean_scale)"/>
+    <param name="invitation_decision" value="$(arg policy_invitation_decision)"/>
     <param name="decisions" value="$(arg policy_decisions)"/>
     <param name="conditioning" value="$(arg conditioning)"/>
     <param name="image_transport" value="$(arg image_transport)"/>

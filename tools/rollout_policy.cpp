@@ -282,8 +282,8 @@ int rolloutPolicy(int argc, char** argv) {
        {"mean-scale",
         "the factor on the regressed mean of a checkpoint trained with model.mean_residual (0..1; -1: keep 1)", "-1"},
        {"invitation-decision",
-        "a checkpoint trained with model.invitation_decision: drawn (from its head, as trained), or invite / wait "
-        "for every sample (a diagnostic)",
+        "a checkpoint trained with model.invitation_decision: drawn (from its head, each sample's, as trained), "
+        "shared (one draw per decision, for all its samples), or invite / wait for every sample (a diagnostic)",
         "drawn"},
        {"metrics", "also write the printed figures to this CSV file (policy,who,metric,state,mean,low,high,count)", ""},
        {"baseline",

@@ -34,6 +34,9 @@ PolicyNode::PolicyNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   // ~mean_scale: the factor on a model.mean_residual checkpoint's regressed mean (0..1; negative keeps 1); see
   // PolicyLoadOptions::mean_scale.
   load.mean_scale = private_nh.param("mean_scale", -1.0);
+  // ~invitation_decision: a model.invitation_decision checkpoint's decision (drawn, shared, invite, wait); see
+  // PolicyLoadOptions::invitation_decision.
+  load.invitation_decision = private_nh.param<std::string>("invitation_decision", "drawn");
   policy_ = makeFacilitatorPolicy(checkpoint, load, conditioning);
   ROS_INFO("policy_node: checkpoint %s, %s conditioning, %zu joints, %s", checkpoint.c_str(),
            conditioningName(policy_->conditioning()).c_str(), policy_->joints().size(), policy_->name().c_str());

@@ -76,7 +76,7 @@ expect_true decision_prints_auc "score_auxiliary_head printed no line for the in
   grep -Eq "invitation decision, .*AUC .*mean probability [0-9.]+ where coming" "$log_dir/decision_scored.out"
 # Its forced decision (rollout_policy --invitation-decision): an unknown value, or a checkpoint without the
 # decision, is refused by name before anything is written.
-expect_error decision_forced_unknown "drawn, invite, wait" "$bin/rollout_policy" --checkpoint "$work/decision_checkpoint" \
+expect_error decision_forced_unknown "drawn, shared, invite, wait" "$bin/rollout_policy" --checkpoint "$work/decision_checkpoint" \
   --session "$robot_session" --output "$work/forced_unknown" --invitation-decision always
 expect_error decision_forced_without_decision "invitation_decision: true" "$bin/rollout_policy" \
   --checkpoint "$checkpoint" --session "$robot_session" --output "$work/forced_plain" --invitation-decision invite

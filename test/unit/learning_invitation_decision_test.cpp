@@ -165,6 +165,15 @@ TEST(InvitationDecision, APolicyTrainedWithTheDecisionIsLoadedAndSampledOnLibtor
   // Drawn, each sample is one of the two: with the same noise it equals the forced chunk of its mode.
   for (int k = 0; k < 3; ++k)
     EXPECT_TRUE(samples[k].dx.isApprox(invited[k].dx) || samples[k].dx.isApprox(waited[k].dx)) << "sample " << k;
+  // Shared, the first sample's draw decides for all: every sample is its mode's forced chunk.
+  PolicyLoadOptions shared = load;
+  shared.invitation_decision = "shared";
+  const std::vector<PolicyPrediction> together =
+      DiffusionPolicy::load(dir.str() + "/policy", shared)->predictSamples(obs, 3);
+  const bool first_invites = together[0].dx.isApprox(invited[0].dx);
+  EXPECT_TRUE(first_invites || together[0].dx.isApprox(waited[0].dx));
+  for (int k = 0; k < 3; ++k)
+    EXPECT_TRUE(together[k].dx.isApprox(first_invites ? invited[k].dx : waited[k].dx)) << "sample " << k;
   PolicyLoadOptions unknown = load;
   unknown.invitation_decision = "always";
   EXPECT_THROW(DiffusionPolicy::load(dir.str() + "/policy", unknown), ConfigError);

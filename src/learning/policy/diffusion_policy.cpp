@@ -37,6 +37,9 @@ struct DiffusionPolicy::Impl {
     if (!fast) {
       // The invitation decision's draw comes first, so a network without one draws the same noise as before.
       torch::Tensor decision = info.model.invitation_decision ? torch::rand({count}, generator) : torch::Tensor();
+      // shared: the first sample's draw decides for all, so the samples a closed loop averages into one
+      // command are of one mode (a reach averaged with a rest is half a reach).
+      if (invitation_decision == "shared") decision = decision.slice(0, 0, 1).expand({count}).contiguous();
       // A uniform of 0 lies below every probability the head gives (invite), 1 above it (wait).
       if (invitation_decision == "invite") decision = torch::zeros({count});
       if (invitation_decision == "wait") decision = torch::ones({count});
@@ -130,9 +133,9 @@ std::unique_ptr<DiffusionPolicy> DiffusionPolicy::load(const std::string& folder
                         " needs a checkpoint trained with model.mean_residual: true (this one has no mean)");
     config.mean_scale = options.mean_scale;
   }
-  if (options.invitation_decision != "drawn" && options.invitation_decision != "invite" &&
-      options.invitation_decision != "wait")
-    throw ConfigError("invitation_decision: allowed values are drawn, invite, wait; given '" +
+  if (options.invitation_decision != "drawn" && options.invitation_decision != "shared" &&
+      options.invitation_decision != "invite" && options.invitation_decision != "wait")
+    throw ConfigError("invitation_decision: allowed values are drawn, shared, invite, wait; given '" +
                       options.invitation_decision + "'");
   if (options.invitation_decision != "drawn" && !config.invitation_decision)
     throw ConfigError(folder + ": invitation_decision " + options.invitation_decision +

@@ -34,9 +34,11 @@ struct PolicyLoadOptions {
   // ConfigError.
   double mean_scale = -1.0;
   // A model.invitation_decision checkpoint's decision: "drawn" (each sample's from the head's probability, as
-  // trained), or "invite" / "wait" for every sample: a diagnostic of whether the denoiser draws the mode it
-  // is told, apart from whether the head tells it. The draws are made either way, so a seed gives the same
-  // noise under each. Another value than drawn on a checkpoint without the decision is a ConfigError.
+  // trained), "shared" (one draw from it per call, the same for every sample: the samples a closed loop
+  // averages into one command are then of one mode), or "invite" / "wait" for every sample: a diagnostic of
+  // whether the denoiser draws the mode it is told, apart from whether the head tells it. The draws are made
+  // either way, so a seed gives the same noise under each. Another value than drawn on a checkpoint without
+  // the decision is a ConfigError.
   std::string invitation_decision = "drawn";
   int threads = 0;  // 0 keeps libtorch's default
   // Which implementation runs the denoiser at decision time: "auto" (the Eigen path of eigen_denoiser.h on
