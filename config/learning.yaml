@@ -76,6 +76,9 @@ model:
   # How the denoiser is told the decision: token (its own attention token) | added (an embedding added to the
   # observation token; the denoiser ignored it: docs/experiment.md). Unused without invitation_decision.
   invitation_decision_input: token
+  # The decision's label: an invitation begins within this many seconds (1: the auxiliary head's label; the
+  # executed steps' 0.27 s makes it the reach's onset now: docs/experiment.md, "The decision on its own token").
+  invitation_decision_lead_s: 1.0
   # true: a mean head (an MLP on the observation token) regresses the chunk's conditional mean, and the
   # diffusion models only the residual from it, added back at sampling: the mean keeps a choice's direction
   # (where the head turns at a new speaker) that samples spread over every direction can average away

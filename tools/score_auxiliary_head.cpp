@@ -54,7 +54,7 @@ int scoreAuxiliaryHead(int argc, char** argv) {
   PolicyNetwork network(info.model);
   loadCheckpointWeights(folder, info, network);
   network->eval();
-  const torch::Tensor labels = speakingStateLabels(dataset);
+  const torch::Tensor labels = speakingStateLabels(dataset, info.model.invitationLabelLead());
   const std::vector<std::int64_t> rows = dataset.samples(split_name == "all"     ? DatasetSplit::kAll
                                                          : split_name == "train" ? DatasetSplit::kTrain
                                                                                  : DatasetSplit::kEval);
@@ -93,11 +93,18 @@ int scoreAuxiliaryHead(int argc, char** argv) {
   };
   std::printf("%s on %s (%zu samples, split %s): ROC AUC, 95%% interval over time blocks\n", folder.c_str(),
               dataset.path().c_str(), rows.size(), split_name.c_str());
+  // The invitation label's name says its lead (model.invitation_decision_lead_s; 1 s by default).
+  const auto nameOf = [&](std::int64_t k) {
+    if (k != kInvitationComingLabel) return std::string(kSpeakingStateLabelNames[k]);
+    char name[48];
+    std::snprintf(name, sizeof(name), "invitation within %g s", info.model.invitationLabelLead());
+    return std::string(name);
+  };
   for (std::int64_t k = 0; auxiliary && k < kSpeakingStateLabels; ++k) {
     std::int64_t positives = 0;
     const std::vector<bool> truth = truthOf(k, &positives);
     const Interval auc = blockBootstrapAuc(scores[k], truth, blocks);
-    std::printf("  auxiliary head, %-22s positives %5.1f%%  AUC %s\n", kSpeakingStateLabelNames[k],
+    std::printf("  auxiliary head, %-22s positives %5.1f%%  AUC %s\n", nameOf(k).c_str(),
                 100.0 * static_cast<double>(positives) / rows.size(), formatInterval(auc, 2).c_str());
   }
   if (decision) {
@@ -109,7 +116,7 @@ int scoreAuxiliaryHead(int argc, char** argv) {
     std::printf(
         "  invitation decision, %-17s positives %5.1f%%  AUC %s  mean probability %.3f where coming, %.3f "
         "elsewhere\n",
-        kSpeakingStateLabelNames[kInvitationComingLabel], 100.0 * static_cast<double>(positives) / rows.size(),
+        nameOf(kInvitationComingLabel).c_str(), 100.0 * static_cast<double>(positives) / rows.size(),
         formatInterval(auc, 2).c_str(), positives > 0 ? at_positives / static_cast<double>(positives) : 0.0,
         static_cast<double>(truth.size()) > positives
             ? elsewhere / static_cast<double>(static_cast<std::int64_t>(truth.size()) - positives)

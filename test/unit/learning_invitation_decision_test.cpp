@@ -15,6 +15,7 @@
 #include "diffusion_facilitator/learning/model/speaking_state_label.h"
 #include "diffusion_facilitator/learning/policy/diffusion_policy.h"
 #include "diffusion_facilitator/learning/training/checkpoint.h"
+#include "diffusion_facilitator/learning/training/speaking_state_labels.h"
 #include "diffusion_facilitator/learning/training/trainer.h"
 #include "inviting_dataset.h"
 #include "test_temp_dir.h"
@@ -120,6 +121,29 @@ TEST(InvitationDecision, TheSettingIsStoredAndRefusedWhereItCannotAct) {
   std::string reason;
   EXPECT_FALSE(EigenDenoiser::supports(config, &reason));
   EXPECT_NE(reason.find("invitation_decision"), std::string::npos) << reason;
+}
+
+TEST(InvitationDecision, TheLabelsLeadIsTheDecisionsOwn) {
+  // Older checkpoints and the auxiliary head alone keep the 1 s label; the decision's lead is its own.
+  const PolicyNetworkConfig older = PolicyNetworkConfig::fromConfig(ConfigNode::fromString(kTinyModel));
+  EXPECT_DOUBLE_EQ(older.invitationLabelLead(), kInvitationLeadSeconds);
+  const PolicyNetworkConfig onset = PolicyNetworkConfig::fromConfig(
+      ConfigNode::fromString(std::string(kTinyModel) + "invitation_decision_lead_s: 0.27\n"));
+  EXPECT_DOUBLE_EQ(onset.invitationLabelLead(), 0.27);
+  EXPECT_DOUBLE_EQ(PolicyNetworkConfig::fromConfig(ConfigNode::fromString(onset.toYaml())).invitationLabelLead(), 0.27);
+  PolicyNetworkConfig without = onset;
+  without.invitation_decision = false;
+  EXPECT_DOUBLE_EQ(without.invitationLabelLead(), kInvitationLeadSeconds);
+  EXPECT_THROW(PolicyNetworkConfig::fromConfig(
+                   ConfigNode::fromString(std::string(kTinyModel) + "invitation_decision_lead_s: 0\n")),
+               ConfigError);
+  // On the simulated sessions the shorter lead marks the onset's rows only: about 0.27 of the 1 s label's.
+  const DatasetReader reader(simulated().path);
+  const float second = speakingStateLabels(reader).select(1, kInvitationComingLabel).sum().item<float>();
+  const float soon = speakingStateLabels(reader, 0.27).select(1, kInvitationComingLabel).sum().item<float>();
+  ASSERT_GT(second, 0.0f);
+  EXPECT_GT(soon / second, 0.15f);
+  EXPECT_LT(soon / second, 0.4f);
 }
 
 TEST(InvitationDecision, APolicyTrainedWithTheDecisionIsLoadedAndSampledOnLibtorch) {

@@ -52,6 +52,7 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
                        "auxiliary_weight",
                        "invitation_decision",
                        "invitation_decision_input",
+                       "invitation_decision_lead_s",
                        "mean_residual",
                        "mean_residual_joints",
                        "mean_detached",
@@ -101,6 +102,7 @@ PolicyNetworkConfig PolicyNetworkConfig::fromConfig(const ConfigNode& m) {
   if (c.invitation_decision && c.kind != PolicyKind::kDiffusion)
     throw ConfigError(m.path() + ".invitation_decision applies to diffusion models only (an MSE model draws nothing)");
   c.invitation_decision_input = m.getChoice("invitation_decision_input", {"added", "token"}, "added");
+  c.invitation_decision_lead_s = m.getDouble("invitation_decision_lead_s", kInvitationLeadSeconds, 0.01, 10.0);
   c.mean_residual = m.getBool("mean_residual", false);
   c.mean_residual_joints = m.getChoice("mean_residual_joints", {"all", "head"}, "all");
   if (c.mean_residual_joints != "all" && !c.mean_residual)
@@ -196,6 +198,7 @@ std::string PolicyNetworkConfig::toYaml() const {
   out << YAML::Key << "auxiliary_weight" << YAML::Value << auxiliary_weight;
   out << YAML::Key << "invitation_decision" << YAML::Value << invitation_decision;
   out << YAML::Key << "invitation_decision_input" << YAML::Value << invitation_decision_input;
+  out << YAML::Key << "invitation_decision_lead_s" << YAML::Value << invitation_decision_lead_s;
   out << YAML::Key << "mean_residual" << YAML::Value << mean_residual;
   out << YAML::Key << "mean_residual_joints" << YAML::Value << mean_residual_joints;
   out << YAML::Key << "mean_detached" << YAML::Value << mean_detached;

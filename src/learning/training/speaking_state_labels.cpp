@@ -8,7 +8,7 @@
 
 namespace diffusion_facilitator {
 
-torch::Tensor speakingStateLabels(const DatasetReader& dataset) {
+torch::Tensor speakingStateLabels(const DatasetReader& dataset, double invitation_lead_s) {
   const DatasetFrames& frames = dataset.frames();
   const std::vector<std::string>& folders = dataset.metadata().session_folders;
   const std::vector<bool> speaking = datasetFrameValues<bool>(
@@ -18,7 +18,7 @@ torch::Tensor speakingStateLabels(const DatasetReader& dataset) {
         return of_session;
       });
   const std::vector<bool> coming =
-      datasetInvitationComing(frames, folders, dataset.path(), kInvitationLeadSeconds);
+      datasetInvitationComing(frames, folders, dataset.path(), invitation_lead_s);
   torch::Tensor labels = torch::zeros({frames.count, kSpeakingStateLabels});
   auto at = labels.accessor<float, 2>();
   for (std::int64_t f = 0; f < frames.count; ++f) {

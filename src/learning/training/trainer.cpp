@@ -317,8 +317,10 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
                          options_.mean_loss_rows == "lagged"};
       const bool labels = model.auxiliary_weight > 0.0 || model.invitation_decision;
       const std::uint64_t probe_seed = options_.seed * 15485863ull + 1;
-      held_out_probe.emplace(source, rows, static_cast<std::size_t>(options_.validation_rows), lag, labels, probe_seed);
-      training_probe.emplace(dataset_, train_rows, held_out_probe->rows(), lag, labels, probe_seed);
+      const double lead = model.invitationLabelLead();
+      held_out_probe.emplace(source, rows, static_cast<std::size_t>(options_.validation_rows), lag, labels, probe_seed,
+                             lead);
+      training_probe.emplace(dataset_, train_rows, held_out_probe->rows(), lag, labels, probe_seed, lead);
     }
   }
   const std::vector<std::int64_t> segment_start = segmentStarts(dataset_.frames());
@@ -327,7 +329,7 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
   // head does not learn a rare label as always 0 (the decision's loss is unweighted).
   torch::Tensor labels, positive_weight;
   if (model.auxiliary_weight > 0.0 || model.invitation_decision) {
-    labels = speakingStateLabels(dataset_);
+    labels = speakingStateLabels(dataset_, model.invitationLabelLead());
     const torch::Tensor drawn_labels = labels.index_select(0, torch::tensor(epoch_source, torch::kLong));
     const torch::Tensor positives = drawn_labels.sum(0);
     positive_weight = ((drawn_labels.size(0) - positives) / positives.clamp_min(1.0)).to(device);
@@ -337,7 +339,8 @@ TrainingResult Trainer::run(bool resume, std::ostream* progress) {
       std::snprintf(
           line, sizeof(line),
           "speaking-state labels: silence in %.1f%% of the training rows, an invitation within %g s in %.1f%%\n",
-          share[kSilenceLabel].item<double>(), kInvitationLeadSeconds, share[kInvitationComingLabel].item<double>());
+          share[kSilenceLabel].item<double>(), model.invitationLabelLead(),
+          share[kInvitationComingLabel].item<double>());
       *progress << line;
     }
   }

@@ -11,7 +11,7 @@
 namespace diffusion_facilitator {
 
 LossProbe::LossProbe(const DatasetReader& dataset, const std::vector<std::int64_t>& rows, std::size_t max_rows,
-                     const ProbeLag& lag, bool labels, std::uint64_t seed)
+                     const ProbeLag& lag, bool labels, std::uint64_t seed, double invitation_lead_s)
     : dataset_(&dataset), mean_on_lagged_rows_(lag.mean_on_lagged_rows), seed_(seed) {
   if (rows.empty() || max_rows == 0)
     throw InputError(dataset.path() + ": a loss probe needs rows (" + std::to_string(rows.size()) + " given, at most " +
@@ -22,7 +22,7 @@ LossProbe::LossProbe(const DatasetReader& dataset, const std::vector<std::int64_
   std::mt19937_64 rng(seed);
   lags_ = drawFacilitatorLags(n, lag.share, lag.max_frames, rng);
   if (lag.share > 0.0) segment_start_ = segmentStarts(dataset.frames());
-  if (labels) labels_ = speakingStateLabels(dataset);
+  if (labels) labels_ = speakingStateLabels(dataset, invitation_lead_s);
 }
 
 LossParts LossProbe::measure(PolicyNetwork& network, const BatchNormalizer& normalizer, int batch_size,

@@ -17,6 +17,7 @@
 #include "diffusion_facilitator/learning/diffusion/sampler.h"
 #include "diffusion_facilitator/learning/model/action_transform.h"
 #include "diffusion_facilitator/learning/model/image_encoder.h"
+#include "diffusion_facilitator/learning/model/speaking_state_label.h"
 #include "diffusion_facilitator/learning/model/transformer_denoiser.h"
 
 namespace diffusion_facilitator {
@@ -91,6 +92,16 @@ struct PolicyNetworkConfig {
   // as the others from the first step. The default is added, which checkpoints made before the setting mean.
   // Unused without invitation_decision.
   std::string invitation_decision_input = "added";
+  // With invitation_decision: the label's lead, in seconds: a row's decision is "invite" when the human's
+  // invitation begins within this time after it. 1 s (the auxiliary head's label, and the default for
+  // checkpoints made before the setting) spans the chunk; the decision is drawn again at every control moment
+  // (every execute_steps frames), so a label over 1 s asks for "invite" at about four decisions in a row, and
+  // each invite chunk starts its reach anywhere in the next second, mostly after the steps executed. The
+  // executed steps' time (8 frames: 0.27 s) makes the decision the reach's onset now. When the auxiliary
+  // head is on as well, it learns the invitation label of this lead too.
+  double invitation_decision_lead_s = kInvitationLeadSeconds;
+  // The invitation label's lead the heads learn: the decision's when there is one, else the auxiliary's 1 s.
+  double invitationLabelLead() const { return invitation_decision ? invitation_decision_lead_s : kInvitationLeadSeconds; }
   bool decisionHasToken() const { return invitation_decision && invitation_decision_input == "token"; }
   // Diffusion only. true: a mean head (an MLP on the observation token) regresses the chunk's conditional
   // mean, and the diffusion models only the residual from that mean, which is added back at sampling. Why: a head turn

@@ -13,7 +13,8 @@ namespace diffusion_facilitator {
 
 // float [F, kSpeakingStateLabels] of 0 / 1, row f for the dataset's frame f. Throws InputError naming the
 // session folder when a session cannot be opened, has a frame count other than its rows in the dataset, or
-// records no speaking_timeline or invitations (a real recording).
-torch::Tensor speakingStateLabels(const DatasetReader& dataset);
+// records no speaking_timeline or invitations (a real recording). The invitation label is 1 where the
+// invitation begins within `invitation_lead_s` (PolicyNetworkConfig::invitationLabelLead).
+torch::Tensor speakingStateLabels(const DatasetReader& dataset, double invitation_lead_s = kInvitationLeadSeconds);
 
 }  // namespace diffusion_facilitator

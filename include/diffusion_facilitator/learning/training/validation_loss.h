@@ -30,10 +30,10 @@ struct ProbeLag {
 class LossProbe {
  public:
   // At most `max_rows` of `rows` of `dataset` (evenly spaced, in order), each with a lag drawn once from
-  // `seed`; with `labels` the speaking-state labels an auxiliary head needs (speaking_state_labels.h).
-  // Throws InputError when `rows` or `max_rows` is empty.
+  // `seed`; with `labels` the speaking-state labels an auxiliary head needs (speaking_state_labels.h), the
+  // invitation's of lead `invitation_lead_s`. Throws InputError when `rows` or `max_rows` is empty.
   LossProbe(const DatasetReader& dataset, const std::vector<std::int64_t>& rows, std::size_t max_rows,
-            const ProbeLag& lag, bool labels, std::uint64_t seed);
+            const ProbeLag& lag, bool labels, std::uint64_t seed, double invitation_lead_s = kInvitationLeadSeconds);
 
   std::size_t rows() const { return rows_.size(); }
 
