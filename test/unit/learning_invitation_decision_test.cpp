@@ -189,15 +189,24 @@ TEST(InvitationDecision, APolicyTrainedWithTheDecisionIsLoadedAndSampledOnLibtor
   // Drawn, each sample is one of the two: with the same noise it equals the forced chunk of its mode.
   for (int k = 0; k < 3; ++k)
     EXPECT_TRUE(samples[k].dx.isApprox(invited[k].dx) || samples[k].dx.isApprox(waited[k].dx)) << "sample " << k;
-  // Shared, the first sample's draw decides for all: every sample is its mode's forced chunk.
-  PolicyLoadOptions shared = load;
-  shared.invitation_decision = "shared";
-  const std::vector<PolicyPrediction> together =
-      DiffusionPolicy::load(dir.str() + "/policy", shared)->predictSamples(obs, 3);
-  const bool first_invites = together[0].dx.isApprox(invited[0].dx);
-  EXPECT_TRUE(first_invites || together[0].dx.isApprox(waited[0].dx));
-  for (int k = 0; k < 3; ++k)
-    EXPECT_TRUE(together[k].dx.isApprox(first_invites ? invited[k].dx : waited[k].dx)) << "sample " << k;
+  // Shared, the first sample's draw decides for all: every sample is its mode's forced chunk. Eight samples
+  // drawn each their own mix the two modes here (the tiny policy's head is far from 0 and 1), so this tells
+  // shared from drawn.
+  constexpr int kMany = 8;
+  const auto sampled = [&](const std::string& mode) {
+    PolicyLoadOptions options_here = load;
+    options_here.invitation_decision = mode;
+    return DiffusionPolicy::load(dir.str() + "/policy", options_here)->predictSamples(obs, kMany);
+  };
+  const std::vector<PolicyPrediction> invited_many = sampled("invite"), waited_many = sampled("wait");
+  const std::vector<PolicyPrediction> drawn_many = sampled("drawn"), shared_many = sampled("shared");
+  int drawn_invites = 0;
+  for (int k = 0; k < kMany; ++k) drawn_invites += drawn_many[k].dx.isApprox(invited_many[k].dx) ? 1 : 0;
+  ASSERT_GT(drawn_invites, 0);
+  ASSERT_LT(drawn_invites, kMany);
+  const bool first_invites = shared_many[0].dx.isApprox(invited_many[0].dx);
+  for (int k = 0; k < kMany; ++k)
+    EXPECT_TRUE(shared_many[k].dx.isApprox(first_invites ? invited_many[k].dx : waited_many[k].dx)) << "sample " << k;
   PolicyLoadOptions unknown = load;
   unknown.invitation_decision = "always";
   EXPECT_THROW(DiffusionPolicy::load(dir.str() + "/policy", unknown), ConfigError);
